@@ -1,0 +1,3 @@
+from pytest_enps.cli import main
+
+raise SystemExit(main())

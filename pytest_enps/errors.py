@@ -1,0 +1,95 @@
+"""The package's exception hierarchy.
+
+Every error the package raises on purpose derives from :class:`EnpsError`, and each also
+subclasses the builtin it means (``ValueError`` for bad input, ``ArithmeticError`` for a model
+that fails while running, ``FileNotFoundError`` for a missing file), so callers can catch
+either.  ``str(error)`` is always one line, or one line plus a source excerpt with a caret
+when the error has a position in a file.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+__all__ = [
+    "EnpsError",
+    "EnpsFileNotFoundError",
+    "EnpsInputError",
+    "EnpsModelError",
+    "EnpsRuntimeError",
+    "EnpsSyntaxError",
+    "Location",
+]
+
+
+@dataclass(frozen=True, slots=True)
+class Location:
+    """A position in a source file: 1-based line and column, plus the line's text."""
+
+    file: str
+    line: int
+    column: int
+    source_line: str = ""
+
+    def __str__(self) -> str:
+        return f"{self.file}:{self.line}:{self.column}"
+
+    def excerpt(self) -> str:
+        """The offending source line with a caret under the column (empty without source)."""
+        if not self.source_line:
+            return ""
+        text = self.source_line.rstrip("\r\n").expandtabs(1)
+        return f"    {text}\n    {' ' * (self.column - 1)}^"
+
+
+class EnpsError(Exception):
+    """Root of every error raised by pytest-enps."""
+
+
+class EnpsInputError(EnpsError, ValueError):
+    """Bad input: a file, an option or a value that cannot be used.
+
+    ``location`` (when known) names ``file:line:column``; ``message`` is the bare message.
+    """
+
+    def __init__(self, message: str, location: Location | None = None) -> None:
+        self.message = message
+        self.location = location
+        super().__init__(self._render())
+
+    def _render(self) -> str:
+        if self.location is None:
+            return self.message
+        return f"{self.location}: {self.message}"
+
+    @property
+    def one_line(self) -> str:
+        """The message without the source excerpt, for command-line output."""
+        return self._render()
+
+    def __str__(self) -> str:
+        excerpt = self.location.excerpt() if self.location else ""
+        return f"{self._render()}\n{excerpt}" if excerpt else self._render()
+
+
+class EnpsSyntaxError(EnpsInputError):
+    """A ``.pep`` file that does not follow the grammar."""
+
+
+class EnpsModelError(EnpsInputError):
+    """A ``.pep`` file that parses but does not describe a runnable P system."""
+
+
+class EnpsFileNotFoundError(EnpsError, FileNotFoundError):
+    """A file named by the user does not exist or cannot be read."""
+
+    def __init__(self, path: str, reason: str = "no such file") -> None:
+        self.path = path
+        super().__init__(f"{path}: {reason}")
+
+    def __str__(self) -> str:
+        return str(self.args[0])
+
+
+class EnpsRuntimeError(EnpsError, ArithmeticError):
+    """A model that fails while running (division by zero, overflow, domain error, NaN)."""
