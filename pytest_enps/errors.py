@@ -16,6 +16,7 @@ __all__ = [
     "EnpsFileNotFoundError",
     "EnpsInputError",
     "EnpsModelError",
+    "EnpsRoadError",
     "EnpsRuntimeError",
     "EnpsSyntaxError",
     "Location",
@@ -78,6 +79,10 @@ class EnpsSyntaxError(EnpsInputError):
 
 class EnpsModelError(EnpsInputError):
     """A ``.pep`` file that parses but does not describe a runnable P system."""
+
+
+class EnpsRoadError(EnpsInputError):
+    """A road file, genome or point list that cannot be read or turned into a road."""
 
 
 class EnpsFileNotFoundError(EnpsError, FileNotFoundError):
