@@ -12,6 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 __all__ = [
+    "EnpsBindingError",
     "EnpsError",
     "EnpsFileNotFoundError",
     "EnpsInputError",
@@ -98,3 +99,7 @@ class EnpsFileNotFoundError(EnpsError, FileNotFoundError):
 
 class EnpsRuntimeError(EnpsError, ArithmeticError):
     """A model that fails while running (division by zero, overflow, domain error, NaN)."""
+
+
+class EnpsBindingError(EnpsInputError):
+    """A binding (sensors → variables → motors) that does not fit its model or cannot be read."""

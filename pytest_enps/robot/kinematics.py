@@ -1,0 +1,71 @@
+"""Differential-drive motion, as Webots' kinematic mode moves the E-puck.
+
+Each basic time step the wheels turn at constant speed, so the body follows a circular arc; this
+integrates that arc exactly.  Heading is carried as a unit vector (cos, sin), and the arc's sine
+and cosine come from short series in + − × only, so the same code gives bit-identical results on
+Python floats (one robot) and numpy arrays (a batch): no libm/SIMD differences between the two.
+"""
+
+from __future__ import annotations
+
+from typing import TypeVar
+
+import numpy as np
+
+from pytest_enps.robot.epuck import EPUCK, EPuck
+
+__all__ = ["MAX_TURN_PER_STEP", "arc_step", "check_time_step", "twist"]
+
+T = TypeVar("T", float, np.ndarray)
+
+MAX_TURN_PER_STEP = 1.0
+"""rad: the series below are exact to rounding for turns up to this per step."""
+
+
+def check_time_step(robot: EPuck, dt: float) -> None:
+    """Refuse time steps so long that the arc series would lose accuracy."""
+    omega_max = 2.0 * robot.wheel_radius * robot.max_wheel_speed / robot.axle_length
+    if dt <= 0.0 or omega_max * dt > MAX_TURN_PER_STEP:
+        raise ValueError(f"time step {dt} s out of range (0, {MAX_TURN_PER_STEP / omega_max:.3f}]")
+
+
+def twist(left: T, right: T, robot: EPuck = EPUCK) -> tuple[T, T]:
+    """Wheel speeds (rad/s) → forward speed v (m/s) and turn rate ω (rad/s, left positive)."""
+    v = robot.wheel_radius * (left + right) * 0.5
+    omega = robot.wheel_radius * (right - left) / robot.axle_length
+    return v, omega
+
+
+# Horner denominators: sin(a)/a = 1 − a²/6·(1 − a²/20·(…)), (1 − cos a)/a = a/2·(1 − a²/12·(…)).
+_SIN_DENOMS = (6.0, 20.0, 42.0, 72.0, 110.0, 156.0, 210.0)
+_COS_DENOMS = (12.0, 30.0, 56.0, 90.0, 132.0, 182.0, 240.0)
+
+
+def _arc_factors(a: T) -> tuple[T, T, T, T]:
+    """sin(a)/a, (1 − cos a)/a, cos a, sin a for |a| <= 1, to double precision."""
+    a2 = a * a
+    s_over = 1.0 + 0.0 * a2
+    for k in reversed(_SIN_DENOMS):
+        s_over = 1.0 - a2 / k * s_over
+    c_acc = 1.0 + 0.0 * a2
+    for k in reversed(_COS_DENOMS):
+        c_acc = 1.0 - a2 / k * c_acc
+    c_over = a * 0.5 * c_acc
+    return s_over, c_over, 1.0 - a * c_over, a * s_over
+
+
+def arc_step(
+    x: T, y: T, c: T, s: T, left: T, right: T, dt: float, robot: EPuck = EPUCK
+) -> tuple[T, T, T, T]:
+    """Advance pose (x, y, heading cos c, heading sin s) by ``dt`` at wheel speeds left/right."""
+    v, omega = twist(left, right, robot)
+    s_over, c_over, cos_a, sin_a = _arc_factors(omega * dt)
+    forward = v * dt * s_over
+    sideways = v * dt * c_over
+    x = x + (c * forward - s * sideways)
+    y = y + (s * forward + c * sideways)
+    c2 = c * cos_a - s * sin_a
+    s2 = s * cos_a + c * sin_a
+    # One Newton step towards unit length (no sqrt: keeps floats and arrays bit-identical).
+    k = 1.5 - 0.5 * (c2 * c2 + s2 * s2)
+    return x, y, c2 * k, s2 * k

@@ -1,0 +1,201 @@
+"""The world the E-puck drives in: road borders it sees but can cross, and solid obstacles.
+
+Physics lives in a pymunk ``Space``: the robot is a kinematic circle (Webots' kinematic mode),
+the road borders are sensor segments (IR-visible, passable, as the paper's borders with bounding
+objects off) and obstacles are static boxes the robot collides with.  IR rays are cast with
+vectorised numpy against the same segments through a cell-grid prefilter; one pymunk segment
+query per ray in Python is several times slower (see ``bench/bench_sim.py``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pymunk
+import shapely
+from numpy.typing import NDArray
+from shapely.geometry import LineString, Point, Polygon
+
+from pytest_enps.robot.epuck import EPUCK, IR_SENSORS, EPuck
+from pytest_enps.robot.ir import noisy_reading
+from pytest_enps.sim._geometry import Grid, Segments, Spine, cast, nearest_distance
+
+__all__ = ["DEFAULT_BORDER_REFLECTION", "DEFAULT_ROAD_WIDTH", "Obstacle", "World"]
+
+FloatArray = NDArray[np.float64]
+
+DEFAULT_BORDER_REFLECTION = 0.25
+"""Reflection factor f of the road borders: dark, as calibrated against the authors' runs."""
+DEFAULT_ROAD_WIDTH = 0.19
+"""m between the borders, calibrated (epuck.md §4.4)."""
+
+_SENSOR_X = np.array([s.x for s in IR_SENSORS])
+_SENSOR_Y = np.array([s.y for s in IR_SENSORS])
+_SENSOR_C = np.array([math.cos(s.heading) for s in IR_SENSORS])
+_SENSOR_S = np.array([math.sin(s.heading) for s in IR_SENSORS])
+_NO_HIT = np.full(len(IR_SENSORS), np.inf)
+
+
+@dataclass(frozen=True, slots=True)
+class Obstacle:
+    """A solid box on the road: centre, size along/across its own axis (m), angle (rad)."""
+
+    x: float
+    y: float
+    length: float = 0.05
+    width: float = 0.01
+    angle: float = 0.0
+    reflection: float = 1.0
+
+    def corners(self) -> FloatArray:
+        c, s = math.cos(self.angle), math.sin(self.angle)
+        hl, hw = self.length / 2, self.width / 2
+        local = [(hl, hw), (-hl, hw), (-hl, -hw), (hl, -hw), (hl, hw)]
+        return np.array([(self.x + c * a - s * b, self.y + s * a + c * b) for a, b in local])
+
+
+def _coords(line: Any) -> FloatArray:
+    return np.asarray(line.coords, dtype=np.float64)[:, :2]
+
+
+class World:
+    """A road (polygon, its two border lines, its spine) plus obstacles, and the robot's sensing.
+
+    Takes plain shapely geometry so it does not depend on how roads are made;
+    :meth:`from_road` adapts a :class:`pytest_enps.roads.Road`.
+    """
+
+    def __init__(
+        self,
+        polygon: Polygon,
+        left_border: LineString,
+        right_border: LineString,
+        spine: LineString | FloatArray,
+        *,
+        width: float = DEFAULT_ROAD_WIDTH,
+        obstacles: Sequence[Obstacle] = (),
+        border_reflection: float = DEFAULT_BORDER_REFLECTION,
+        robot: EPuck = EPUCK,
+        cell: float = 0.02,
+    ) -> None:
+        if not 0.0 < border_reflection <= 1.0:
+            raise ValueError(f"border reflection factor must be in (0, 1], got {border_reflection}")
+        self.polygon = polygon
+        self.width = float(width)
+        self.robot = robot
+        self.obstacles = tuple(obstacles)
+        self.border_reflection = float(border_reflection)
+        points = spine if isinstance(spine, np.ndarray) else _coords(spine)
+        self.spine = Spine.build(points)
+        parts = [
+            (_coords(left_border), self.border_reflection, True),
+            (_coords(right_border), self.border_reflection, True),
+        ]
+        parts += [(ob.corners(), ob.reflection, False) for ob in self.obstacles]
+        self.segments = Segments.build(parts)
+        reach = max(math.hypot(s.x, s.y) for s in IR_SENSORS)
+        sense = reach + robot.ir_range * math.cos(robot.ir_pitch) * self.segments.reflection
+        radius = np.maximum(sense, robot.body_radius + 0.01)[: len(self.segments)]
+        self.grid = Grid.build(self.segments, radius, cell)
+        shapely.prepare(self.polygon)
+        self._build_space()
+
+    @classmethod
+    def from_road(cls, road: Any, **options: Any) -> World:
+        """The world of a ``pytest_enps.roads.Road`` (its polygon, borders, spine and width)."""
+        options.setdefault("width", road.width)
+        return cls(road.polygon, road.left_border, road.right_border, road.spine_points, **options)
+
+    def _build_space(self) -> None:
+        space = pymunk.Space()
+        for ax, ay, bx, by in _border_coords(self.segments):
+            border = pymunk.Segment(space.static_body, (ax, ay), (bx, by), 0.0)
+            border.sensor = True  # seen by the IR rays, crossed by the body
+            space.add(border)
+        self._obstacle_shapes: list[pymunk.Shape] = []
+        for ob in self.obstacles:
+            poly = pymunk.Poly(space.static_body, [tuple(p) for p in ob.corners()[:-1]])
+            space.add(poly)
+            self._obstacle_shapes.append(poly)
+        self._robot_body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+        self._robot_shape = pymunk.Circle(self._robot_body, self.robot.body_radius)
+        space.add(self._robot_body, self._robot_shape)
+        self.space = space
+
+    # ---- the robot's start, sensing and the oracle's geometry (one robot) -----------------
+    def start_pose(self) -> tuple[float, float, float, float]:
+        """Centre one body radius along the spine (back edge on the start line), along it."""
+        return self.spine.point_at(self.robot.body_radius)
+
+    def candidates(self, x: float, y: float) -> NDArray[np.intp]:
+        """Segments that may matter to a robot centred at (x, y) (empty far from everything)."""
+        cell = self.grid.cell(x, y)
+        return self.grid.table[cell, : self.grid.count[cell]]
+
+    def sense(
+        self,
+        x: float,
+        y: float,
+        c: float,
+        s: float,
+        noise: FloatArray | None,
+        idx: NDArray[np.intp] | None = None,
+    ) -> FloatArray:
+        """Readings of ps0…ps7 for the robot at (x, y) heading (c, s)."""
+        if idx is None:
+            idx = self.candidates(x, y)
+        if len(idx) == 0:
+            return noisy_reading(_NO_HIT, noise)
+        ox, oy, dx, dy = ray_frames(x, y, c, s)
+        t, factor = cast(ox, oy, dx, dy, idx, self.segments)
+        return noisy_reading(effective_distance(t, factor, self.robot), noise)
+
+    def border_distance(self, x: float, y: float, idx: NDArray[np.intp]) -> float:
+        """Distance from (x, y) to the nearest candidate border segment (inf if none)."""
+        if len(idx) == 0:
+            return math.inf
+        distance = nearest_distance(np.array(x), np.array(y), idx, self.segments, True)
+        return float(distance)
+
+    def oob_fraction(self, x: float, y: float) -> float:
+        """Fraction of the robot's footprint outside the road polygon."""
+        disc = Point(x, y).buffer(self.robot.body_radius, quad_segs=32)
+        inside = float(self.polygon.intersection(disc).area)
+        return max(0.0, 1.0 - inside / float(disc.area))
+
+    def collides(self, x: float, y: float) -> bool:
+        """Does the robot's body at (x, y) overlap an obstacle (pymunk shape query)?"""
+        if not self._obstacle_shapes:
+            return False
+        self._robot_body.position = (x, y)
+        self.space.reindex_shapes_for_body(self._robot_body)
+        hits = self.space.shape_query(self._robot_shape)
+        return any(hit.shape in self._obstacle_shapes for hit in hits)
+
+
+def _border_coords(segs: Segments) -> list[tuple[float, float, float, float]]:
+    n = len(segs)
+    mask = segs.is_border[:n]
+    ax, ay = segs.ax[:n][mask], segs.ay[:n][mask]
+    return list(zip(ax, ay, ax + segs.ex[:n][mask], ay + segs.ey[:n][mask], strict=True))
+
+
+def ray_frames(
+    x: Any, y: Any, c: Any, s: Any
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """World ray origins and unit directions (…, 8) for robots at (x, y) heading (c, s)."""
+    ox = x + (c * _SENSOR_X - s * _SENSOR_Y)
+    oy = y + (s * _SENSOR_X + c * _SENSOR_Y)
+    dx = c * _SENSOR_C - s * _SENSOR_S
+    dy = s * _SENSOR_C + c * _SENSOR_S
+    return ox, oy, dx, dy
+
+
+def effective_distance(t: FloatArray, factor: FloatArray, robot: EPuck) -> FloatArray:
+    """Horizontal hit distance → distance along the tilted ray, divided by the reflection factor."""
+    result: FloatArray = t / (factor * math.cos(robot.ir_pitch))
+    return result
