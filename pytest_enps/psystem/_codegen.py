@@ -1,0 +1,208 @@
+"""Compile a model into one straight-line Python function that runs ``n`` steps.
+
+Why code generation: PeP walks an RPN list through a long ``elif`` chain for every token of
+every program at every step.  A generated function keeps the whole state in local variables
+and evaluates each production as a Python expression, which is 60-80x faster and bit-identical
+(the same Python operations on the same Python numbers, in the same order).
+
+Security: a ``.pep`` file is data.  The generated source contains only names this module
+invents (``v3``, ``p7``, ``_fn2``), numeric literals written by ``repr`` of parsed ``int``/
+``float`` values, and operators from a fixed table.  :func:`_audit` re-parses the source and
+rejects any other name before it is compiled, and the function runs with no builtins but
+``range``.
+"""
+
+from __future__ import annotations
+
+import ast
+import math
+import re
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Literal
+
+from pytest_enps.psystem.model import Call, Expr, Model, Num, Program
+from pytest_enps.psystem.operators import BINARY, Fixity, Operator
+
+__all__ = ["Compiled", "compile_model"]
+
+Number = int | float
+ErrorMode = Literal["raise", "nan"]
+
+_COMPARISONS = frozenset({"==", "!=", "<", "<=", ">", ">="})
+_ARITHMETIC = frozenset({"+", "-", "*"})
+_SAFE_NAME = re.compile(r"^(?:[vpac]\d+|_fn\d+|_i|values|n|randint|range)$")
+
+
+@dataclass
+class Compiled:
+    source: str
+    run: Callable[[list[Number], int, Callable[[int, int], int]], None]
+    # generated line number -> the program whose production or distribution is on it
+    line_programs: dict[int, Program] = field(default_factory=dict)
+    code_name: str = "<enps>"
+
+
+def _ieee_div(a: Number, b: Number) -> Number:
+    try:
+        return a / b
+    except ZeroDivisionError:
+        if a == 0 or a != a:
+            return math.nan
+        return math.copysign(math.inf, a) * math.copysign(1.0, b)
+
+
+def _nan_on_error(fn: Callable[..., Number]) -> Callable[..., Number]:
+    def safe(*args: Number) -> Number:
+        try:
+            return fn(*args)
+        except OverflowError:
+            return math.inf
+        except (ValueError, ZeroDivisionError, TypeError):
+            return math.nan
+
+    return safe
+
+
+class _Writer:
+    def __init__(self, model: Model, mode: ErrorMode) -> None:
+        self.slot = {name: i for i, name in enumerate(model.names)}
+        self.mode = mode
+        self.functions: dict[str, Callable[..., Number]] = {}
+        self._fn_names: dict[int, str] = {}
+        self.lines: list[str] = []
+        self.line_programs: dict[int, Program] = {}
+
+    def emit(self, text: str, indent: int, program: Program | None = None) -> None:
+        self.lines.append("    " * indent + text)
+        if program is not None:
+            self.line_programs[len(self.lines)] = program
+
+    def function(self, fn: Callable[..., Number]) -> str:
+        key = id(fn)
+        if key not in self._fn_names:
+            name = f"_fn{len(self._fn_names)}"
+            self._fn_names[key] = name
+            self.functions[name] = _nan_on_error(fn) if self.mode == "nan" else fn
+        return self._fn_names[key]
+
+    def expr(self, node: Expr) -> str:
+        if isinstance(node, Num):
+            return repr(node.value)
+        if isinstance(node, Call):
+            return self.call(node.op, [self.expr(arg) for arg in node.args])
+        return f"v{self.slot[node.name]}"
+
+    def call(self, op: Operator, args: list[str]) -> str:
+        if op.fixity is Fixity.BINARY:
+            a, b = args
+            if op.symbol in _COMPARISONS:
+                return f"(1 if {a} {op.symbol} {b} else 0)"
+            if op.symbol in _ARITHMETIC:
+                return f"({a} {op.symbol} {b})"
+            if op.symbol == "/" and self.mode == "raise":
+                return f"({a} / {b})"
+            fn = _ieee_div if op.symbol == "/" else BINARY["^"].apply
+            return f"{self.function(fn)}({a}, {b})"
+        if op.symbol == "~":
+            return f"(-{args[0]})"
+        return f"{self.function(op.apply)}({', '.join(args)})"
+
+    def minimum(self, names: tuple[str, ...]) -> str:
+        """Python's ``min(a, b, ...)`` without the call: keeps the first of equal values."""
+        result = f"v{self.slot[names[0]]}"
+        for name in names[1:]:
+            v = f"v{self.slot[name]}"
+            result = f"({v} if {v} < {result} else {result})"
+        return result
+
+
+def compile_model(model: Model, mode: ErrorMode = "raise") -> Compiled:
+    w = _Writer(model, mode)
+    programs = model.programs
+    number = {id(p): j for j, p in enumerate(programs)}
+    state = ", ".join(f"v{i}" for i in range(len(model.names))) or "_"
+    unpack = f"{state}," if len(model.names) == 1 else state
+    w.emit("def _run(values, n, randint):", 0)
+    if model.names:
+        w.emit(f"{unpack} = values", 1)
+    w.emit("for _i in range(n):", 1)
+    # Phase 1: which programs run, and what they produce (start-of-step values only).
+    condition: dict[int, str | None] = {}  # program number -> Python condition, None = always
+    for m_index, membrane in enumerate(model.membranes):
+        if not membrane.programs:
+            continue
+        if membrane.enzymatic:
+            for p in membrane.programs:
+                j = number[id(p)]
+                if p.enzyme is None or not p.inputs:
+                    condition[j] = None
+                    w.emit(f"p{j} = {w.expr(p.production)}", 2, p)
+                    continue
+                condition[j] = f"a{j}"
+                enzyme = f"v{w.slot[p.enzyme]}"
+                w.emit(f"a{j} = {enzyme} > {w.minimum(p.inputs)}", 2, p)
+                w.emit(f"if a{j}:", 2)
+                w.emit(f"p{j} = {w.expr(p.production)}", 3, p)
+        elif len(membrane.programs) == 1:
+            p = membrane.programs[0]
+            condition[number[id(p)]] = None
+            w.emit(f"p{number[id(p)]} = {w.expr(p.production)}", 2, p)
+        else:
+            # PeP draws random.randint(0, n - 1) for such a membrane, in H order.
+            w.emit(f"c{m_index} = randint(0, {len(membrane.programs) - 1})", 2)
+            for k, p in enumerate(membrane.programs):
+                j = number[id(p)]
+                condition[j] = f"c{m_index} == {k}"
+                w.emit(f"{'if' if k == 0 else 'elif'} c{m_index} == {k}:", 2)
+                w.emit(f"p{j} = {w.expr(p.production)}", 3, p)
+    # Phase 2: reset every P object consumed by a program that ran, to int 0 as PeP does.
+    readers: dict[str, list[str | None]] = {}
+    for p in programs:
+        for name in p.inputs:
+            readers.setdefault(name, []).append(condition[number[id(p)]])
+    resets: dict[str | None, list[str]] = {}
+    for name, conditions in readers.items():
+        key = None if None in conditions else " or ".join(dict.fromkeys(c for c in conditions if c))
+        resets.setdefault(key, []).append(f"v{w.slot[name]}")
+    for key, slots in resets.items():
+        if key is None:
+            w.emit(f"{' = '.join(slots)} = 0", 2)
+        else:
+            w.emit(f"if {key}:", 2)
+            w.emit(f"{' = '.join(slots)} = 0", 3)
+    # Phase 3: distribution, in PeP's order: programs in H order, rules in order.
+    for p in programs:
+        j = number[id(p)]
+        cond = condition[j]
+        indent = 2
+        if cond is not None:
+            w.emit(f"if {cond}:", 2)
+            indent = 3
+        for rule in p.rules:
+            share = rule.coefficient / p.total
+            w.emit(f"v{w.slot[rule.target]} += {share!r} * p{j}", indent, p)
+    if not programs:
+        w.emit("pass", 2)
+    if model.names:
+        w.emit(f"values[:] = ({unpack})", 1)
+    source = "\n".join(w.lines) + "\n"
+    _audit(source, set(w.functions))
+    namespace: dict[str, object] = {"__builtins__": {"range": range}, **w.functions}
+    code_name = f"<enps {model.name} {model.content_hash}>"
+    exec(compile(source, code_name, "exec"), namespace)  # audited source: see module docstring
+    return Compiled(source, namespace["_run"], w.line_programs, code_name)  # type: ignore[arg-type]
+
+
+def _audit(source: str, functions: set[str]) -> None:
+    """Refuse generated source that names anything this module did not invent."""
+    tree = ast.parse(source)
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Name) and not (
+            _SAFE_NAME.match(node.id) or node.id in functions or node.id == "_"
+        ):
+            raise AssertionError(f"generated code names {node.id!r}")
+        if isinstance(node, ast.Attribute | ast.Import | ast.ImportFrom | ast.Lambda):
+            raise AssertionError(f"generated code contains {type(node).__name__}")
+        if isinstance(node, ast.Constant) and not isinstance(node.value, int | float):
+            raise AssertionError(f"generated code contains the constant {node.value!r}")

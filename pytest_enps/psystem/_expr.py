@@ -1,0 +1,170 @@
+"""Production functions: PeP's shunting-yard, then a checked expression tree.
+
+The operator stack works exactly as PeP's ``processPostfixOperator``: an operator is pushed
+only when its level is strictly greater than the level on top of the stack, otherwise the top
+is popped first.  Where PeP would then crash or silently compute nonsense (an operator without
+operands, two operands without an operator, an undeclared name), we stop with a located error.
+"""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+from pytest_enps.errors import EnpsSyntaxError, Location
+from pytest_enps.psystem._lexer import Kind, Token
+from pytest_enps.psystem.model import Call, Expr, Num, Ref
+from pytest_enps.psystem.operators import BINARY, FUNCTIONS, PREFIX, Fixity, Operator
+
+__all__ = ["parse_expression", "suggest"]
+
+
+@dataclass(frozen=True, slots=True)
+class _OpItem:
+    op: Operator
+    token: Token
+
+
+_OPEN = "("
+
+
+def suggest(name: str, candidates: Iterable[str]) -> str:
+    """`` (did you mean `x`?)`` when a close spelling exists, else ``""``.
+
+    A transposition (``sing`` for ``sign``) beats difflib's closest match (``sin``).
+    """
+    pool = list(candidates)
+    swapped = [c for c in pool if sorted(c) == sorted(name) and c != name]
+    matches = swapped or difflib.get_close_matches(name, pool, n=1, cutoff=0.6)
+    return f" (did you mean `{matches[0]}`?)" if matches else ""
+
+
+def _pep_prefix(name: str) -> Operator | None:
+    """The function PeP's tokenizer would see at the start of ``name`` (longest match)."""
+    for length in range(len(name) - 1, 2, -1):
+        op = FUNCTIONS.get(name[:length])
+        if op is not None:
+            return op
+    return None
+
+
+def parse_expression(
+    tokens: list[Token],
+    start: int,
+    stop_symbols: frozenset[str],
+    warnings: list[tuple[str, Location]],
+) -> tuple[Expr, int]:
+    """Parse the expression starting at ``tokens[start]`` up to one of ``stop_symbols``.
+
+    Returns the tree and the index of the stopping token.  Constructs PeP reads differently
+    from how they look are appended to ``warnings``.
+    """
+    output: list[Expr | _OpItem] = []
+    stack: list[_OpItem | Token] = []  # a Token on the stack is an open parenthesis
+    i = start
+    first = tokens[start]
+    while True:
+        tok = tokens[i]
+        if tok.kind is Kind.END or (tok.kind is Kind.SYMBOL and tok.text in stop_symbols):
+            break
+        if tok.kind is Kind.NUMBER:
+            output.append(Num(float(tok.text) if "." in tok.text else int(tok.text), tok.location))
+        elif tok.kind is Kind.NAME:
+            op = FUNCTIONS.get(tok.text)
+            nxt = tokens[i + 1]
+            if op is not None:
+                _push(_OpItem(op, tok), stack, output)
+            elif nxt.kind is Kind.SYMBOL and nxt.text == "(":
+                hint = suggest(tok.text, FUNCTIONS)
+                split = _pep_prefix(tok.text)
+                if split is None:
+                    raise EnpsSyntaxError(f"unknown function `{tok.text}`{hint}", tok.location)
+                # PeP's tokenizer splits `sing(x)` into `sin`, `g`, `(x)` and drops the
+                # undeclared `g`: it computes sin(x).  Files that PeP runs must run the same.
+                warnings.append(
+                    (
+                        f"unknown function `{tok.text}`{hint}; PeP reads it as `{split.symbol}` "
+                        f"and drops `{tok.text[len(split.symbol) :]}`, and so does this engine",
+                        tok.location,
+                    )
+                )
+                _push(_OpItem(split, tok), stack, output)
+            else:
+                output.append(Ref(tok.text, tok.location))
+        elif tok.text == "(":
+            stack.append(tok)
+        elif tok.text == ")":
+            while stack and not isinstance(stack[-1], Token):
+                output.append(stack.pop())  # type: ignore[arg-type]
+            if not stack:
+                raise EnpsSyntaxError("unbalanced `)`: no `(` to close", tok.location)
+            stack.pop()
+        elif tok.text in BINARY or tok.text == "~":
+            _push(_OpItem(BINARY.get(tok.text) or PREFIX["~"], tok), stack, output)
+        elif tok.text == ",":
+            raise EnpsSyntaxError(
+                "`,` cannot separate operands: PeP's two-operand functions take juxtaposed "
+                "operands, as in `min((a) (b))`",
+                tok.location,
+            )
+        else:
+            expected = " or ".join(f"`{s}`" for s in sorted(stop_symbols))
+            raise EnpsSyntaxError(
+                f"unexpected {tok.describe()} in a production function (expected {expected})",
+                tok.location,
+            )
+        i += 1
+    while stack:
+        top = stack.pop()
+        if isinstance(top, Token):
+            raise EnpsSyntaxError("unbalanced `(`: never closed", top.location)
+        output.append(top)
+    return _build_tree(output, first.location, tokens[i]), i
+
+
+def _push(item: _OpItem, stack: list[_OpItem | Token], output: list[Expr | _OpItem]) -> None:
+    while stack and isinstance(top := stack[-1], _OpItem) and top.op.level >= item.op.level:
+        output.append(stack.pop())  # type: ignore[arg-type]
+    stack.append(item)
+
+
+def _build_tree(rpn: list[Expr | _OpItem], start: Location, stop: Token) -> Expr:
+    operands: list[Expr] = []
+    for item in rpn:
+        if not isinstance(item, _OpItem):
+            operands.append(item)
+            continue
+        op, tok = item.op, item.token
+        if len(operands) < op.arity:
+            raise EnpsSyntaxError(_missing_operand(op), tok.location)
+        args = tuple(operands[len(operands) - op.arity :])
+        del operands[len(operands) - op.arity :]
+        operands.append(Call(op, args, tok.location))
+    if not operands:
+        raise EnpsSyntaxError(f"empty production function before {stop.describe()}", start)
+    if len(operands) > 1:
+        stray = operands[1]
+        raise EnpsSyntaxError(
+            "two operands with no operator between them (PeP would drop one)",
+            _first_location(stray),
+        )
+    return operands[0]
+
+
+def _missing_operand(op: Operator) -> str:
+    if op.symbol == "-":
+        return "`-` needs two operands: write `~` for unary minus"
+    if op.fixity is Fixity.BINARY:
+        return f"`{op.symbol}` needs an operand on each side"
+    if op.symbol == "~":
+        return "`~` has no operand (PeP cannot negate a negation or an operator: add parentheses)"
+    if op.arity == 2:
+        return f"`{op.symbol}` needs two operands, written `{op.symbol}((a) (b))`"
+    return f"`{op.symbol}` has no operand: write `{op.symbol}(...)` with parentheses"
+
+
+def _first_location(expr: Expr) -> Location:
+    if isinstance(expr, Call) and expr.op.fixity is Fixity.BINARY:
+        return _first_location(expr.args[0])
+    return expr.location

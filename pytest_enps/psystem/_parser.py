@@ -1,0 +1,353 @@
+"""Statements of a ``.pep`` file: the system, ``H``, ``structure``, membranes, programs.
+
+The grammar is PeP's (``../shared/docs/pep.md`` §1.2) with its silent acceptances turned
+into located errors: a missing ``;`` no longer swallows the next program, junk tokens inside a
+membrane are not ignored, a fractional repartition coefficient is not accepted.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from pytest_enps.errors import EnpsSyntaxError, Location
+from pytest_enps.psystem._expr import parse_expression
+from pytest_enps.psystem._lexer import Kind, Token
+from pytest_enps.psystem.model import Expr
+
+__all__ = ["RawMembrane", "RawProgram", "RawSystem", "RawTree", "parse_tokens"]
+
+Number = int | float
+_LIST_KEYWORDS = frozenset({"var", "E", "var0", "E0", "pr"})
+
+
+@dataclass
+class RawProgram:
+    production: Expr
+    enzyme: Token | None
+    rules: list[tuple[int, Token, Token]]  # (coefficient, its token, target)
+    location: Location
+    source: str
+
+
+@dataclass
+class RawMembrane:
+    name: Token
+    variables: list[Token] | None = None
+    enzymes: list[Token] | None = None
+    var0: list[tuple[Number, Token]] | None = None
+    e0: list[tuple[Number, Token]] | None = None
+    programs: list[RawProgram] = field(default_factory=list)
+
+
+@dataclass
+class RawTree:
+    name: Token
+    children: list[RawTree]
+
+
+@dataclass
+class RawSystem:
+    name: Token
+    end: Token
+    h: list[Token] | None = None
+    h_token: Token | None = None
+    structure: list[RawTree] | None = None
+    membranes: list[RawMembrane] = field(default_factory=list)
+    warnings: list[tuple[str, Location]] = field(default_factory=list)
+
+
+class _Parser:
+    def __init__(self, tokens: list[Token]) -> None:
+        self.tokens = tokens
+        self.i = 0
+        self.warnings: list[tuple[str, Location]] = []
+
+    # -- token helpers -------------------------------------------------------------------
+    @property
+    def tok(self) -> Token:
+        return self.tokens[self.i]
+
+    def peek(self, offset: int = 1) -> Token:
+        return self.tokens[min(self.i + offset, len(self.tokens) - 1)]
+
+    def at_end(self) -> bool:
+        return self.tok.kind is Kind.END
+
+    def at(self, text: str) -> bool:
+        return self.tok.kind is Kind.SYMBOL and self.tok.text == text
+
+    def advance(self) -> Token:
+        tok = self.tok
+        self.i += 1
+        return tok
+
+    def expect(self, text: str, context: str) -> Token:
+        if not self.at(text):
+            raise EnpsSyntaxError(
+                f"expected `{text}` {context}, found {self.tok.describe()}", self.tok.location
+            )
+        return self.advance()
+
+    def expect_semicolon(self, context: str) -> None:
+        if self.at(";"):
+            self.advance()
+            return
+        prev = self.tokens[self.i - 1].location
+        # Point just after the previous token: that is where the `;` belongs.
+        after = Location(
+            prev.file, prev.line, prev.column + len(self.tokens[self.i - 1].text), prev.source_line
+        )
+        raise EnpsSyntaxError(f"missing `;` after {context} (found {self.tok.describe()})", after)
+
+    def expect_name(self, context: str) -> Token:
+        if self.tok.kind is not Kind.NAME:
+            raise EnpsSyntaxError(
+                f"expected a name {context}, found {self.tok.describe()}", self.tok.location
+            )
+        return self.advance()
+
+    # -- the system ----------------------------------------------------------------------
+    def system(self) -> RawSystem:
+        if self.tok.kind is Kind.END:
+            raise EnpsSyntaxError("empty file: expected `name = { ... }`", self.tok.location)
+        name = self.expect_name("for the P system (a file starts with `name = {`)")
+        self.expect("=", "after the system name")
+        self.expect("{", "to open the system")
+        system = RawSystem(name=name, end=name)
+        while not self.at("}"):
+            if self.at_end():
+                raise EnpsSyntaxError("the system's `{` is never closed", name.location)
+            self.statement(system)
+        system.end = self.advance()
+        if self.at(";"):
+            self.advance()
+        if not self.at_end():
+            raise EnpsSyntaxError(
+                f"unexpected {self.tok.describe()} after the end of the system", self.tok.location
+            )
+        system.warnings = self.warnings
+        return system
+
+    def statement(self, system: RawSystem) -> None:
+        head = self.expect_name("(a statement: `H = ...`, `structure = ...` or a membrane)")
+        self.expect("=", f"after `{head.text}`")
+        if head.text == "H":
+            if system.h is not None:
+                raise EnpsSyntaxError("`H` is defined twice", head.location)
+            system.h, system.h_token = self.name_list("H"), head
+        elif head.text == "structure":
+            if system.structure is not None:
+                raise EnpsSyntaxError("`structure` is defined twice", head.location)
+            system.structure = self.structure()
+        else:
+            system.membranes.append(self.membrane(head, system))
+
+    def name_list(self, what: str) -> list[Token]:
+        names: list[Token] = []
+        closer = self.open_list()
+        while True:
+            tok = self.tok
+            if tok.kind is Kind.NAME:
+                if tok.text in _LIST_KEYWORDS and self.peek().text == "=":
+                    break  # a statement follows: the `;` is missing
+                names.append(self.advance())
+            elif tok.kind is Kind.SYMBOL and tok.text == ",":
+                self.advance()
+            elif tok.kind is Kind.NUMBER:
+                raise EnpsSyntaxError(
+                    f"expected a name in the `{what}` list, found the number `{tok.text}`",
+                    tok.location,
+                )
+            else:
+                break
+        self.close_list(closer, what)
+        self.expect_semicolon(f"the `{what}` list")
+        return names
+
+    def value_list(self, what: str) -> list[tuple[Number, Token]]:
+        values: list[tuple[Number, Token]] = []
+        closer = self.open_list()
+        while True:
+            tok = self.tok
+            if tok.kind is Kind.NUMBER:
+                values.append((_number(tok.text), self.advance()))
+            elif self.at("-") and self.peek().kind is Kind.NUMBER:
+                self.advance()
+                num = self.advance()
+                values.append((-_number(num.text), num))
+            elif self.at("~"):
+                raise EnpsSyntaxError(
+                    f"write negative initial values with `-` in `{what}` (PeP reads `~3` as 3)",
+                    tok.location,
+                )
+            elif self.at(","):
+                self.advance()
+            elif tok.kind is Kind.NAME:
+                if tok.text in _LIST_KEYWORDS and self.peek().text == "=":
+                    break
+                raise EnpsSyntaxError(
+                    f"expected a number in `{what}`, found `{tok.text}` (initial values are "
+                    "literal numbers)",
+                    tok.location,
+                )
+            else:
+                break
+        self.close_list(closer, what)
+        self.expect_semicolon(f"the `{what}` list")
+        return values
+
+    def open_list(self) -> str | None:
+        for opener, closer in (("{", "}"), ("(", ")")):
+            if self.at(opener):
+                self.advance()
+                return closer
+        return None
+
+    def close_list(self, closer: str | None, what: str) -> None:
+        if closer is None:
+            return
+        if not self.at(closer):
+            raise EnpsSyntaxError(
+                f"expected `{closer}` to close the `{what}` list, found {self.tok.describe()}",
+                self.tok.location,
+            )
+        self.advance()
+
+    def structure(self) -> list[RawTree]:
+        trees: list[RawTree] = []
+        while self.at("["):
+            trees.append(self.tree())
+        if not trees:
+            raise EnpsSyntaxError(
+                f"expected `[` to start the membrane structure, found {self.tok.describe()}",
+                self.tok.location,
+            )
+        self.expect_semicolon("the membrane structure")
+        return trees
+
+    def tree(self) -> RawTree:
+        self.expect("[", "to open a membrane")
+        if self.tok.kind is Kind.NUMBER:
+            raise EnpsSyntaxError(
+                f"membrane labels must be names, found `{self.tok.text}`", self.tok.location
+            )
+        name = self.expect_name("after `[` (the membrane's label)")
+        children: list[RawTree] = []
+        while self.at("["):
+            children.append(self.tree())
+        self.expect("]", f"to close membrane `{name.text}`")
+        if self.tok.kind is Kind.NAME:
+            closing = self.advance()
+            if closing.text != name.text:
+                raise EnpsSyntaxError(
+                    f"`]{closing.text}` closes membrane `{name.text}` (opened at line "
+                    f"{name.location.line})",
+                    closing.location,
+                )
+        return RawTree(name, children)
+
+    # -- membranes -----------------------------------------------------------------------
+    def membrane(self, head: Token, system: RawSystem) -> RawMembrane:
+        if system.h is None:
+            raise EnpsSyntaxError(
+                f"membrane `{head.text}` is defined before `H` lists the membranes", head.location
+            )
+        if head.text not in {t.text for t in system.h}:
+            raise EnpsSyntaxError(
+                f"`{head.text}` is not a membrane listed in H (nor `H` or `structure`)",
+                head.location,
+            )
+        self.expect("{", f"to open membrane `{head.text}`")
+        membrane = RawMembrane(name=head)
+        while not self.at("}"):
+            if self.tok.kind is Kind.END:
+                raise EnpsSyntaxError(f"membrane `{head.text}` is never closed", head.location)
+            self.membrane_statement(membrane)
+        self.advance()
+        if self.at(";"):
+            self.advance()
+        return membrane
+
+    def membrane_statement(self, membrane: RawMembrane) -> None:
+        tok = self.tok
+        if tok.kind is not Kind.NAME or tok.text not in _LIST_KEYWORDS:
+            raise EnpsSyntaxError(
+                f"unexpected {tok.describe()} in membrane `{membrane.name.text}`: expected "
+                "`var`, `E`, `var0`, `E0` or `pr`",
+                tok.location,
+            )
+        self.advance()
+        self.expect("=", f"after `{tok.text}`")
+        if tok.text == "pr":
+            membrane.programs.append(self.program())
+            return
+        attr = {"var": "variables", "E": "enzymes", "var0": "var0", "E0": "e0"}[tok.text]
+        if getattr(membrane, attr) is not None:
+            raise EnpsSyntaxError(
+                f"`{tok.text}` is given twice in membrane `{membrane.name.text}`", tok.location
+            )
+        lst = (self.name_list if tok.text in ("var", "E") else self.value_list)(tok.text)
+        setattr(membrane, attr, lst)
+
+    def program(self) -> RawProgram:
+        open_brace = self.expect("{", "to open the program")
+        start = self.i
+        production, self.i = parse_expression(
+            self.tokens, self.i, frozenset({"->", "["}), self.warnings
+        )
+        if self.tok.kind is Kind.END:
+            raise EnpsSyntaxError("program never reaches `->`", open_brace.location)
+        enzyme = None
+        if self.at("["):
+            self.advance()
+            enzyme = self.expect_name("inside `[ ... -> ]` (the enzyme)")
+            self.expect("->", "after the enzyme (write `[e -> ]`)")
+            self.expect("]", "to close `[e -> ]`")
+        else:
+            self.advance()  # `->`
+        rules = self.distribution()
+        end = self.expect("}", "to close the program")
+        source = " ".join(t.text for t in self.tokens[start : self.i - 1])
+        self.expect_semicolon("the program")
+        del end
+        return RawProgram(production, enzyme, rules, open_brace.location, source)
+
+    def distribution(self) -> list[tuple[int, Token, Token]]:
+        rules: list[tuple[int, Token, Token]] = []
+        while not self.at("}"):
+            if rules and self.at("+"):
+                self.advance()
+            tok = self.tok
+            if tok.kind is Kind.NUMBER:
+                if "." in tok.text:
+                    raise EnpsSyntaxError(
+                        f"repartition coefficient `{tok.text}` must be a whole number",
+                        tok.location,
+                    )
+                coefficient = self.advance()
+            elif self.at("-") or self.at("~"):
+                raise EnpsSyntaxError("repartition coefficients cannot be negative", tok.location)
+            elif tok.kind is Kind.END:
+                raise EnpsSyntaxError("the program is never closed with `}`", tok.location)
+            else:
+                raise EnpsSyntaxError(
+                    f"expected a repartition term `coefficient|variable`, found {tok.describe()}",
+                    tok.location,
+                )
+            self.expect("|", f"after the coefficient `{coefficient.text}`")
+            target = self.expect_name("after `|` (the variable receiving the share)")
+            rules.append((int(coefficient.text), coefficient, target))
+        if not rules:
+            raise EnpsSyntaxError(
+                "empty repartition protocol: the produced value must go somewhere",
+                self.tok.location,
+            )
+        return rules
+
+
+def _number(text: str) -> Number:
+    return float(text) if "." in text else int(text)
+
+
+def parse_tokens(tokens: list[Token]) -> RawSystem:
+    return _Parser(tokens).system()

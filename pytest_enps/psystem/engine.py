@@ -1,0 +1,221 @@
+"""The single-instance engine: PeP's semantics, compiled, with located run-time errors."""
+
+from __future__ import annotations
+
+import math
+import random
+from collections.abc import Iterator
+from types import TracebackType
+from typing import Literal
+
+from pytest_enps.errors import EnpsInputError, EnpsRuntimeError
+from pytest_enps.psystem._codegen import compile_model
+from pytest_enps.psystem._expr import suggest
+from pytest_enps.psystem._interp import active_programs, evaluate
+from pytest_enps.psystem.model import Model, Program
+
+__all__ = ["Engine", "Number", "check_value"]
+
+Number = int | float
+ErrorMode = Literal["raise", "nan"]
+_ERROR_KIND: dict[type[BaseException], str] = {
+    ZeroDivisionError: "division by zero",
+    OverflowError: "overflow",
+    ValueError: "domain error",
+    TypeError: "domain error",
+}
+
+
+def check_value(model: Model, name: str, value: object) -> Number:
+    """``value`` as a number for variable ``name``, or a one-line :class:`EnpsInputError`."""
+    if name not in model:
+        raise EnpsInputError(
+            f"{model.path}: no variable or enzyme `{name}`{suggest(name, model.names)}"
+        )
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise EnpsInputError(f"value for `{name}` must be a number, got {value!r}")
+    if isinstance(value, float) and not math.isfinite(value):
+        raise EnpsInputError(f"value for `{name}` must be finite, got {value!r}")
+    return value
+
+
+class Engine:
+    """One P system instance.
+
+    ``on_error="raise"`` (default): division by zero, overflow and domain errors raise
+    :class:`~pytest_enps.errors.EnpsRuntimeError` naming the membrane, program and step.
+    ``on_error="nan"``: they yield IEEE values (``nan``/``inf``) that propagate, and
+    :attr:`nonfinite` reports, per variable, the first step at which it stopped being finite.
+    Random choices (non-enzymatic membranes with several programs) use
+    ``random.Random(seed).randint`` in PeP's call order, so a seeded PeP run is reproduced.
+    """
+
+    def __init__(self, model: Model, *, seed: int | None = 0, on_error: ErrorMode = "raise"):
+        if on_error not in ("raise", "nan"):
+            raise EnpsInputError(f"on_error must be 'raise' or 'nan', got {on_error!r}")
+        self.model = model
+        self.on_error: ErrorMode = on_error
+        self.seed = seed
+        self._compiled = compile_model(model, on_error)
+        self._slot = {name: i for i, name in enumerate(model.names)}
+        self._random_membranes = any(
+            not m.enzymatic and len(m.programs) > 1 for m in model.membranes
+        )
+        self.nonfinite: dict[str, int] = {}
+        self.reset()
+
+    # -- state ---------------------------------------------------------------------------
+    def reset(self) -> None:
+        """Back to the initial values and step 0, with the random generator re-seeded."""
+        self._values: list[Number] = [self.model.declaration(n).initial for n in self.model.names]
+        self._rng = random.Random(self.seed)
+        self.steps = 0
+        self.nonfinite.clear()
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return self.model.names
+
+    @property
+    def raw(self) -> list[Number]:
+        """The live state list in :attr:`names` order: an unchecked fast path for hot loops."""
+        return self._values
+
+    def slot(self, name: str) -> int:
+        try:
+            return self._slot[name]
+        except KeyError:
+            check_value(self.model, name, 0)
+            raise
+
+    def get(self, name: str) -> Number:
+        return self._values[self.slot(name)]
+
+    def set(self, name: str, value: Number) -> None:
+        self._values[self.slot(name)] = check_value(self.model, name, value)
+
+    __getitem__ = get
+    __setitem__ = set
+
+    def values(self) -> dict[str, Number]:
+        return dict(zip(self.model.names, self._values, strict=True))
+
+    # -- running -------------------------------------------------------------------------
+    def step(self) -> None:
+        self.run(1)
+
+    def run(self, steps: int) -> None:
+        """Advance ``steps`` steps."""
+        if steps < 0:
+            raise EnpsInputError(f"steps must be >= 0, got {steps}")
+        if self.on_error == "nan":
+            for _ in range(steps):
+                self._run_checked(1)
+                self._note_nonfinite()
+            return
+        snapshot = (list(self._values), self._rng.getstate() if self._random_membranes else None)
+        self._run_checked(steps)
+        if not _all_finite(self._values):
+            self._locate_nonfinite(snapshot, steps)
+
+    def trace(self, steps: int) -> Iterator[tuple[int, list[Number]]]:
+        """Yield ``(k, values)`` for k = current step .. current + steps (row 0 included)."""
+        yield self.steps, list(self._values)
+        for _ in range(steps):
+            self.run(1)
+            yield self.steps, list(self._values)
+
+    def _run_checked(self, steps: int) -> None:
+        try:
+            self._compiled.run(self._values, steps, self._rng.randint)
+        except (ArithmeticError, ValueError, TypeError) as error:
+            done, program, frame_values = self._failure_point(error.__traceback__)
+            if frame_values is not None:
+                self._values[:] = frame_values
+            self.steps += done
+            raise self._runtime_error(error, program, self.steps + 1) from None
+        self.steps += steps
+
+    def _failure_point(
+        self, tb: TracebackType | None
+    ) -> tuple[int, Program | None, list[Number] | None]:
+        while tb is not None:
+            frame = tb.tb_frame
+            if frame.f_code.co_filename == self._compiled.code_name:
+                program = self._compiled.line_programs.get(tb.tb_lineno)
+                local = frame.f_locals
+                done = int(local.get("_i", 0))
+                values = [local.get(f"v{i}", 0) for i in range(len(self._values))]
+                return done, program, values
+            tb = tb.tb_next
+        return 0, None, None
+
+    def _runtime_error(
+        self, error: BaseException, program: Program | None, step: int
+    ) -> EnpsRuntimeError:
+        kind = _ERROR_KIND.get(type(error), type(error).__name__)
+        if isinstance(error, OverflowError) or "too large" in str(error):
+            kind = "overflow"
+        where = f"{program.location}: " if program else f"{self.model.path}: "
+        what = f" in {program.label} `{program.source}`" if program else ""
+        return EnpsRuntimeError(f"{where}{kind}{what} at step {step} ({error})")
+
+    def _locate_nonfinite(self, snapshot: tuple[list[Number], object], steps: int) -> None:
+        """Replay the steps just run, one at a time, to name the first non-finite result."""
+        values, rng_state = snapshot
+        self._values[:] = values
+        self.steps -= steps
+        if rng_state is not None:
+            self._rng.setstate(rng_state)  # type: ignore[arg-type]
+        for _ in range(steps):
+            before = list(self._values)
+            rng_before = self._rng.getstate() if self._random_membranes else None
+            self._run_checked(1)
+            if _all_finite(self._values):
+                continue
+            culprit = self._first_nonfinite_program(before, rng_before)
+            bad = next(
+                n for n, v in zip(self.model.names, self._values, strict=True) if not _finite(v)
+            )
+            self._values[:] = before
+            self.steps -= 1
+            if culprit is not None:
+                raise EnpsRuntimeError(
+                    f"{culprit.location}: overflow in {culprit.label} `{culprit.source}` at "
+                    f"step {self.steps + 1} (the result is not finite)"
+                )
+            raise EnpsRuntimeError(
+                f"{self.model.path}: overflow at step {self.steps + 1}: `{bad}` is no longer finite"
+            )
+
+    def _first_nonfinite_program(self, before: list[Number], rng_state: object) -> Program | None:
+        env = dict(zip(self.model.names, before, strict=True))
+        rng = random.Random()
+        if rng_state is not None:
+            rng.setstate(rng_state)  # type: ignore[arg-type]
+        for program in active_programs(self.model, env, rng):
+            if not _finite(evaluate(program.production, env)):
+                return program
+        return None
+
+    def _note_nonfinite(self) -> None:
+        if _all_finite(self._values):
+            return
+        for name, value in zip(self.model.names, self._values, strict=True):
+            if not _finite(value) and name not in self.nonfinite:
+                self.nonfinite[name] = self.steps
+
+
+def _finite(value: Number) -> bool:
+    return not isinstance(value, float) or math.isfinite(value)
+
+
+def _all_finite(values: list[Number]) -> bool:
+    try:
+        # One C-level pass; inf or nan anywhere makes the sum non-finite.  A sum that only
+        # overflows falls through to the exact check.
+        if math.isfinite(sum(values)):
+            return True
+    except OverflowError:
+        pass
+    return all(_finite(v) for v in values)

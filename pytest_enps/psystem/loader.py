@@ -1,0 +1,59 @@
+"""Reading ``.pep`` files: bytes → text → tokens → raw statements → checked model."""
+
+from __future__ import annotations
+
+import hashlib
+from pathlib import Path
+
+from pytest_enps.errors import EnpsFileNotFoundError, EnpsModelError, EnpsSyntaxError, Location
+from pytest_enps.psystem._build import build_model
+from pytest_enps.psystem._lexer import tokenize
+from pytest_enps.psystem._parser import parse_tokens
+from pytest_enps.psystem.model import Model
+
+__all__ = ["load", "loads"]
+
+
+def load(path: str | Path, *, strict: bool = False) -> Model:
+    """Read and check the ``.pep`` file at ``path``.
+
+    Raises :class:`~pytest_enps.errors.EnpsSyntaxError` or
+    :class:`~pytest_enps.errors.EnpsModelError` naming ``file:line:column``, or
+    :class:`~pytest_enps.errors.EnpsFileNotFoundError`.  With ``strict``, warnings are errors.
+    """
+    path = Path(path)
+    try:
+        data = path.read_bytes()
+    except FileNotFoundError:
+        raise EnpsFileNotFoundError(str(path)) from None
+    except IsADirectoryError:
+        raise EnpsFileNotFoundError(str(path), "is a directory, not a .pep file") from None
+    except OSError as error:
+        raise EnpsFileNotFoundError(str(path), error.strerror or "cannot be read") from None
+    return loads(data, file=str(path), strict=strict)
+
+
+def loads(source: str | bytes, *, file: str = "<string>", strict: bool = False) -> Model:
+    """Parse and check ``.pep`` source text (or UTF-8 bytes)."""
+    data = source.encode() if isinstance(source, str) else source
+    text = _decode(data, file)
+    raw = parse_tokens(tokenize(text, file))
+    model = build_model(raw, file, hashlib.sha256(data).hexdigest()[:12])
+    if strict and model.warnings:
+        first = model.warnings[0]
+        raise EnpsModelError(f"{first.message} (an error under --strict)", first.location)
+    return model
+
+
+def _decode(data: bytes, file: str) -> str:
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as error:
+        before = data[: error.start]
+        line = before.count(b"\n") + 1
+        column = len(before) - (before.rfind(b"\n") + 1) + 1
+        raise EnpsSyntaxError(
+            f"not UTF-8: byte 0x{data[error.start]:02x} cannot be decoded",
+            Location(file, line, column),
+        ) from None
+    return text.removeprefix("\ufeff")
