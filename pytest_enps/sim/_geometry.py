@@ -175,10 +175,9 @@ class Grid:
         offsets = np.arange(-span, span + 1)
         cx0 = np.floor((pax - x0) / h).astype(np.intp)
         cy0 = np.floor((pay - y0) / h).astype(np.intp)
-        cx = (cx0[:, None, None] + offsets[None, :, None]).reshape(len(owner), -1)
-        cy = (cy0[:, None, None] + offsets[None, None, :]).reshape(len(owner), -1)
-        cx = np.broadcast_to(cx, (len(owner), len(offsets) ** 2)) if n else cx
-        cy = np.broadcast_to(cy, cx.shape) if n else cy
+        off_x, off_y = (a.ravel() for a in np.meshgrid(offsets, offsets, indexing="ij"))
+        cx = cx0[:, None] + off_x[None, :]
+        cy = cy0[:, None] + off_y[None, :]
         centre_x = x0 + (cx + 0.5) * h
         centre_y = y0 + (cy + 0.5) * h
         _, d2 = _project(

@@ -1,0 +1,305 @@
+"""Algorithm 1 of the paper, one episode: sense, write the inputs, one ENPS step, read lw/rw,
+drive the motors; and the oracle that ends the run.
+
+This is the single-robot path, written in scalar Python around the engine's compiled step for
+speed; :mod:`pytest_enps.sim.batch` is its vectorised twin and must compute the same floats.
+"""
+
+from __future__ import annotations
+
+import importlib
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Protocol
+
+import numpy as np
+
+from pytest_enps.errors import EnpsInputError
+from pytest_enps.robot.kinematics import arc_step, check_time_step
+from pytest_enps.sim._geometry import Spine, track
+from pytest_enps.sim.bindings import Binding
+from pytest_enps.sim.run import Run
+from pytest_enps.sim.world import World
+
+__all__ = [
+    "Controller",
+    "Limits",
+    "drive",
+    "finish_run",
+    "invalid_run",
+    "make_world",
+    "noise_block",
+    "start_segment",
+]
+
+NOISE_BLOCK = 256
+"""Noise is drawn in blocks of this many steps × 8 sensors, identically in single and batch."""
+
+
+class Controller(Protocol):
+    """What an episode needs from a P-system instance (``pytest_enps.psystem.Engine`` fits)."""
+
+    def get(self, name: str) -> float: ...
+    def set(self, name: str, value: float) -> None: ...
+    def step(self) -> None: ...
+
+
+@dataclass(frozen=True, slots=True)
+class Limits:
+    """The oracle's parameters.  The defaults are the calibrated ones (epuck.md §4.4)."""
+
+    oob_tolerance: float = 0.0  # fraction of the footprint allowed outside; 0: touching fails
+    stuck_time: float = 60.0  # s of simulated time without progress → FAIL "stuck"
+    stuck_distance: float = 0.01  # m of progress that counts as progress
+    seconds_per_metre: float = 150.0  # time limit: 3× the authors' cruise (0.02 m/s, 50 s/m)
+    min_time_limit: float = 60.0
+    noise: bool = True
+    record_variables: bool = False
+    window: int = 3  # spine segments searched either side of the last one, per step
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= self.oob_tolerance < 1.0:
+            raise EnpsInputError(f"OOB tolerance must be in [0, 1), got {self.oob_tolerance}")
+
+    def time_limit(self, length: float) -> float:
+        return max(self.min_time_limit, self.seconds_per_metre * length)
+
+
+def noise_block(rng: np.random.Generator | None) -> np.ndarray | None:
+    return None if rng is None else rng.standard_normal((NOISE_BLOCK, 8))
+
+
+def start_segment(spine: Spine, x: float, y: float) -> int:
+    """The spine segment nearest to (x, y), searching the whole spine."""
+    wx = x - spine.ax
+    wy = y - spine.ay
+    u = np.clip((wx * spine.ex + wy * spine.ey) / spine.ee, 0.0, 1.0)
+    return int(np.argmin((wx - u * spine.ex) ** 2 + (wy - u * spine.ey) ** 2))
+
+
+def make_world(road: Any, **world_options: Any) -> World | str:
+    """A :class:`World` for a road or world; for a road that fails validation, the reason."""
+    if isinstance(road, World):
+        return road
+    try:
+        validate = importlib.import_module("pytest_enps.roads").validate
+    except (ImportError, AttributeError):  # pragma: no cover - roads not merged yet
+        validate = None
+    if validate is not None and not hasattr(road, "exterior"):
+        verdict = validate(road)
+        if not verdict.valid:
+            return str(verdict.reason)
+    return World.from_road(road, **world_options)
+
+
+def _engine(controller: Any, seed: int) -> Any:
+    if isinstance(controller, str | Path):
+        from pytest_enps.psystem import load
+
+        controller = load(controller)
+    if hasattr(controller, "step"):
+        return controller
+    from pytest_enps.psystem.engine import Engine
+
+    return Engine(controller, seed=seed, on_error="nan")
+
+
+def _prepare(engine: Any, binding: Binding) -> None:
+    variables = getattr(engine, "model", engine)
+    names = tuple(getattr(variables, "variable_names", ()))
+    enzymes = tuple(getattr(variables, "enzyme_names", ()))
+    if names or enzymes:
+        binding.check(names, enzymes, str(getattr(variables, "path", "the model")))
+    for name, value in binding.constants.items():
+        engine.set(name, value)
+    for name in binding.enzymes_to_set(enzymes):
+        engine.set(name, binding.enzyme_value)
+
+
+def invalid_run(reason: str, seed: int) -> Run:
+    empty = np.zeros((0, 8))
+    return Run(
+        "INVALID", reason, 0.0, 0.0, 0.0, 0.0, 0, 0.0, 0.0, 0.0, 0.0, seed,
+        np.zeros((0, 3)), np.zeros((0, 2)), np.zeros(0), np.zeros(0), empty, np.zeros((0, 2)),
+    )  # fmt: skip
+
+
+def drive(
+    road: Any,
+    controller: Any,
+    *,
+    binding: Binding | None = None,
+    seed: int = 0,
+    limits: Limits | None = None,
+    **world_options: Any,
+) -> Run:
+    """Run one episode of ``controller`` (a Model, a ``.pep`` path or an engine) on ``road``
+    (a Road or a :class:`World`) and judge it."""
+    limits = limits or Limits()
+    binding = binding or Binding()
+    world = make_world(road, **world_options)
+    if isinstance(world, str):
+        return invalid_run(world, seed)
+    robot = world.robot
+    dt = robot.time_step
+    check_time_step(robot, dt)
+    engine = _engine(controller, seed)
+    _prepare(engine, binding)
+    rng = np.random.default_rng(seed) if limits.noise else None
+
+    spine = world.spine
+    length = spine.length
+    r = robot.body_radius
+    vmax = robot.max_wheel_speed
+    half_width = world.width / 2
+    tolerance = limits.oob_tolerance
+    goal = length - 2.0 * r
+    max_steps = math.ceil(limits.time_limit(length) / dt - 1e-9)
+    stuck_steps = math.ceil(limits.stuck_time / dt - 1e-9)
+    has_obstacles = bool(world.obstacles)
+    is_border = world.segments.is_border
+
+    raw: Any = getattr(engine, "raw", None)
+    fast = isinstance(raw, list) and hasattr(engine, "slot")
+    inputs = binding.input_names
+    if fast:
+        in_slots = [engine.slot(n) for n in inputs]
+        left_slot, right_slot = engine.slot(binding.left), engine.slot(binding.right)
+    names = tuple(getattr(engine, "names", ()))
+
+    x, y, c, s = world.start_pose()
+    seg = start_segment(spine, x, y)
+    seg, prog, lat = track(spine, seg, x, y, limits.window)
+    idx = world.candidates(x, y)
+    trace = [(x, y, c, s, lat, 0.0)]
+    readings_log: list[np.ndarray] = []
+    wheels_log: list[tuple[float, float]] = []
+    variables_log: list[list[float]] = []
+    min_clear = half_width - abs(lat) - r
+    best, best_step = prog, 0
+    outcome, description = "FAIL", ""
+    noise = noise_block(rng)
+    k = 0
+    while True:
+        row = None if noise is None else noise[k % NOISE_BLOCK]
+        readings = world.sense(x, y, c, s, row, idx)
+        values = binding.convert(readings).tolist()
+        if fast:
+            for slot, value in zip(in_slots, values, strict=True):
+                raw[slot] = value
+            engine.step()
+            left, right = raw[left_slot], raw[right_slot]
+        else:
+            for name, value in zip(inputs, values, strict=True):
+                engine.set(name, value)
+            engine.step()
+            left, right = engine.get(binding.left), engine.get(binding.right)
+        k += 1
+        if limits.record_variables:
+            variables_log.append(list(raw) if fast else [engine.get(n) for n in names])
+        readings_log.append(readings)
+        bad = [(n, v) for n, v in ((binding.left, left), (binding.right, right)) if not _finite(v)]
+        if bad:
+            wheels_log.append((math.nan, math.nan))
+            trace.append((x, y, c, s, lat, 0.0))
+            outcome = "ERROR"
+            description = f"non-finite speed {bad[0][0]} = {bad[0][1]} at step {k}"
+            break
+        left = min(max(float(left), -vmax), vmax)
+        right = min(max(float(right), -vmax), vmax)
+        wheels_log.append((left, right))
+        x, y, c, s = arc_step(x, y, c, s, left, right, dt, robot)
+        seg, prog, lat = track(spine, seg, x, y, limits.window)
+        idx = world.candidates(x, y)
+        # Exact distance to the borders near the robot; far from them, the spine offset suffices.
+        near = len(idx) > 0
+        clearance = world.border_distance(x, y, idx) - r if near else half_width - abs(lat) - r
+        frac = 0.0
+        if clearance < 0.0:
+            frac = max(world.oob_fraction(x, y), 1e-12)
+        trace.append((x, y, c, s, lat, frac))
+        min_clear = min(min_clear, clearance)
+        if frac > tolerance:
+            description = f"drove off the road at {_percent(prog, length)}"
+            break
+        if has_obstacles and len(idx) and not bool(np.all(is_border[idx])) and world.collides(x, y):
+            description = f"collision with an obstacle at {_percent(prog, length)}"
+            break
+        if prog >= goal:
+            outcome, description = "PASS", "reached the end of the road"
+            break
+        if prog > best + limits.stuck_distance:
+            best, best_step = prog, k
+        elif k - best_step >= stuck_steps:
+            description = (
+                f"stuck at {_percent(prog, length)}: no progress for {limits.stuck_time:g} s"
+            )
+            break
+        if k >= max_steps:
+            description = f"timeout at {_percent(prog, length)} after {k * dt:g} s"
+            break
+        if noise is not None and k % NOISE_BLOCK == 0:
+            noise = noise_block(rng)
+
+    return finish_run(
+        world, np.array(trace, dtype=np.float64), readings_log, wheels_log, outcome, description,
+        prog, min_clear, seed, names, variables_log if limits.record_variables else None,
+    )  # fmt: skip
+
+
+def _finite(value: float) -> bool:
+    return math.isfinite(value)
+
+
+def finish_run(
+    world: World,
+    table: np.ndarray,
+    readings: list[np.ndarray] | np.ndarray,
+    wheels: list[tuple[float, float]] | np.ndarray,
+    outcome: str,
+    description: str,
+    prog: float,
+    min_clear: float,
+    seed: int,
+    names: tuple[str, ...],
+    variables: list[list[float]] | np.ndarray | None,
+) -> Run:
+    """Assemble a :class:`Run` from the per-pose trace (rows x, y, cos, sin, lateral, oob)."""
+    robot = world.robot
+    dt = robot.time_step
+    length = world.spine.length
+    x, y, c, s, lat, oob = table.T
+    steps = len(table) - 1
+    return Run(
+        outcome=outcome,
+        description=description,
+        progress=min(max(prog / length, 0.0), 1.0),
+        max_oob=float(np.max(oob)),
+        min_clearance=float(min_clear),
+        max_lateral=float(np.max(np.abs(lat))),
+        steps=steps,
+        sim_time=steps * dt,
+        road_length=length,
+        road_width=world.width,
+        time_step=dt,
+        seed=seed,
+        poses=np.column_stack([x, y, np.arctan2(s, c)]),
+        gps=np.column_stack([x + robot.gps_offset * c, y + robot.gps_offset * s]),
+        lateral=lat.copy(),
+        oob=oob.copy(),
+        sensors=np.array(readings, dtype=np.float64).reshape(-1, 8),
+        wheels=np.array(wheels, dtype=np.float64).reshape(-1, 2),
+        variables=None if variables is None else _variables(names, variables),
+    )
+
+
+def _percent(progress: float, length: float) -> str:
+    return f"{100.0 * min(max(progress / length, 0.0), 1.0):.0f} %"
+
+
+def _variables(
+    names: tuple[str, ...], log: list[list[float]] | np.ndarray
+) -> dict[str, np.ndarray]:
+    table = np.array(log, dtype=np.float64).reshape(-1, len(names))
+    return {name: table[:, i] for i, name in enumerate(names)}
