@@ -1,8 +1,8 @@
 """The ``enps`` command.  Thin: each subcommand parses arguments and calls one package.
 
 Subcommands live in their own modules (``pytest_enps/cli/<name>.py``), each exposing
-``register(subparsers)``; every such module in this package is registered, in name order.  Every error the package raises
-on purpose becomes one line on stderr and exit status 2.
+``register(subparsers)``; every such module in this package is registered, in name order.
+Every error the package raises on purpose becomes one line on stderr and exit status 2.
 """
 
 from __future__ import annotations
