@@ -1,0 +1,122 @@
+"""The SBST validity rules: competition messages, order, scaling and the fixed bugs."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pytest_enps.roads import EPUCK, SBST, AmbieGenGenome, Road, validate
+from pytest_enps.roads.validity import (
+    NOT_ENOUGH_POINTS,
+    NOT_INSIDE_MAP,
+    NOT_LONG_ENOUGH,
+    SELF_INTERSECTING,
+    TOO_MANY_POINTS,
+    TOO_SHARP,
+)
+
+from .conftest import arc
+
+
+def reason(points: object, preset: object = SBST) -> str | None:
+    return validate(Road.from_points(points, preset)).reason  # type: ignore[arg-type]
+
+
+def test_samples_get_the_competitions_verdicts(shared_dir: Path) -> None:
+    files = sorted((shared_dir / "reference/roads/sbst").glob("cps-tool-competition__*test.*.json"))
+    assert len(files) == 7
+    for file in files:
+        document = json.loads(file.read_text())
+        road = Road.from_points(document["road_points"], SBST)
+        expected = document["validation_message"] or None
+        assert validate(road).reason == expected, file.name
+        np.testing.assert_array_equal(road.spine_points, document["interpolated_points"])
+
+
+def test_sample_messages(shared_dir: Path) -> None:
+    folder = shared_dir / "reference/roads/sbst"
+    sharp = json.loads(
+        (folder / "cps-tool-competition__sample_test_generators_data__test.0001.json").read_text()
+    )
+    crossing = json.loads(
+        (folder / "cps-tool-competition__sample_test_generators_data__test.0004.json").read_text()
+    )
+    assert reason(sharp["road_points"]) == TOO_SHARP
+    assert reason(crossing["road_points"]) == SELF_INTERSECTING
+
+
+def test_point_counts() -> None:
+    assert reason([(50.0, 50.0)]) == NOT_ENOUGH_POINTS
+    many = [(50.0 + 0.2 * i, 50.0) for i in range(501)]
+    assert reason(many) == TOO_MANY_POINTS
+    assert reason(many[:500]) is None
+
+
+def test_map_boundary_uses_the_whole_polygon() -> None:
+    assert reason([(3.0, 50.0), (3.0, 100.0)]) == NOT_INSIDE_MAP
+    assert reason([(4.5, 50.0), (4.5, 100.0)]) is None
+
+
+def test_a_road_wholly_outside_the_map_is_invalid() -> None:
+    # upstream's is_inside_map precedence bug reports this road valid
+    assert reason([(250.0, 250.0), (300.0, 300.0)]) == NOT_INSIDE_MAP
+
+
+def test_minimum_length() -> None:
+    assert reason([(50.0, 50.0), (60.0, 50.0)]) == NOT_LONG_ENOUGH
+    assert reason([(50.0, 50.0), (71.0, 50.0)]) is None
+
+
+def test_turn_radius_limit_is_about_fourteen_point_three_three() -> None:
+    assert reason(arc(14.3)) == TOO_SHARP
+    assert reason(arc(14.5)) is None
+    assert reason([(50.0, 50.0), (150.0, 50.0)]) is None  # straight: radius 0, never too sharp
+
+
+def test_guidelines_sample_is_too_sharp() -> None:
+    points = [(10, 20), (30, 20), (40, 30), (50, 40), (150, 100), (30, 180)]
+    assert reason(points) == TOO_SHARP
+
+
+def test_first_failure_wins() -> None:
+    # outside the map and too short: the map rule comes first
+    assert reason([(-5.0, -5.0), (-1.0, -1.0)]) == NOT_INSIDE_MAP
+    # a tight loop is self-intersecting before it is too sharp
+    loop = arc(10.0, 400.0)
+    assert reason(loop) == SELF_INTERSECTING
+
+
+def test_epuck_preset_scales_every_threshold() -> None:
+    scale = EPUCK.scale
+    assert reason(arc(14.3) * scale, EPUCK) == TOO_SHARP
+    assert reason(arc(14.6) * scale, EPUCK) is None
+    assert reason(np.array([(50.0, 50.0), (60.0, 50.0)]) * scale, EPUCK) == NOT_LONG_ENOUGH
+    assert reason(np.array([(250.0, 250.0), (300.0, 300.0)]) * scale, EPUCK) == NOT_INSIDE_MAP
+
+
+def test_radius_tolerance_accepts_roads_at_the_limit() -> None:
+    # the B-spline cuts corners by ~0.1 %, so an arc just over the limit measures just under it
+    at_limit = arc(SBST.min_radius * 1.0005) * EPUCK.scale
+    assert reason(at_limit, EPUCK) is None
+    assert reason(at_limit, dataclasses.replace(EPUCK, radius_rtol=0.0)) == TOO_SHARP
+    assert reason(arc(SBST.min_radius * 0.99) * EPUCK.scale, EPUCK) == TOO_SHARP
+
+
+@pytest.mark.parametrize("angle", [10, 45, 80])
+def test_ambiegen_turns_are_valid_in_both_presets(angle: int) -> None:
+    genome = AmbieGenGenome.from_lists(
+        [[0, 20, 0], [2, 0, angle], [0, 10, 0], [1, 0, angle], [0, 20, 0]]
+    )
+    for preset in (EPUCK, SBST):
+        assert validate(genome.decode(preset)).valid, preset.name
+
+
+def test_validity_string_and_bool() -> None:
+    verdict = validate(Road.from_points([(50.0, 50.0)], SBST))
+    assert not verdict
+    assert str(verdict) == f"INVALID: {NOT_ENOUGH_POINTS}"
+    assert str(validate(Road.from_points([(50.0, 50.0), (150.0, 50.0)], SBST))) == "VALID"
