@@ -1,0 +1,130 @@
+"""AmbieGen's state genome: a list of ``[type, length, angle]`` moves of a 10-unit vector.
+
+Decoding follows ``ambiegen/utils/car_road.py::Map`` (AmbieGen-tool): the vector starts across the
+map centre; a straight translates it forward by ``length``; a turn rotates it by ``angle`` degrees
+about a centre ``turn_radius`` beyond its near end (so the road point, the vector's midpoint, moves
+on a circle of ``turn_radius + width/2``); each move appends the midpoint.  The first move heads
+towards −y, except a first left turn, which heads towards +y (as upstream).  Decoding stops before
+the first move that would put an end of the vector outside ``(margin, map − margin)``, and the
+genome is truncated to the executed moves.  Unlike upstream, the last executed move's point is
+kept (upstream always drops the last point, so its last move never counts).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, replace
+from enum import IntEnum
+
+import numpy as np
+
+from pytest_enps.errors import EnpsRoadError
+from pytest_enps.roads.genome_points import road_from_unit_points
+from pytest_enps.roads.preset import EPUCK, Preset
+from pytest_enps.roads.road import Road
+from pytest_enps.roads.spline import FloatArray
+
+__all__ = ["AmbieGenGenome", "Move", "State"]
+
+UNIT_MAP_SIZE = 200.0
+
+
+class Move(IntEnum):
+    """AmbieGen's state types."""
+
+    STRAIGHT = 0
+    RIGHT = 1
+    LEFT = 2
+
+
+@dataclass(frozen=True, slots=True)
+class State:
+    """One gene: a straight of ``length`` units, or a turn of ``angle`` degrees."""
+
+    move: Move
+    length: float = 0.0
+    angle: float = 0.0
+
+    def as_list(self) -> list[float]:
+        """AmbieGen's ``[type, length, angle]``."""
+        return [int(self.move), self.length, self.angle]
+
+
+@dataclass(frozen=True, slots=True)
+class AmbieGenGenome:
+    """A sequence of AmbieGen states plus the decoder's geometry (AmbieGen units)."""
+
+    states: tuple[State, ...]
+    turn_radius: float = 15.0
+    vector_width: float = 10.0
+    margin: float = 4.0
+    map_size: float = UNIT_MAP_SIZE
+
+    @classmethod
+    def from_lists(cls, genes: Iterable[Sequence[float]]) -> AmbieGenGenome:
+        """From AmbieGen's own ``[[type, length, angle], ...]`` lists."""
+        states = []
+        for index, gene in enumerate(genes):
+            if len(gene) != 3 or int(gene[0]) not in (0, 1, 2):
+                raise EnpsRoadError(f"AmbieGen gene {index} must be [0|1|2, length, angle]: {gene}")
+            states.append(State(Move(int(gene[0])), float(gene[1]), float(gene[2])))
+        return cls(tuple(states))
+
+    def as_lists(self) -> list[list[float]]:
+        """AmbieGen's ``[[type, length, angle], ...]``."""
+        return [state.as_list() for state in self.states]
+
+    @property
+    def total_turning(self) -> float:
+        """Sum of the turn angles, degrees."""
+        return float(sum(state.angle for state in self.states if state.move is not Move.STRAIGHT))
+
+    def _inside(self, centre: FloatArray, heading: float) -> bool:
+        normal = _direction(heading + math.pi / 2) * (self.vector_width / 2)
+        ends = np.array([centre + normal, centre - normal])
+        low, high = self.margin, self.map_size - self.margin
+        return bool(np.all((ends > low) & (ends < high)))
+
+    def unit_points(self) -> tuple[FloatArray, AmbieGenGenome]:
+        """The road points in AmbieGen units, and the genome truncated to the executed moves."""
+        centre = np.array([self.map_size / 2, self.map_size / 2])
+        first = self.states[0].move if self.states else Move.STRAIGHT
+        heading = math.pi / 2 if first is Move.LEFT else -math.pi / 2
+        points = [centre]
+        path_radius = self.turn_radius + self.vector_width / 2
+        for state in self.states:
+            if state.move is Move.STRAIGHT:
+                new_heading = heading
+                new_centre = centre + state.length * np.array(
+                    [math.cos(heading), math.sin(heading)]
+                )
+            else:
+                side = 1.0 if state.move is Move.LEFT else -1.0
+                pivot = centre + side * path_radius * np.array(
+                    [-math.sin(heading), math.cos(heading)]
+                )
+                turn = side * math.radians(state.angle)
+                rotation = np.array(
+                    [[math.cos(turn), -math.sin(turn)], [math.sin(turn), math.cos(turn)]]
+                )
+                new_centre = pivot + rotation @ (centre - pivot)
+                new_heading = heading + turn
+            if not self._inside(new_centre, new_heading):
+                break
+            centre, heading = new_centre, new_heading
+            points.append(centre)
+        executed = len(points) - 1
+        truncated = (
+            self if executed == len(self.states) else replace(self, states=self.states[:executed])
+        )
+        return np.array(points), truncated
+
+    def decode(self, preset: Preset = EPUCK) -> Road:
+        """The road of this genome in ``preset``; ``road.genome`` is the truncated genome."""
+        points, truncated = self.unit_points()
+        return road_from_unit_points(points, preset, truncated)
+
+
+def _direction(heading: float) -> FloatArray:
+    return np.array([math.cos(heading), math.sin(heading)])
