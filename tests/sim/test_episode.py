@@ -1,0 +1,103 @@
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import pytest
+
+from pytest_enps.sim import Limits, Obstacle, World, drive
+from pytest_enps.sim.run import EXECUTION_DATA_FIELDS
+from pytest_enps.sim.shapes import straight_spine, world_from_spine
+from tests.sim.conftest import Constant
+
+
+def test_both_models_pass_a_straight_road(straight: World, m1: Path, m2: Path) -> None:
+    for model in (m1, m2):
+        run = drive(straight, model, seed=3)
+        assert run.outcome == "PASS", run
+        assert run.progress == pytest.approx(1 - 0.074, abs=0.002)
+        assert run.max_oob == 0.0
+        assert run.max_lateral < 1e-9
+
+
+def test_model_1_leaves_a_tight_bend_model_2_keeps_it(bend: World, m1: Path, m2: Path) -> None:
+    one = drive(bend, m1, seed=0)
+    assert one.outcome == "FAIL"
+    assert one.description.startswith("drove off the road at ")
+    assert one.max_oob > 0.0 and one.min_clearance < 0.0
+    two = drive(bend, m2, seed=0)
+    assert two.outcome == "PASS", two
+    assert two.min_clearance > 0.0
+
+
+def test_run_records_and_serialises(bend: World, m2: Path, tmp_path: Path) -> None:
+    run = drive(bend, m2, seed=1, limits=Limits(record_variables=True))
+    assert run.poses.shape == (run.steps + 1, 3)
+    assert run.gps.shape == (run.steps + 1, 2)
+    assert run.sensors.shape == (run.steps, 8)
+    assert run.wheels.shape == (run.steps, 2)
+    assert run.variables is not None and len(run.variables["lw"]) == run.steps
+    assert run.sim_time == pytest.approx(run.steps * 0.032)
+    # GPS sits 9.5 mm behind the axle centre
+    dx, dy = run.poses[5, :2] - run.gps[5]
+    assert math.hypot(dx, dy) == pytest.approx(0.0095)
+    data = json.loads(run.to_json(tmp_path / "run.json"))
+    for key in ("outcome", "description", "progress", "max_oob", "steps", "sim_time"):
+        assert key in data
+    assert len(data["trajectory"]) == run.steps + 1
+    assert data["trajectory_columns"] == ["t", "x", "y", "theta", "gps_x", "gps_y"]
+    records = run.execution_data()
+    assert len(records) == run.steps + 1 and len(records[0]) == len(EXECUTION_DATA_FIELDS)
+
+
+def test_same_seed_same_run_and_noise_can_be_switched_off(bend: World, m2: Path) -> None:
+    a, b = drive(bend, m2, seed=7), drive(bend, m2, seed=7)
+    assert (a.poses == b.poses).all()
+    quiet = drive(bend, m2, seed=7, limits=Limits(noise=False))
+    assert set(quiet.sensors[:20].ravel()) == {67.19}
+
+
+def test_non_finite_speed_is_an_error_naming_variable_and_step(straight: World) -> None:
+    run = drive(straight, Constant(math.nan, 1.0))
+    assert run.outcome == "ERROR"
+    assert run.description == "non-finite speed lw = nan at step 1"
+
+
+def test_standing_still_is_stuck(straight: World) -> None:
+    run = drive(straight, Constant(0.0, 0.0))
+    assert run.outcome == "FAIL"
+    assert run.description == "stuck at 4 %: no progress for 60 s"
+    assert run.sim_time == pytest.approx(60.0, abs=0.04)
+
+
+def test_slow_progress_times_out(straight: World) -> None:
+    run = drive(straight, Constant(1.0, 1.0), limits=Limits(seconds_per_metre=10, min_time_limit=0))
+    assert run.outcome == "FAIL" and run.description.startswith("timeout at ")
+    assert run.sim_time == pytest.approx(10 * straight.spine.length, abs=0.04)
+
+
+def test_wheel_speeds_are_clamped(straight: World) -> None:
+    run = drive(straight, Constant(100.0, 100.0))
+    assert run.outcome == "PASS"
+    assert run.wheels.max() == 6.28
+
+
+def test_collision_with_an_obstacle_ends_the_run() -> None:
+    world = world_from_spine(straight_spine(1.0), obstacles=[Obstacle(0.5, 0.0, 0.01, 0.1)])
+    run = drive(world, Constant(2.0, 2.0))
+    assert run.outcome == "FAIL"
+    assert run.description.startswith("collision with an obstacle at ")
+    assert run.poses[-1, 0] == pytest.approx(0.5 - 0.005 - 0.037, abs=0.002)
+
+
+def test_oob_tolerance_lets_the_body_overhang(straight: World) -> None:
+    veer = Constant(1.0, 1.05)  # drifts left
+    strict = drive(straight, veer)
+    loose = drive(straight, veer, limits=Limits(oob_tolerance=0.5))
+    assert strict.outcome == loose.outcome == "FAIL"
+    assert strict.max_oob < 0.05
+    assert 0.5 < loose.max_oob < 0.6
+    assert loose.steps > strict.steps
+    with pytest.raises(ValueError, match="OOB tolerance"):
+        Limits(oob_tolerance=1.5)
