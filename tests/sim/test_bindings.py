@@ -13,7 +13,8 @@ from pytest_enps.sim.bindings import AUTHORS_WEIGHTS
 
 def test_default_binding_is_the_authors() -> None:
     binding = Binding()
-    assert binding.sensors[0] == ("s1", "ps7") and binding.sensors[3] == ("s4", "ps0")
+    assert binding.sensors[0] == ("s1", "ps7")
+    assert binding.sensors[3] == ("s4", "ps0")
     assert list(binding.sensor_columns) == [7, 6, 5, 0, 1, 2]
     readings = np.full(8, 67.19)
     readings[7] = 150.0
@@ -46,8 +47,10 @@ def test_toml_binding(tmp_path: Path) -> None:
     assert binding.sensors == (("front", "ps0"),)
     assert binding.conversion == "proximity"
     assert (binding.left, binding.right) == ("L", "R")
-    assert binding.constants["cruiseSpeed"] == 2.0 and binding.constants["gain"] == 3.0
-    assert binding.enzyme_value == 50.0 and binding.excluded_enzymes == frozenset()
+    assert binding.constants["cruiseSpeed"] == 2.0
+    assert binding.constants["gain"] == 3.0
+    assert binding.enzyme_value == 50.0
+    assert binding.excluded_enzymes == frozenset()
 
 
 @pytest.mark.parametrize(

@@ -25,7 +25,8 @@ def test_model_1_leaves_a_tight_bend_model_2_keeps_it(bend: World, m1: Path, m2:
     one = drive(bend, m1, seed=0)
     assert one.outcome == "FAIL"
     assert one.description.startswith("drove off the road at ")
-    assert one.max_oob > 0.0 and one.min_clearance < 0.0
+    assert one.max_oob > 0.0
+    assert one.min_clearance < 0.0
     two = drive(bend, m2, seed=0)
     assert two.outcome == "PASS", two
     assert two.min_clearance > 0.0
@@ -37,7 +38,8 @@ def test_run_records_and_serialises(bend: World, m2: Path, tmp_path: Path) -> No
     assert run.gps.shape == (run.steps + 1, 2)
     assert run.sensors.shape == (run.steps, 8)
     assert run.wheels.shape == (run.steps, 2)
-    assert run.variables is not None and len(run.variables["lw"]) == run.steps
+    assert run.variables is not None
+    assert len(run.variables["lw"]) == run.steps
     assert run.sim_time == pytest.approx(run.steps * 0.032)
     # GPS sits 9.5 mm behind the axle centre
     dx, dy = run.poses[5, :2] - run.gps[5]
@@ -48,7 +50,8 @@ def test_run_records_and_serialises(bend: World, m2: Path, tmp_path: Path) -> No
     assert len(data["trajectory"]) == run.steps + 1
     assert data["trajectory_columns"] == ["t", "x", "y", "theta", "gps_x", "gps_y"]
     records = run.execution_data()
-    assert len(records) == run.steps + 1 and len(records[0]) == len(EXECUTION_DATA_FIELDS)
+    assert len(records) == run.steps + 1
+    assert len(records[0]) == len(EXECUTION_DATA_FIELDS)
 
 
 def test_same_seed_same_run_and_noise_can_be_switched_off(bend: World, m2: Path) -> None:
@@ -73,7 +76,8 @@ def test_standing_still_is_stuck(straight: World) -> None:
 
 def test_slow_progress_times_out(straight: World) -> None:
     run = drive(straight, Constant(1.0, 1.0), limits=Limits(seconds_per_metre=10, min_time_limit=0))
-    assert run.outcome == "FAIL" and run.description.startswith("timeout at ")
+    assert run.outcome == "FAIL"
+    assert run.description.startswith("timeout at ")
     assert run.sim_time == pytest.approx(10 * straight.spine.length, abs=0.04)
 
 
