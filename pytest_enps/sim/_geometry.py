@@ -121,10 +121,15 @@ def cast(
         u = (wx * d_y - wy * d_x) / denom
     hit = (denom != 0.0) & (t >= 0.0) & (u >= 0.0) & (u <= 1.0)
     t = np.where(hit, t, np.inf)
-    j = np.argmin(t, axis=-1)
-    t_min = np.take_along_axis(t, j[..., None], axis=-1)[..., 0]
-    chosen = np.take_along_axis(np.broadcast_to(idx[..., None, :], t.shape), j[..., None], -1)
-    factor = np.where(np.isfinite(t_min), segs.reflection[chosen[..., 0]], 1.0)
+    rays = t.shape[-2]
+    flat = t.reshape(-1, t.shape[-1])
+    rows = np.arange(len(flat))
+    j = np.argmin(flat, axis=1)
+    t_min = flat[rows, j]
+    chosen = idx.reshape(-1, idx.shape[-1])[rows // rays, j]
+    factor = np.where(np.isfinite(t_min), segs.reflection[chosen], 1.0)
+    t_min = t_min.reshape(t.shape[:-1])
+    factor = factor.reshape(t.shape[:-1])
     return t_min, factor
 
 

@@ -13,6 +13,7 @@ import math
 import tomllib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -84,7 +85,7 @@ class Binding:
                     f"{self.source}: variable {variable!r} reads unknown sensor {sensor!r}"
                 )
 
-    @property
+    @cached_property
     def sensor_columns(self) -> NDArray[np.intp]:
         """Indices into ps0…ps7 of the bound sensors, in binding order."""
         return np.array([sensor_index(sensor) for _, sensor in self.sensors], dtype=np.intp)

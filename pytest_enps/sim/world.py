@@ -80,7 +80,7 @@ class World:
         obstacles: Sequence[Obstacle] = (),
         border_reflection: float = DEFAULT_BORDER_REFLECTION,
         robot: EPuck = EPUCK,
-        cell: float = 0.02,
+        cell: float = 0.01,
     ) -> None:
         if not 0.0 < border_reflection <= 1.0:
             raise ValueError(f"border reflection factor must be in (0, 1], got {border_reflection}")
