@@ -9,14 +9,25 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["Grid", "Segments", "Spine", "cast", "nearest_distance", "track", "track_many"]
+__all__ = [
+    "Grid",
+    "Segments",
+    "Spine",
+    "cast",
+    "cell_keys",
+    "lookup",
+    "nearest_distance",
+    "track",
+    "track_many",
+]
 
 FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.intp]
+IntArray = NDArray[np.integer[Any]]
 
 _FAR = 1.0e9  # a dummy segment sits here; rays and robots never reach it
 
@@ -135,10 +146,12 @@ def cast(
 
 @dataclass(frozen=True, eq=False)
 class Grid:
-    """Square cells listing the segments any point in the cell may need (sense, touch).
+    """Square cells listing the segments a point in the cell may need; only occupied cells
+    are stored (sorted ``keys``), so a grid costs memory along the borders only.
 
-    ``table[cell]`` holds candidate segment indices padded with the dummy; ``count[cell]`` how
-    many are real.  Cells off the grid map to ``empty``, a cell with no candidates.
+    ``table[row]`` holds candidate segment indices, real ones first, padded with the dummy;
+    ``count[row]`` how many are real.  The last row is empty: cells off the grid or with no
+    candidates map to it.
     """
 
     x0: float
@@ -146,9 +159,14 @@ class Grid:
     h: float
     nx: int
     ny: int
+    keys: NDArray[np.int64]
     table: IntArray
     count: IntArray
-    empty: int
+    rows: dict[int, int]
+
+    @property
+    def empty(self) -> int:
+        return len(self.keys)
 
     @classmethod
     def build(cls, segs: Segments, radius: FloatArray, h: float) -> Grid:
@@ -156,13 +174,11 @@ class Grid:
         n = len(segs)
         ax, ay = segs.ax[:n], segs.ay[:n]
         bx, by = ax + segs.ex[:n], ay + segs.ey[:n]
-        pad = float(np.max(radius)) + 2.0 * h if n else 2.0 * h
-        x0 = float(min(ax.min(), bx.min())) - pad if n else 0.0
-        y0 = float(min(ay.min(), by.min())) - pad if n else 0.0
-        x1 = float(max(ax.max(), bx.max())) + pad if n else 1.0
-        y1 = float(max(ay.max(), by.max())) + pad if n else 1.0
-        nx = math.ceil((x1 - x0) / h)
-        ny = math.ceil((y1 - y0) / h)
+        pad = float(np.max(radius)) + 2.0 * h
+        x0 = float(min(ax.min(), bx.min())) - pad
+        y0 = float(min(ay.min(), by.min())) - pad
+        nx = math.ceil((float(max(ax.max(), bx.max())) + pad - x0) / h)
+        ny = math.ceil((float(max(ay.max(), by.max())) + pad - y0) / h)
         # Cut long segments into pieces no longer than h so a fixed cell window covers each.
         pieces = np.maximum(np.ceil(np.sqrt(segs.ee[:n]) / h).astype(np.intp), 1)
         owner = np.repeat(np.arange(n), pieces)
@@ -176,54 +192,74 @@ class Grid:
         pey = (t1 - t0) * segs.ey[owner]
         pee = np.maximum(pex * pex + pey * pey, 1e-300)
         reach = radius[owner] + h * math.sqrt(0.5)
-        span = math.ceil(float(np.max(radius)) / h) + 2 if n else 1
+        span = math.ceil(float(np.max(reach)) / h) + 1
         offsets = np.arange(-span, span + 1)
-        cx0 = np.floor((pax - x0) / h).astype(np.intp)
-        cy0 = np.floor((pay - y0) / h).astype(np.intp)
         off_x, off_y = (a.ravel() for a in np.meshgrid(offsets, offsets, indexing="ij"))
-        cx = cx0[:, None] + off_x[None, :]
-        cy = cy0[:, None] + off_y[None, :]
-        centre_x = x0 + (cx + 0.5) * h
-        centre_y = y0 + (cy + 0.5) * h
+        cx = np.floor((pax - x0) / h).astype(np.intp)[:, None] + off_x[None, :]
+        cy = np.floor((pay - y0) / h).astype(np.intp)[:, None] + off_y[None, :]
         _, d2 = _project(
-            centre_x,
-            centre_y,
-            pax[:, None],
-            pay[:, None],
-            pex[:, None],
-            pey[:, None],
-            pee[:, None],
-        )
-        keep = (d2 <= (reach * reach)[:, None]) & (cx >= 0) & (cx < nx) & (cy >= 0) & (cy < ny)
-        cells = (cx * ny + cy)[keep]
-        segs_of = np.broadcast_to(owner[:, None], keep.shape)[keep]
-        pairs = np.unique(cells.astype(np.int64) * (n + 1) + segs_of)
-        cells_u = pairs // (n + 1)
-        segs_u = pairs % (n + 1)
-        n_cells = nx * ny + 1
-        count = np.bincount(cells_u, minlength=n_cells).astype(np.intp)
-        k_max = max(int(count.max()) if len(count) else 0, 1)
-        table = np.full((n_cells, k_max), segs.dummy, dtype=np.intp)
+            x0 + (cx + 0.5) * h, y0 + (cy + 0.5) * h,
+            pax[:, None], pay[:, None], pex[:, None], pey[:, None], pee[:, None],
+        )  # fmt: skip
+        keep = d2 <= (reach * reach)[:, None]
+        cells = (cx * ny + cy)[keep].astype(np.int64)
+        owners = np.broadcast_to(owner[:, None], keep.shape)[keep]
+        pairs = _sorted_unique(cells * (n + 1) + owners)
+        cell_of, seg_of = pairs // (n + 1), pairs % (n + 1)
+        keys = _sorted_unique(cell_of)
+        row_of = np.searchsorted(keys, cell_of)
+        count = np.append(np.bincount(row_of, minlength=len(keys)), 0).astype(np.intp)
+        table = np.full((len(keys) + 1, max(int(count.max()), 1)), segs.dummy, dtype=np.int32)
         first = np.cumsum(count) - count
-        slot = np.arange(len(cells_u)) - first[cells_u]
-        table[cells_u, slot] = segs_u
-        return cls(x0, y0, h, nx, ny, table, count, nx * ny)
+        table[row_of, np.arange(len(row_of)) - first[row_of]] = seg_of
+        rows = dict(zip(keys.tolist(), range(len(keys)), strict=True))
+        return cls(x0, y0, h, nx, ny, keys, table, count, rows)
 
-    def cell(self, x: float, y: float) -> int:
-        """The cell index of one point (``empty`` off the grid)."""
+    def row(self, x: float, y: float) -> int:
+        """The table row of one point (``empty`` off the grid or far from everything)."""
         ix = math.floor((x - self.x0) / self.h)
         iy = math.floor((y - self.y0) / self.h)
         if 0 <= ix < self.nx and 0 <= iy < self.ny:
-            return ix * self.ny + iy
-        return self.empty
+            return self.rows.get(ix * self.ny + iy, len(self.keys))
+        return len(self.keys)
 
-    def cells(self, x: FloatArray, y: FloatArray) -> IntArray:
-        """Cell indices of many points."""
-        ix = np.floor((x - self.x0) / self.h).astype(np.intp)
-        iy = np.floor((y - self.y0) / self.h).astype(np.intp)
-        inside = (ix >= 0) & (ix < self.nx) & (iy >= 0) & (iy < self.ny)
-        result: IntArray = np.where(inside, ix * self.ny + iy, self.empty)
-        return result
+    def rows_of(self, x: FloatArray, y: FloatArray) -> IntArray:
+        """Table rows of many points."""
+        return lookup(self.keys, cell_keys(x, y, self.x0, self.y0, self.h, self.nx, self.ny))
+
+
+def _sorted_unique(values: NDArray[np.int64]) -> NDArray[np.int64]:
+    """np.unique by sorting (numpy's hash-based unique is far slower on these arrays)."""
+    ordered = np.sort(values)
+    if len(ordered) == 0:
+        return ordered
+    keep = np.empty(len(ordered), dtype=bool)
+    keep[0] = True
+    np.not_equal(ordered[1:], ordered[:-1], out=keep[1:])
+    return ordered[keep]
+
+
+def cell_keys(
+    x: FloatArray, y: FloatArray, x0: Any, y0: Any, h: Any, nx: Any, ny: Any
+) -> NDArray[np.int64]:
+    """Cell keys ix·ny + iy of points (−1 off the grid); parameters may be per point."""
+    ix = np.floor((x - x0) / h).astype(np.int64)
+    iy = np.floor((y - y0) / h).astype(np.int64)
+    inside = (ix >= 0) & (ix < nx) & (iy >= 0) & (iy < ny)
+    result: NDArray[np.int64] = np.where(inside, ix * ny + iy, -1)
+    return result
+
+
+def lookup(
+    keys: NDArray[np.int64], wanted: NDArray[np.int64], empty: int | None = None
+) -> IntArray:
+    """Rows of ``wanted`` keys in sorted ``keys``; missing ones give ``empty`` (default len)."""
+    missing = len(keys) if empty is None else empty
+    if len(keys) == 0:
+        return np.full(np.shape(wanted), missing, dtype=np.intp)
+    pos = np.minimum(np.searchsorted(keys, wanted), len(keys) - 1)
+    result: IntArray = np.where(keys[pos] == wanted, pos, missing)
+    return result
 
 
 @dataclass(frozen=True, eq=False)

@@ -18,7 +18,17 @@ from numpy.typing import NDArray
 
 from pytest_enps.robot.ir import noisy_reading
 from pytest_enps.robot.kinematics import arc_step, check_time_step
-from pytest_enps.sim._geometry import Segments, Spine, cast, nearest_distance, track, track_many
+from pytest_enps.sim._geometry import (
+    Grid,
+    Segments,
+    Spine,
+    cast,
+    cell_keys,
+    lookup,
+    nearest_distance,
+    track,
+    track_many,
+)
 from pytest_enps.sim.bindings import Binding
 from pytest_enps.sim.episode import (
     NOISE_BLOCK,
@@ -34,22 +44,65 @@ from pytest_enps.sim.world import World, effective_distance, ray_frames
 __all__ = ["drive_many"]
 
 FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.intp]
+IntArray = NDArray[np.integer[Any]]
+
+
+@dataclass(eq=False)
+class _Grids:
+    """Several worlds' sparse grids as one: keys offset per world, rows and segments global."""
+
+    keys: NDArray[np.int64]
+    table: IntArray
+    count: IntArray
+    key_off: NDArray[np.int64]
+    x0: FloatArray
+    y0: FloatArray
+    h: FloatArray
+    nx: NDArray[np.int64]
+    ny: NDArray[np.int64]
+
+    @classmethod
+    def build(cls, grids: list[Grid], seg_off: IntArray, segs: Segments) -> _Grids:
+        dummy = len(segs.ax) - 1
+        width = max(g.table.shape[1] for g in grids)
+        sizes = np.array([g.nx * g.ny for g in grids], dtype=np.int64)
+        key_off = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
+        tables, keys, counts = [], [], []
+        for g, s_off, k_off in zip(grids, seg_off, key_off, strict=False):
+            local = g.table[:-1].astype(np.int64)
+            real = np.arange(local.shape[1])[None, :] < g.count[:-1, None]
+            t = np.where(real, local + s_off, dummy)
+            tables.append(np.pad(t, ((0, 0), (0, width - t.shape[1])), constant_values=dummy))
+            keys.append(g.keys + k_off)
+            counts.append(g.count[:-1])
+        tables.append(np.full((1, width), dummy))
+        counts.append(np.zeros(1, dtype=np.intp))
+        return cls(
+            np.concatenate(keys), np.vstack(tables).astype(np.int32), np.concatenate(counts),
+            key_off, np.array([g.x0 for g in grids]), np.array([g.y0 for g in grids]),
+            np.array([g.h for g in grids]), np.array([g.nx for g in grids], dtype=np.int64),
+            np.array([g.ny for g in grids], dtype=np.int64),
+        )  # fmt: skip
+
+    def rows(self, e: IntArray, x: FloatArray, y: FloatArray) -> IntArray:
+        """Global table rows for points of episodes ``e`` (broadcast against x, y)."""
+        local = cell_keys(x, y, self.x0[e], self.y0[e], self.h[e], self.nx[e], self.ny[e])
+        wanted = np.where(local >= 0, local + self.key_off[e], -1)
+        return lookup(self.keys, wanted)
+
+    def candidates(self, rows: IntArray) -> IntArray:
+        """Candidate segments of rows, as wide as the fullest of them (real ones first)."""
+        width = max(int(self.count[rows].max()), 1)
+        result: IntArray = self.table[rows, :width]
+        return result
 
 
 @dataclass(eq=False)
 class _Pack:
-    """Every world's segments, grid and spine concatenated, with per-episode offsets."""
+    """Every world's segments, grids and spine concatenated, with per-episode offsets."""
 
     segs: Segments
-    table: IntArray
-    count: IntArray
-    cell_off: IntArray
-    x0: FloatArray
-    y0: FloatArray
-    h: FloatArray
-    nx: IntArray
-    ny: IntArray
+    grid: _Grids
     spine: Spine
     lo: IntArray
     hi: IntArray
@@ -61,35 +114,13 @@ class _Pack:
             *(np.concatenate([getattr(w.segments, f) for w in worlds])
               for f in ("ax", "ay", "ex", "ey", "ee", "reflection", "is_border"))
         )  # fmt: skip
-        dummy = int(seg_off[-1]) - 1
-        k_max = max(w.grid.table.shape[1] for w in worlds)
-        tables = []
-        for w, off in zip(worlds, seg_off, strict=False):
-            t = w.grid.table
-            is_dummy = t == w.segments.dummy
-            g = np.where(is_dummy, dummy, t + off)
-            tables.append(np.pad(g, ((0, 0), (0, k_max - t.shape[1])), constant_values=dummy))
-        cell_off = np.cumsum([0] + [len(w.grid.table) for w in worlds])[:-1]
+        grid = _Grids.build([w.grid for w in worlds], seg_off, segs)
         sp_off = np.cumsum([0] + [len(w.spine.ax) for w in worlds])
         fields = ("ax", "ay", "ex", "ey", "ee", "cum", "seglen")
         arrays = {f: np.concatenate([getattr(w.spine, f) for w in worlds]) for f in fields}
         spine = Spine(**arrays, length=0.0)
-        return cls(
-            segs, np.vstack(tables), np.concatenate([w.grid.count for w in worlds]),
-            cell_off.astype(np.intp), np.array([w.grid.x0 for w in worlds]),
-            np.array([w.grid.y0 for w in worlds]), np.array([w.grid.h for w in worlds]),
-            np.array([w.grid.nx for w in worlds]), np.array([w.grid.ny for w in worlds]),
-            spine, sp_off[:-1].astype(np.intp), (sp_off[1:] - 1).astype(np.intp),
-        )  # fmt: skip
-
-    def cells(self, e: IntArray, x: FloatArray, y: FloatArray) -> IntArray:
-        """Global grid rows of robots of episodes ``e`` at (x, y) (same arithmetic as Grid)."""
-        ix = np.floor((x - self.x0[e]) / self.h[e]).astype(np.intp)
-        iy = np.floor((y - self.y0[e]) / self.h[e]).astype(np.intp)
-        nx, ny = self.nx[e], self.ny[e]
-        inside = (ix >= 0) & (ix < nx) & (iy >= 0) & (iy < ny)
-        result: IntArray = self.cell_off[e] + np.where(inside, ix * ny + iy, nx * ny)
-        return result
+        lo, hi = sp_off[:-1].astype(np.intp), (sp_off[1:] - 1).astype(np.intp)
+        return cls(segs, grid, spine, lo, hi)
 
 
 def drive_many(
@@ -168,7 +199,7 @@ def _lockstep(
 
     start = [w.start_pose() for w in worlds]
     x, y, c, s = (np.array([p[i] for p in start]) for i in range(4))
-    seg = np.empty(n, dtype=np.intp)
+    seg: IntArray = np.empty(n, dtype=np.intp)
     prog = np.empty(n)
     lat = np.empty(n)
     for e, w in enumerate(worlds):
@@ -186,112 +217,125 @@ def _lockstep(
     logs_read: list[FloatArray] = []
     logs_wheel: list[FloatArray] = []
     logs_vars: list[FloatArray] = []
-    gcell = pack.cells(ep, x, y)
+    gcell: IntArray = pack.grid.rows(ep, x, y)
     k = 0
     while len(ep):
         # -- sense ---------------------------------------------------------------------------
         d_eff = np.full((len(ep), 8), np.inf)
-        near = np.nonzero(pack.count[gcell] > 0)[0]
+        near = np.nonzero(pack.grid.count[gcell] > 0)[0]
         if len(near):
-            idx = pack.table[gcell[near]]
-            ox, oy, dx, dy = ray_frames(x[near, None], y[near, None], c[near, None], s[near, None])
-            t, factor = cast(ox, oy, dx, dy, idx, pack.segs)
-            d_eff[near] = effective_distance(t, factor, robot)
+            d_eff[near] = _sense(pack, robot, gcell[near], x[near], y[near], c[near], s[near])
         rows = None if noise is None else noise[ep, k % NOISE_BLOCK]
         readings = noisy_reading(d_eff, rows)
         values = binding.convert(readings)
         state[in_rows[:, None], ep[None, :]] = values.T
         engine.step()
-        left = state[left_row, ep].copy()
-        right = state[right_row, ep].copy()
+        left = state[left_row, ep]
+        right = state[right_row, ep]
         k += 1
         if limits.record_variables:
             logs_vars.append(state[name_rows[:, None], ep[None, :]].T.copy())
         bad = ~(np.isfinite(left) & np.isfinite(right))
+        any_bad = bool(bad.any())
         left = np.minimum(np.maximum(left, -vmax), vmax)
         right = np.minimum(np.maximum(right, -vmax), vmax)
         # -- move, locate, judge ---------------------------------------------------------------
-        nx_, ny_, nc_, ns_ = arc_step(x, y, c, s, left, right, dt, robot)
-        x = np.where(bad, x, nx_)
-        y = np.where(bad, y, ny_)
-        c = np.where(bad, c, nc_)
-        s = np.where(bad, s, ns_)
-        lo, hi = pack.lo[ep], pack.hi[ep]
-        nseg, nprog, nlat = track_many(pack.spine, seg, x, y, lo, hi, limits.window)
-        seg = np.where(bad, seg, nseg)
-        prog = np.where(bad, prog, nprog - 0.0)
-        lat = np.where(bad, lat, nlat)
-        gcell = pack.cells(ep, x, y)
+        moved = arc_step(x, y, c, s, left, right, dt, robot)
+        located = track_many(pack.spine, seg, moved[0], moved[1], pack.lo[ep], pack.hi[ep],
+                             limits.window)  # fmt: skip
+        if any_bad:  # an ERROR robot stays where it was
+            moved = _keep_where(bad, (x, y, c, s), moved)
+            located = _keep_where(bad, (seg, prog, lat), located)
+        x, y, c, s = moved
+        seg, prog, lat = located
+        gcell = pack.grid.rows(ep, x, y)
         clearance = half_width[ep] - np.abs(lat) - r
-        near = np.nonzero((pack.count[gcell] > 0) & ~bad)[0]
+        near = np.nonzero(pack.grid.count[gcell] > 0)[0]
         if len(near):
-            idx = pack.table[gcell[near]]
+            idx = pack.grid.candidates(gcell[near])
             clearance[near] = nearest_distance(x[near], y[near], idx, pack.segs, True) - r
         frac = np.zeros(len(ep))
-        for i in np.nonzero((clearance < 0.0) & ~bad)[0]:
-            world = worlds[ep[i]]
-            frac[i] = max(world.oob_fraction(float(x[i]), float(y[i])), 1e-12)
-        min_clear[ep] = np.where(bad, min_clear[ep], np.minimum(min_clear[ep], clearance))
-        wheels = np.column_stack([np.where(bad, np.nan, left), np.where(bad, np.nan, right)])
+        for i in np.nonzero(clearance < 0.0)[0]:
+            if not bad[i]:
+                world = worlds[ep[i]]
+                frac[i] = max(world.oob_fraction(float(x[i]), float(y[i])), 1e-12)
+        if any_bad:
+            clearance = np.where(bad, min_clear, clearance)
+            wheels = np.column_stack([np.where(bad, np.nan, left), np.where(bad, np.nan, right)])
+        else:
+            wheels = np.column_stack([left, right])
+        min_clear = np.minimum(min_clear, clearance)
         logs_ep.append(ep)
         logs_pose.append(np.column_stack([x, y, c, s, lat, frac]))
         logs_read.append(readings)
         logs_wheel.append(wheels)
         # -- the oracle, in the single path's order ---------------------------------------------
-        finished = bad.copy()
-        for i in np.nonzero(bad)[0]:
-            e = int(ep[i])
-            name, value = (
-                (binding.left, state[left_row, e]) if not math.isfinite(state[left_row, e])
-                else (binding.right, state[right_row, e])
-            )  # fmt: skip
-            final[e] = ("ERROR", f"non-finite speed {name} = {float(value)} at step {k}",
-                        float(prog[i]), float(min_clear[e]))  # fmt: skip
-        active = ~finished
-        off = active & (frac > tolerance)
-        _finish(final, off, ep, prog, length, "FAIL", "drove off the road at {p}")
-        active &= ~off
+        off = frac > tolerance
         hit = np.zeros(len(ep), dtype=bool)
-        for i in np.nonzero(active & has_obstacles[ep] & (pack.count[gcell] > 0))[0]:
+        for i in np.nonzero(has_obstacles[ep] & (pack.grid.count[gcell] > 0))[0]:
             hit[i] = worlds[ep[i]].collides(float(x[i]), float(y[i]))
-        _finish(final, hit, ep, prog, length, "FAIL", "collision with an obstacle at {p}")
-        active &= ~hit
-        passed = active & (prog >= goal[ep])
-        _finish(final, passed, ep, prog, length, "PASS", "reached the end of the road")
-        active &= ~passed
-        improved = prog > best[ep] + limits.stuck_distance
-        best[ep] = np.where(active & improved, prog, best[ep])
-        best_step[ep] = np.where(active & improved, k, best_step[ep])
-        stuck = active & ~improved & (k - best_step[ep] >= stuck_steps)
-        msg = "stuck at {p}: no progress for " + f"{limits.stuck_time:g} s"
-        _finish(final, stuck, ep, prog, length, "FAIL", msg)
-        active &= ~stuck
-        late = active & (k >= max_steps[ep])
-        _finish(final, late, ep, prog, length, "FAIL", "timeout at {p} after " + f"{k * dt:g} s")
-        active &= ~late
-        for i in np.nonzero(~active)[0]:
-            e = int(ep[i])
-            o, d, p, _ = final[e]
-            final[e] = (o, d, p, float(min_clear[e]))
-        keep = active
-        ep, x, y, c, s, seg, prog, lat, gcell = (
-            a[keep] for a in (ep, x, y, c, s, seg, prog, lat, gcell)
-        )
+        passed = prog >= goal[ep]
+        improved = prog > best + limits.stuck_distance
+        best = np.where(improved, prog, best)
+        best_step = np.where(improved, k, best_step)
+        stuck = ~improved & (k - best_step >= stuck_steps)
+        late = k >= max_steps[ep]
+        ended = bad | off | hit | passed | stuck | late
+        if not ended.any():
+            pass
+        else:
+            for j in np.nonzero(ended)[0].tolist():
+                e = int(ep[j])
+                final[e] = (*_verdict(j, k, bad, off, hit, passed, stuck, late, left, right,
+                                      binding, float(prog[j]) / float(length[e]), limits, dt),
+                            float(prog[j]), float(min_clear[j]))  # fmt: skip
+            keep = ~ended
+            ep, x, y, c, s, seg, prog, lat, gcell, best, best_step, min_clear = (
+                a[keep] for a in (ep, x, y, c, s, seg, prog, lat, gcell, best, best_step, min_clear)
+            )
         if noise is not None and rngs is not None and k % NOISE_BLOCK == 0:
-            for e in ep:
+            for e in ep.tolist():
                 noise[e] = rngs[e].standard_normal((NOISE_BLOCK, 8))
     return _assemble(worlds, seeds, final, first_rows, logs_ep, logs_pose, logs_read,
                      logs_wheel, logs_vars if limits.record_variables else None, names)  # fmt: skip
 
 
-def _finish(
-    final: dict[int, tuple[str, str, float, float]], mask: NDArray[np.bool_], ep: IntArray,
-    prog: FloatArray, length: FloatArray, outcome: str, template: str,
-) -> None:  # fmt: skip
-    for i in np.nonzero(mask)[0]:
-        e = int(ep[i])
-        percent = f"{100.0 * min(max(prog[i] / length[e], 0.0), 1.0):.0f} %"
-        final[e] = (outcome, template.format(p=percent), float(prog[i]), 0.0)
+def _keep_where(bad: NDArray[np.bool_], old: tuple[Any, ...], new: tuple[Any, ...]) -> Any:
+    return tuple(np.where(bad, a, b) for a, b in zip(old, new, strict=True))
+
+
+def _verdict(
+    i: int, k: int, bad: NDArray[np.bool_], off: NDArray[np.bool_], hit: NDArray[np.bool_],
+    passed: NDArray[np.bool_], stuck: NDArray[np.bool_], late: NDArray[np.bool_],
+    left: FloatArray, right: FloatArray, binding: Binding, fraction: float, limits: Limits,
+    dt: float,
+) -> tuple[str, str]:  # fmt: skip
+    """Outcome and description of robot ``i``, checking in the single path's order."""
+    p = f"{100.0 * min(max(fraction, 0.0), 1.0):.0f} %"
+    if bad[i]:
+        name, value = (binding.left, left[i]) if not math.isfinite(left[i]) else (
+            binding.right, right[i])  # fmt: skip
+        return "ERROR", f"non-finite speed {name} = {float(value)} at step {k}"
+    if off[i]:
+        return "FAIL", f"drove off the road at {p}"
+    if hit[i]:
+        return "FAIL", f"collision with an obstacle at {p}"
+    if passed[i]:
+        return "PASS", "reached the end of the road"
+    if stuck[i]:
+        return "FAIL", f"stuck at {p}: no progress for {limits.stuck_time:g} s"
+    return "FAIL", f"timeout at {p} after {k * dt:g} s"
+
+
+def _sense(
+    pack: _Pack, robot: Any, rows: IntArray, x: FloatArray, y: FloatArray, c: FloatArray,
+    s: FloatArray,
+) -> FloatArray:  # fmt: skip
+    """Effective distances (M, 8) for robots near something."""
+    idx = pack.grid.candidates(rows)
+    ox, oy, dx, dy = ray_frames(x[:, None], y[:, None], c[:, None], s[:, None])
+    t, factor = cast(ox, oy, dx, dy, idx, pack.segs)
+    return effective_distance(t, factor, robot)
 
 
 def _assemble(

@@ -22,7 +22,14 @@ from shapely.geometry import LineString, Point, Polygon
 
 from pytest_enps.robot.epuck import EPUCK, IR_SENSORS, EPuck
 from pytest_enps.robot.ir import noisy_reading
-from pytest_enps.sim._geometry import Grid, Segments, Spine, cast, nearest_distance
+from pytest_enps.sim._geometry import (
+    Grid,
+    IntArray,
+    Segments,
+    Spine,
+    cast,
+    nearest_distance,
+)
 
 __all__ = ["DEFAULT_BORDER_REFLECTION", "DEFAULT_ROAD_WIDTH", "Obstacle", "World"]
 
@@ -131,20 +138,16 @@ class World:
         """Centre one body radius along the spine (back edge on the start line), along it."""
         return self.spine.point_at(self.robot.body_radius)
 
-    def candidates(self, x: float, y: float) -> NDArray[np.intp]:
+    def candidates(self, x: float, y: float) -> IntArray:
         """Segments that may matter to a robot centred at (x, y) (empty far from everything)."""
-        cell = self.grid.cell(x, y)
-        return self.grid.table[cell, : self.grid.count[cell]]
+        row = self.grid.row(x, y)
+        result: IntArray = self.grid.table[row, : self.grid.count[row]]
+        return result
 
     def sense(
-        self,
-        x: float,
-        y: float,
-        c: float,
-        s: float,
-        noise: FloatArray | None,
-        idx: NDArray[np.intp] | None = None,
-    ) -> FloatArray:
+        self, x: float, y: float, c: float, s: float, noise: FloatArray | None,
+        idx: IntArray | None = None,
+    ) -> FloatArray:  # fmt: skip
         """Readings of ps0…ps7 for the robot at (x, y) heading (c, s)."""
         if idx is None:
             idx = self.candidates(x, y)
@@ -154,7 +157,7 @@ class World:
         t, factor = cast(ox, oy, dx, dy, idx, self.segments)
         return noisy_reading(effective_distance(t, factor, self.robot), noise)
 
-    def border_distance(self, x: float, y: float, idx: NDArray[np.intp]) -> float:
+    def border_distance(self, x: float, y: float, idx: IntArray) -> float:
         """Distance from (x, y) to the nearest candidate border segment (inf if none)."""
         if len(idx) == 0:
             return math.inf
