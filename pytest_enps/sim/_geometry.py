@@ -20,8 +20,10 @@ __all__ = [
     "Spine",
     "cast",
     "cell_keys",
+    "compact",
     "lookup",
     "nearest_distance",
+    "surroundings",
     "track",
     "track_many",
 ]
@@ -106,6 +108,27 @@ def nearest_distance(
         d2 = np.where(segs.is_border[idx], d2, np.inf)
     result: FloatArray = np.sqrt(np.min(d2, axis=-1))
     return result
+
+
+def surroundings(
+    px: FloatArray, py: FloatArray, idx: IntArray, segs: Segments, reach: Any
+) -> tuple[FloatArray, NDArray[np.bool_]]:
+    """For points (…,) and their candidate segments idx (…, K): the distance to the nearest
+    road border, and which candidates lie within ``reach`` (the only ones a ray can see)."""
+    _, d2 = _project(px[..., None], py[..., None], segs.ax[idx], segs.ay[idx], segs.ex[idx],
+                     segs.ey[idx], segs.ee[idx])  # fmt: skip
+    border = np.sqrt(np.min(np.where(segs.is_border[idx], d2, np.inf), axis=-1))
+    return border, d2 <= reach * reach
+
+
+def compact(idx: IntArray, keep: NDArray[np.bool_], dummy: int) -> tuple[IntArray, IntArray]:
+    """Rows of idx (M, K) with only the kept entries, left-aligned, padded with ``dummy``."""
+    count = keep.sum(axis=1)
+    width = max(int(count.max()) if len(count) else 0, 1)
+    order = np.argsort(~keep, axis=1, kind="stable")[:, :width]
+    packed = np.take_along_axis(idx, order, axis=1)
+    result: IntArray = np.where(np.arange(width)[None, :] < count[:, None], packed, dummy)
+    return result, count
 
 
 def cast(

@@ -24,8 +24,9 @@ from pytest_enps.sim._geometry import (
     Spine,
     cast,
     cell_keys,
+    compact,
     lookup,
-    nearest_distance,
+    surroundings,
     track,
     track_many,
 )
@@ -218,13 +219,15 @@ def _lockstep(
     logs_wheel: list[FloatArray] = []
     logs_vars: list[FloatArray] = []
     gcell: IntArray = pack.grid.rows(ep, x, y)
+    reach = np.array([w.sense_reach for w in worlds])
+    seen_idx, seen_count, _ = _surroundings(pack, gcell, x, y, reach, np.zeros(n), r)
     k = 0
     while len(ep):
         # -- sense ---------------------------------------------------------------------------
         d_eff = np.full((len(ep), 8), np.inf)
-        near = np.nonzero(pack.grid.count[gcell] > 0)[0]
+        near = np.nonzero(seen_count > 0)[0]
         if len(near):
-            d_eff[near] = _sense(pack, robot, gcell[near], x[near], y[near], c[near], s[near])
+            d_eff[near] = _sense(pack, robot, seen_idx[near], x[near], y[near], c[near], s[near])
         rows = None if noise is None else noise[ep, k % NOISE_BLOCK]
         readings = noisy_reading(d_eff, rows)
         values = binding.convert(readings)
@@ -250,10 +253,7 @@ def _lockstep(
         seg, prog, lat = located
         gcell = pack.grid.rows(ep, x, y)
         clearance = half_width[ep] - np.abs(lat) - r
-        near = np.nonzero(pack.grid.count[gcell] > 0)[0]
-        if len(near):
-            idx = pack.grid.candidates(gcell[near])
-            clearance[near] = nearest_distance(x[near], y[near], idx, pack.segs, True) - r
+        seen_idx, seen_count, clearance = _surroundings(pack, gcell, x, y, reach, clearance, r)
         frac = np.zeros(len(ep))
         for i in np.nonzero(clearance < 0.0)[0]:
             if not bad[i]:
@@ -293,6 +293,7 @@ def _lockstep(
             ep, x, y, c, s, seg, prog, lat, gcell, best, best_step, min_clear = (
                 a[keep] for a in (ep, x, y, c, s, seg, prog, lat, gcell, best, best_step, min_clear)
             )
+            seen_idx, seen_count, reach = seen_idx[keep], seen_count[keep], reach[keep]
         if noise is not None and rngs is not None and k % NOISE_BLOCK == 0:
             for e in ep.tolist():
                 noise[e] = rngs[e].standard_normal((NOISE_BLOCK, 8))
@@ -328,14 +329,33 @@ def _verdict(
 
 
 def _sense(
-    pack: _Pack, robot: Any, rows: IntArray, x: FloatArray, y: FloatArray, c: FloatArray,
+    pack: _Pack, robot: Any, idx: IntArray, x: FloatArray, y: FloatArray, c: FloatArray,
     s: FloatArray,
 ) -> FloatArray:  # fmt: skip
-    """Effective distances (M, 8) for robots near something."""
-    idx = pack.grid.candidates(rows)
+    """Effective distances (M, 8) for robots with segments in sight (candidates idx)."""
     ox, oy, dx, dy = ray_frames(x[:, None], y[:, None], c[:, None], s[:, None])
     t, factor = cast(ox, oy, dx, dy, idx, pack.segs)
     return effective_distance(t, factor, robot)
+
+
+def _surroundings(
+    pack: _Pack, gcell: IntArray, x: FloatArray, y: FloatArray, reach: FloatArray,
+    clearance: FloatArray, r: float,
+) -> tuple[IntArray, IntArray, FloatArray]:  # fmt: skip
+    """Segments in sight (padded rows and counts) and clearances, exact near the borders."""
+    dummy = len(pack.segs.ax) - 1
+    seen_idx = np.full((len(x), 1), dummy, dtype=np.intp)
+    seen_count = np.zeros(len(x), dtype=np.intp)
+    near = np.nonzero(pack.grid.count[gcell] > 0)[0]
+    if len(near):
+        idx = pack.grid.candidates(gcell[near])
+        border, seen = surroundings(x[near], y[near], idx, pack.segs, reach[near, None])
+        clearance[near] = border - r
+        packed, count = compact(idx, seen, dummy)
+        seen_idx = np.full((len(x), packed.shape[1]), dummy, dtype=np.intp)
+        seen_idx[near] = packed
+        seen_count[near] = count
+    return seen_idx, seen_count, clearance
 
 
 def _assemble(

@@ -172,6 +172,7 @@ def drive(
     seg = start_segment(spine, x, y)
     seg, prog, lat = track(spine, seg, x, y, limits.window)
     idx = world.candidates(x, y)
+    seen = world.surroundings(x, y, idx)[1] if len(idx) else idx
     trace = [(x, y, c, s, lat, 0.0)]
     readings_log: list[np.ndarray] = []
     wheels_log: list[tuple[float, float]] = []
@@ -183,7 +184,7 @@ def drive(
     k = 0
     while True:
         row = None if noise is None else noise[k % NOISE_BLOCK]
-        readings = world.sense(x, y, c, s, row, idx)
+        readings = world.sense(x, y, c, s, row, seen)
         values = binding.convert(readings).tolist()
         if fast:
             for slot, value in zip(in_slots, values, strict=True):
@@ -213,8 +214,11 @@ def drive(
         seg, prog, lat = track(spine, seg, x, y, limits.window)
         idx = world.candidates(x, y)
         # Exact distance to the borders near the robot; far from them, the spine offset suffices.
-        near = len(idx) > 0
-        clearance = world.border_distance(x, y, idx) - r if near else half_width - abs(lat) - r
+        if len(idx):
+            border, seen = world.surroundings(x, y, idx)
+            clearance = border - r
+        else:
+            clearance, seen = half_width - abs(lat) - r, idx
         frac = 0.0
         if clearance < 0.0:
             frac = max(world.oob_fraction(x, y), 1e-12)

@@ -1,5 +1,5 @@
-"""Hand-made road geometry (straight and circular-arc roads) for tests, examples and benchmarks,
-independent of :mod:`pytest_enps.roads`."""
+"""Road geometry for tests, examples and benchmarks: hand-made straight and circular-arc worlds
+(independent of :mod:`pytest_enps.roads`) and seeded random curved AmbieGen roads."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from shapely.geometry import LineString
 
 from pytest_enps.sim.world import DEFAULT_ROAD_WIDTH, World
 
-__all__ = ["arc_spine", "straight_spine", "world_from_spine"]
+__all__ = ["arc_spine", "curved_roads", "straight_spine", "world_from_spine"]
 
 
 def straight_spine(length: float, step: float = 0.004) -> np.ndarray:
@@ -41,3 +41,27 @@ def world_from_spine(
     left = spine.offset_curve(half, join_style="round", quad_segs=16)
     right = spine.offset_curve(-half, join_style="round", quad_segs=16)
     return World(polygon, left, right, np.asarray(points), width=width, **options)
+
+
+def curved_roads(count: int, seed: int = 2023, min_turning: float = 90.0) -> list[Any]:
+    """``count`` valid epuck-preset AmbieGen roads whose turns add up to ``min_turning``° or more.
+
+    Genes drawn as AmbieGen's random generator does: 6–11 states, straights of 5–30 units,
+    turns of 10–85°; invalid or too gentle roads are redrawn.
+    """
+    from pytest_enps.roads import AmbieGenGenome, Move, State, validate
+
+    rng = np.random.default_rng(seed)
+    roads: list[Any] = []
+    while len(roads) < count:
+        states = []
+        for _ in range(int(rng.integers(6, 12))):
+            move = Move(int(rng.integers(0, 3)))
+            if move is Move.STRAIGHT:
+                states.append(State(move, float(rng.integers(5, 31)), 0.0))
+            else:
+                states.append(State(move, 0.0, float(rng.integers(10, 86))))
+        road = AmbieGenGenome(tuple(states)).decode()
+        if validate(road).valid and road.genome.total_turning >= min_turning:
+            roads.append(road)
+    return roads

@@ -29,6 +29,7 @@ from pytest_enps.sim._geometry import (
     Spine,
     cast,
     nearest_distance,
+    surroundings,
 )
 
 __all__ = ["DEFAULT_BORDER_REFLECTION", "DEFAULT_ROAD_WIDTH", "Obstacle", "World"]
@@ -106,6 +107,9 @@ class World:
         self.segments = Segments.build(parts)
         reach = max(math.hypot(s.x, s.y) for s in IR_SENSORS)
         sense = reach + robot.ir_range * math.cos(robot.ir_pitch) * self.segments.reflection
+        # Farthest a ray can see anything from the robot's centre.  One radius for all
+        # segments (not each one's own), so a dark border still occludes what lies behind it.
+        self.sense_reach = float(np.max(sense))
         radius = np.maximum(sense, robot.body_radius + 0.01)[: len(self.segments)]
         self.grid = Grid.build(self.segments, radius, cell)
         shapely.prepare(self.polygon)
@@ -163,6 +167,13 @@ class World:
             return math.inf
         distance = nearest_distance(np.array(x), np.array(y), idx, self.segments, True)
         return float(distance)
+
+    def surroundings(self, x: float, y: float, idx: IntArray) -> tuple[float, IntArray]:
+        """Distance to the nearest border among candidates ``idx``, and the candidates the
+        robot's rays can reach from (x, y)."""
+        border, seen = surroundings(np.array(x), np.array(y), idx, self.segments, self.sense_reach)
+        visible: IntArray = idx[seen]
+        return float(border), visible
 
     def oob_fraction(self, x: float, y: float) -> float:
         """Fraction of the robot's footprint outside the road polygon."""

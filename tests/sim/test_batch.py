@@ -8,8 +8,7 @@ import pytest
 from pytest_enps.psystem import load
 from pytest_enps.sim import Limits, Obstacle, World, drive
 from pytest_enps.sim.batch import drive_many
-from pytest_enps.sim.shapes import straight_spine, world_from_spine
-from tests.sim.roads import curved_roads
+from pytest_enps.sim.shapes import curved_roads, straight_spine, world_from_spine
 
 
 def _same(a, b) -> None:  # type: ignore[no-untyped-def]

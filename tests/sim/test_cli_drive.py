@@ -7,7 +7,7 @@ import pytest
 
 from pytest_enps.cli import main
 from pytest_enps.roads import write_road
-from tests.sim.roads import curved_roads
+from pytest_enps.sim.shapes import curved_roads
 
 MODELS = Path(__file__).parents[2] / "models"
 

@@ -7,7 +7,7 @@ from pathlib import Path
 from pytest_enps.psystem import load
 from pytest_enps.sim import World, drive
 from pytest_enps.sim.batch import drive_many
-from tests.sim.roads import curved_roads
+from pytest_enps.sim.shapes import curved_roads
 
 MODELS = Path(__file__).parents[2] / "models"
 

@@ -1,0 +1,112 @@
+"""Closed-loop simulation speed: one M2 episode, and batched lockstep at N = 100.
+
+Targets (issue 4): one M2 episode on a 3 m road (~4,700 steps) in <= 0.15 s on one core;
+>= 300,000 robot-steps/s batched at N = 100.  Also times one pymunk segment query per ray
+against the vectorised numpy cast.  All times are medians of this process's CPU seconds (the
+machine is shared, so wall time is noisier).
+
+    python bench/bench_sim.py [--repeat 5] [--batch 100]
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+from pathlib import Path
+
+import numpy as np
+import pymunk
+
+from pytest_enps.psystem import load
+from pytest_enps.sim import World, drive
+from pytest_enps.sim.batch import drive_many
+from pytest_enps.sim.episode import make_world
+from pytest_enps.sim.shapes import curved_roads, straight_spine, world_from_spine
+from pytest_enps.sim.world import ray_frames
+
+MODELS = Path(__file__).parents[1] / "models"
+
+
+def median_time(func, repeat: int) -> float:  # type: ignore[no-untyped-def]
+    """Median CPU time of this process (the bench machine is shared; wall time is noisier)."""
+    times = []
+    for _ in range(repeat):
+        start = time.process_time()
+        func()
+        times.append(time.process_time() - start)
+    return statistics.median(times)
+
+
+def single(repeat: int) -> None:
+    model = load(MODELS / "m2.pep")
+    candidates = curved_roads(40, seed=1)
+    curved = min(candidates, key=lambda road: abs(road.length - 3.0))
+    cases = [("straight 3.00 m", world_from_spine(straight_spine(3.0)))]
+    cases.append((f"curved AmbieGen {curved.length:.2f} m", make_world(curved)))
+    for name, world in cases:
+        assert isinstance(world, World)
+        run = drive(world, model, seed=0)
+        seconds = median_time(lambda w=world: drive(w, model, seed=0), repeat)
+        print(f"single M2 episode, {name}: {run} in {run.steps} steps, median {seconds:.3f} s "
+              f"({run.steps / seconds:,.0f} steps/s)")  # fmt: skip
+
+
+def batch(size: int, repeat: int) -> None:
+    model = load(MODELS / "m2.pep")
+    roads = curved_roads(size, seed=7)
+    start = time.process_time()
+    worlds = [make_world(road) for road in roads]
+    build = time.process_time() - start
+    seeds = list(range(size))
+    runs = drive_many(worlds, model, seeds=seeds)
+    steps = sum(run.steps for run in runs)
+    lock = median_time(lambda: drive_many(worlds, model, seeds=seeds), repeat)
+    pairs = list(zip(worlds, seeds, strict=True))
+    one = median_time(lambda: [drive(w, model, seed=s) for w, s in pairs], 1)
+    passed = sum(r.passed for r in runs)
+    print(f"world building: {build / size * 1e3:.1f} ms per road")
+    print(f"batched lockstep N = {size}: {steps:,} robot-steps in median {lock:.2f} s = "
+          f"{steps / lock:,.0f} robot-steps/s; {size} single runs: {one:.2f} s = "
+          f"{steps / one:,.0f} robot-steps/s ({passed}/{size} PASS)")  # fmt: skip
+
+
+def ray_casting(repeat: int) -> None:
+    world = world_from_spine(straight_spine(1.0))
+    x, y, c, s = 0.5, 0.054, 1.0, 0.0
+    idx = world.candidates(x, y)
+    space = world.space
+    ox, oy, dx, dy = ray_frames(x, y, c, s)
+    reach = 0.07 * np.cos(0.16)
+    query = pymunk.ShapeFilter()
+
+    def numpy_cast() -> None:
+        for _ in range(1000):
+            world.sense(x, y, c, s, None, idx)
+
+    def pymunk_cast() -> None:
+        for _ in range(1000):
+            for k in range(8):
+                end = (ox[k] + reach * dx[k], oy[k] + reach * dy[k])
+                space.segment_query_first((ox[k], oy[k]), end, 0.0, query)
+
+    a = median_time(numpy_cast, repeat) / 1000
+    b = median_time(pymunk_cast, repeat) / 1000
+    print(
+        f"8 rays beside a border: numpy cast + lookup {a * 1e6:.1f} µs, "
+        f"pymunk segment_query_first per ray {b * 1e6:.1f} µs (ray only, no lookup)"
+    )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--batch", type=int, default=100)
+    args = parser.parse_args()
+    single(args.repeat)
+    batch(args.batch, max(1, args.repeat // 2))
+    ray_casting(args.repeat)
+
+
+if __name__ == "__main__":
+    main()
