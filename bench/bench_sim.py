@@ -19,7 +19,7 @@ import numpy as np
 import pymunk
 
 from pytest_enps.psystem import load
-from pytest_enps.sim import World, drive
+from pytest_enps.sim import Limits, World, drive
 from pytest_enps.sim.batch import drive_many
 from pytest_enps.sim.episode import make_world
 from pytest_enps.sim.shapes import curved_roads, straight_spine, world_from_spine
@@ -65,7 +65,13 @@ def batch(size: int, repeat: int) -> None:
     pairs = list(zip(worlds, seeds, strict=True))
     one = median_time(lambda: [drive(w, model, seed=s) for w, s in pairs], 1)
     passed = sum(r.passed for r in runs)
+    # Full occupancy: every episode cut at 1,000 steps (time limit 32 s), so all N stay active.
+    cut = Limits(seconds_per_metre=0.0, min_time_limit=32.0)
+    full = median_time(lambda: drive_many(worlds, model, seeds=seeds, limits=cut), repeat)
+    cut_steps = sum(run.steps for run in drive_many(worlds, model, seeds=seeds, limits=cut))
     print(f"world building: {build / size * 1e3:.1f} ms per road")
+    print(f"batched lockstep N = {size}, all active (first 1,000 steps): "
+          f"{cut_steps / full:,.0f} robot-steps/s")  # fmt: skip
     print(f"batched lockstep N = {size}: {steps:,} robot-steps in median {lock:.2f} s = "
           f"{steps / lock:,.0f} robot-steps/s; {size} single runs: {one:.2f} s = "
           f"{steps / one:,.0f} robot-steps/s ({passed}/{size} PASS)")  # fmt: skip

@@ -8,6 +8,7 @@ Python floats (one robot) and numpy arrays (a batch): no libm/SIMD differences b
 
 from __future__ import annotations
 
+from functools import lru_cache
 from typing import TypeVar
 
 import numpy as np
@@ -41,14 +42,22 @@ _SIN_DENOMS = (6.0, 20.0, 42.0, 72.0, 110.0, 156.0, 210.0)
 _COS_DENOMS = (12.0, 30.0, 56.0, 90.0, 132.0, 182.0, 240.0)
 
 
-def _arc_factors(a: T) -> tuple[T, T, T, T]:
+@lru_cache(maxsize=32)
+def _terms(robot: EPuck, dt: float) -> int:
+    """Series terms needed for the largest turn per step: 5 suffice up to 0.25 rad (next term
+    < 1e-17), 7 up to 1 rad."""
+    omega_max = 2.0 * robot.wheel_radius * robot.max_wheel_speed / robot.axle_length
+    return 5 if omega_max * dt <= 0.25 else 7
+
+
+def _arc_factors(a: T, terms: int = 7) -> tuple[T, T, T, T]:
     """sin(a)/a, (1 − cos a)/a, cos a, sin a for |a| <= 1, to double precision."""
     a2 = a * a
     s_over = 1.0 + 0.0 * a2
-    for k in reversed(_SIN_DENOMS):
+    for k in reversed(_SIN_DENOMS[:terms]):
         s_over = 1.0 - a2 / k * s_over
     c_acc = 1.0 + 0.0 * a2
-    for k in reversed(_COS_DENOMS):
+    for k in reversed(_COS_DENOMS[:terms]):
         c_acc = 1.0 - a2 / k * c_acc
     c_over = a * 0.5 * c_acc
     return s_over, c_over, 1.0 - a * c_over, a * s_over
@@ -59,7 +68,7 @@ def arc_step(
 ) -> tuple[T, T, T, T]:
     """Advance pose (x, y, heading cos c, heading sin s) by ``dt`` at wheel speeds left/right."""
     v, omega = twist(left, right, robot)
-    s_over, c_over, cos_a, sin_a = _arc_factors(omega * dt)
+    s_over, c_over, cos_a, sin_a = _arc_factors(omega * dt, _terms(robot, dt))
     forward = v * dt * s_over
     sideways = v * dt * c_over
     x = x + (c * forward - s * sideways)

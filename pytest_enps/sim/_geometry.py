@@ -153,7 +153,8 @@ def cast(
     with np.errstate(divide="ignore", invalid="ignore"):
         t = (wx * ey - wy * ex) / denom
         u = (wx * d_y - wy * d_x) / denom
-    hit = (denom != 0.0) & (t >= 0.0) & (u >= 0.0) & (u <= 1.0)
+    # denom == 0 (parallel) gives inf or nan in t or u, which fail these tests anyway.
+    hit = (t >= 0.0) & (u >= 0.0) & (u <= 1.0)
     t = np.where(hit, t, np.inf)
     rays = t.shape[-2]
     flat = t.reshape(-1, t.shape[-1])
