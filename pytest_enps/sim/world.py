@@ -2,9 +2,11 @@
 
 Physics lives in a pymunk ``Space``: the robot is a kinematic circle (Webots' kinematic mode),
 the road borders are sensor segments (IR-visible, passable, as the paper's borders with bounding
-objects off) and obstacles are static boxes the robot collides with.  IR rays are cast with
-vectorised numpy against the same segments through a cell-grid prefilter; one pymunk segment
-query per ray in Python is several times slower (see ``bench/bench_sim.py``).
+objects off) and obstacles are static boxes the robot collides with (pymunk shape queries).
+IR rays are cast with numpy against the same segments, after a cell-grid prefilter, because
+the batched lockstep casts all N × 8 rays in one pass, and the single path must compute the
+same floats.  (For one robot, eight pymunk ``segment_query_first`` calls are about as fast as
+the numpy cast; ``bench/bench_sim.py`` measures both.)
 """
 
 from __future__ import annotations

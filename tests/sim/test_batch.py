@@ -42,3 +42,12 @@ def test_lockstep_obstacles_tolerance_and_variables(m2: Path) -> None:
         assert single.variables is not None
         assert run.variables is not None
         assert np.array_equal(single.variables["lw"], run.variables["lw"])
+
+
+def test_invalid_roads_in_a_batch_are_reported_in_place(straight: World, m1: Path) -> None:
+    from pytest_enps.roads import Road
+
+    loop = Road.from_points([(1, 1), (2, 1), (2, 1.5), (1.5, 0.5)])
+    runs = drive_many([loop, straight], m1, seeds=[0, 1])
+    assert [run.outcome for run in runs] == ["INVALID", "PASS"]
+    _same(runs[1], drive(straight, m1, seed=1))

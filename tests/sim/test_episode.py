@@ -105,3 +105,14 @@ def test_oob_tolerance_lets_the_body_overhang(straight: World) -> None:
     assert loose.steps > strict.steps
     with pytest.raises(ValueError, match="OOB tolerance"):
         Limits(oob_tolerance=1.5)
+
+
+def test_invalid_roads_never_run(m2: Path) -> None:
+    from pytest_enps.roads import Road
+
+    loop = Road.from_points([(1, 1), (2, 1), (2, 1.5), (1.5, 0.5)])
+    run = drive(loop, m2)
+    assert run.outcome == "INVALID"
+    assert run.description == "The road is self-intersecting"
+    assert run.steps == 0
+    assert drive(Road.from_points([(1, 1), (1.5, 1), (2, 1)]), m2).passed
