@@ -5,42 +5,32 @@ import math
 import numpy as np
 import pytest
 
-from pytest_enps.robot import (
-    EPUCK,
-    IR_LOOKUP_TABLE,
-    IR_SENSORS,
-    NO_DETECTION,
-    ir_value,
-    noisy_reading,
-    proximity,
-    quantise_distance,
-    reflection_factor,
-    sensor_index,
-)
+from pytest_enps.robot import ir
+from pytest_enps.robot.epuck import EPUCK, IR_LOOKUP_TABLE, IR_SENSORS, sensor_index
 
 
 def test_lookup_table_rows_are_reproduced_exactly() -> None:
     for d, value, _ in IR_LOOKUP_TABLE:
-        assert float(ir_value(d)) == pytest.approx(value, abs=1e-9)
+        assert float(ir.ir_value(d)) == pytest.approx(value, abs=1e-9)
 
 
 def test_lookup_interpolates_linearly_and_saturates_past_range() -> None:
     # halfway between 0.02 (383.84) and 0.03 (234.93)
-    assert float(ir_value(0.025)) == pytest.approx((383.84 + 234.93) / 2)
-    assert float(ir_value(0.5)) == NO_DETECTION == 67.19
-    assert float(ir_value(math.inf)) == NO_DETECTION
+    assert float(ir.ir_value(0.025)) == pytest.approx((383.84 + 234.93) / 2)
+    assert float(ir.ir_value(0.5)) == ir.NO_DETECTION == 67.19
+    assert float(ir.ir_value(math.inf)) == ir.NO_DETECTION
 
 
 def test_noise_is_relative_with_the_third_column_as_sigma() -> None:
     d = np.array([0.05])
-    assert float(noisy_reading(d, np.array([1.0]))[0]) == pytest.approx(120.0 * (1 + 0.04225))
-    assert float(noisy_reading(d, None)[0]) == pytest.approx(120.0)
+    assert float(ir.noisy_reading(d, np.array([1.0]))[0]) == pytest.approx(120.0 * (1 + 0.04225))
+    assert float(ir.noisy_reading(d, None)[0]) == pytest.approx(120.0)
 
 
 def test_reflection_factor_formula() -> None:
-    assert reflection_factor() == 1.0
-    assert reflection_factor(red=0.0) == pytest.approx(0.2)
-    assert reflection_factor(red=1.0, roughness=1.0, occlusion=0.0) == pytest.approx(0.6)
+    assert ir.reflection_factor() == 1.0
+    assert ir.reflection_factor(red=0.0) == pytest.approx(0.2)
+    assert ir.reflection_factor(red=1.0, roughness=1.0, occlusion=0.0) == pytest.approx(0.6)
 
 
 @pytest.mark.parametrize(
@@ -61,13 +51,13 @@ def test_reflection_factor_formula() -> None:
     ],
 )
 def test_authors_quantiser_bins(reading: float, expected: float) -> None:
-    assert float(quantise_distance(reading)) == expected
+    assert float(ir.quantise_distance(reading)) == expected
 
 
 def test_proximity_grows_as_obstacles_near() -> None:
-    assert float(proximity(150.0)) == pytest.approx(0.02)
-    assert float(proximity(2000.0)) == pytest.approx(0.055)
-    assert float(proximity(67.19)) == 0.0
+    assert float(ir.proximity(150.0)) == pytest.approx(0.02)
+    assert float(ir.proximity(2000.0)) == pytest.approx(0.055)
+    assert float(ir.proximity(67.19)) == 0.0
 
 
 def test_sensor_table_geometry() -> None:
