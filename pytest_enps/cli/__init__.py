@@ -14,11 +14,12 @@ import sys
 from collections.abc import Sequence
 
 from pytest_enps import __version__
-from pytest_enps.errors import EnpsError, EnpsInputError
+from pytest_enps.errors import EnpsError, EnpsInputError, EnpsRuntimeError
 
 __all__ = ["main"]
 
 EXIT_BAD_INPUT = 2
+EXIT_RUNTIME_ERROR = 1  # the model itself failed while running
 
 
 class _Parser(argparse.ArgumentParser):
@@ -52,6 +53,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except EnpsInputError as error:
         print(f"enps: {error.one_line}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except EnpsRuntimeError as error:
+        print(f"enps: {error}", file=sys.stderr)
+        return EXIT_RUNTIME_ERROR
     except EnpsError as error:
         print(f"enps: {error}".splitlines()[0], file=sys.stderr)
         return EXIT_BAD_INPUT
