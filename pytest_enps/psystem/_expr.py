@@ -64,10 +64,13 @@ def parse_expression(
     stack: list[_OpItem | Token] = []  # a Token on the stack is an open parenthesis
     i = start
     first = tokens[start]
+    expect_operand = True  # at the start, after `(` and after an operator
     while True:
         tok = tokens[i]
         if tok.kind is Kind.END or (tok.kind is Kind.SYMBOL and tok.text in stop_symbols):
             break
+        expect_operand_before = expect_operand
+        expect_operand = False
         if tok.kind is Kind.NUMBER:
             output.append(Num(float(tok.text) if "." in tok.text else int(tok.text), tok.location))
         elif tok.kind is Kind.NAME:
@@ -75,6 +78,7 @@ def parse_expression(
             nxt = tokens[i + 1]
             if op is not None:
                 _push(_OpItem(op, tok), stack, output)
+                expect_operand = True
             elif nxt.kind is Kind.SYMBOL and nxt.text == "(":
                 hint = suggest(tok.text, FUNCTIONS)
                 split = _pep_prefix(tok.text)
@@ -90,18 +94,30 @@ def parse_expression(
                     )
                 )
                 _push(_OpItem(split, tok), stack, output)
+                expect_operand = True
             else:
                 output.append(Ref(tok.text, tok.location))
         elif tok.text == "(":
             stack.append(tok)
+            expect_operand = True
         elif tok.text == ")":
             while stack and not isinstance(stack[-1], Token):
                 output.append(stack.pop())  # type: ignore[arg-type]
             if not stack:
                 raise EnpsSyntaxError("unbalanced `)`: no `(` to close", tok.location)
             stack.pop()
-        elif tok.text in BINARY or tok.text == "~":
-            _push(_OpItem(BINARY.get(tok.text) or PREFIX["~"], tok), stack, output)
+        elif tok.text in BINARY:
+            if expect_operand_before:
+                # PeP's RPN would miss an operand and crash while running: say so now.
+                hint = " (write `~` for unary minus)" if tok.text == "-" else ""
+                raise EnpsSyntaxError(
+                    f"`{tok.text}` needs an operand on its left{hint}", tok.location
+                )
+            _push(_OpItem(BINARY[tok.text], tok), stack, output)
+            expect_operand = True
+        elif tok.text == "~":
+            _push(_OpItem(PREFIX["~"], tok), stack, output)
+            expect_operand = True
         elif tok.text == ",":
             raise EnpsSyntaxError(
                 "`,` cannot separate operands: PeP's two-operand functions take juxtaposed "

@@ -307,7 +307,7 @@ class _Parser:
             self.advance()  # `->`
         rules = self.distribution()
         end = self.expect("}", "to close the program")
-        source = " ".join(t.text for t in self.tokens[start : self.i - 1])
+        source = _text_between(self.tokens[start], self.tokens[self.i - 2])
         self.expect_semicolon("the program")
         del end
         return RawProgram(production, enzyme, rules, open_brace.location, source)
@@ -347,6 +347,16 @@ class _Parser:
 
 def _number(text: str) -> Number:
     return float(text) if "." in text else int(text)
+
+
+def _text_between(first: Token, last: Token) -> str:
+    """The source text from ``first`` to ``last`` inclusive, on one line."""
+    a, b = first.location, last.location
+    if a.line == b.line:
+        return a.source_line[a.column - 1 : b.column - 1 + len(last.text)]
+    head = a.source_line[a.column - 1 :].strip()
+    tail = b.source_line[: b.column - 1 + len(last.text)].strip()
+    return f"{head} ... {tail}" if b.line > a.line + 1 else f"{head} {tail}"
 
 
 def parse_tokens(tokens: list[Token]) -> RawSystem:

@@ -158,7 +158,7 @@ class Engine:
             kind = "overflow"
         where = f"{program.location}: " if program else f"{self.model.path}: "
         what = f" in {program.label} `{program.source}`" if program else ""
-        return EnpsRuntimeError(f"{where}{kind}{what} at step {step} ({error})")
+        return EnpsRuntimeError(f"{where}{kind}{what} at step {step}")
 
     def _locate_nonfinite(self, snapshot: tuple[list[Number], object], steps: int) -> None:
         """Replay the steps just run, one at a time, to name the first non-finite result."""

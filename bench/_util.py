@@ -1,0 +1,28 @@
+"""Shared helpers for the benchmark scripts: medians of repeated timings."""
+
+from __future__ import annotations
+
+import statistics
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+SHARED = ROOT.parent / "shared"
+
+
+def median_seconds(fn: Callable[[], object], repeats: int = 7) -> float:
+    """Median wall time of ``fn()`` over ``repeats`` runs (one warm-up run first)."""
+    fn()
+    samples = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        fn()
+        samples.append(time.perf_counter() - start)
+    return statistics.median(samples)
+
+
+def bench_model() -> Path:
+    """The benchmark model: ``../shared/bench/ref_m2.pep``, or ``models/m2.pep`` without it."""
+    shared = SHARED / "bench" / "ref_m2.pep"
+    return shared if shared.is_file() else ROOT / "models" / "m2.pep"
