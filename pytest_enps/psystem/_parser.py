@@ -54,6 +54,7 @@ class RawSystem:
     structure: list[RawTree] | None = None
     membranes: list[RawMembrane] = field(default_factory=list)
     warnings: list[tuple[str, Location]] = field(default_factory=list)
+    labels: set[str] = field(default_factory=set)  # the names in H, for quick membership
 
 
 class _Parser:
@@ -135,6 +136,7 @@ class _Parser:
             if system.h is not None:
                 raise EnpsSyntaxError("`H` is defined twice", head.location)
             system.h, system.h_token = self.name_list("H"), head
+            system.labels = {t.text for t in system.h}
         elif head.text == "structure":
             if system.structure is not None:
                 raise EnpsSyntaxError("`structure` is defined twice", head.location)
@@ -252,7 +254,7 @@ class _Parser:
             raise EnpsSyntaxError(
                 f"membrane `{head.text}` is defined before `H` lists the membranes", head.location
             )
-        if head.text not in {t.text for t in system.h}:
+        if head.text not in system.labels:
             raise EnpsSyntaxError(
                 f"`{head.text}` is not a membrane listed in H (nor `H` or `structure`)",
                 head.location,

@@ -215,7 +215,7 @@ def test_set_rejects_nan_unknown_names_and_bad_sizes() -> None:
     batch = BatchEngine(loads(CONTROLLER), 2)
     with pytest.raises(EnpsInputError, match="must be finite"):
         batch.set("x", [1.0, float("nan")])
-    with pytest.raises(EnpsInputError, match="no variable or enzyme `sensx`.*did you mean `sens`"):
+    with pytest.raises(EnpsInputError, match=r"no variable or enzyme `sensx`.*did you mean `sens`"):
         batch.set("sensx", 1.0)
     with pytest.raises(EnpsInputError, match="batch size"):
         BatchEngine(loads(CONTROLLER), 0)
