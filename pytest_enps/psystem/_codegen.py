@@ -31,15 +31,16 @@ ErrorMode = Literal["raise", "nan"]
 
 _COMPARISONS = frozenset({"==", "!=", "<", "<=", ">", ">="})
 _ARITHMETIC = frozenset({"+", "-", "*"})
-_SAFE_NAME = re.compile(r"^(?:[vpac]\d+|_fn\d+|_i|values|n|randint|range)$")
+_SAFE_NAME = re.compile(r"^(?:[vpact]\d+|_fn\d+|_share|_i|values|n|randint|range)$")
+_SPILL = 40
 
 
 @dataclass
 class Compiled:
     source: str
     run: Callable[[list[Number], int, Callable[[int, int], int]], None]
-    # generated line number -> the program whose production or distribution is on it
-    line_programs: dict[int, Program] = field(default_factory=dict)
+    # generated line number -> (the program on it, "production" or "distribution")
+    line_programs: dict[int, tuple[Program, str]] = field(default_factory=dict)
     code_name: str = "<enps>"
 
 
@@ -50,6 +51,13 @@ def _ieee_div(a: Number, b: Number) -> Number:
         if a == 0 or a != a:
             return math.nan
         return math.copysign(math.inf, a) * math.copysign(1.0, b)
+
+
+def _ieee_share(share: float, value: Number) -> float:
+    try:
+        return share * value
+    except OverflowError:  # an int too large for a float
+        return math.inf if value > 0 else -math.inf
 
 
 def _nan_on_error(fn: Callable[..., Number]) -> Callable[..., Number]:
@@ -71,12 +79,23 @@ class _Writer:
         self.functions: dict[str, Callable[..., Number]] = {}
         self._fn_names: dict[int, str] = {}
         self.lines: list[str] = []
-        self.line_programs: dict[int, Program] = {}
+        self.line_programs: dict[int, tuple[Program, str]] = {}
+        self.temps = 0
 
-    def emit(self, text: str, indent: int, program: Program | None = None) -> None:
+    def emit(
+        self, text: str, indent: int, program: Program | None = None, phase: str = "production"
+    ) -> None:
         self.lines.append("    " * indent + text)
         if program is not None:
-            self.line_programs[len(self.lines)] = program
+            self.line_programs[len(self.lines)] = (program, phase)
+
+    def production(self, name: str, program: Program, indent: int) -> None:
+        """Emit ``name = <production>``, spilling deep subexpressions into temporaries."""
+        pre: list[str] = []
+        text, _ = self.expr(program.production, pre)
+        for line in pre:
+            self.emit(line, indent, program)
+        self.emit(f"{name} = {text}", indent, program)
 
     def function(self, fn: Callable[..., Number]) -> str:
         key = id(fn)
@@ -86,12 +105,25 @@ class _Writer:
             self.functions[name] = _nan_on_error(fn) if self.mode == "nan" else fn
         return self._fn_names[key]
 
-    def expr(self, node: Expr) -> str:
+    def expr(self, node: Expr, pre: list[str]) -> tuple[str, int]:
+        """Python source for ``node`` and its parenthesis depth.
+
+        Python's parser refuses more than 200 nested parentheses, so a subexpression deeper
+        than ``_SPILL`` is assigned to a temporary first (in ``pre``).
+        """
         if isinstance(node, Num):
-            return repr(node.value)
+            return repr(node.value), 0
         if isinstance(node, Call):
-            return self.call(node.op, [self.expr(arg) for arg in node.args])
-        return f"v{self.slot[node.name]}"
+            parts = [self.expr(arg, pre) for arg in node.args]
+            text = self.call(node.op, [p for p, _ in parts])
+            depth = 1 + max(d for _, d in parts)
+            if depth > _SPILL:
+                name = f"t{self.temps}"
+                self.temps += 1
+                pre.append(f"{name} = {text}")
+                return name, 0
+            return text, depth
+        return f"v{self.slot[node.name]}", 0
 
     def call(self, op: Operator, args: list[str]) -> str:
         if op.fixity is Fixity.BINARY:
@@ -137,17 +169,17 @@ def compile_model(model: Model, mode: ErrorMode = "raise") -> Compiled:
                 j = number[id(p)]
                 if p.enzyme is None or not p.inputs:
                     condition[j] = None
-                    w.emit(f"p{j} = {w.expr(p.production)}", 2, p)
+                    w.production(f"p{j}", p, 2)
                     continue
                 condition[j] = f"a{j}"
                 enzyme = f"v{w.slot[p.enzyme]}"
                 w.emit(f"a{j} = {enzyme} > {w.minimum(p.inputs)}", 2, p)
                 w.emit(f"if a{j}:", 2)
-                w.emit(f"p{j} = {w.expr(p.production)}", 3, p)
+                w.production(f"p{j}", p, 3)
         elif len(membrane.programs) == 1:
             p = membrane.programs[0]
             condition[number[id(p)]] = None
-            w.emit(f"p{number[id(p)]} = {w.expr(p.production)}", 2, p)
+            w.production(f"p{number[id(p)]}", p, 2)
         else:
             # PeP draws random.randint(0, n - 1) for such a membrane, in H order.
             w.emit(f"c{m_index} = randint(0, {len(membrane.programs) - 1})", 2)
@@ -155,7 +187,7 @@ def compile_model(model: Model, mode: ErrorMode = "raise") -> Compiled:
                 j = number[id(p)]
                 condition[j] = f"c{m_index} == {k}"
                 w.emit(f"{'if' if k == 0 else 'elif'} c{m_index} == {k}:", 2)
-                w.emit(f"p{j} = {w.expr(p.production)}", 3, p)
+                w.production(f"p{j}", p, 3)
     # Phase 2: reset every P object consumed by a program that ran, to int 0 as PeP does.
     readers: dict[str, list[str | None]] = {}
     for p in programs:
@@ -181,14 +213,19 @@ def compile_model(model: Model, mode: ErrorMode = "raise") -> Compiled:
             indent = 3
         for rule in p.rules:
             share = rule.coefficient / p.total
-            w.emit(f"v{w.slot[rule.target]} += {share!r} * p{j}", indent, p)
+            term = f"_share({share!r}, p{j})" if mode == "nan" else f"{share!r} * p{j}"
+            w.emit(f"v{w.slot[rule.target]} += {term}", indent, p, "distribution")
     if not programs:
         w.emit("pass", 2)
     if model.names:
         w.emit(f"values[:] = ({unpack})", 1)
     source = "\n".join(w.lines) + "\n"
     _audit(source, set(w.functions))
-    namespace: dict[str, object] = {"__builtins__": {"range": range}, **w.functions}
+    namespace: dict[str, object] = {
+        "__builtins__": {"range": range},
+        "_share": _ieee_share,
+        **w.functions,
+    }
     code_name = f"<enps {model.name} {model.content_hash}>"
     exec(compile(source, code_name, "exec"), namespace)  # audited source: see module docstring
     return Compiled(source, namespace["_run"], w.line_programs, code_name)  # type: ignore[arg-type]

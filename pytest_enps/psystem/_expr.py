@@ -9,6 +9,7 @@ operands, two operands without an operator, an undeclared name), we stop with a 
 from __future__ import annotations
 
 import difflib
+import math
 from collections.abc import Iterable
 from dataclasses import dataclass
 
@@ -65,14 +66,18 @@ def parse_expression(
     i = start
     first = tokens[start]
     expect_operand = True  # at the start, after `(` and after an operator
+    strays: list[Location] = []  # operands that follow an operand with no operator between
     while True:
         tok = tokens[i]
         if tok.kind is Kind.END or (tok.kind is Kind.SYMBOL and tok.text in stop_symbols):
             break
         expect_operand_before = expect_operand
         expect_operand = False
+        if tok.kind in (Kind.NUMBER, Kind.NAME) or tok.text in ("(", "~"):
+            if not expect_operand_before and not _juxtaposition_allowed(stack, tokens[i - 1]):
+                strays.append(tok.location)
         if tok.kind is Kind.NUMBER:
-            output.append(Num(float(tok.text) if "." in tok.text else int(tok.text), tok.location))
+            output.append(Num(parse_number(tok), tok.location))
         elif tok.kind is Kind.NAME:
             op = FUNCTIONS.get(tok.text)
             nxt = tokens[i + 1]
@@ -136,7 +141,7 @@ def parse_expression(
         if isinstance(top, Token):
             raise EnpsSyntaxError("unbalanced `(`: never closed", top.location)
         output.append(top)
-    return _build_tree(output, first.location, tokens[i]), i
+    return _build_tree(output, first.location, tokens[i], strays), i
 
 
 def _push(item: _OpItem, stack: list[_OpItem | Token], output: list[Expr | _OpItem]) -> None:
@@ -145,25 +150,66 @@ def _push(item: _OpItem, stack: list[_OpItem | Token], output: list[Expr | _OpIt
     stack.append(item)
 
 
-def _build_tree(rpn: list[Expr | _OpItem], start: Location, stop: Token) -> Expr:
+def _juxtaposition_allowed(stack: list[_OpItem | Token], previous: Token) -> bool:
+    """Whether an operand may follow an operand here: the second operand of a two-operand
+    function, as in ``min((a) (b))``, ``min(a b)`` or ``atan2 (y) (x)``."""
+    if not stack:
+        return False
+    top = stack[-1]
+    if isinstance(top, _OpItem):
+        return top.op.arity == 2
+    below = stack[-2] if len(stack) > 1 else None
+    return isinstance(below, _OpItem) and below.op.arity == 2 and previous.text != ")"
+
+
+def parse_number(tok: Token) -> int | float:
+    """A NUMBER token's value, or a located error for one that no Python number holds."""
+    if len(tok.text) > _MAX_DIGITS:
+        raise EnpsSyntaxError(
+            f"number with {len(tok.text)} digits: at most {_MAX_DIGITS} are supported",
+            tok.location,
+        )
+    if "." not in tok.text:
+        return int(tok.text)
+    value = float(tok.text)
+    if math.isinf(value):
+        raise EnpsSyntaxError(f"number `{tok.text[:20]}...` is too large for a float", tok.location)
+    return value
+
+
+_MAX_DIGITS = 4000  # below Python's int/str conversion limit (4300)
+MAX_DEPTH = 400  # deeper trees would exhaust Python's recursion in the code generators
+
+
+def _build_tree(
+    rpn: list[Expr | _OpItem], start: Location, stop: Token, strays: list[Location]
+) -> Expr:
     operands: list[Expr] = []
+    depth: list[int] = []
     for item in rpn:
         if not isinstance(item, _OpItem):
             operands.append(item)
+            depth.append(1)
             continue
         op, tok = item.op, item.token
         if len(operands) < op.arity:
             raise EnpsSyntaxError(_missing_operand(op), tok.location)
         args = tuple(operands[len(operands) - op.arity :])
+        level = 1 + max(depth[len(depth) - op.arity :])
+        if level > MAX_DEPTH:
+            raise EnpsSyntaxError(
+                f"expression nests more than {MAX_DEPTH} operations deep: split it", tok.location
+            )
         del operands[len(operands) - op.arity :]
+        del depth[len(depth) - op.arity :]
         operands.append(Call(op, args, tok.location))
+        depth.append(level)
     if not operands:
         raise EnpsSyntaxError(f"empty production function before {stop.describe()}", start)
     if len(operands) > 1:
-        stray = operands[1]
         raise EnpsSyntaxError(
             "two operands with no operator between them (PeP would drop one)",
-            _first_location(stray),
+            strays[0] if strays else _first_location(operands[1]),
         )
     return operands[0]
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from pytest_enps.errors import EnpsSyntaxError, Location
-from pytest_enps.psystem._expr import parse_expression
+from pytest_enps.psystem._expr import parse_expression, parse_number
 from pytest_enps.psystem._lexer import Kind, Token
 from pytest_enps.psystem.model import Expr
 
@@ -172,11 +172,11 @@ class _Parser:
         while True:
             tok = self.tok
             if tok.kind is Kind.NUMBER:
-                values.append((_number(tok.text), self.advance()))
+                values.append((parse_number(tok), self.advance()))
             elif self.at("-") and self.peek().kind is Kind.NUMBER:
                 self.advance()
                 num = self.advance()
-                values.append((-_number(num.text), num))
+                values.append((-parse_number(num), num))
             elif self.at("~"):
                 raise EnpsSyntaxError(
                     f"write negative initial values with `-` in `{what}` (PeP reads `~3` as 3)",
@@ -338,17 +338,13 @@ class _Parser:
                 )
             self.expect("|", f"after the coefficient `{coefficient.text}`")
             target = self.expect_name("after `|` (the variable receiving the share)")
-            rules.append((int(coefficient.text), coefficient, target))
+            rules.append((int(parse_number(coefficient)), coefficient, target))
         if not rules:
             raise EnpsSyntaxError(
                 "empty repartition protocol: the produced value must go somewhere",
                 self.tok.location,
             )
         return rules
-
-
-def _number(text: str) -> Number:
-    return float(text) if "." in text else int(text)
 
 
 def _text_between(first: Token, last: Token) -> str:

@@ -114,7 +114,7 @@ class Engine:
                 self._note_nonfinite()
             return
         snapshot = (list(self._values), self._rng.getstate() if self._random_membranes else None)
-        self._run_checked(steps)
+        self._run_checked(steps, snapshot)
         if not _all_finite(self._values):
             self._locate_nonfinite(snapshot, steps)
 
@@ -125,20 +125,31 @@ class Engine:
             self.run(1)
             yield self.steps, list(self._values)
 
-    def _run_checked(self, steps: int) -> None:
+    def _run_checked(self, steps: int, snapshot: tuple[list[Number], object] | None = None) -> None:
         try:
             self._compiled.run(self._values, steps, self._rng.randint)
         except (ArithmeticError, ValueError, TypeError) as error:
-            done, program, frame_values = self._failure_point(error.__traceback__)
-            if frame_values is not None:
-                self._values[:] = frame_values
-            self.steps += done
+            done, failure, frame_values = self._failure_point(error.__traceback__)
+            program = failure[0] if failure else None
+            if failure and failure[1] == "production" and frame_values is not None:
+                self._values[:] = frame_values  # nothing of the failed step was written yet
+                self.steps += done
+            elif snapshot is not None:
+                self._replay(snapshot, done)  # the step failed half-way: redo the good ones
             raise self._runtime_error(error, program, self.steps + 1) from None
+        self.steps += steps
+
+    def _replay(self, snapshot: tuple[list[Number], object], steps: int) -> None:
+        values, rng_state = snapshot
+        self._values[:] = values
+        if rng_state is not None:
+            self._rng.setstate(rng_state)  # type: ignore[arg-type]
+        self._compiled.run(self._values, steps, self._rng.randint)
         self.steps += steps
 
     def _failure_point(
         self, tb: TracebackType | None
-    ) -> tuple[int, Program | None, list[Number] | None]:
+    ) -> tuple[int, tuple[Program, str] | None, list[Number] | None]:
         while tb is not None:
             frame = tb.tb_frame
             if frame.f_code.co_filename == self._compiled.code_name:

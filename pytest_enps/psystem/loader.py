@@ -50,10 +50,12 @@ def _decode(data: bytes, file: str) -> str:
         text = data.decode("utf-8")
     except UnicodeDecodeError as error:
         before = data[: error.start]
-        line = before.count(b"\n") + 1
-        column = len(before) - (before.rfind(b"\n") + 1) + 1
+        line_start = before.rfind(b"\n") + 1
+        line_end = data.find(b"\n", error.start)
+        line_bytes = data[line_start : line_end if line_end >= 0 else len(data)]
+        column = len(before[line_start:].decode("utf-8")) + 1  # in characters, as elsewhere
         raise EnpsSyntaxError(
             f"not UTF-8: byte 0x{data[error.start]:02x} cannot be decoded",
-            Location(file, line, column),
+            Location(file, before.count(b"\n") + 1, column, line_bytes.decode("utf-8", "replace")),
         ) from None
     return text.removeprefix("\ufeff")
