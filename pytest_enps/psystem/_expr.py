@@ -73,9 +73,10 @@ def parse_expression(
             break
         expect_operand_before = expect_operand
         expect_operand = False
-        if tok.kind in (Kind.NUMBER, Kind.NAME) or tok.text in ("(", "~"):
-            if not expect_operand_before and not _juxtaposition_allowed(stack, tokens[i - 1]):
-                strays.append(tok.location)
+        starts_operand = tok.kind in (Kind.NUMBER, Kind.NAME) or tok.text in ("(", "~")
+        juxtaposed = starts_operand and not expect_operand_before
+        if juxtaposed and not _juxtaposition_allowed(stack, tokens[i - 1]):
+            strays.append(tok.location)
         if tok.kind is Kind.NUMBER:
             output.append(Num(parse_number(tok), tok.location))
         elif tok.kind is Kind.NAME:
