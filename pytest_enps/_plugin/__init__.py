@@ -1,0 +1,1 @@
+"""Helpers of the pytest plugin (:mod:`pytest_enps.plugin`), one concern per module."""
