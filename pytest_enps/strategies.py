@@ -1,0 +1,225 @@
+"""Hypothesis strategies for roads and road genomes.
+
+Every road these strategies produce is valid by construction: a decoded genome that breaks a
+validity rule is truncated to its longest valid prefix (and padded with a straight when it is too
+short), never filtered, so there is no ``filter_too_much`` and the shrinker always has a road.
+Shrinking is designed for readable failures: examples shrink towards a short straight road,
+fewer segments first, then smaller turn angles, then shorter lengths.
+
+``st.from_type(Road)`` resolves to :func:`roads` through the ``hypothesis`` entry point in
+``pyproject.toml`` (:func:`_hypothesis_setup_hook`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+from hypothesis import strategies as st
+from hypothesis.errors import InvalidArgument
+
+from pytest_enps.roads import EPUCK, AmbieGenGenome, KappaGenome, Move, Preset, Road, State
+from pytest_enps.roads.validity import NOT_LONG_ENOUGH
+
+__all__ = [
+    "ambiegen_genomes",
+    "ambiegen_states",
+    "kappa_genomes",
+    "kappa_roads",
+    "roads",
+    "valid_road",
+]
+
+#: Frenetic draws curvatures from ``np.linspace`` over the admissible interval (50 steps).
+_KAPPA_STEPS = 25
+
+
+def _check_range(name: str, low: float, high: float, floor: float = 0) -> None:
+    if not (floor <= low <= high):
+        raise InvalidArgument(f"need {floor} <= min_{name}={low} <= max_{name}={high}")
+
+
+@st.composite
+def ambiegen_states(
+    draw: st.DrawFn,
+    *,
+    min_length: int = 5,
+    max_length: int = 30,
+    min_angle: int = 10,
+    max_angle: int = 80,
+) -> State:
+    """One AmbieGen gene: a straight of ``min_length…max_length`` units or a left/right turn of
+    ``min_angle…max_angle`` degrees (whole numbers, as AmbieGen draws them).
+
+    Examples shrink towards a straight (first in the ``sampled_from``), then left before right,
+    then towards ``min_angle`` and ``min_length``.
+    """
+    _check_range("length", min_length, max_length)
+    _check_range("angle", min_angle, max_angle)
+    move = draw(st.sampled_from((Move.STRAIGHT, Move.LEFT, Move.RIGHT)))
+    if move is Move.STRAIGHT:
+        return State(move, float(draw(st.integers(min_length, max_length))), 0.0)
+    return State(move, 0.0, float(draw(st.integers(min_angle, max_angle))))
+
+
+def ambiegen_genomes(
+    *,
+    min_segments: int = 1,
+    max_segments: int = 10,
+    min_length: int = 5,
+    max_length: int = 30,
+    min_angle: int = 10,
+    max_angle: int = 80,
+) -> st.SearchStrategy[AmbieGenGenome]:
+    """AmbieGen state genomes of ``min_segments…max_segments`` genes (:func:`ambiegen_states`).
+
+    Drawn with ``st.lists``, so examples shrink by deleting genes first (fewer segments), then by
+    simplifying each gene: towards straights, smaller angles, shorter lengths.
+    """
+    _check_range("segments", min_segments, max_segments, floor=1)
+    states = ambiegen_states(
+        min_length=min_length, max_length=max_length, min_angle=min_angle, max_angle=max_angle
+    )
+    return st.lists(states, min_size=min_segments, max_size=max_segments).map(
+        lambda genes: AmbieGenGenome(tuple(genes))
+    )
+
+
+def _padded(genome: AmbieGenGenome, preset: Preset, road: Road) -> AmbieGenGenome:
+    """``genome`` with a final straight long enough for the minimum road length."""
+    missing = math.floor((preset.min_length - road.length) / preset.unit) + 2
+    states = list(genome.states)
+    if states and states[-1].move is Move.STRAIGHT:
+        states[-1] = replace(states[-1], length=states[-1].length + missing)
+    else:
+        states.append(State(Move.STRAIGHT, float(missing)))
+    return replace(genome, states=tuple(states))
+
+
+def valid_road(genome: AmbieGenGenome, preset: Preset = EPUCK) -> Road:
+    """The road of the longest valid prefix of ``genome`` (padded if too short).
+
+    Deterministic in the genome, so shrinking the genome shrinks the road.  ``road.genome`` is
+    the genome actually used.
+    """
+    road = genome.decode(preset)
+    executed: AmbieGenGenome = road.genome
+    for count in range(len(executed.states), 0, -1):
+        prefix = replace(executed, states=executed.states[:count])
+        candidate = road if count == len(executed.states) else prefix.decode(preset)
+        reason = candidate.validity.reason
+        if reason is None:
+            return candidate
+        if reason == NOT_LONG_ENOUGH:  # shorter prefixes are shorter still: lengthen this one
+            padded = _padded(candidate.genome, preset, candidate).decode(preset)
+            if padded.validity.valid:
+                return padded
+            break
+    fallback = State(Move.STRAIGHT, float(math.floor(preset.min_length / preset.unit) + 2))
+    return replace(executed, states=(fallback,)).decode(preset)
+
+
+def roads(
+    *,
+    preset: Preset = EPUCK,
+    min_segments: int = 1,
+    max_segments: int = 10,
+    min_length: int = 5,
+    max_length: int = 30,
+    min_angle: int = 10,
+    max_angle: int = 80,
+) -> st.SearchStrategy[Road]:
+    """Valid roads of ``preset`` decoded from AmbieGen genomes (:func:`ambiegen_genomes`).
+
+    Segment bounds count genes, ``*_length`` bound straights (AmbieGen units) and ``*_angle``
+    bound turns (degrees; AmbieGen's turn radius is fixed, so this bounds curvature per segment).
+    Invalid decodings are truncated to their longest valid prefix, not filtered.
+
+    Examples shrink towards a short straight road: fewer segments first, then smaller turn angles,
+    then shorter lengths.  A road too short for the preset gets a final straight just long enough,
+    so the simplest road is a straight a little over the minimum length.  Each road keeps the
+    genome it was built from in ``road.genome``.
+    """
+    genomes = ambiegen_genomes(
+        min_segments=min_segments,
+        max_segments=max_segments,
+        min_length=min_length,
+        max_length=max_length,
+        min_angle=min_angle,
+        max_angle=max_angle,
+    )
+    return genomes.map(lambda genome: valid_road(genome, preset))
+
+
+def kappa_genomes(
+    *,
+    min_size: int = 3,
+    max_size: int = 20,
+    kappa_bound: float = 0.06,
+    local_bound: float = 0.05,
+    step: float = 10.0,
+) -> st.SearchStrategy[KappaGenome]:
+    """Frenetic-style κ genomes: ``min_size…max_size`` curvatures (1/unit) ``step`` units apart,
+    ``|κ| ≤ kappa_bound`` and ``|κᵢ − κᵢ₋₁| ≤ local_bound`` by construction.
+
+    Each κ is a change from the previous one, a whole number of ``kappa_bound / 25`` steps drawn
+    symmetrically around 0 and clipped to the global bound, so examples shrink by deleting nodes
+    first and then towards constant curvature, then towards a straight road (all κ = 0).  The
+    default global bound is a little under Frenetic's 0.07, which would allow radii under the
+    competition's 14.33-unit limit.
+    """
+    _check_range("size", min_size, max_size, floor=1)
+    if not (kappa_bound > 0 and local_bound > 0 and step > 0):
+        raise InvalidArgument("kappa_bound, local_bound and step must be positive")
+    quantum = kappa_bound / _KAPPA_STEPS
+    local_steps = max(int(local_bound / quantum), 0)
+    deltas = st.lists(st.integers(-local_steps, local_steps), min_size=min_size, max_size=max_size)
+
+    def to_genome(changes: list[int]) -> KappaGenome:
+        level, kappas = 0, []
+        for change in changes:
+            level = max(-_KAPPA_STEPS, min(_KAPPA_STEPS, level + change))
+            kappas.append(level * quantum)
+        return KappaGenome(tuple(kappas), step)
+
+    return deltas.map(to_genome)
+
+
+def _valid_kappa_road(genome: KappaGenome, preset: Preset) -> Road:
+    road = genome.decode(preset)
+    executed: KappaGenome = road.genome
+    for count in range(len(executed.kappas), 1, -1):
+        candidate = (
+            road
+            if count == len(executed.kappas)
+            else replace(executed, kappas=executed.kappas[:count]).decode(preset)
+        )
+        if candidate.validity.valid:
+            return candidate
+    straight = math.floor(preset.min_length / preset.unit / executed.step) + 2
+    return replace(executed, kappas=(0.0,) * straight).decode(preset)
+
+
+def kappa_roads(
+    *,
+    preset: Preset = EPUCK,
+    min_size: int = 3,
+    max_size: int = 20,
+    kappa_bound: float = 0.06,
+    local_bound: float = 0.05,
+) -> st.SearchStrategy[Road]:
+    """Valid roads of ``preset`` decoded from :func:`kappa_genomes`, truncated to their longest
+    valid prefix (a straight of the minimum length when none is valid).
+
+    Examples shrink like :func:`kappa_genomes`: fewer nodes, then constant curvature, then a
+    straight road.
+    """
+    genomes = kappa_genomes(
+        min_size=min_size, max_size=max_size, kappa_bound=kappa_bound, local_bound=local_bound
+    )
+    return genomes.map(lambda genome: _valid_kappa_road(genome, preset))
+
+
+def _hypothesis_setup_hook() -> None:
+    """Entry point run when Hypothesis is imported: ``st.from_type(Road)`` gives :func:`roads`."""
+    st.register_type_strategy(Road, st.deferred(roads))
