@@ -12,14 +12,11 @@ fewer segments first, then smaller turn angles, then shorter lengths.
 
 from __future__ import annotations
 
-import math
-from dataclasses import replace
-
 from hypothesis import strategies as st
 from hypothesis.errors import InvalidArgument
 
 from pytest_enps.roads import EPUCK, AmbieGenGenome, KappaGenome, Move, Preset, Road, State
-from pytest_enps.roads.validity import NOT_LONG_ENOUGH
+from pytest_enps.roads.repair import valid_kappa_road, valid_road
 
 __all__ = [
     "ambiegen_genomes",
@@ -27,7 +24,6 @@ __all__ = [
     "kappa_genomes",
     "kappa_roads",
     "roads",
-    "valid_road",
 ]
 
 #: Frenetic draws curvatures from ``np.linspace`` over the admissible interval (50 steps).
@@ -83,40 +79,6 @@ def ambiegen_genomes(
     return st.lists(states, min_size=min_segments, max_size=max_segments).map(
         lambda genes: AmbieGenGenome(tuple(genes))
     )
-
-
-def _padded(genome: AmbieGenGenome, preset: Preset, road: Road) -> AmbieGenGenome:
-    """``genome`` with a final straight long enough for the minimum road length."""
-    missing = math.floor((preset.min_length - road.length) / preset.unit) + 2
-    states = list(genome.states)
-    if states and states[-1].move is Move.STRAIGHT:
-        states[-1] = replace(states[-1], length=states[-1].length + missing)
-    else:
-        states.append(State(Move.STRAIGHT, float(missing)))
-    return replace(genome, states=tuple(states))
-
-
-def valid_road(genome: AmbieGenGenome, preset: Preset = EPUCK) -> Road:
-    """The road of the longest valid prefix of ``genome`` (padded if too short).
-
-    Deterministic in the genome, so shrinking the genome shrinks the road.  ``road.genome`` is
-    the genome actually used.
-    """
-    road = genome.decode(preset)
-    executed: AmbieGenGenome = road.genome
-    for count in range(len(executed.states), 0, -1):
-        prefix = replace(executed, states=executed.states[:count])
-        candidate = road if count == len(executed.states) else prefix.decode(preset)
-        reason = candidate.validity.reason
-        if reason is None:
-            return candidate
-        if reason == NOT_LONG_ENOUGH:  # shorter prefixes are shorter still: lengthen this one
-            padded = _padded(candidate.genome, preset, candidate).decode(preset)
-            if padded.validity.valid:
-                return padded
-            break
-    fallback = State(Move.STRAIGHT, float(math.floor(preset.min_length / preset.unit) + 2))
-    return replace(executed, states=(fallback,)).decode(preset)
 
 
 def roads(
@@ -185,21 +147,6 @@ def kappa_genomes(
     return deltas.map(to_genome)
 
 
-def _valid_kappa_road(genome: KappaGenome, preset: Preset) -> Road:
-    road = genome.decode(preset)
-    executed: KappaGenome = road.genome
-    for count in range(len(executed.kappas), 1, -1):
-        candidate = (
-            road
-            if count == len(executed.kappas)
-            else replace(executed, kappas=executed.kappas[:count]).decode(preset)
-        )
-        if candidate.validity.valid:
-            return candidate
-    straight = math.floor(preset.min_length / preset.unit / executed.step) + 2
-    return replace(executed, kappas=(0.0,) * straight).decode(preset)
-
-
 def kappa_roads(
     *,
     preset: Preset = EPUCK,
@@ -217,7 +164,7 @@ def kappa_roads(
     genomes = kappa_genomes(
         min_size=min_size, max_size=max_size, kappa_bound=kappa_bound, local_bound=local_bound
     )
-    return genomes.map(lambda genome: _valid_kappa_road(genome, preset))
+    return genomes.map(lambda genome: valid_kappa_road(genome, preset))
 
 
 def _hypothesis_setup_hook() -> None:
