@@ -18,7 +18,7 @@ import shapely
 
 from pytest_enps.errors import EnpsRoadError
 from pytest_enps.roads.curvature import menger_curvature
-from pytest_enps.roads.locate import locate_on_polyline
+from pytest_enps.roads.locate import SpineLocator
 from pytest_enps.roads.preset import EPUCK, Interpolation, Preset
 from pytest_enps.roads.spline import FloatArray, resample, splprep_spine, webots_bspline
 
@@ -184,7 +184,11 @@ class Road:
     def locate(self, xy: FloatArray | Sequence[float]) -> tuple[FloatArray, FloatArray]:
         """Progress along the spine (m) and signed lateral offset (m, left positive) of each
         row of ``xy`` (K, 2); a single (x, y) pair is accepted as K = 1."""
-        return locate_on_polyline(self.spine_points, np.asarray(xy, dtype=np.float64))
+        return self._locator.locate(np.asarray(xy, dtype=np.float64))
+
+    @cached_property
+    def _locator(self) -> SpineLocator:
+        return SpineLocator(self.spine_points)
 
     @cached_property
     def curvature(self) -> FloatArray:

@@ -11,6 +11,7 @@ import shapely
 
 from pytest_enps.errors import EnpsRoadError
 from pytest_enps.roads import EPUCK, SBST, AmbieGenGenome, Road
+from pytest_enps.roads.locate import locate_on_polyline
 
 from .conftest import arc
 
@@ -111,3 +112,15 @@ def test_ambiegen_genome_road_is_about_two_hundred_points_for_two_hundred_units(
     road = genome.decode(EPUCK)
     assert road.start == pytest.approx((1.57783, 1.57783))
     assert len(road.points) == pytest.approx(road.length / EPUCK.scale, abs=3)
+
+
+def test_tree_locator_matches_brute_force_everywhere() -> None:
+    road = AmbieGenGenome.from_lists([[0, 20, 0], [2, 0, 70], [0, 10, 0], [2, 0, 80]]).decode(EPUCK)
+    rng = np.random.default_rng(5)
+    near = road.spine_points[::3] + rng.normal(0, 0.05, size=(len(road.spine_points[::3]), 2))
+    far = rng.uniform(-1.0, 4.0, size=(300, 2))
+    xy = np.vstack([near, far, road.spine_points[:5]])
+    expected = locate_on_polyline(road.spine_points, xy)
+    actual = road.locate(xy)
+    np.testing.assert_allclose(actual[0], expected[0], atol=1e-12)
+    np.testing.assert_allclose(actual[1], expected[1], atol=1e-12)
