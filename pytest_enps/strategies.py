@@ -76,9 +76,7 @@ def ambiegen_genomes(
     states = ambiegen_states(
         min_length=min_length, max_length=max_length, min_angle=min_angle, max_angle=max_angle
     )
-    return st.lists(states, min_size=min_segments, max_size=max_segments).map(
-        lambda genes: AmbieGenGenome(tuple(genes))
-    )
+    return st.lists(states, min_size=min_segments, max_size=max_segments).map(AmbieGenGenome.of)
 
 
 def roads(

@@ -62,6 +62,11 @@ class AmbieGenGenome:
     map_size: float = UNIT_MAP_SIZE
 
     @classmethod
+    def of(cls, states: Iterable[State]) -> AmbieGenGenome:
+        """A genome of ``states`` with AmbieGen's decoder geometry."""
+        return cls(tuple(states))
+
+    @classmethod
     def from_lists(cls, genes: Iterable[Sequence[float]]) -> AmbieGenGenome:
         """From AmbieGen's own ``[[type, length, angle], ...]`` lists."""
         states = []
@@ -70,6 +75,15 @@ class AmbieGenGenome:
                 raise EnpsRoadError(f"AmbieGen gene {index} must be [0|1|2, length, angle]: {gene}")
             states.append(State(Move(int(gene[0])), float(gene[1]), float(gene[2])))
         return cls(tuple(states))
+
+    def __repr__(self) -> str:
+        # Valid Python, and short: AmbieGen's own list form when the geometry is the default.
+        if (self.turn_radius, self.vector_width, self.margin, self.map_size) == _DEFAULTS:
+            return f"AmbieGenGenome.from_lists({self.as_lists()!r})"
+        geometry = (
+            f"{self.turn_radius!r}, {self.vector_width!r}, {self.margin!r}, {self.map_size!r}"
+        )
+        return f"AmbieGenGenome({self.states!r}, {geometry})"
 
     def as_lists(self) -> list[list[float]]:
         """AmbieGen's ``[[type, length, angle], ...]``."""
@@ -124,6 +138,9 @@ class AmbieGenGenome:
         """The road of this genome in ``preset``; ``road.genome`` is the truncated genome."""
         points, truncated = self.unit_points()
         return road_from_unit_points(points, preset, truncated)
+
+
+_DEFAULTS = (15.0, 10.0, 4.0, UNIT_MAP_SIZE)
 
 
 def _direction(heading: float) -> FloatArray:

@@ -37,6 +37,12 @@ class KappaGenome:
         """A genome from any iterable of curvatures."""
         return cls(tuple(float(kappa) for kappa in kappas), step)
 
+    def __repr__(self) -> str:
+        if (self.margin, self.map_size) == (10.0, 200.0):
+            return f"KappaGenome.of({list(self.kappas)!r}, step={self.step!r})"
+        fields = f"{self.kappas!r}, {self.step!r}, {self.margin!r}, {self.map_size!r}"
+        return f"KappaGenome({fields})"
+
     def unit_points(self) -> tuple[FloatArray, KappaGenome]:
         """Road points in AmbieGen units, and the genome truncated to the points kept."""
         x, y, heading = self.map_size / 2, self.margin, math.pi / 2

@@ -80,6 +80,13 @@ class Preset:
             if not value > 0:
                 raise EnpsInputError(f"preset {self.name!r}: {name} must be positive, got {value}")
 
+    def __repr__(self) -> str:
+        # Short for the named presets, so Hypothesis failure reports stay readable.
+        if PRESETS.get(self.name) == self:
+            return f"preset_named({self.name!r})"
+        fields = ", ".join(f"{name}={getattr(self, name)!r}" for name in self.__dataclass_fields__)
+        return f"Preset({fields})"
+
     @property
     def unit(self) -> float:
         """One AmbieGen unit in this preset's metres (the resampling step for validity)."""

@@ -28,6 +28,7 @@ if TYPE_CHECKING:
 __all__ = ["Point", "Road"]
 
 Point = tuple[float, float]
+_REPR_POINTS = 12
 
 
 def _frozen(array: FloatArray) -> FloatArray:
@@ -83,6 +84,21 @@ class Road:
             raise EnpsRoadError(f"road width must be a positive number, got {width}")
         pairs = tuple((float(x), float(y)) for x, y in array)
         return cls(pairs, road_width, preset, genome=genome, source=source)
+
+    def __repr__(self) -> str:
+        """Valid Python that rebuilds the road: its genome's decoding when that is what it is,
+        else its points (elided beyond a dozen, to keep failure reports readable)."""
+        preset = repr(self.preset)
+        decode = getattr(self.genome, "decode", None)
+        if decode is not None and decode(self.preset) == self:
+            return f"{self.genome!r}.decode({preset})"
+        width = "" if self.width == self.preset.width else f", width={self.width!r}"
+        if len(self.points) <= _REPR_POINTS:
+            points = repr([list(point) for point in self.points])
+        else:
+            first, last = self.points[0], self.points[-1]
+            points = f"[{list(first)!r}, ...{len(self.points) - 2} more..., {list(last)!r}]"
+        return f"Road.from_points({points}, {preset}{width})"
 
     # --- spine -----------------------------------------------------------------------------
 

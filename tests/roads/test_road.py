@@ -124,3 +124,18 @@ def test_tree_locator_matches_brute_force_everywhere() -> None:
     actual = road.locate(xy)
     np.testing.assert_allclose(actual[0], expected[0], atol=1e-12)
     np.testing.assert_allclose(actual[1], expected[1], atol=1e-12)
+
+
+def test_repr_is_python_that_rebuilds_the_road() -> None:
+    import pytest_enps.roads as namespace
+
+    genome = AmbieGenGenome.from_lists([[2, 0, 61]])
+    decoded = genome.decode(EPUCK)
+    assert (
+        repr(decoded) == "AmbieGenGenome.from_lists([[2, 0.0, 61.0]]).decode(preset_named('epuck'))"
+    )
+    plain = Road.from_points([(50.0, 50.0), (80.0, 50.0)], SBST, width=3.0)
+    for road in (decoded, plain):
+        assert eval(repr(road), vars(namespace)) == road
+    long = Road.from_points([(float(i), 0.0) for i in range(40)])
+    assert "38 more" in repr(long)
