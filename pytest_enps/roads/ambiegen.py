@@ -59,7 +59,6 @@ class AmbieGenGenome:
     turn_radius: float = 15.0
     vector_width: float = 10.0
     margin: float = 4.0
-    map_size: float = UNIT_MAP_SIZE
 
     @classmethod
     def of(cls, states: Iterable[State]) -> AmbieGenGenome:
@@ -78,11 +77,9 @@ class AmbieGenGenome:
 
     def __repr__(self) -> str:
         # Valid Python, and short: AmbieGen's own list form when the geometry is the default.
-        if (self.turn_radius, self.vector_width, self.margin, self.map_size) == _DEFAULTS:
+        if (self.turn_radius, self.vector_width, self.margin) == _DEFAULTS:
             return f"AmbieGenGenome.from_lists({self.as_lists()!r})"
-        geometry = (
-            f"{self.turn_radius!r}, {self.vector_width!r}, {self.margin!r}, {self.map_size!r}"
-        )
+        geometry = f"{self.turn_radius!r}, {self.vector_width!r}, {self.margin!r}"
         return f"AmbieGenGenome({self.states!r}, {geometry})"
 
     def as_lists(self) -> list[list[float]]:
@@ -94,15 +91,16 @@ class AmbieGenGenome:
         """Sum of the turn angles, degrees."""
         return float(sum(state.angle for state in self.states if state.move is not Move.STRAIGHT))
 
-    def _inside(self, centre: FloatArray, heading: float) -> bool:
+    def _inside(self, centre: FloatArray, heading: float, map_size: float) -> bool:
         normal = _direction(heading + math.pi / 2) * (self.vector_width / 2)
         ends = np.array([centre + normal, centre - normal])
-        low, high = self.margin, self.map_size - self.margin
+        low, high = self.margin, map_size - self.margin
         return bool(np.all((ends > low) & (ends < high)))
 
-    def unit_points(self) -> tuple[FloatArray, AmbieGenGenome]:
-        """The road points in AmbieGen units, and the genome truncated to the executed moves."""
-        centre = np.array([self.map_size / 2, self.map_size / 2])
+    def unit_points(self, map_size: float = UNIT_MAP_SIZE) -> tuple[FloatArray, AmbieGenGenome]:
+        """The road points in AmbieGen units on a ``map_size`` map, and the genome truncated
+        to the executed moves."""
+        centre = np.array([map_size / 2, map_size / 2])
         first = self.states[0].move if self.states else Move.STRAIGHT
         heading = math.pi / 2 if first is Move.LEFT else -math.pi / 2
         points = [centre]
@@ -124,7 +122,7 @@ class AmbieGenGenome:
                 )
                 new_centre = pivot + rotation @ (centre - pivot)
                 new_heading = heading + turn
-            if not self._inside(new_centre, new_heading):
+            if not self._inside(new_centre, new_heading, map_size):
                 break
             centre, heading = new_centre, new_heading
             points.append(centre)
@@ -136,11 +134,11 @@ class AmbieGenGenome:
 
     def decode(self, preset: Preset = EPUCK) -> Road:
         """The road of this genome in ``preset``; ``road.genome`` is the truncated genome."""
-        points, truncated = self.unit_points()
+        points, truncated = self.unit_points(preset.map_size / preset.scale)
         return road_from_unit_points(points, preset, truncated)
 
 
-_DEFAULTS = (15.0, 10.0, 4.0, UNIT_MAP_SIZE)
+_DEFAULTS = (15.0, 10.0, 4.0)
 
 
 def _direction(heading: float) -> FloatArray:

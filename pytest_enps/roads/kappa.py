@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -30,7 +30,6 @@ class KappaGenome:
     kappas: tuple[float, ...]
     step: float = 10.0
     margin: float = 10.0
-    map_size: float = 200.0
 
     @classmethod
     def of(cls, kappas: Iterable[float], step: float = 10.0) -> KappaGenome:
@@ -38,16 +37,17 @@ class KappaGenome:
         return cls(tuple(float(kappa) for kappa in kappas), step)
 
     def __repr__(self) -> str:
-        if (self.margin, self.map_size) == (10.0, 200.0):
+        if self.margin == 10.0:
             return f"KappaGenome.of({list(self.kappas)!r}, step={self.step!r})"
-        fields = f"{self.kappas!r}, {self.step!r}, {self.margin!r}, {self.map_size!r}"
+        fields = f"{self.kappas!r}, {self.step!r}, {self.margin!r}"
         return f"KappaGenome({fields})"
 
-    def unit_points(self) -> tuple[FloatArray, KappaGenome]:
-        """Road points in AmbieGen units, and the genome truncated to the points kept."""
-        x, y, heading = self.map_size / 2, self.margin, math.pi / 2
+    def unit_points(self, map_size: float = 200.0) -> tuple[FloatArray, KappaGenome]:
+        """Road points in AmbieGen units on a ``map_size`` map, and the genome truncated to the
+        points kept."""
+        x, y, heading = map_size / 2, self.margin, math.pi / 2
         points = [(x, y)] if self.kappas else []
-        low, high = self.margin, self.map_size - self.margin
+        low, high = self.margin, map_size - self.margin
         for previous, kappa in zip(self.kappas, self.kappas[1:], strict=False):
             x, y = x + self.step * math.cos(heading), y + self.step * math.sin(heading)
             heading += (previous + kappa) * self.step / 2
@@ -56,14 +56,13 @@ class KappaGenome:
             points.append((x, y))
         truncated = self
         if len(points) < len(self.kappas):
-            truncated = KappaGenome(
-                self.kappas[: len(points)], self.step, self.margin, self.map_size
-            )
+            truncated = replace(self, kappas=self.kappas[: len(points)])
         return np.array(points, dtype=np.float64).reshape(-1, 2), truncated
 
     def decode(self, preset: Preset = EPUCK) -> Road:
         """The road of this genome in ``preset``; ``road.genome`` is the truncated genome."""
-        points, truncated = self.unit_points()
+        map_size = preset.map_size / preset.scale
+        points, truncated = self.unit_points(map_size)
         if len(points) == 0:
-            points = np.array([[self.map_size / 2, self.margin]])
+            points = np.array([[map_size / 2, self.margin]])
         return road_from_unit_points(points, preset, truncated)

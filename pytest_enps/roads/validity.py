@@ -9,7 +9,9 @@ its metres).  Two deliberate departures from upstream ``code_pipeline/validation
   AmbieGen's own roads sit right at the 14.33-unit limit and must not fail on rounding.
 
 Self-intersection follows upstream's intent (no part of the road surface may overlap another part):
-the spine must be simple and the buffered surface must have no holes and lose no area to overlap.
+the spine must be simple and the buffered surface must have no holes and lose no area to overlap
+(beyond a hundredth of a width squared: the round joins of a non-overlapping buffer lose about
+a tenth of that on a 200-point road, and passes that overlap lose far more).
 """
 
 from __future__ import annotations
@@ -39,9 +41,9 @@ SELF_INTERSECTING = "The road is self-intersecting"
 NOT_LONG_ENOUGH = "The road is not long enough."
 TOO_SHARP = "The road is too sharp"
 
-#: Fraction of the ideal surface area (length × width) a road may lose before it counts as
-#: overlapping itself; the loss of a non-overlapping buffer is far smaller (round joins).
-_AREA_RTOL = 1e-3
+#: Area (in widths squared) a road's surface may lose, against length × width, before it counts
+#: as overlapping itself.
+_OVERLAP_WIDTHS_SQUARED = 0.01
 
 
 @dataclass(frozen=True, slots=True)
@@ -67,8 +69,8 @@ def _overlaps_itself(road: Road) -> bool:
     polygon = road.polygon
     if not isinstance(polygon, shapely.Polygon) or len(polygon.interiors) > 0:
         return True
-    ideal = road.length * road.width
-    return bool(shapely.area(polygon) < ideal * (1 - _AREA_RTOL))
+    lost = road.length * road.width - shapely.area(polygon)
+    return bool(lost > _OVERLAP_WIDTHS_SQUARED * road.width**2)
 
 
 def _too_sharp(road: Road) -> bool:

@@ -120,3 +120,22 @@ def test_validity_string_and_bool() -> None:
     assert not verdict
     assert str(verdict) == f"INVALID: {NOT_ENOUGH_POINTS}"
     assert str(validate(Road.from_points([(50.0, 50.0), (150.0, 50.0)], SBST))) == "VALID"
+
+
+def _hairpin_beside_itself(gap: float) -> np.ndarray:
+    """East along y = 50, a wide loop anticlockwise, then east again ``gap`` above the start."""
+    east = [(x, 50.0) for x in np.arange(20.0, 150.0, 2.0)]
+    up = [(150 + 30 * np.sin(t), 80 - 30 * np.cos(t)) for t in np.linspace(0, np.pi, 30)][1:]
+    west = [(x, 110.0) for x in np.arange(148.0, 60.0, -2.0)]
+    radius = (110 - 50 - gap) / 2
+    centre_y = 110 - radius
+    down = [
+        (60 - radius * np.sin(t), centre_y + radius * np.cos(t)) for t in np.linspace(0, np.pi, 30)
+    ]
+    back = [(x, 50.0 + gap) for x in np.arange(62.0, 140.0, 2.0)]
+    return np.array(east + up + west + down[1:] + back)
+
+
+def test_a_road_running_beside_itself_overlaps() -> None:
+    assert reason(_hairpin_beside_itself(6.0)) == SELF_INTERSECTING  # 8 m road, 6 m apart
+    assert reason(_hairpin_beside_itself(10.0)) is None
