@@ -149,3 +149,10 @@ def test_unknown_suffix_needs_a_format(tmp_path: Path, road: Road) -> None:
     with pytest.raises(EnpsRoadError, match="suffix"):
         write_road(road, tmp_path / "road.xyz")
     assert write_road(road, tmp_path / "road.xyz", fmt="points").exists()
+
+
+def test_webots_world_of_an_sbst_road_draws_the_competition_spine(tmp_path: Path) -> None:
+    road = GENOME.decode(SBST)
+    text = write_road(road, tmp_path / "world.wbt").read_text()
+    assert "splineSubdivision 0" in text
+    assert text.count(" 0,\n") == len(road.spine_points) - 1

@@ -1,9 +1,11 @@
 """Webots world (``.wbt``) for replaying a road in the real simulator.
 
-The world holds a ``Road`` node (the road's control points as ``wayPoints``, its width, Webots'
-own B-spline with ``splineSubdivision`` 4, dark IR-visible borders without bounding objects, as
-calibrated in ``docs/epuck.md`` §4.4) and an ``E-puck`` carrying a ``GPS`` in its turret slot, with
-the model's controller, placed one body radius along the spine and heading along it.
+The world holds a ``Road`` node and an ``E-puck`` carrying a ``GPS`` in its turret slot, with the
+model's controller, placed one body radius along the spine and heading along it.  The road's
+``wayPoints`` are its control points with Webots' own B-spline (``splineSubdivision`` 4), which is
+exactly the ``epuck`` spine; other presets' spines are written point by point with the spline
+off.  Borders are dark, IR-visible and without bounding objects, as calibrated in
+``docs/epuck.md`` §4.4.
 """
 
 from __future__ import annotations
@@ -12,6 +14,7 @@ import math
 
 import numpy as np
 
+from pytest_enps.roads.preset import Interpolation
 from pytest_enps.roads.road import Road
 
 __all__ = ["DEFAULT_CONTROLLER", "EPUCK_RADIUS", "webots_world"]
@@ -58,7 +61,12 @@ def webots_world(
     size = road.preset.map_size
     centre = size / 2
     x, y, heading = _start_pose(road, EPUCK_RADIUS)
-    way_points = ",\n".join(f"    {_number(px)} {_number(py)} 0" for px, py in road.points)
+    # Webots' own B-spline of the control points is the epuck spine; any other interpolation is
+    # drawn as it is, from its spine points with Webots' spline turned off.
+    webots = road.preset.interpolation is Interpolation.WEBOTS_BSPLINE
+    way = road.control_points if webots else road.spine_points
+    subdivision = road.preset.subdivision if webots else 0
+    way_points = ",\n".join(f"    {_number(px)} {_number(py)} 0" for px, py in way)
     grey = _number(_BORDER_GREY)
     header = "\n".join(f'EXTERNPROTO "{_PROTOS}/{proto}"' for proto in _EXTERNPROTOS)
     return f"""#VRML_SIM R2023b utf8
@@ -90,7 +98,7 @@ Road {{
   roadBorderWidth [ {_number(border_width)} ]
   rightBorderBoundingObject FALSE
   leftBorderBoundingObject FALSE
-  splineSubdivision {road.preset.subdivision}
+  splineSubdivision {subdivision}
   pavementAppearance PBRAppearance {{
     baseColor {grey} {grey} {grey}
     roughness 1
