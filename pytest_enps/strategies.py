@@ -122,9 +122,10 @@ def kappa_genomes(
     """Frenetic-style κ genomes: ``min_size…max_size`` curvatures (1/unit) ``step`` units apart,
     ``|κ| ≤ kappa_bound`` and ``|κᵢ − κᵢ₋₁| ≤ local_bound`` by construction.
 
-    Each κ is a change from the previous one, a whole number of ``kappa_bound / 25`` steps drawn
-    symmetrically around 0 and clipped to the global bound, so examples shrink by deleting nodes
-    first and then towards constant curvature, then towards a straight road (all κ = 0).  The
+    Each κ is a change from the previous one (the first from 0), a whole number of
+    ``kappa_bound / 25`` steps drawn symmetrically around 0 and clipped to the global bound, so
+    examples shrink by deleting nodes first, then by zeroing changes, earliest first: towards a
+    straight road (all κ = 0).  The
     default global bound is a little under Frenetic's 0.07, which would allow radii under the
     competition's 14.33-unit limit.
     """
@@ -156,8 +157,7 @@ def kappa_roads(
     """Valid roads of ``preset`` decoded from :func:`kappa_genomes`, truncated to their longest
     valid prefix (a straight of the minimum length when none is valid).
 
-    Examples shrink like :func:`kappa_genomes`: fewer nodes, then constant curvature, then a
-    straight road.
+    Examples shrink like :func:`kappa_genomes`: fewer nodes first, then towards a straight road.
     """
     genomes = kappa_genomes(
         min_size=min_size, max_size=max_size, kappa_bound=kappa_bound, local_bound=local_bound
