@@ -125,9 +125,8 @@ def kappa_genomes(
     Each κ is a change from the previous one (the first from 0), a whole number of
     ``kappa_bound / 25`` steps drawn symmetrically around 0 and clipped to the global bound, so
     examples shrink by deleting nodes first, then by zeroing changes, earliest first: towards a
-    straight road (all κ = 0).  The
-    default global bound is a little under Frenetic's 0.07, which would allow radii under the
-    competition's 14.33-unit limit.
+    straight road (all κ = 0).  The default global bound is a little under Frenetic's 0.07, which
+    would allow radii under the competition's 14.33-unit limit.
     """
     _check_range("size", min_size, max_size, floor=1)
     if not (kappa_bound > 0 and local_bound > 0 and step > 0):
