@@ -29,7 +29,8 @@ class SpineLocator:
         self._starts = spine[:-1]
         self._deltas = np.diff(spine, axis=0)
         self._lengths = np.hypot(self._deltas[:, 0], self._deltas[:, 1])
-        self._squared = np.where(self._lengths > 0, self._lengths**2, 1.0)
+        squared = self._lengths**2  # may underflow to 0 for tiny segments
+        self._squared = np.where(squared > 0, squared, 1.0)
         self._cumulative = np.concatenate([[0.0], np.cumsum(self._lengths)])
         self._reach = float(self._lengths.max() / 2) if len(self._lengths) else 0.0
         self._tree = cKDTree(spine)
@@ -77,7 +78,8 @@ def locate_on_polyline(spine: FloatArray, xy: FloatArray) -> tuple[FloatArray, F
     deltas = np.diff(spine, axis=0)
     seg_lengths = np.hypot(deltas[:, 0], deltas[:, 1])
     cumulative = np.concatenate([[0.0], np.cumsum(seg_lengths)])
-    squared = np.where(seg_lengths > 0, seg_lengths**2, 1.0)
+    squared = seg_lengths**2
+    squared = np.where(squared > 0, squared, 1.0)
     progress = np.empty(len(xy))
     offset = np.empty(len(xy))
     for first in range(0, len(xy), _CHUNK):

@@ -12,6 +12,11 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from pytest_enps.errors import EnpsRoadError
+
+#: Consecutive points closer than this many units count as one (FITPACK fails on near-repeats).
+_REPEAT_TOLERANCE = 1e-6
+
 __all__ = ["FloatArray", "drop_repeats", "resample", "splprep_spine", "webots_bspline"]
 
 FloatArray = NDArray[np.float64]
@@ -46,13 +51,16 @@ def webots_bspline(points: FloatArray, subdivision: int = 4) -> FloatArray:
     return np.vstack([points[:1], segments])
 
 
-def drop_repeats(points: FloatArray) -> FloatArray:
-    """``points`` without consecutive duplicates (splines cannot pass a point twice in a row)."""
+def drop_repeats(points: FloatArray, tolerance: float = 0.0) -> FloatArray:
+    """``points`` without consecutive points within ``tolerance`` of the last one kept (splines
+    cannot pass a point twice in a row)."""
     if len(points) < 2:
         return points
-    keep = np.ones(len(points), dtype=bool)
-    keep[1:] = np.any(np.diff(points, axis=0) != 0, axis=1)
-    return points[keep]
+    kept = [points[0]]
+    for point in points[1:]:
+        if np.hypot(*(point - kept[-1])) > tolerance:
+            kept.append(point)
+    return np.array(kept)
 
 
 def splprep_spine(
@@ -69,13 +77,16 @@ def splprep_spine(
     so that competition files get the competition's own interpolated points (and verdicts)."""
     from scipy.interpolate import splev, splprep  # scipy is slow to import; only sbst needs it
 
-    points = drop_repeats(points)
+    points = drop_repeats(points, _REPEAT_TOLERANCE * unit)
     if len(points) < 2:
         return points.copy()
     degree = min(3, len(points) - 1)
     polyline_length = float(np.sum(np.hypot(*np.diff(points, axis=0).T)))
     nodes = max(int(polyline_length / unit), min_nodes)
-    tck, _ = splprep([points[:, 0], points[:, 1]], s=0, k=degree)
+    try:
+        tck, _ = splprep([points[:, 0], points[:, 1]], s=0, k=degree)
+    except ValueError as error:  # FITPACK rejects some degenerate point sets
+        raise EnpsRoadError(f"cannot interpolate the road points with splprep: {error}") from None
     step = 1.0 / nodes
     x, y = splev(np.arange(0.0, 1.0 + step, step), tck)
     spine = np.column_stack([x, y]).astype(np.float64)
