@@ -29,7 +29,7 @@ def menger_curvature(points: FloatArray) -> FloatArray:
     ab, bc = b - a, c - b
     cross = ab[:, 0] * bc[:, 1] - ab[:, 1] * bc[:, 0]
     denominator = np.hypot(*ab.T) * np.hypot(*bc.T) * np.hypot(*(c - a).T)
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         inner = np.where(denominator > 0, 2 * cross / denominator, 0.0)
     curvature[1:-1] = inner
     return curvature
@@ -47,7 +47,7 @@ def window_radii(points: FloatArray, window: int = 5, det_epsilon: float = 1e-6)
     c = points[window - 1 : window - 1 + count]
     det = (a[:, 0] - b[:, 0]) * (b[:, 1] - c[:, 1]) - (b[:, 0] - c[:, 0]) * (a[:, 1] - b[:, 1])
     sides = np.hypot(*(a - b).T) * np.hypot(*(b - c).T) * np.hypot(*(c - a).T)
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         radii = np.where(np.abs(det) < det_epsilon, np.inf, sides / (2 * np.abs(det)))
     return radii
 

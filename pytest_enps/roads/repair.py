@@ -20,6 +20,15 @@ from pytest_enps.roads.validity import NOT_LONG_ENOUGH
 __all__ = ["valid_kappa_road", "valid_road"]
 
 
+def _map_units(preset: Preset) -> float:
+    return preset.map_size / preset.scale
+
+
+def _executed(genome: AmbieGenGenome, preset: Preset) -> AmbieGenGenome:
+    """``genome`` truncated where its road would leave the preset's map."""
+    return genome.unit_points(_map_units(preset))[1]
+
+
 def _padded(genome: AmbieGenGenome, preset: Preset, road: Road) -> AmbieGenGenome:
     """``genome`` with a final straight long enough for the minimum road length."""
     missing = math.floor((preset.min_length - road.length) / preset.unit) + 2
@@ -37,16 +46,15 @@ def valid_road(genome: AmbieGenGenome, preset: Preset = EPUCK) -> Road:
     Deterministic in the genome, so shrinking the genome shrinks the road.  ``road.genome`` is
     the genome actually used.
     """
-    road = genome.decode(preset)
-    executed: AmbieGenGenome = road.genome
+    executed = _executed(genome, preset)
     for count in range(len(executed.states), 0, -1):
         prefix = replace(executed, states=executed.states[:count])
-        candidate = road if count == len(executed.states) else prefix.decode(preset)
+        candidate = prefix.decode(preset)
         reason = candidate.validity.reason
         if reason is None:
             return candidate
         if reason == NOT_LONG_ENOUGH:  # shorter prefixes are shorter still: lengthen this one
-            padded = _padded(candidate.genome, preset, candidate).decode(preset)
+            padded = _padded(prefix, preset, candidate).decode(preset)
             if padded.validity.valid:
                 return padded
             break
@@ -57,14 +65,9 @@ def valid_road(genome: AmbieGenGenome, preset: Preset = EPUCK) -> Road:
 def valid_kappa_road(genome: KappaGenome, preset: Preset = EPUCK) -> Road:
     """The road of the longest valid prefix of ``genome`` (a straight of the minimum length when
     no prefix is valid); ``road.genome`` is the genome actually used."""
-    road = genome.decode(preset)
-    executed: KappaGenome = road.genome
+    _, executed = genome.unit_points(_map_units(preset))
     for count in range(len(executed.kappas), 1, -1):
-        candidate = (
-            road
-            if count == len(executed.kappas)
-            else replace(executed, kappas=executed.kappas[:count]).decode(preset)
-        )
+        candidate = replace(executed, kappas=executed.kappas[:count]).decode(preset)
         if candidate.validity.valid:
             return candidate
     straight = math.floor(preset.min_length / preset.unit / executed.step) + 2
@@ -80,9 +83,9 @@ def greedy_valid_road(genome: AmbieGenGenome, preset: Preset = EPUCK) -> Road:
     """
     kept: list[State] = []
     for state in genome.states:
-        candidate = replace(genome, states=(*kept, state)).decode(preset)
-        if len(candidate.genome.states) <= len(kept):  # the new gene would leave the map
+        longer = replace(genome, states=(*kept, state))
+        if len(_executed(longer, preset).states) <= len(kept):  # the gene would leave the map
             break
-        if candidate.validity.reason in (None, NOT_LONG_ENOUGH):
+        if longer.decode(preset).validity.reason in (None, NOT_LONG_ENOUGH):
             kept.append(state)
     return valid_road(replace(genome, states=tuple(kept)), preset)

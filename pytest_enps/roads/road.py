@@ -11,7 +11,7 @@ import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 import shapely
@@ -23,7 +23,14 @@ from pytest_enps.roads.preset import EPUCK, Interpolation, Preset
 from pytest_enps.roads.spline import FloatArray, resample, splprep_spine, webots_bspline
 
 if TYPE_CHECKING:
+    from typing import TypeAlias
+
+    from pytest_enps.roads.ambiegen import AmbieGenGenome
+    from pytest_enps.roads.kappa import KappaGenome
     from pytest_enps.roads.validity import Validity
+
+    #: What a road can be decoded from (its provenance).
+    Genome: TypeAlias = AmbieGenGenome | KappaGenome
 
 __all__ = ["Point", "Road"]
 
@@ -64,7 +71,7 @@ class Road:
     points: tuple[Point, ...]
     width: float
     preset: Preset = EPUCK
-    genome: Any = field(default=None, compare=False, repr=False)
+    genome: Genome | None = field(default=None, compare=False, repr=False)
     source: str | None = field(default=None, compare=False)
 
     @classmethod
@@ -74,7 +81,7 @@ class Road:
         preset: Preset = EPUCK,
         width: float | None = None,
         *,
-        genome: Any = None,
+        genome: Genome | None = None,
         source: str | None = None,
     ) -> Road:
         """A road through ``points`` (metres of ``preset``); ``width`` defaults to the preset's."""
@@ -89,8 +96,7 @@ class Road:
         """Valid Python that rebuilds the road: its genome's decoding when that is what it is,
         else its points (elided beyond a dozen, to keep failure reports readable)."""
         preset = repr(self.preset)
-        decode = getattr(self.genome, "decode", None)
-        if decode is not None and decode(self.preset) == self:
+        if self.genome is not None and self.genome.decode(self.preset) == self:
             return f"{self.genome!r}.decode({preset})"
         width = "" if self.width == self.preset.width else f", width={self.width!r}"
         if len(self.points) <= _REPR_POINTS:
@@ -160,7 +166,8 @@ class Road:
     @cached_property
     def polygon(self) -> shapely.Polygon:
         """The road surface: the spine buffered by ``width/2`` with flat caps."""
-        return shapely.buffer(self.spine, self.width / 2, cap_style="flat")
+        with np.errstate(all="ignore"):  # GEOS divides by zero on (near-)zero-length segments
+            return shapely.buffer(self.spine, self.width / 2, cap_style="flat")
 
     @cached_property
     def _normals(self) -> FloatArray:
