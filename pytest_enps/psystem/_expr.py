@@ -9,6 +9,7 @@ operands, two operands without an operator, an undeclared name), we stop with a 
 from __future__ import annotations
 
 import difflib
+import math
 from collections.abc import Iterable
 from dataclasses import dataclass
 
@@ -64,17 +65,26 @@ def parse_expression(
     stack: list[_OpItem | Token] = []  # a Token on the stack is an open parenthesis
     i = start
     first = tokens[start]
+    expect_operand = True  # at the start, after `(` and after an operator
+    strays: list[Location] = []  # operands that follow an operand with no operator between
     while True:
         tok = tokens[i]
         if tok.kind is Kind.END or (tok.kind is Kind.SYMBOL and tok.text in stop_symbols):
             break
+        expect_operand_before = expect_operand
+        expect_operand = False
+        starts_operand = tok.kind in (Kind.NUMBER, Kind.NAME) or tok.text in ("(", "~")
+        juxtaposed = starts_operand and not expect_operand_before
+        if juxtaposed and not _juxtaposition_allowed(stack, tokens[i - 1]):
+            strays.append(tok.location)
         if tok.kind is Kind.NUMBER:
-            output.append(Num(float(tok.text) if "." in tok.text else int(tok.text), tok.location))
+            output.append(Num(parse_number(tok), tok.location))
         elif tok.kind is Kind.NAME:
             op = FUNCTIONS.get(tok.text)
             nxt = tokens[i + 1]
             if op is not None:
                 _push(_OpItem(op, tok), stack, output)
+                expect_operand = True
             elif nxt.kind is Kind.SYMBOL and nxt.text == "(":
                 hint = suggest(tok.text, FUNCTIONS)
                 split = _pep_prefix(tok.text)
@@ -90,18 +100,30 @@ def parse_expression(
                     )
                 )
                 _push(_OpItem(split, tok), stack, output)
+                expect_operand = True
             else:
                 output.append(Ref(tok.text, tok.location))
         elif tok.text == "(":
             stack.append(tok)
+            expect_operand = True
         elif tok.text == ")":
             while stack and not isinstance(stack[-1], Token):
                 output.append(stack.pop())  # type: ignore[arg-type]
             if not stack:
                 raise EnpsSyntaxError("unbalanced `)`: no `(` to close", tok.location)
             stack.pop()
-        elif tok.text in BINARY or tok.text == "~":
-            _push(_OpItem(BINARY.get(tok.text) or PREFIX["~"], tok), stack, output)
+        elif tok.text in BINARY:
+            if expect_operand_before:
+                # PeP's RPN would miss an operand and crash while running: say so now.
+                hint = " (write `~` for unary minus)" if tok.text == "-" else ""
+                raise EnpsSyntaxError(
+                    f"`{tok.text}` needs an operand on its left{hint}", tok.location
+                )
+            _push(_OpItem(BINARY[tok.text], tok), stack, output)
+            expect_operand = True
+        elif tok.text == "~":
+            _push(_OpItem(PREFIX["~"], tok), stack, output)
+            expect_operand = True
         elif tok.text == ",":
             raise EnpsSyntaxError(
                 "`,` cannot separate operands: PeP's two-operand functions take juxtaposed "
@@ -120,7 +142,7 @@ def parse_expression(
         if isinstance(top, Token):
             raise EnpsSyntaxError("unbalanced `(`: never closed", top.location)
         output.append(top)
-    return _build_tree(output, first.location, tokens[i]), i
+    return _build_tree(output, first.location, tokens[i], strays), i
 
 
 def _push(item: _OpItem, stack: list[_OpItem | Token], output: list[Expr | _OpItem]) -> None:
@@ -129,25 +151,66 @@ def _push(item: _OpItem, stack: list[_OpItem | Token], output: list[Expr | _OpIt
     stack.append(item)
 
 
-def _build_tree(rpn: list[Expr | _OpItem], start: Location, stop: Token) -> Expr:
+def _juxtaposition_allowed(stack: list[_OpItem | Token], previous: Token) -> bool:
+    """Whether an operand may follow an operand here: the second operand of a two-operand
+    function, as in ``min((a) (b))``, ``min(a b)`` or ``atan2 (y) (x)``."""
+    if not stack:
+        return False
+    top = stack[-1]
+    if isinstance(top, _OpItem):
+        return top.op.arity == 2
+    below = stack[-2] if len(stack) > 1 else None
+    return isinstance(below, _OpItem) and below.op.arity == 2 and previous.text != ")"
+
+
+def parse_number(tok: Token) -> int | float:
+    """A NUMBER token's value, or a located error for one that no Python number holds."""
+    if len(tok.text) > _MAX_DIGITS:
+        raise EnpsSyntaxError(
+            f"number with {len(tok.text)} digits: at most {_MAX_DIGITS} are supported",
+            tok.location,
+        )
+    if "." not in tok.text:
+        return int(tok.text)
+    value = float(tok.text)
+    if math.isinf(value):
+        raise EnpsSyntaxError(f"number `{tok.text[:20]}...` is too large for a float", tok.location)
+    return value
+
+
+_MAX_DIGITS = 4000  # below Python's int/str conversion limit (4300)
+MAX_DEPTH = 400  # deeper trees would exhaust Python's recursion in the code generators
+
+
+def _build_tree(
+    rpn: list[Expr | _OpItem], start: Location, stop: Token, strays: list[Location]
+) -> Expr:
     operands: list[Expr] = []
+    depth: list[int] = []
     for item in rpn:
         if not isinstance(item, _OpItem):
             operands.append(item)
+            depth.append(1)
             continue
         op, tok = item.op, item.token
         if len(operands) < op.arity:
             raise EnpsSyntaxError(_missing_operand(op), tok.location)
         args = tuple(operands[len(operands) - op.arity :])
+        level = 1 + max(depth[len(depth) - op.arity :])
+        if level > MAX_DEPTH:
+            raise EnpsSyntaxError(
+                f"expression nests more than {MAX_DEPTH} operations deep: split it", tok.location
+            )
         del operands[len(operands) - op.arity :]
+        del depth[len(depth) - op.arity :]
         operands.append(Call(op, args, tok.location))
+        depth.append(level)
     if not operands:
         raise EnpsSyntaxError(f"empty production function before {stop.describe()}", start)
     if len(operands) > 1:
-        stray = operands[1]
         raise EnpsSyntaxError(
             "two operands with no operator between them (PeP would drop one)",
-            _first_location(stray),
+            strays[0] if strays else _first_location(operands[1]),
         )
     return operands[0]
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from pytest_enps.errors import EnpsSyntaxError, Location
-from pytest_enps.psystem._expr import parse_expression
+from pytest_enps.psystem._expr import parse_expression, parse_number
 from pytest_enps.psystem._lexer import Kind, Token
 from pytest_enps.psystem.model import Expr
 
@@ -54,6 +54,7 @@ class RawSystem:
     structure: list[RawTree] | None = None
     membranes: list[RawMembrane] = field(default_factory=list)
     warnings: list[tuple[str, Location]] = field(default_factory=list)
+    labels: set[str] = field(default_factory=set)  # the names in H, for quick membership
 
 
 class _Parser:
@@ -135,6 +136,7 @@ class _Parser:
             if system.h is not None:
                 raise EnpsSyntaxError("`H` is defined twice", head.location)
             system.h, system.h_token = self.name_list("H"), head
+            system.labels = {t.text for t in system.h}
         elif head.text == "structure":
             if system.structure is not None:
                 raise EnpsSyntaxError("`structure` is defined twice", head.location)
@@ -170,11 +172,11 @@ class _Parser:
         while True:
             tok = self.tok
             if tok.kind is Kind.NUMBER:
-                values.append((_number(tok.text), self.advance()))
+                values.append((parse_number(tok), self.advance()))
             elif self.at("-") and self.peek().kind is Kind.NUMBER:
                 self.advance()
                 num = self.advance()
-                values.append((-_number(num.text), num))
+                values.append((-parse_number(num), num))
             elif self.at("~"):
                 raise EnpsSyntaxError(
                     f"write negative initial values with `-` in `{what}` (PeP reads `~3` as 3)",
@@ -252,7 +254,7 @@ class _Parser:
             raise EnpsSyntaxError(
                 f"membrane `{head.text}` is defined before `H` lists the membranes", head.location
             )
-        if head.text not in {t.text for t in system.h}:
+        if head.text not in system.labels:
             raise EnpsSyntaxError(
                 f"`{head.text}` is not a membrane listed in H (nor `H` or `structure`)",
                 head.location,
@@ -307,7 +309,7 @@ class _Parser:
             self.advance()  # `->`
         rules = self.distribution()
         end = self.expect("}", "to close the program")
-        source = " ".join(t.text for t in self.tokens[start : self.i - 1])
+        source = _text_between(self.tokens[start], self.tokens[self.i - 2])
         self.expect_semicolon("the program")
         del end
         return RawProgram(production, enzyme, rules, open_brace.location, source)
@@ -336,7 +338,7 @@ class _Parser:
                 )
             self.expect("|", f"after the coefficient `{coefficient.text}`")
             target = self.expect_name("after `|` (the variable receiving the share)")
-            rules.append((int(coefficient.text), coefficient, target))
+            rules.append((int(parse_number(coefficient)), coefficient, target))
         if not rules:
             raise EnpsSyntaxError(
                 "empty repartition protocol: the produced value must go somewhere",
@@ -345,8 +347,14 @@ class _Parser:
         return rules
 
 
-def _number(text: str) -> Number:
-    return float(text) if "." in text else int(text)
+def _text_between(first: Token, last: Token) -> str:
+    """The source text from ``first`` to ``last`` inclusive, on one line."""
+    a, b = first.location, last.location
+    if a.line == b.line:
+        return a.source_line[a.column - 1 : b.column - 1 + len(last.text)]
+    head = a.source_line[a.column - 1 :].strip()
+    tail = b.source_line[: b.column - 1 + len(last.text)].strip()
+    return f"{head} ... {tail}" if b.line > a.line + 1 else f"{head} {tail}"
 
 
 def parse_tokens(tokens: list[Token]) -> RawSystem:

@@ -11,23 +11,31 @@ import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 import shapely
 
 from pytest_enps.errors import EnpsRoadError
 from pytest_enps.roads.curvature import menger_curvature
-from pytest_enps.roads.locate import locate_on_polyline
+from pytest_enps.roads.locate import SpineLocator
 from pytest_enps.roads.preset import EPUCK, Interpolation, Preset
 from pytest_enps.roads.spline import FloatArray, resample, splprep_spine, webots_bspline
 
 if TYPE_CHECKING:
+    from typing import TypeAlias
+
+    from pytest_enps.roads.ambiegen import AmbieGenGenome
+    from pytest_enps.roads.kappa import KappaGenome
     from pytest_enps.roads.validity import Validity
+
+    #: What a road can be decoded from (its provenance).
+    Genome: TypeAlias = AmbieGenGenome | KappaGenome
 
 __all__ = ["Point", "Road"]
 
 Point = tuple[float, float]
+_REPR_POINTS = 12
 
 
 def _frozen(array: FloatArray) -> FloatArray:
@@ -63,7 +71,7 @@ class Road:
     points: tuple[Point, ...]
     width: float
     preset: Preset = EPUCK
-    genome: Any = field(default=None, compare=False, repr=False)
+    genome: Genome | None = field(default=None, compare=False, repr=False)
     source: str | None = field(default=None, compare=False)
 
     @classmethod
@@ -73,7 +81,7 @@ class Road:
         preset: Preset = EPUCK,
         width: float | None = None,
         *,
-        genome: Any = None,
+        genome: Genome | None = None,
         source: str | None = None,
     ) -> Road:
         """A road through ``points`` (metres of ``preset``); ``width`` defaults to the preset's."""
@@ -83,6 +91,20 @@ class Road:
             raise EnpsRoadError(f"road width must be a positive number, got {width}")
         pairs = tuple((float(x), float(y)) for x, y in array)
         return cls(pairs, road_width, preset, genome=genome, source=source)
+
+    def __repr__(self) -> str:
+        """Valid Python that rebuilds the road: its genome's decoding when that is what it is,
+        else its points (elided beyond a dozen, to keep failure reports readable)."""
+        preset = repr(self.preset)
+        if self.genome is not None and self.genome.decode(self.preset) == self:
+            return f"{self.genome!r}.decode({preset})"
+        width = "" if self.width == self.preset.width else f", width={self.width!r}"
+        if len(self.points) <= _REPR_POINTS:
+            points = repr([list(point) for point in self.points])
+        else:
+            first, last = self.points[0], self.points[-1]
+            points = f"[{list(first)!r}, ...{len(self.points) - 2} more..., {list(last)!r}]"
+        return f"Road.from_points({points}, {preset}{width})"
 
     # --- spine -----------------------------------------------------------------------------
 
@@ -144,7 +166,8 @@ class Road:
     @cached_property
     def polygon(self) -> shapely.Polygon:
         """The road surface: the spine buffered by ``width/2`` with flat caps."""
-        return shapely.buffer(self.spine, self.width / 2, cap_style="flat")
+        with np.errstate(all="ignore"):  # GEOS divides by zero on (near-)zero-length segments
+            return shapely.buffer(self.spine, self.width / 2, cap_style="flat")
 
     @cached_property
     def _normals(self) -> FloatArray:
@@ -184,7 +207,11 @@ class Road:
     def locate(self, xy: FloatArray | Sequence[float]) -> tuple[FloatArray, FloatArray]:
         """Progress along the spine (m) and signed lateral offset (m, left positive) of each
         row of ``xy`` (K, 2); a single (x, y) pair is accepted as K = 1."""
-        return locate_on_polyline(self.spine_points, np.asarray(xy, dtype=np.float64))
+        return self._locator.locate(np.asarray(xy, dtype=np.float64))
+
+    @cached_property
+    def _locator(self) -> SpineLocator:
+        return SpineLocator(self.spine_points)
 
     @cached_property
     def curvature(self) -> FloatArray:

@@ -62,6 +62,8 @@ def curved_roads(count: int, seed: int = 2023, min_turning: float = 90.0) -> lis
             else:
                 states.append(State(move, 0.0, float(rng.integers(10, 86))))
         road = AmbieGenGenome(tuple(states)).decode()
-        if validate(road).valid and road.genome.total_turning >= min_turning:
+        executed = road.genome  # the genome truncated to the moves that fit the map
+        turning = executed.total_turning if isinstance(executed, AmbieGenGenome) else 0.0
+        if validate(road).valid and turning >= min_turning:
             roads.append(road)
     return roads
