@@ -353,17 +353,15 @@ def track(spine: Spine, i: int, x: float, y: float, window: int) -> tuple[int, f
 
 
 def track_many(
-    spine: Spine,
-    i: IntArray,
-    x: FloatArray,
-    y: FloatArray,
-    lo: IntArray,
-    hi: IntArray,
-    window: int,
-) -> tuple[IntArray, FloatArray, FloatArray]:
-    """Vectorised :func:`track`: segment windows clipped to each robot's own [lo, hi] range."""
-    offsets = np.arange(-window, window + 1)
-    j = np.minimum(np.maximum(i[:, None] + offsets[None, :], lo[:, None]), hi[:, None])
+    spine: Spine, i: IntArray, x: FloatArray, y: FloatArray, lo: IntArray, hi: IntArray,
+    window: IntArray,
+) -> tuple[IntArray, FloatArray, FloatArray]:  # fmt: skip
+    """Vectorised :func:`track`: each robot's window i ± window[k], clipped to its [lo, hi]."""
+    widest = int(window.max())
+    offsets = np.arange(-widest, widest + 1)
+    first = np.maximum(lo, i - window)[:, None]
+    last = np.minimum(hi, i + window)[:, None]
+    j = np.minimum(np.maximum(i[:, None] + offsets[None, :], first), last)
     u, d2 = _project(
         x[:, None], y[:, None], spine.ax[j], spine.ay[j], spine.ex[j], spine.ey[j], spine.ee[j]
     )

@@ -201,11 +201,12 @@ def _lockstep(
     start = [w.start_pose() for w in worlds]
     x, y, c, s = (np.array([p[i] for p in start]) for i in range(4))
     seg: IntArray = np.empty(n, dtype=np.intp)
+    windows = np.array([limits.window or w.track_window for w in worlds], dtype=np.intp)
     prog = np.empty(n)
     lat = np.empty(n)
     for e, w in enumerate(worlds):
         j0 = start_segment(w.spine, float(x[e]), float(y[e]))
-        j, p, la = track(w.spine, j0, float(x[e]), float(y[e]), limits.window)
+        j, p, la = track(w.spine, j0, float(x[e]), float(y[e]), int(windows[e]))
         seg[e], prog[e], lat[e] = j + pack.lo[e], p, la
     ep = np.arange(n)
     min_clear = half_width - np.abs(lat) - r
@@ -245,7 +246,7 @@ def _lockstep(
         # -- move, locate, judge ---------------------------------------------------------------
         moved = arc_step(x, y, c, s, left, right, dt, robot)
         located = track_many(pack.spine, seg, moved[0], moved[1], pack.lo[ep], pack.hi[ep],
-                             limits.window)  # fmt: skip
+                             windows[ep])  # fmt: skip
         if any_bad:  # an ERROR robot stays where it was
             moved = _keep_where(bad, (x, y, c, s), moved)
             located = _keep_where(bad, (seg, prog, lat), located)
@@ -257,8 +258,8 @@ def _lockstep(
         frac = np.zeros(len(ep))
         for i in np.nonzero(clearance < 0.0)[0]:
             if not bad[i]:
-                world = worlds[ep[i]]
-                frac[i] = max(world.oob_fraction(float(x[i]), float(y[i])), 1e-12)
+                f = worlds[ep[i]].oob_fraction(float(x[i]), float(y[i]))
+                frac[i] = max(f, 1e-12) if pack.grid.count[gcell[i]] > 0 else f
         if any_bad:
             clearance = np.where(bad, min_clear, clearance)
             wheels = np.column_stack([np.where(bad, np.nan, left), np.where(bad, np.nan, right)])

@@ -56,7 +56,7 @@ class Limits:
     min_time_limit: float = 60.0
     noise: bool = True
     record_variables: bool = False
-    window: int = 3  # spine segments searched either side of the last one, per step
+    window: int | None = None  # spine segments searched either side; None: the world's
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.oob_tolerance < 1.0:
@@ -170,7 +170,8 @@ def drive(
 
     x, y, c, s = world.start_pose()
     seg = start_segment(spine, x, y)
-    seg, prog, lat = track(spine, seg, x, y, limits.window)
+    window = limits.window or world.track_window
+    seg, prog, lat = track(spine, seg, x, y, window)
     idx = world.candidates(x, y)
     seen = world.surroundings(x, y, idx)[1] if len(idx) else idx
     trace = [(x, y, c, s, lat, 0.0)]
@@ -211,7 +212,7 @@ def drive(
         right = min(max(float(right), -vmax), vmax)
         wheels_log.append((left, right))
         x, y, c, s = arc_step(x, y, c, s, left, right, dt, robot)
-        seg, prog, lat = track(spine, seg, x, y, limits.window)
+        seg, prog, lat = track(spine, seg, x, y, window)
         idx = world.candidates(x, y)
         # Exact distance to the borders near the robot; far from them, the spine offset suffices.
         if len(idx):
@@ -221,7 +222,10 @@ def drive(
             clearance, seen = half_width - abs(lat) - r, idx
         frac = 0.0
         if clearance < 0.0:
-            frac = max(world.oob_fraction(x, y), 1e-12)
+            # Touching a border (exact distance) counts even if the polygonised disc does not
+            # show it; far from every border the spine offset only says where to look.
+            frac = world.oob_fraction(x, y)
+            frac = max(frac, 1e-12) if len(idx) else frac
         trace.append((x, y, c, s, lat, frac))
         min_clear = min(min_clear, clearance)
         if frac > tolerance:

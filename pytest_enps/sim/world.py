@@ -101,6 +101,10 @@ class World:
         self.border_reflection = float(border_reflection)
         points = spine if isinstance(spine, np.ndarray) else _coords(spine)
         self.spine = Spine.build(points)
+        # Spine segments searched either side of the last one when tracking the robot: enough
+        # to cover the farthest it can move in one step.
+        step = robot.wheel_radius * robot.max_wheel_speed * robot.time_step
+        self.track_window = _window(self.spine.seglen, step)
         parts = [
             (_coords(left_border), self.border_reflection, True),
             (_coords(right_border), self.border_reflection, True),
@@ -191,6 +195,15 @@ class World:
         self.space.reindex_shapes_for_body(self._robot_body)
         hits = self.space.shape_query(self._robot_shape)
         return any(hit.shape in self._obstacle_shapes for hit in hits)
+
+
+def _window(seglen: FloatArray, step: float, most: int = 64) -> int:
+    """Fewest segments w such that any w consecutive ones span a step, plus slack (3 at least)."""
+    ends = np.concatenate([[0.0], np.cumsum(seglen)])
+    for w in range(1, min(most, len(seglen))):
+        if float(np.min(ends[w:] - ends[:-w])) >= step:
+            return max(3, w + 1)
+    return min(most, max(3, len(seglen)))
 
 
 def _border_coords(segs: Segments) -> list[tuple[float, float, float, float]]:

@@ -32,7 +32,8 @@ def test_lockstep_equals_single_runs(name: str, bend: World, straight: World) ->
 
 def test_lockstep_obstacles_tolerance_and_variables(m2: Path) -> None:
     blocked = world_from_spine(straight_spine(0.6), obstacles=[Obstacle(0.4, 0.05, 0.01, 0.03)])
-    worlds = [blocked, world_from_spine(straight_spine(0.3))]
+    dense = world_from_spine(straight_spine(0.3, step=0.0005))  # a wider tracking window
+    worlds = [blocked, dense, world_from_spine(straight_spine(0.3))]
     limits = Limits(oob_tolerance=0.3, record_variables=True, noise=False)
     model = load(m2)
     many = drive_many(worlds, model, seeds=5, limits=limits)

@@ -116,3 +116,11 @@ def test_invalid_roads_never_run(m2: Path) -> None:
     assert run.description == "The road is self-intersecting"
     assert run.steps == 0
     assert drive(Road.from_points([(1, 1), (1.5, 1), (2, 1)]), m2).passed
+
+
+def test_spine_tracking_keeps_up_with_a_fast_robot_on_a_dense_spine() -> None:
+    dense = world_from_spine(straight_spine(0.5, step=0.0005))
+    assert dense.track_window >= 9  # 4 mm per step at full speed over 0.5 mm segments
+    run = drive(dense, Constant(6.28, 6.28))
+    assert run.outcome == "PASS"
+    assert run.max_lateral < 1e-12
