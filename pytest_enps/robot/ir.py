@@ -9,6 +9,8 @@ with the same floating-point operations, so single and batched episodes agree bi
 
 from __future__ import annotations
 
+from bisect import bisect_left, bisect_right
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -21,7 +23,10 @@ __all__ = [
     "ir_value",
     "noisy_reading",
     "proximity",
+    "proximity_one",
     "quantise_distance",
+    "quantise_one",
+    "reading_one",
     "reflection_factor",
 ]
 
@@ -90,3 +95,36 @@ def proximity(reading: FloatArray | float) -> FloatArray:
     d = quantise_distance(reading)
     result: FloatArray = np.where(d > 0.0, 0.06 - d, 0.0)
     return result
+
+
+# Pure-Python twins for one robot's eight sensors (numpy's per-call cost dominates there).  They
+# do the same floating-point operations in the same order, so they give the same floats.
+_D_L: list[float] = _D.tolist()
+_V_L: list[float] = _V.tolist()
+_S_L: list[float] = _S.tolist()
+_VS_L: list[float] = _V_SLOPE.tolist()
+_SS_L: list[float] = _S_SLOPE.tolist()
+_EDGES_L: list[float] = QUANTISER_EDGES.tolist()
+_BINS_L: list[float] = QUANTISER_BINS.tolist()
+
+
+def reading_one(distance: float, noise: float | None) -> float:
+    """:func:`noisy_reading` of one effective distance and one normal draw."""
+    d = min(max(distance, 0.0), _RANGE)
+    j = bisect_right(_D_L, d) - 1
+    value = _V_L[j] + (d - _D_L[j]) * _VS_L[j]
+    if noise is None:
+        return value
+    sigma = _S_L[j] + (d - _D_L[j]) * _SS_L[j]
+    return value * (1.0 + sigma * noise)
+
+
+def quantise_one(reading: float) -> float:
+    """:func:`quantise_distance` of one reading."""
+    return _BINS_L[bisect_left(_EDGES_L, reading)]
+
+
+def proximity_one(reading: float) -> float:
+    """:func:`proximity` of one reading."""
+    d = quantise_one(reading)
+    return 0.06 - d if d > 0.0 else 0.0

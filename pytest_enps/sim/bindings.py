@@ -22,7 +22,7 @@ from numpy.typing import NDArray
 
 from pytest_enps.errors import EnpsBindingError, EnpsFileNotFoundError
 from pytest_enps.robot.epuck import IR_SENSORS, sensor_index
-from pytest_enps.robot.ir import proximity, quantise_distance
+from pytest_enps.robot.ir import proximity, proximity_one, quantise_distance, quantise_one
 
 __all__ = [
     "AUTHORS_EXCLUDED_ENZYMES",
@@ -106,6 +106,19 @@ class Binding:
         if self.conversion == "proximity":
             return proximity(chosen)
         return chosen
+
+    def convert_one(self, readings: list[float]) -> list[float]:
+        """:meth:`convert` for one robot's eight readings, in plain Python."""
+        chosen = [readings[i] for i in self._columns]
+        if self.conversion == "distance":
+            return [quantise_one(r) for r in chosen]
+        if self.conversion == "proximity":
+            return [proximity_one(r) for r in chosen]
+        return chosen
+
+    @cached_property
+    def _columns(self) -> list[int]:
+        return [int(i) for i in self.sensor_columns]
 
     def check(self, variables: Sequence[str], enzymes: Sequence[str], model: str) -> None:
         """Every name the binding uses must be one of the model's variables (or enzymes)."""

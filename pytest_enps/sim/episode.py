@@ -175,18 +175,18 @@ def drive(
     idx = world.candidates(x, y)
     seen = world.surroundings(x, y, idx)[1] if len(idx) else idx
     trace = [(x, y, c, s, lat, 0.0)]
-    readings_log: list[np.ndarray] = []
+    readings_log: list[list[float]] = []
     wheels_log: list[tuple[float, float]] = []
     variables_log: list[list[float]] = []
     min_clear = half_width - abs(lat) - r
     best, best_step = prog, 0
     outcome, description = "FAIL", ""
-    noise = noise_block(rng)
+    noise = _rows(noise_block(rng))
     k = 0
     while True:
         row = None if noise is None else noise[k % NOISE_BLOCK]
-        readings = world.sense(x, y, c, s, row, seen)
-        values = binding.convert(readings).tolist()
+        readings = world.sense_one(x, y, c, s, row, seen)
+        values = binding.convert_one(readings)
         if fast:
             for slot, value in zip(in_slots, values, strict=True):
                 raw[slot] = value
@@ -248,12 +248,16 @@ def drive(
             description = f"timeout at {_percent(prog, length)} after {k * dt:g} s"
             break
         if noise is not None and k % NOISE_BLOCK == 0:
-            noise = noise_block(rng)
+            noise = _rows(noise_block(rng))
 
     return finish_run(
         world, np.array(trace, dtype=np.float64), readings_log, wheels_log, outcome, description,
         prog, min_clear, seed, names, variables_log if limits.record_variables else None,
     )  # fmt: skip
+
+
+def _rows(block: np.ndarray | None) -> list[list[float]] | None:
+    return None if block is None else block.tolist()
 
 
 def _finite(value: float) -> bool:
@@ -263,7 +267,7 @@ def _finite(value: float) -> bool:
 def finish_run(
     world: World,
     table: np.ndarray,
-    readings: list[np.ndarray] | np.ndarray,
+    readings: list[list[float]] | np.ndarray,
     wheels: list[tuple[float, float]] | np.ndarray,
     outcome: str,
     description: str,

@@ -23,7 +23,7 @@ from numpy.typing import NDArray
 from shapely.geometry import LineString, Point, Polygon
 
 from pytest_enps.robot.epuck import EPUCK, IR_SENSORS, EPuck
-from pytest_enps.robot.ir import noisy_reading
+from pytest_enps.robot.ir import noisy_reading, reading_one
 from pytest_enps.sim._geometry import (
     Grid,
     IntArray,
@@ -48,6 +48,7 @@ _SENSOR_Y = np.array([s.y for s in IR_SENSORS])
 _SENSOR_C = np.array([math.cos(s.heading) for s in IR_SENSORS])
 _SENSOR_S = np.array([math.sin(s.heading) for s in IR_SENSORS])
 _NO_HIT = np.full(len(IR_SENSORS), np.inf)
+_NO_HIT_LIST = _NO_HIT.tolist()
 
 
 @dataclass(frozen=True, slots=True)
@@ -166,6 +167,20 @@ class World:
         ox, oy, dx, dy = ray_frames(x, y, c, s)
         t, factor = cast(ox, oy, dx, dy, idx, self.segments)
         return noisy_reading(effective_distance(t, factor, self.robot), noise)
+
+    def sense_one(
+        self, x: float, y: float, c: float, s: float, noise: list[float] | None, seen: IntArray
+    ) -> list[float]:
+        """:meth:`sense` in plain Python (numpy only to cast rays at segments in sight)."""
+        if len(seen) == 0:
+            distances = _NO_HIT_LIST
+        else:
+            ox, oy, dx, dy = ray_frames(x, y, c, s)
+            t, factor = cast(ox, oy, dx, dy, seen, self.segments)
+            distances = effective_distance(t, factor, self.robot).tolist()
+        if noise is None:
+            return [reading_one(d, None) for d in distances]
+        return [reading_one(d, n) for d, n in zip(distances, noise, strict=True)]
 
     def border_distance(self, x: float, y: float, idx: IntArray) -> float:
         """Distance from (x, y) to the nearest candidate border segment (inf if none)."""
