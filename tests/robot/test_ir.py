@@ -4,6 +4,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from pytest_enps.robot import ir
 from pytest_enps.robot.epuck import EPUCK, IR_LOOKUP_TABLE, IR_SENSORS, sensor_index
@@ -68,3 +70,15 @@ def test_sensor_table_geometry() -> None:
         sensor_index("ps8")
     assert EPUCK.axle_length == 0.052
     assert EPUCK.body_diameter == pytest.approx(0.074)
+
+
+@given(
+    st.one_of(st.floats(-0.01, 0.5), st.just(math.inf)),
+    st.one_of(st.none(), st.floats(-5, 5)),
+    st.floats(0, 5000),
+)
+def test_plain_python_twins_give_the_same_floats(d: float, n: float | None, r: float) -> None:
+    noise = None if n is None else np.array([n])
+    assert ir.reading_one(d, n) == float(ir.noisy_reading(np.array([d]), noise)[0])
+    assert ir.quantise_one(r) == float(ir.quantise_distance(r))
+    assert ir.proximity_one(r) == float(ir.proximity(r))
