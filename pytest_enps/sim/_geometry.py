@@ -22,7 +22,6 @@ __all__ = [
     "cell_keys",
     "compact",
     "lookup",
-    "nearest_distance",
     "surroundings",
     "track",
     "track_many",
@@ -95,19 +94,6 @@ def _project(
     qx = wx - u * ex
     qy = wy - u * ey
     return u, qx * qx + qy * qy
-
-
-def nearest_distance(
-    px: FloatArray, py: FloatArray, idx: IntArray, segs: Segments, borders_only: bool
-) -> FloatArray:
-    """Distance from points (…,) to the nearest of their candidate segments idx (…, K)."""
-    p_x = px[..., None]
-    p_y = py[..., None]
-    _, d2 = _project(p_x, p_y, segs.ax[idx], segs.ay[idx], segs.ex[idx], segs.ey[idx], segs.ee[idx])
-    if borders_only:
-        d2 = np.where(segs.is_border[idx], d2, np.inf)
-    result: FloatArray = np.sqrt(np.min(d2, axis=-1))
-    return result
 
 
 def surroundings(
@@ -246,10 +232,6 @@ class Grid:
         if 0 <= ix < self.nx and 0 <= iy < self.ny:
             return self.rows.get(ix * self.ny + iy, len(self.keys))
         return len(self.keys)
-
-    def rows_of(self, x: FloatArray, y: FloatArray) -> IntArray:
-        """Table rows of many points."""
-        return lookup(self.keys, cell_keys(x, y, self.x0, self.y0, self.h, self.nx, self.ny))
 
 
 def _sorted_unique(values: NDArray[np.int64]) -> NDArray[np.int64]:

@@ -30,7 +30,6 @@ from pytest_enps.sim._geometry import (
     Segments,
     Spine,
     cast,
-    nearest_distance,
     surroundings,
 )
 
@@ -181,13 +180,6 @@ class World:
         if noise is None:
             return [reading_one(d, None) for d in distances]
         return [reading_one(d, n) for d, n in zip(distances, noise, strict=True)]
-
-    def border_distance(self, x: float, y: float, idx: IntArray) -> float:
-        """Distance from (x, y) to the nearest candidate border segment (inf if none)."""
-        if len(idx) == 0:
-            return math.inf
-        distance = nearest_distance(np.array(x), np.array(y), idx, self.segments, True)
-        return float(distance)
 
     def surroundings(self, x: float, y: float, idx: IntArray) -> tuple[float, IntArray]:
         """Distance to the nearest border among candidates ``idx``, and the candidates the
