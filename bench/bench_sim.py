@@ -23,7 +23,6 @@ from pytest_enps.sim import Limits, World, drive
 from pytest_enps.sim.batch import drive_many
 from pytest_enps.sim.episode import make_world
 from pytest_enps.sim.shapes import curved_roads, straight_spine, world_from_spine
-from pytest_enps.sim.world import ray_frames
 
 MODELS = Path(__file__).parents[1] / "models"
 
@@ -82,7 +81,7 @@ def ray_casting(repeat: int) -> None:
     x, y, c, s = 0.5, 0.054, 1.0, 0.0
     idx = world.candidates(x, y)
     space = world.space
-    ox, oy, dx, dy = ray_frames(x, y, c, s)
+    ox, oy, dx, dy = world.frames.rays(x, y, c, s)
     reach = 0.07 * np.cos(0.16)
     query = pymunk.ShapeFilter()
 

@@ -23,27 +23,6 @@ __all__ = [
 
 
 @dataclass(frozen=True, slots=True)
-class EPuck:
-    """Geometry and limits of the Webots E-puck (version 1), SI units."""
-
-    body_radius: float = 0.037  # boundingObject Cylinder r, E-puck.proto
-    wheel_radius: float = 0.020  # wheel bounding cylinder r, E-puck.proto
-    axle_length: float = 0.052  # wheel centres at y = ±0.026; AXLE_LENGTH in e-puck.c
-    max_wheel_speed: float = 6.28  # rad/s, motor maxVelocity (v1, "1000 step/s")
-    time_step: float = 0.032  # s, WorldInfo basicTimeStep default; the paper's worlds keep it
-    gps_offset: float = -0.0095  # m along x: turretSlot translation (-0.0095, 0, 0.0486)
-    ir_range: float = 0.07  # m, last row of the lookup table
-    ir_pitch: float = 0.16  # rad, DistanceSensor's inner rotation: every ray climbs 9.17°
-
-    @property
-    def body_diameter(self) -> float:
-        return 2.0 * self.body_radius
-
-
-EPUCK = EPuck()
-
-
-@dataclass(frozen=True, slots=True)
 class IRSensor:
     """One proximity sensor: ray origin (body frame, m) and horizontal ray heading (rad)."""
 
@@ -87,6 +66,33 @@ IR_LOOKUP_TABLE: tuple[tuple[float, float, float], ...] = (
     (0.060, 104.09, 0.03065),
     (0.070, 67.19, 0.04897),
 )
+
+
+@dataclass(frozen=True, slots=True)
+class EPuck:
+    """Geometry and limits of the Webots E-puck (version 1), SI units."""
+
+    body_radius: float = 0.037  # boundingObject Cylinder r, E-puck.proto
+    wheel_radius: float = 0.020  # wheel bounding cylinder r, E-puck.proto
+    axle_length: float = 0.052  # wheel centres at y = ±0.026; AXLE_LENGTH in e-puck.c
+    max_wheel_speed: float = 6.28  # rad/s, motor maxVelocity (v1, "1000 step/s")
+    time_step: float = 0.032  # s, WorldInfo basicTimeStep default; the paper's worlds keep it
+    gps_offset: float = -0.0095  # m along x: turretSlot translation (-0.0095, 0, 0.0486)
+    ir_pitch: float = 0.16  # rad, DistanceSensor's inner rotation: every ray climbs 9.17°
+    sensors: tuple[IRSensor, ...] = IR_SENSORS
+    lookup_table: tuple[tuple[float, float, float], ...] = IR_LOOKUP_TABLE
+
+    @property
+    def ir_range(self) -> float:
+        """m: the lookup table's last distance; past it a sensor sees nothing."""
+        return self.lookup_table[-1][0]
+
+    @property
+    def body_diameter(self) -> float:
+        return 2.0 * self.body_radius
+
+
+EPUCK = EPuck()
 
 
 def sensor_index(name: str) -> int:

@@ -10,6 +10,7 @@ with the same floating-point operations, so single and batched episodes agree bi
 from __future__ import annotations
 
 from bisect import bisect_left, bisect_right
+from functools import lru_cache
 
 import numpy as np
 from numpy.typing import NDArray
@@ -20,6 +21,8 @@ __all__ = [
     "NO_DETECTION",
     "QUANTISER_BINS",
     "QUANTISER_EDGES",
+    "WEBOTS",
+    "IRResponse",
     "ir_value",
     "noisy_reading",
     "proximity",
@@ -28,20 +31,73 @@ __all__ = [
     "quantise_one",
     "reading_one",
     "reflection_factor",
+    "response",
 ]
 
 FloatArray = NDArray[np.float64]
+Table = tuple[tuple[float, float, float], ...]
 
-_TABLE = np.array(IR_LOOKUP_TABLE, dtype=np.float64)
-_D = _TABLE[:, 0]
-_V = _TABLE[:, 1]
-_S = _TABLE[:, 2]
-# Slopes per interval, with a flat interval after the last row (readings saturate there).
-_V_SLOPE = np.append(np.diff(_V) / np.diff(_D), 0.0)
-_S_SLOPE = np.append(np.diff(_S) / np.diff(_D), 0.0)
-_RANGE = float(_D[-1])
 
-NO_DETECTION = float(_V[-1])
+class IRResponse:
+    """A lookup table (distance, value, relative sigma) as array and plain-Python forms.
+
+    Interpolation slopes get a flat interval after the last row: readings saturate there.
+    """
+
+    def __init__(self, table: Table) -> None:
+        array = np.array(table, dtype=np.float64)
+        if array.ndim != 2 or array.shape[1] != 3 or len(array) < 2:
+            raise ValueError("a lookup table needs at least two (distance, value, sigma) rows")
+        if not np.all(np.diff(array[:, 0]) > 0):
+            raise ValueError("lookup table distances must increase")
+        self.d, self.v, self.s = array[:, 0], array[:, 1], array[:, 2]
+        self.v_slope = np.append(np.diff(self.v) / np.diff(self.d), 0.0)
+        self.s_slope = np.append(np.diff(self.s) / np.diff(self.d), 0.0)
+        self.range = float(self.d[-1])
+        self.no_detection = float(self.v[-1])
+        self._lists: tuple[list[float], ...] = tuple(
+            a.tolist() for a in (self.d, self.v, self.s, self.v_slope, self.s_slope)
+        )
+
+    def _interval(self, distance: FloatArray) -> tuple[FloatArray, NDArray[np.intp]]:
+        d = np.minimum(np.maximum(distance, 0.0), self.range)
+        return d, np.searchsorted(self.d, d, side="right") - 1
+
+    def value(self, distance: FloatArray | float) -> FloatArray:
+        """Noise-free readings for *effective* distances (hit distance / reflection factor)."""
+        d, j = self._interval(np.asarray(distance, dtype=np.float64))
+        value: FloatArray = self.v[j] + (d - self.d[j]) * self.v_slope[j]
+        return value
+
+    def noisy(self, distance: FloatArray, noise: FloatArray | None) -> FloatArray:
+        """Readings with Webots' relative noise: value·(1 + sigma(d)·n), n standard normal."""
+        d, j = self._interval(distance)
+        value: FloatArray = self.v[j] + (d - self.d[j]) * self.v_slope[j]
+        if noise is None:
+            return value
+        sigma: FloatArray = self.s[j] + (d - self.d[j]) * self.s_slope[j]
+        noisy: FloatArray = value * (1.0 + sigma * noise)
+        return noisy
+
+    def one(self, distance: float, noise: float | None) -> float:
+        """:meth:`noisy` for one distance in plain Python: the same operations, the same float."""
+        dd, vv, ss, vs, sg = self._lists
+        d = min(max(distance, 0.0), self.range)
+        j = bisect_right(dd, d) - 1
+        value = vv[j] + (d - dd[j]) * vs[j]
+        if noise is None:
+            return value
+        return value * (1.0 + (ss[j] + (d - dd[j]) * sg[j]) * noise)
+
+
+@lru_cache(maxsize=8)
+def response(table: Table = IR_LOOKUP_TABLE) -> IRResponse:
+    """The (cached) response of a lookup table; the default is the Webots E-puck's."""
+    return IRResponse(table)
+
+
+WEBOTS = response()
+NO_DETECTION = WEBOTS.no_detection
 """What a sensor reads (before noise) when its ray hits nothing within range."""
 
 
@@ -50,31 +106,14 @@ def reflection_factor(red: float = 1.0, roughness: float = 0.0, occlusion: float
     return 0.2 + 0.8 * red * (1.0 - 0.5 * roughness) * (1.0 - 0.5 * occlusion)
 
 
-def _interval(distance: FloatArray) -> tuple[FloatArray, NDArray[np.intp]]:
-    d = np.minimum(np.maximum(distance, 0.0), _RANGE)
-    j = np.searchsorted(_D, d, side="right") - 1
-    return d, j
-
-
 def ir_value(distance: FloatArray | float) -> FloatArray:
-    """Noise-free reading for an *effective* distance (hit distance / reflection factor).
-
-    ``inf`` (nothing hit) and anything past 0.07 m give the table's last value, 67.19.
-    """
-    d, j = _interval(np.asarray(distance, dtype=np.float64))
-    value: FloatArray = _V[j] + (d - _D[j]) * _V_SLOPE[j]
-    return value
+    """Noise-free Webots reading; ``inf`` (nothing hit) and past 0.07 m give 67.19."""
+    return WEBOTS.value(distance)
 
 
 def noisy_reading(distance: FloatArray, noise: FloatArray | None) -> FloatArray:
-    """Reading with Webots' relative noise: value·(1 + sigma(d)·n), n standard normal draws."""
-    d, j = _interval(distance)
-    value: FloatArray = _V[j] + (d - _D[j]) * _V_SLOPE[j]
-    if noise is None:
-        return value
-    sigma: FloatArray = _S[j] + (d - _D[j]) * _S_SLOPE[j]
-    noisy: FloatArray = value * (1.0 + sigma * noise)
-    return noisy
+    """Webots reading with relative noise (see :meth:`IRResponse.noisy`)."""
+    return WEBOTS.noisy(distance, noise)
 
 
 # The authors' UtilWebots.get (radubobe/Research): the largest table distance whose value is at
@@ -97,26 +136,15 @@ def proximity(reading: FloatArray | float) -> FloatArray:
     return result
 
 
-# Pure-Python twins for one robot's eight sensors (numpy's per-call cost dominates there).  They
-# do the same floating-point operations in the same order, so they give the same floats.
-_D_L: list[float] = _D.tolist()
-_V_L: list[float] = _V.tolist()
-_S_L: list[float] = _S.tolist()
-_VS_L: list[float] = _V_SLOPE.tolist()
-_SS_L: list[float] = _S_SLOPE.tolist()
+# Plain-Python twins for one robot (numpy's per-call cost dominates for eight values): the same
+# operations in the same order, so the same floats.
 _EDGES_L: list[float] = QUANTISER_EDGES.tolist()
 _BINS_L: list[float] = QUANTISER_BINS.tolist()
 
 
 def reading_one(distance: float, noise: float | None) -> float:
     """:func:`noisy_reading` of one effective distance and one normal draw."""
-    d = min(max(distance, 0.0), _RANGE)
-    j = bisect_right(_D_L, d) - 1
-    value = _V_L[j] + (d - _D_L[j]) * _VS_L[j]
-    if noise is None:
-        return value
-    sigma = _S_L[j] + (d - _D_L[j]) * _SS_L[j]
-    return value * (1.0 + sigma * noise)
+    return WEBOTS.one(distance, noise)
 
 
 def quantise_one(reading: float) -> float:

@@ -16,7 +16,6 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from pytest_enps.robot.ir import noisy_reading
 from pytest_enps.robot.kinematics import arc_step, check_time_step
 from pytest_enps.sim._geometry import (
     Grid,
@@ -40,7 +39,7 @@ from pytest_enps.sim.episode import (
     start_segment,
 )
 from pytest_enps.sim.run import Run
-from pytest_enps.sim.world import World, effective_distance, ray_frames
+from pytest_enps.sim.world import SensorFrames, World, effective_distance
 
 __all__ = ["drive_many"]
 
@@ -180,6 +179,8 @@ def _lockstep(
     dt = robot.time_step
     check_time_step(robot, dt)
     pack = _Pack.build(worlds)
+    ir, frames = worlds[0].ir, worlds[0].frames
+    n_sensors = len(robot.sensors)
     r = robot.body_radius
     vmax = robot.max_wheel_speed
     length = np.array([w.spine.length for w in worlds])
@@ -196,7 +197,7 @@ def _lockstep(
     name_rows = np.array([engine.slot(nm) for nm in names], dtype=np.intp)
 
     rngs = [np.random.default_rng(s) for s in seeds] if limits.noise else None
-    noise = np.stack([g.standard_normal((NOISE_BLOCK, 8)) for g in rngs]) if rngs else None
+    noise = np.stack([g.standard_normal((NOISE_BLOCK, n_sensors)) for g in rngs]) if rngs else None
 
     start = [w.start_pose() for w in worlds]
     x, y, c, s = (np.array([p[i] for p in start]) for i in range(4))
@@ -225,12 +226,14 @@ def _lockstep(
     k = 0
     while len(ep):
         # -- sense ---------------------------------------------------------------------------
-        d_eff = np.full((len(ep), 8), np.inf)
+        d_eff = np.full((len(ep), n_sensors), np.inf)
         near = np.nonzero(seen_count > 0)[0]
         if len(near):
-            d_eff[near] = _sense(pack, robot, seen_idx[near], x[near], y[near], c[near], s[near])
+            d_eff[near] = _sense(
+                pack, frames, robot, seen_idx[near], x[near], y[near], c[near], s[near]
+            )
         rows = None if noise is None else noise[ep, k % NOISE_BLOCK]
-        readings = noisy_reading(d_eff, rows)
+        readings = ir.noisy(d_eff, rows)
         values = binding.convert(readings)
         state[in_rows[:, None], ep[None, :]] = values.T
         engine.step()
@@ -297,7 +300,7 @@ def _lockstep(
             seen_idx, seen_count, reach = seen_idx[keep], seen_count[keep], reach[keep]
         if noise is not None and rngs is not None and k % NOISE_BLOCK == 0:
             for e in ep.tolist():
-                noise[e] = rngs[e].standard_normal((NOISE_BLOCK, 8))
+                noise[e] = rngs[e].standard_normal((NOISE_BLOCK, n_sensors))
     return _assemble(worlds, seeds, final, first_rows, logs_ep, logs_pose, logs_read,
                      logs_wheel, logs_vars if limits.record_variables else None, names)  # fmt: skip
 
@@ -330,11 +333,11 @@ def _verdict(
 
 
 def _sense(
-    pack: _Pack, robot: Any, idx: IntArray, x: FloatArray, y: FloatArray, c: FloatArray,
-    s: FloatArray,
+    pack: _Pack, frames: SensorFrames, robot: Any, idx: IntArray, x: FloatArray, y: FloatArray,
+    c: FloatArray, s: FloatArray,
 ) -> FloatArray:  # fmt: skip
-    """Effective distances (M, 8) for robots with segments in sight (candidates idx)."""
-    ox, oy, dx, dy = ray_frames(x[:, None], y[:, None], c[:, None], s[:, None])
+    """Effective distances (M, n_sensors) for robots with segments in sight (candidates idx)."""
+    ox, oy, dx, dy = frames.rays(x[:, None], y[:, None], c[:, None], s[:, None])
     t, factor = cast(ox, oy, dx, dy, idx, pack.segs)
     return effective_distance(t, factor, robot)
 

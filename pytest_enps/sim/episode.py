@@ -66,8 +66,8 @@ class Limits:
         return max(self.min_time_limit, self.seconds_per_metre * length)
 
 
-def noise_block(rng: np.random.Generator | None) -> np.ndarray | None:
-    return None if rng is None else rng.standard_normal((NOISE_BLOCK, 8))
+def noise_block(rng: np.random.Generator | None, sensors: int = 8) -> np.ndarray | None:
+    return None if rng is None else rng.standard_normal((NOISE_BLOCK, sensors))
 
 
 def start_segment(spine: Spine, x: float, y: float) -> int:
@@ -181,7 +181,7 @@ def drive(
     min_clear = half_width - abs(lat) - r
     best, best_step = prog, 0
     outcome, description = "FAIL", ""
-    noise = _rows(noise_block(rng))
+    noise = _rows(noise_block(rng, len(robot.sensors)))
     k = 0
     while True:
         row = None if noise is None else noise[k % NOISE_BLOCK]
@@ -248,7 +248,7 @@ def drive(
             description = f"timeout at {_percent(prog, length)} after {k * dt:g} s"
             break
         if noise is not None and k % NOISE_BLOCK == 0:
-            noise = _rows(noise_block(rng))
+            noise = _rows(noise_block(rng, len(robot.sensors)))
 
     return finish_run(
         world, np.array(trace, dtype=np.float64), readings_log, wheels_log, outcome, description,
@@ -300,7 +300,7 @@ def finish_run(
         gps=np.column_stack([x + robot.gps_offset * c, y + robot.gps_offset * s]),
         lateral=lat.copy(),
         oob=oob.copy(),
-        sensors=np.array(readings, dtype=np.float64).reshape(-1, 8),
+        sensors=np.array(readings, dtype=np.float64).reshape(-1, len(robot.sensors)),
         wheels=np.array(wheels, dtype=np.float64).reshape(-1, 2),
         variables=None if variables is None else _variables(names, variables),
     )

@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -22,8 +23,8 @@ import shapely
 from numpy.typing import NDArray
 from shapely.geometry import LineString, Point, Polygon
 
-from pytest_enps.robot.epuck import EPUCK, IR_SENSORS, EPuck
-from pytest_enps.robot.ir import noisy_reading, reading_one
+from pytest_enps.robot.epuck import EPUCK, EPuck, IRSensor
+from pytest_enps.robot.ir import response
 from pytest_enps.sim._geometry import (
     Grid,
     IntArray,
@@ -33,7 +34,14 @@ from pytest_enps.sim._geometry import (
     surroundings,
 )
 
-__all__ = ["DEFAULT_BORDER_REFLECTION", "DEFAULT_ROAD_WIDTH", "Obstacle", "World"]
+__all__ = [
+    "DEFAULT_BORDER_REFLECTION",
+    "DEFAULT_ROAD_WIDTH",
+    "Obstacle",
+    "SensorFrames",
+    "World",
+    "effective_distance",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -42,12 +50,38 @@ DEFAULT_BORDER_REFLECTION = 0.25
 DEFAULT_ROAD_WIDTH = 0.19
 """m between the borders, calibrated (epuck.md §4.4)."""
 
-_SENSOR_X = np.array([s.x for s in IR_SENSORS])
-_SENSOR_Y = np.array([s.y for s in IR_SENSORS])
-_SENSOR_C = np.array([math.cos(s.heading) for s in IR_SENSORS])
-_SENSOR_S = np.array([math.sin(s.heading) for s in IR_SENSORS])
-_NO_HIT = np.full(len(IR_SENSORS), np.inf)
-_NO_HIT_LIST = _NO_HIT.tolist()
+
+@dataclass(frozen=True, eq=False)
+class SensorFrames:
+    """The sensors' ray origins (x, y) and unit directions (c, s) in the body frame."""
+
+    x: FloatArray
+    y: FloatArray
+    c: FloatArray
+    s: FloatArray
+
+    @classmethod
+    def of(cls, robot: EPuck) -> SensorFrames:
+        return _frames(robot.sensors)
+
+    def rays(
+        self, x: Any, y: Any, c: Any, s: Any
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """World ray origins and directions (…, n_sensors) for robots at (x, y) heading (c, s)."""
+        ox = x + (c * self.x - s * self.y)
+        oy = y + (s * self.x + c * self.y)
+        dx = c * self.c - s * self.s
+        dy = s * self.c + c * self.s
+        return ox, oy, dx, dy
+
+
+@lru_cache(maxsize=8)
+def _frames(sensors: tuple[IRSensor, ...]) -> SensorFrames:
+    return SensorFrames(
+        np.array([q.x for q in sensors]), np.array([q.y for q in sensors]),
+        np.array([math.cos(q.heading) for q in sensors]),
+        np.array([math.sin(q.heading) for q in sensors]),
+    )  # fmt: skip
 
 
 @dataclass(frozen=True, slots=True)
@@ -111,7 +145,11 @@ class World:
         ]
         parts += [(ob.corners(), ob.reflection, False) for ob in self.obstacles]
         self.segments = Segments.build(parts)
-        reach = max(math.hypot(s.x, s.y) for s in IR_SENSORS)
+        self.ir = response(robot.lookup_table)
+        self.frames = SensorFrames.of(robot)
+        self._no_hit = np.full(len(robot.sensors), np.inf)
+        self._no_hit_list: list[float] = self._no_hit.tolist()
+        reach = max(math.hypot(q.x, q.y) for q in robot.sensors)
         sense = reach + robot.ir_range * math.cos(robot.ir_pitch) * self.segments.reflection
         # Farthest a ray can see anything from the robot's centre.  One radius for all
         # segments (not each one's own), so a dark border still occludes what lies behind it.
@@ -162,24 +200,25 @@ class World:
         if idx is None:
             idx = self.candidates(x, y)
         if len(idx) == 0:
-            return noisy_reading(_NO_HIT, noise)
-        ox, oy, dx, dy = ray_frames(x, y, c, s)
+            return self.ir.noisy(self._no_hit, noise)
+        ox, oy, dx, dy = self.frames.rays(x, y, c, s)
         t, factor = cast(ox, oy, dx, dy, idx, self.segments)
-        return noisy_reading(effective_distance(t, factor, self.robot), noise)
+        return self.ir.noisy(effective_distance(t, factor, self.robot), noise)
 
     def sense_one(
         self, x: float, y: float, c: float, s: float, noise: list[float] | None, seen: IntArray
     ) -> list[float]:
         """:meth:`sense` in plain Python (numpy only to cast rays at segments in sight)."""
         if len(seen) == 0:
-            distances = _NO_HIT_LIST
+            distances = self._no_hit_list
         else:
-            ox, oy, dx, dy = ray_frames(x, y, c, s)
+            ox, oy, dx, dy = self.frames.rays(x, y, c, s)
             t, factor = cast(ox, oy, dx, dy, seen, self.segments)
             distances = effective_distance(t, factor, self.robot).tolist()
+        one = self.ir.one
         if noise is None:
-            return [reading_one(d, None) for d in distances]
-        return [reading_one(d, n) for d, n in zip(distances, noise, strict=True)]
+            return [one(d, None) for d in distances]
+        return [one(d, n) for d, n in zip(distances, noise, strict=True)]
 
     def surroundings(self, x: float, y: float, idx: IntArray) -> tuple[float, IntArray]:
         """Distance to the nearest border among candidates ``idx``, and the candidates the
@@ -218,17 +257,6 @@ def _border_coords(segs: Segments) -> list[tuple[float, float, float, float]]:
     mask = segs.is_border[:n]
     ax, ay = segs.ax[:n][mask], segs.ay[:n][mask]
     return list(zip(ax, ay, ax + segs.ex[:n][mask], ay + segs.ey[:n][mask], strict=True))
-
-
-def ray_frames(
-    x: Any, y: Any, c: Any, s: Any
-) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-    """World ray origins and unit directions (…, 8) for robots at (x, y) heading (c, s)."""
-    ox = x + (c * _SENSOR_X - s * _SENSOR_Y)
-    oy = y + (s * _SENSOR_X + c * _SENSOR_Y)
-    dx = c * _SENSOR_C - s * _SENSOR_S
-    dy = s * _SENSOR_C + c * _SENSOR_S
-    return ox, oy, dx, dy
 
 
 def effective_distance(t: FloatArray, factor: FloatArray, robot: EPuck) -> FloatArray:

@@ -73,3 +73,16 @@ def test_footprint_fraction_outside(white_world) -> None:  # type: ignore[no-unt
     assert white_world.oob_fraction(0.5, 0.0) == 0.0
     assert white_world.oob_fraction(0.5, 0.095) == pytest.approx(0.5, abs=1e-3)
     assert white_world.oob_fraction(0.5, 0.5) == 1.0
+
+
+def test_lookup_table_and_ray_pitch_are_parameters() -> None:
+    from pytest_enps.robot import EPuck
+
+    table = ((0.0, 1000.0, 0.0), (0.02, 500.0, 0.0), (0.1, 0.0, 0.0))
+    robot = EPuck(ir_pitch=0.0, lookup_table=table)
+    world = world_from_spine(straight_spine(1.0), border_reflection=1.0, robot=robot)
+    readings = world.sense(0.5, 0.054, 1.0, 0.0, None)
+    assert readings[5] == pytest.approx(1000.0 - 0.010 / 0.02 * 500.0)  # flat ray, 0.010 m
+    ray6 = 0.016 / math.sin(math.radians(45.79))  # 0.0223 m: between the 0.02 and 0.1 rows
+    assert readings[6] == pytest.approx(500.0 * (1 - (ray6 - 0.02) / 0.08))
+    assert readings[7] == 0.0  # 0.105 m: past this table's 0.1 m range
