@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -69,6 +70,12 @@ class Segments:
         return cls(
             table[:, 0], table[:, 1], ex, ey, ee, np.concatenate(refl), np.concatenate(border)
         )
+
+    @cached_property
+    def uniform(self) -> bool:
+        """Do all real segments share one reflection factor?"""
+        real = self.reflection[:-1]
+        return bool(len(real) == 0 or np.all(real == real[0]))
 
     @property
     def dummy(self) -> int:
@@ -135,20 +142,25 @@ def cast(
     d_y = dy[..., None]
     wx = ax - o_x
     wy = ay - o_y
-    denom = d_x * ey - d_y * ex
     with np.errstate(divide="ignore", invalid="ignore"):
-        t = (wx * ey - wy * ex) / denom
-        u = (wx * d_y - wy * d_x) / denom
-    # denom == 0 (parallel) gives inf or nan in t or u, which fail these tests anyway.
+        inv = 1.0 / (d_x * ey - d_y * ex)
+    t = (wx * ey - wy * ex) * inv
+    u = (wx * d_y - wy * d_x) * inv
+    # Parallel rays (1/0 = inf) give inf or nan in t or u, which fail these tests anyway.
     hit = (t >= 0.0) & (u >= 0.0) & (u <= 1.0)
     t = np.where(hit, t, np.inf)
+    if segs.uniform:  # one reflection factor for every segment: no need to know which is hit
+        # (a contiguous copy with segments first makes the minimum ~3x cheaper than axis=-1)
+        t_min = np.ascontiguousarray(np.moveaxis(t, -1, 0)).min(axis=0)
+        factor = np.where(t_min < np.inf, segs.reflection[0], 1.0)
+        return t_min, factor
     rays = t.shape[-2]
     flat = t.reshape(-1, t.shape[-1])
     rows = np.arange(len(flat))
     j = np.argmin(flat, axis=1)
     t_min = flat[rows, j]
     chosen = idx.reshape(-1, idx.shape[-1])[rows // rays, j]
-    factor = np.where(np.isfinite(t_min), segs.reflection[chosen], 1.0)
+    factor = np.where(t_min < np.inf, segs.reflection[chosen], 1.0)
     t_min = t_min.reshape(t.shape[:-1])
     factor = factor.reshape(t.shape[:-1])
     return t_min, factor
