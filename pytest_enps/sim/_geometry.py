@@ -144,8 +144,8 @@ def cast(
     wy = ay - o_y
     with np.errstate(divide="ignore", invalid="ignore"):
         inv = 1.0 / (d_x * ey - d_y * ex)
-    t = (wx * ey - wy * ex) * inv
-    u = (wx * d_y - wy * d_x) * inv
+        t = (wx * ey - wy * ex) * inv
+        u = (wx * d_y - wy * d_x) * inv
     # Parallel rays (1/0 = inf) give inf or nan in t or u, which fail these tests anyway.
     hit = (t >= 0.0) & (u >= 0.0) & (u <= 1.0)
     t = np.where(hit, t, np.inf)
