@@ -118,9 +118,9 @@ def compact(idx: IntArray, keep: NDArray[np.bool_], dummy: int) -> tuple[IntArra
     """Rows of idx (M, K) with only the kept entries, left-aligned, padded with ``dummy``."""
     count = keep.sum(axis=1)
     width = max(int(count.max()) if len(count) else 0, 1)
-    order = np.argsort(~keep, axis=1, kind="stable")[:, :width]
-    packed = np.take_along_axis(idx, order, axis=1)
-    result: IntArray = np.where(np.arange(width)[None, :] < count[:, None], packed, dummy)
+    result: IntArray = np.full((len(idx), width), dummy, dtype=np.intp)
+    r, c = np.nonzero(keep)
+    result[r, (np.cumsum(keep, axis=1) - 1)[r, c]] = idx[r, c]
     return result, count
 
 

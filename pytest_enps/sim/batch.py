@@ -93,7 +93,8 @@ class _Grids:
     def candidates(self, rows: IntArray) -> IntArray:
         """Candidate segments of rows, as wide as the fullest of them (real ones first)."""
         width = max(int(self.count[rows].max()), 1)
-        result: IntArray = self.table[rows, :width]
+        # Stored as int32 to halve memory; numpy gathers with intp indices about twice as fast.
+        result: IntArray = self.table[rows, :width].astype(np.intp)
         return result
 
 

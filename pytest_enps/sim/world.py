@@ -189,7 +189,7 @@ class World:
     def candidates(self, x: float, y: float) -> IntArray:
         """Segments that may matter to a robot centred at (x, y) (empty far from everything)."""
         row = self.grid.row(x, y)
-        result: IntArray = self.grid.table[row, : self.grid.count[row]]
+        result: IntArray = self.grid.table[row, : self.grid.count[row]].astype(np.intp)
         return result
 
     def sense(
