@@ -62,7 +62,7 @@ class Run:
     @property
     def trajectory(self) -> FloatArray:
         """(steps + 1, 6): t, x, y, theta, gps_x, gps_y."""
-        t = np.arange(self.steps + 1) * self.time_step
+        t = np.arange(len(self.poses)) * self.time_step
         return np.column_stack([t, self.poses, self.gps])
 
     def to_dict(self, *, trace: bool = True) -> dict[str, Any]:
@@ -81,11 +81,11 @@ class Run:
         }
         if trace:
             data["trajectory_columns"] = list(TRAJECTORY_COLUMNS)
-            data["trajectory"] = self.trajectory.tolist()
-            data["sensors"] = self.sensors.tolist()
-            data["wheels"] = self.wheels.tolist()
+            data["trajectory"] = _json_list(self.trajectory)
+            data["sensors"] = _json_list(self.sensors)
+            data["wheels"] = _json_list(self.wheels)  # null where an ERROR run had no speed
             if self.variables is not None:
-                data["variables"] = {k: v.tolist() for k, v in self.variables.items()}
+                data["variables"] = {k: _json_list(v) for k, v in self.variables.items()}
         return data
 
     def to_json(self, path: str | Path | None = None, *, trace: bool = True) -> str:
@@ -98,18 +98,19 @@ class Run:
         """SBST-style records, one per pose, in :data:`EXECUTION_DATA_FIELDS` order."""
         records: list[list[Any]] = []
         theta = self.poses[:, 2]
-        v = np.zeros(self.steps + 1)
-        omega = np.zeros(self.steps + 1)
-        wheel = np.zeros(self.steps + 1)
-        if self.steps:
+        n = len(self.poses)
+        v = np.zeros(n)
+        omega = np.zeros(n)
+        wheel = np.zeros(n)
+        if n > 1:
             step = np.diff(self.poses[:, :2], axis=0)
             v[1:] = np.hypot(step[:, 0], step[:, 1]) / self.time_step
             omega[1:] = np.diff(np.unwrap(theta)) / self.time_step
-            wheel[1:] = self.wheels.mean(axis=1)
+            wheel[1:] = np.nan_to_num(self.wheels.mean(axis=1))
         counter = 0
         worst = 0.0
         was_oob = False
-        for k in range(self.steps + 1):
+        for k in range(n):
             frac = float(self.oob[k])
             is_oob = frac > oob_tolerance if oob_tolerance > 0 else frac > 0.0
             counter += int(is_oob and not was_oob)
@@ -123,6 +124,17 @@ class Run:
                 is_oob, counter, worst, self.road_width / 2 - abs(float(self.lateral[k])), frac,
             ])  # fmt: skip
         return records
+
+
+def _json_list(array: np.ndarray) -> list[Any]:
+    """``array.tolist()`` with nan/inf as null, so the JSON stays standard."""
+    if np.isfinite(array).all():
+        result: list[Any] = array.tolist()
+        return result
+    cleaned = array.astype(object)
+    cleaned[~np.isfinite(array)] = None
+    result_: list[Any] = cleaned.tolist()
+    return result_
 
 
 def _finite_or_none(value: object) -> object:

@@ -124,3 +124,17 @@ def test_spine_tracking_keeps_up_with_a_fast_robot_on_a_dense_spine() -> None:
     run = drive(dense, Constant(6.28, 6.28))
     assert run.outcome == "PASS"
     assert run.max_lateral < 1e-12
+
+
+def test_error_and_invalid_runs_serialise(straight: World, m2: Path) -> None:
+    from pytest_enps.roads import Road
+
+    error = drive(straight, Constant(math.nan, 1.0))
+    data = json.loads(error.to_json())
+    assert data["wheels"][-1] == [None, None]
+    assert len(error.execution_data()) == error.steps + 1
+    invalid = drive(Road.from_points([(1, 1), (2, 1), (2, 1.5), (1.5, 0.5)]), m2)
+    data = json.loads(invalid.to_json())
+    assert data["outcome"] == "INVALID"
+    assert data["trajectory"] == []
+    assert invalid.execution_data() == []
