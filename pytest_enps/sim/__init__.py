@@ -1,5 +1,6 @@
 """Closed-loop episodes: the E-puck world, bindings, Algorithm 1, the oracle and its runs."""
 
+from pytest_enps.sim.batch import drive_many
 from pytest_enps.sim.bindings import Binding, read_binding, read_weights
 from pytest_enps.sim.episode import Limits, drive
 from pytest_enps.sim.run import Run
@@ -12,6 +13,7 @@ __all__ = [
     "Run",
     "World",
     "drive",
+    "drive_many",
     "read_binding",
     "read_weights",
 ]
