@@ -27,14 +27,15 @@ from pytest_enps.sim.shapes import curved_roads, straight_spine, world_from_spin
 MODELS = Path(__file__).parents[1] / "models"
 
 
+def cpu_seconds(func) -> float:  # type: ignore[no-untyped-def]
+    start = time.process_time()
+    func()
+    return time.process_time() - start
+
+
 def median_time(func, repeat: int) -> float:  # type: ignore[no-untyped-def]
     """Median CPU time of this process (the bench machine is shared; wall time is noisier)."""
-    times = []
-    for _ in range(repeat):
-        start = time.process_time()
-        func()
-        times.append(time.process_time() - start)
-    return statistics.median(times)
+    return statistics.median(cpu_seconds(func) for _ in range(repeat))
 
 
 def single(repeat: int) -> None:
