@@ -65,13 +65,16 @@ def batch(size: int, repeat: int) -> None:
     pairs = list(zip(worlds, seeds, strict=True))
     one = median_time(lambda: [drive(w, model, seed=s) for w, s in pairs], 1)
     passed = sum(r.passed for r in runs)
-    # Full occupancy: every episode cut at 1,000 steps (time limit 32 s), so all N stay active.
-    cut = Limits(seconds_per_metre=0.0, min_time_limit=32.0)
+    # Full occupancy: every episode cut at 2,000 steps (time limit 64 s), so all N stay active;
+    # a 1-step batch gives the fixed cost of packing the worlds and compiling the engine.
+    cut, one_step = (Limits(seconds_per_metre=0.0, min_time_limit=t) for t in (64.0, 0.032))
     full = median_time(lambda: drive_many(worlds, model, seeds=seeds, limits=cut), repeat)
+    setup = median_time(lambda: drive_many(worlds, model, seeds=seeds, limits=one_step), repeat)
     cut_steps = sum(run.steps for run in drive_many(worlds, model, seeds=seeds, limits=cut))
     print(f"world building: {build / size * 1e3:.1f} ms per road")
-    print(f"batched lockstep N = {size}, all active (first 1,000 steps): "
-          f"{cut_steps / full:,.0f} robot-steps/s")  # fmt: skip
+    print(f"batched lockstep N = {size}, all active (2,000 steps): {cut_steps / full:,.0f} "
+          f"robot-steps/s; {(cut_steps - size) / (full - setup):,.0f} without the "
+          f"{setup * 1e3:.0f} ms set-up")  # fmt: skip
     print(f"batched lockstep N = {size}: {steps:,} robot-steps in median {lock:.2f} s = "
           f"{steps / lock:,.0f} robot-steps/s; {size} single runs: {one:.2f} s = "
           f"{steps / one:,.0f} robot-steps/s ({passed}/{size} PASS)")  # fmt: skip
