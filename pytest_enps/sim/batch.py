@@ -134,7 +134,8 @@ def drive_many(
     **world_options: Any,
 ) -> list[Run]:
     """Episodes of ``model`` on every road, in lockstep; ``runs[i]`` equals
-    ``drive(roads[i], model, seed=seeds[i], ...)``."""
+    ``drive(roads[i], model, seed=seeds[i], ...)`` float for float (for models that make no
+    random program choices: the batched engine draws those from its own generator)."""
     from pytest_enps.psystem import load
     from pytest_enps.psystem.batch import BatchEngine
     from pytest_enps.psystem.model import Model
