@@ -8,6 +8,7 @@ Python floats (one robot) and numpy arrays (a batch): no libm/SIMD differences b
 
 from __future__ import annotations
 
+import math
 from functools import lru_cache
 from typing import TypeVar
 
@@ -37,29 +38,29 @@ def twist(left: T, right: T, robot: EPuck = EPUCK) -> tuple[T, T]:
     return v, omega
 
 
-# Horner denominators: sin(a)/a = 1 − a²/6·(1 − a²/20·(…)), (1 − cos a)/a = a/2·(1 − a²/12·(…)).
-_SIN_DENOMS = (6.0, 20.0, 42.0, 72.0, 110.0, 156.0, 210.0)
-_COS_DENOMS = (12.0, 30.0, 56.0, 90.0, 132.0, 182.0, 240.0)
+# Taylor coefficients in a²: sin(a)/a = Σ (−1)^k a^2k/(2k+1)!,
+# (1 − cos a)/a = a·Σ (−1)^k a^2k/(2k+2)!
+_SIN = tuple((-1) ** k / math.factorial(2 * k + 1) for k in range(8))
+_COS = tuple((-1) ** k / math.factorial(2 * k + 2) for k in range(8))
 
 
 @lru_cache(maxsize=32)
 def _terms(robot: EPuck, dt: float) -> int:
-    """Series terms needed for the largest turn per step: 5 suffice up to 0.25 rad (next term
-    < 1e-17), 7 up to 1 rad."""
+    """Series terms needed for the largest turn per step: 6 suffice up to 0.25 rad (next term
+    < 1e-19), 8 up to 1 rad (< 1e-17)."""
     omega_max = 2.0 * robot.wheel_radius * robot.max_wheel_speed / robot.axle_length
-    return 5 if omega_max * dt <= 0.25 else 7
+    return 6 if omega_max * dt <= 0.25 else 8
 
 
-def _arc_factors(a: T, terms: int = 7) -> tuple[T, T, T, T]:
-    """sin(a)/a, (1 − cos a)/a, cos a, sin a for |a| <= 1, to double precision."""
+def _arc_factors(a: T, terms: int = 8) -> tuple[T, T, T, T]:
+    """sin(a)/a, (1 − cos a)/a, cos a, sin a for |a| <= 1, to double precision (Horner in a²)."""
     a2 = a * a
-    s_over = 1.0 + 0.0 * a2
-    for k in reversed(_SIN_DENOMS[:terms]):
-        s_over = 1.0 - a2 / k * s_over
-    c_acc = 1.0 + 0.0 * a2
-    for k in reversed(_COS_DENOMS[:terms]):
-        c_acc = 1.0 - a2 / k * c_acc
-    c_over = a * 0.5 * c_acc
+    s_over = _SIN[terms - 1] + 0.0 * a2
+    c_acc = _COS[terms - 1] + 0.0 * a2
+    for k in range(terms - 2, -1, -1):
+        s_over = s_over * a2 + _SIN[k]
+        c_acc = c_acc * a2 + _COS[k]
+    c_over = a * c_acc
     return s_over, c_over, 1.0 - a * c_over, a * s_over
 
 

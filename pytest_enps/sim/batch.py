@@ -192,6 +192,7 @@ def _lockstep(
     stuck_steps = math.ceil(limits.stuck_time / dt - 1e-9)
     tolerance = limits.oob_tolerance
     has_obstacles = np.array([bool(w.obstacles) for w in worlds])
+    any_obstacles = bool(has_obstacles.any())
     state = engine.state
     in_rows = np.array([engine.slot(name) for name in binding.input_names], dtype=np.intp)
     left_row, right_row = engine.slot(binding.left), engine.slot(binding.right)
@@ -218,9 +219,9 @@ def _lockstep(
     final: dict[int, tuple[str, str, float, float]] = {}
     first_rows = np.column_stack([x, y, c, s, lat, np.zeros(n)])
     logs_ep: list[IntArray] = []
-    logs_pose: list[FloatArray] = []
+    logs_pose: list[tuple[FloatArray, ...]] = []
     logs_read: list[FloatArray] = []
-    logs_wheel: list[FloatArray] = []
+    logs_wheel: list[tuple[FloatArray, FloatArray]] = []
     logs_vars: list[FloatArray] = []
     gcell: IntArray = pack.grid.rows(ep, x, y)
     reach = np.array([w.sense_reach for w in worlds])
@@ -267,19 +268,20 @@ def _lockstep(
                 frac[i] = max(f, 1e-12) if pack.grid.count[gcell[i]] > 0 else f
         if any_bad:
             clearance = np.where(bad, min_clear, clearance)
-            wheels = np.column_stack([np.where(bad, np.nan, left), np.where(bad, np.nan, right)])
+            wheels = (np.where(bad, np.nan, left), np.where(bad, np.nan, right))
         else:
-            wheels = np.column_stack([left, right])
+            wheels = (left, right)
         min_clear = np.minimum(min_clear, clearance)
-        logs_ep.append(ep)
-        logs_pose.append(np.column_stack([x, y, c, s, lat, frac]))
+        logs_ep.append(ep)  # columns, stacked once at the end (these arrays are never mutated)
+        logs_pose.append((x, y, c, s, lat, frac))
         logs_read.append(readings)
         logs_wheel.append(wheels)
         # -- the oracle, in the single path's order ---------------------------------------------
         off = frac > tolerance
         hit = np.zeros(len(ep), dtype=bool)
-        for i in np.nonzero(has_obstacles[ep] & (pack.grid.count[gcell] > 0))[0]:
-            hit[i] = worlds[ep[i]].collides(float(x[i]), float(y[i]))
+        if any_obstacles:
+            for i in np.nonzero(has_obstacles[ep] & (pack.grid.count[gcell] > 0))[0]:
+                hit[i] = worlds[ep[i]].collides(float(x[i]), float(y[i]))
         passed = prog >= goal[ep]
         improved = prog > best + limits.stuck_distance
         best = np.where(improved, prog, best)
@@ -364,18 +366,24 @@ def _surroundings(
     return seen_idx, seen_count, clearance
 
 
+def _columns(log: Sequence[tuple[FloatArray, ...]]) -> FloatArray:
+    """Per-step tuples of column arrays → one (total rows, n columns) table."""
+    return np.column_stack([np.concatenate(column) for column in zip(*log, strict=True)])
+
+
 def _assemble(
     worlds: list[World], seeds: list[int], final: dict[int, tuple[str, str, float, float]],
-    first_rows: FloatArray, logs_ep: list[IntArray], logs_pose: list[FloatArray],
-    logs_read: list[FloatArray], logs_wheel: list[FloatArray], logs_vars: list[FloatArray] | None,
+    first_rows: FloatArray, logs_ep: list[IntArray], logs_pose: list[tuple[FloatArray, ...]],
+    logs_read: list[FloatArray], logs_wheel: list[tuple[FloatArray, FloatArray]],
+    logs_vars: list[FloatArray] | None,
     names: tuple[str, ...],
 ) -> list[Run]:  # fmt: skip
     eps = np.concatenate(logs_ep)
     order = np.argsort(eps, kind="stable")
     bounds = np.searchsorted(eps[order], np.arange(len(worlds) + 1))
-    poses = np.concatenate(logs_pose)[order]
+    poses = _columns(logs_pose)[order]
     reads = np.concatenate(logs_read)[order]
-    wheels = np.concatenate(logs_wheel)[order]
+    wheels = _columns(logs_wheel)[order]
     variables = None if logs_vars is None else np.concatenate(logs_vars)[order]
     runs = []
     for e, world in enumerate(worlds):
