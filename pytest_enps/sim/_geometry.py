@@ -185,6 +185,7 @@ class Grid:
     table: IntArray
     count: IntArray
     rows: dict[int, int]
+    flat: IntArray  # the table's real entries, row after row
 
     @property
     def empty(self) -> int:
@@ -235,7 +236,7 @@ class Grid:
         first = np.cumsum(count) - count
         table[row_of, np.arange(len(row_of)) - first[row_of]] = seg_of
         rows = dict(zip(keys.tolist(), range(len(keys)), strict=True))
-        return cls(x0, y0, h, nx, ny, keys, table, count, rows)
+        return cls(x0, y0, h, nx, ny, keys, table, count, rows, seg_of.astype(np.int32))
 
     def row(self, x: float, y: float) -> int:
         """The table row of one point (``empty`` off the grid or far from everything)."""

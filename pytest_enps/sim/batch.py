@@ -49,11 +49,14 @@ IntArray = NDArray[np.integer[Any]]
 
 @dataclass(eq=False)
 class _Grids:
-    """Several worlds' sparse grids as one: keys offset per world, rows and segments global."""
+    """Several worlds' sparse grids as one: keys offset per world, candidate lists stored flat
+    (``flat[start[row] : start[row] + count[row]]``, global segment indices)."""
 
     keys: NDArray[np.int64]
-    table: IntArray
+    flat: IntArray
+    start: IntArray
     count: IntArray
+    dummy: int
     key_off: NDArray[np.int64]
     x0: FloatArray
     y0: FloatArray
@@ -63,24 +66,21 @@ class _Grids:
 
     @classmethod
     def build(cls, grids: list[Grid], seg_off: IntArray, segs: Segments) -> _Grids:
-        dummy = len(segs.ax) - 1
-        width = max(g.table.shape[1] for g in grids)
         sizes = np.array([g.nx * g.ny for g in grids], dtype=np.int64)
         key_off = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
-        tables, keys, counts = [], [], []
+        flats, keys, counts = [], [], []
         for g, s_off, k_off in zip(grids, seg_off, key_off, strict=False):
-            local = g.table[:-1].astype(np.int64)
-            real = np.arange(local.shape[1])[None, :] < g.count[:-1, None]
-            t = np.where(real, local + s_off, dummy)
-            tables.append(np.pad(t, ((0, 0), (0, width - t.shape[1])), constant_values=dummy))
+            flats.append(g.flat + np.int32(s_off))
             keys.append(g.keys + k_off)
             counts.append(g.count[:-1])
-        tables.append(np.full((1, width), dummy))
-        counts.append(np.zeros(1, dtype=np.intp))
+        counts.append(np.zeros(1, dtype=np.intp))  # the empty row
+        count = np.concatenate(counts).astype(np.intp)
+        start = (np.cumsum(count) - count).astype(np.intp)
         return cls(
-            np.concatenate(keys), np.vstack(tables).astype(np.int32), np.concatenate(counts),
-            key_off, np.array([g.x0 for g in grids]), np.array([g.y0 for g in grids]),
-            np.array([g.h for g in grids]), np.array([g.nx for g in grids], dtype=np.int64),
+            np.concatenate(keys), np.concatenate([*flats, [0]]).astype(np.intp), start, count,
+            len(segs.ax) - 1, key_off, np.array([g.x0 for g in grids]),
+            np.array([g.y0 for g in grids]), np.array([g.h for g in grids]),
+            np.array([g.nx for g in grids], dtype=np.int64),
             np.array([g.ny for g in grids], dtype=np.int64),
         )  # fmt: skip
 
@@ -91,10 +91,12 @@ class _Grids:
         return lookup(self.keys, wanted)
 
     def candidates(self, rows: IntArray) -> IntArray:
-        """Candidate segments of rows, as wide as the fullest of them (real ones first)."""
-        width = max(int(self.count[rows].max()), 1)
-        # Stored as int32 to halve memory; numpy gathers with intp indices about twice as fast.
-        result: IntArray = self.table[rows, :width].astype(np.intp)
+        """Candidate segments of rows, as wide as the fullest of them, padded with the dummy."""
+        count = self.count[rows]
+        width = max(int(count.max()), 1)
+        column = np.arange(width)
+        pos = np.minimum(self.start[rows][:, None] + column, len(self.flat) - 1)
+        result: IntArray = np.where(column < count[:, None], self.flat[pos], self.dummy)
         return result
 
 
