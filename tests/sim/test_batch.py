@@ -4,6 +4,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from pytest_enps.psystem import load
 from pytest_enps.sim import Limits, Obstacle, World, drive
@@ -52,3 +54,20 @@ def test_invalid_roads_in_a_batch_are_reported_in_place(straight: World, m1: Pat
     runs = drive_many([loop, straight], m1, seeds=[0, 1])
     assert [run.outcome for run in runs] == ["INVALID", "PASS"]
     _same(runs[1], drive(straight, m1, seed=1))
+
+
+@settings(max_examples=5, deadline=None)
+@given(
+    st.lists(st.integers(0, 2**16), min_size=1, max_size=3),
+    st.floats(0.25, 0.6),
+    st.floats(1.0, 3.0),
+)
+def test_lockstep_equals_single_runs_on_random_bends(
+    seeds: list[int], radius: float, angle: float
+) -> None:
+    from pytest_enps.sim.shapes import arc_spine
+
+    model = load(Path(__file__).parents[2] / "models" / "m2.pep")
+    worlds = [world_from_spine(arc_spine(radius + 0.05 * i, angle)) for i in range(len(seeds))]
+    for world, seed, run in zip(worlds, seeds, drive_many(worlds, model, seeds=seeds), strict=True):
+        _same(drive(world, model, seed=seed), run)
