@@ -242,8 +242,8 @@ def _lockstep(
         values = binding.convert(readings)
         state[in_rows[:, None], ep[None, :]] = values.T
         engine.step()
-        left = state[left_row, ep]
-        right = state[right_row, ep]
+        raw_left = left = state[left_row, ep]
+        raw_right = right = state[right_row, ep]
         k += 1
         if limits.record_variables:
             logs_vars.append(state[name_rows[:, None], ep[None, :]].T.copy())
@@ -291,13 +291,12 @@ def _lockstep(
         stuck = ~improved & (k - best_step >= stuck_steps)
         late = k >= max_steps[ep]
         ended = bad | off | hit | passed | stuck | late
-        if not ended.any():
-            pass
-        else:
+        if ended.any():
             for j in np.nonzero(ended)[0].tolist():
                 e = int(ep[j])
-                final[e] = (*_verdict(j, k, bad, off, hit, passed, stuck, late, left, right,
-                                      binding, float(prog[j]) / float(length[e]), limits, dt),
+                final[e] = (*_verdict(j, k, bad, off, hit, passed, stuck, late, raw_left,
+                                      raw_right, binding, float(prog[j]) / float(length[e]),
+                                      limits, dt),
                             float(prog[j]), float(min_clear[j]))  # fmt: skip
             keep = ~ended
             ep, x, y, c, s, seg, prog, lat, gcell, best, best_step, min_clear = (

@@ -71,3 +71,18 @@ def test_lockstep_equals_single_runs_on_random_bends(
     worlds = [world_from_spine(arc_spine(radius + 0.05 * i, angle)) for i in range(len(seeds))]
     for world, seed, run in zip(worlds, seeds, drive_many(worlds, model, seeds=seeds), strict=True):
         _same(drive(world, model, seed=seed), run)
+
+
+def test_lockstep_error_names_the_unclipped_speed(tmp_path: Path, straight: World) -> None:
+    from pytest_enps.sim import Binding
+
+    model = tmp_path / "inf.pep"
+    model.write_text(
+        "inf = { H = {a}; structure = [a ]a; a = { var = {s1, lw, rw};"
+        " pr = {1 / s1 + 0 * (lw + rw) -> 1|lw}; var0 = (0, 0, 0); }; }"
+    )
+    binding = Binding(sensors=(("s1", "ps7"),), constants={})
+    (run,) = drive_many([straight], model, binding=binding)
+    assert run.outcome == "ERROR"
+    assert run.description == "non-finite speed lw = inf at step 1"
+    _same(run, drive(straight, model, binding=binding))
