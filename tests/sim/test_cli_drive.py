@@ -54,3 +54,13 @@ def test_bad_input_exits_2_with_one_line(
     err = capsys.readouterr().err
     assert len(err.strip().splitlines()) == 1
     assert err.startswith("enps: ")
+
+
+def test_a_toml_beside_the_model_is_its_binding(
+    road_file: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    model = tmp_path / "mine.pep"
+    model.write_text((MODELS / "m2.pep").read_text())
+    (tmp_path / "mine.toml").write_text('[motors]\nleft = "leftWheel"\n')
+    assert main(["drive", str(model), "--road", str(road_file)]) == 2
+    assert "leftWheel" in capsys.readouterr().err
