@@ -266,6 +266,36 @@ def test_random_choice_follows_pep_randint_sequence() -> None:
     assert counts == [float(expected[i]) for i in range(3)]
 
 
+def test_random_draws_follow_h_order_across_membranes() -> None:
+    """Two random membranes, H = {b, a} but a defined first: b draws first each step."""
+    source = system(
+        "a: var = {a0, a1}; pr = {1 -> 1|a0}; pr = {1 -> 1|a1};",
+        "b: var = {b0, b1, b2}; pr = {1 -> 1|b0}; pr = {1 -> 1|b1}; pr = {1 -> 1|b2};",
+        h="b, a",
+    )
+    rng = random.Random(21)
+    a_counts, b_counts = Counter[int](), Counter[int]()
+    for _ in range(100):
+        b_counts[rng.randint(0, 2)] += 1
+        a_counts[rng.randint(0, 1)] += 1
+    engine = run(source, steps=100, seed=21)
+    assert [engine.get(f"a{i}") for i in range(2)] == [float(a_counts[i]) for i in range(2)]
+    assert [engine.get(f"b{i}") for i in range(3)] == [float(b_counts[i]) for i in range(3)]
+
+
+def test_single_program_membrane_draws_nothing() -> None:
+    """A membrane with one program consumes no random number: the other's draws are unchanged."""
+    alone = run(RANDOM_MEMBRANE, steps=60, seed=4).values()
+    source = system(
+        "m: var = {k0, k1, k2}; pr = {1 -> 1|k0}; pr = {1 -> 1|k1}; pr = {1 -> 1|k2};",
+        "q: var = {w}; pr = {1 -> 1|w};",
+        h="q, m",
+    )
+    together = run(source, steps=60, seed=4).values()
+    assert {k: together[k] for k in alone} == alone
+    assert together["w"] == 60.0
+
+
 def test_random_choice_is_reproducible_with_seed() -> None:
     first = run(RANDOM_MEMBRANE, steps=100, seed=3).values()
     again = run(RANDOM_MEMBRANE, steps=100, seed=3).values()
