@@ -9,10 +9,16 @@ from __future__ import annotations
 import contextlib
 import re
 
-from hypothesis import event, example, given
+from hypothesis import assume, event, example, given
 from hypothesis import strategies as st
 
-from pytest_enps.errors import EnpsError, EnpsInputError, EnpsModelError, EnpsSyntaxError
+from pytest_enps.errors import (
+    EnpsError,
+    EnpsInputError,
+    EnpsModelError,
+    EnpsRuntimeError,
+    EnpsSyntaxError,
+)
 from pytest_enps.psystem import loads
 from pytest_enps.psystem.engine import Engine
 
@@ -245,3 +251,107 @@ def test_mutated_models_as_bytes(text: str) -> None:
         assert error.location.line >= 1
         assert error.location.column >= 1
         assert error.location.line <= mangled.count(b"\n") + 1
+
+
+# --- engine fuzz: wild expressions never let a bare Python exception escape -------------------
+
+WILD_ATOMS = ["x", "y", "e", "0", "1", "2", "3", "0.5", "10", "100", "1000"]
+WILD_BINARY = ["+", "-", "*", "/", "<", ">", "==", "!=", "<=", ">="]
+WILD_UNARY = [
+    "sin",
+    "cos",
+    "tan",
+    "cot",
+    "acot",
+    "asin",
+    "acos",
+    "atan",
+    "sqrt",
+    "abs",
+    "log",
+    "log10",
+    "log2",
+    "floor",
+    "sign",
+    "sind",
+    "cosd",
+    "tand",
+    "cotd",
+    "asind",
+    "acosd",
+    "atand",
+    "acotd",
+]
+WILD_PAIR = ["min", "max", "atan2", "atan2d"]
+
+
+@st.composite
+def wild_expressions(draw: st.DrawFn, depth: int = 0) -> str:
+    def atom() -> str:
+        choice = draw(st.integers(0, 6 if depth < 3 else 1))
+        if choice <= 1:
+            return draw(st.sampled_from(WILD_ATOMS))
+        inner = draw(wild_expressions(depth + 1))
+        if choice == 2:
+            return f"({inner})"
+        if choice == 3:
+            return f"~({inner})"
+        if choice == 4:
+            return f"{draw(st.sampled_from(WILD_UNARY))}({inner})"
+        if choice == 5:
+            # small exponents only: exact int powers of huge exponents take unbounded time
+            return f"({inner}) ^ {draw(st.sampled_from(['0', '1', '2', '3', '0.5', '~1']))}"
+        other = draw(wild_expressions(depth + 1))
+        return f"{draw(st.sampled_from(WILD_PAIR))}(({inner}) ({other}))"
+
+    parts = [atom()]
+    for _ in range(draw(st.integers(0, 3))):
+        parts += [draw(st.sampled_from(WILD_BINARY)), atom()]
+    return " ".join(parts)
+
+
+WILD_MODEL = """\
+w = {{
+ H = {{m, k}};
+ structure = [m [k ]k ]m;
+ m = {{
+   var = {{x, y}};
+   E = {{e}};
+   var0 = ({x}, {y});
+   E0 = ({e});
+   pr = {{{p1} [e -> ] 1|x + 2|y}};
+   pr = {{{p2} [e -> ] 1|y}};
+ }};
+ k = {{
+   var = {{z}};
+   pr = {{{p3} -> 1|z + 1|x}};
+   pr = {{{p1} -> 3|e}};
+ }};
+}}
+"""
+
+
+@given(
+    p1=wild_expressions(),
+    p2=wild_expressions(),
+    p3=wild_expressions(),
+    start=st.tuples(*[st.sampled_from(["0", "1", "-1", "2.5", "-0.5", "7"])] * 3),
+)
+def test_engine_never_leaks_python_exceptions(
+    p1: str, p2: str, p3: str, start: tuple[str, str, str]
+) -> None:
+    source = WILD_MODEL.format(p1=p1, p2=p2, p3=p3, x=start[0], y=start[1], e=start[2])
+    model = loads(source, file="wild.pep")
+    raising = Engine(model, seed=1)
+    with contextlib.suppress(EnpsError):
+        raising.run(8)
+    quiet = Engine(model, seed=1, on_error="nan")
+    try:
+        quiet.run(8)  # on_error="nan": no exception at all
+    except EnpsRuntimeError as error:
+        # A known bug with its own strict xfail test (test_errors.py::
+        # test_nan_mode_int_overflow_continues): exact ints too large for a float.
+        assume("too large" not in str(error))
+        raise
+    assert quiet.steps == 8
+    assert set(quiet.nonfinite) <= set(model.names)
