@@ -793,15 +793,66 @@ def test_nan_mode_domain_error_gives_nan(expr: str) -> None:
 
 
 @pytest.mark.xfail(
-    reason="BUG: with on_error='nan', an int too large for a float (x^2000 then the share "
-    "1.0 * value) raises EnpsRuntimeError instead of giving inf and continuing",
+    reason="BUG: with on_error='nan', an int too large for a float (x^2000, then `1.0 * value` "
+    "in the distribution or an inline `*`/`+` with a float) raises EnpsRuntimeError instead of "
+    "giving inf and continuing",
     strict=True,
 )
-def test_nan_mode_int_overflow_continues() -> None:
-    engine = Engine(loads(GROWTH.format(x=2, expr="x^2000"), file="g.pep"), on_error="nan")
+@pytest.mark.parametrize(
+    "expr", ["x^2000", "x^2000 * 0.5", "x^2000 + 0.5"], ids=["share", "times-float", "plus-float"]
+)
+def test_nan_mode_int_overflow_continues(expr: str) -> None:
+    engine = Engine(loads(GROWTH.format(x=2, expr=expr), file="g.pep"), on_error="nan")
     engine.run(3)
     assert engine.steps == 3
+    assert engine.get("x") == math.inf
     assert engine.nonfinite == {"x": 1}
+
+
+def test_nan_mode_int_overflow_in_division_gives_inf() -> None:
+    engine = Engine(loads(GROWTH.format(x=2, expr="x^2000 / 3"), file="g.pep"), on_error="nan")
+    engine.run(3)
+    assert engine.get("x") == math.inf
+    assert engine.nonfinite == {"x": 1}
+
+
+@pytest.mark.xfail(
+    reason="BUG: with on_error='nan', a function of an int too large for a float gives inf for "
+    "every function (OverflowError is mapped to inf): atan(2^2000) should be atan(inf) = pi/2",
+    strict=True,
+)
+def test_nan_mode_function_of_huge_int_follows_ieee() -> None:
+    engine = Engine(loads(GROWTH.format(x=2, expr="atan(x^2000)"), file="g.pep"), on_error="nan")
+    engine.step()
+    assert engine.get("x") == math.pi / 2
+
+
+MID_RUN = """s = {{
+ H = {{m, k}};
+ structure = [m [k ]k ]m;
+ m = {{ var = {{x, y}}; var0 = ({big}, 1); pr = {{x * x -> 1|y}}; }};
+ k = {{ var = {{z}}; pr = {{1 / y -> 1|z}}; }};
+}}
+""".format(big="1" + "0" * 200 + ".0")
+
+
+def test_overflow_mid_run_is_reported_step_by_step() -> None:
+    """y = 1e400 = inf at step 1 (then 1/inf brings everything back to finite at step 2)."""
+    engine = Engine(loads(MID_RUN, file="mid.pep"))
+    with pytest.raises(EnpsRuntimeError, match=r"membrane `m` program 1 .* at step 1"):
+        engine.step()
+
+
+@pytest.mark.xfail(
+    reason="BUG: in raise mode run(n) checks finiteness only after the last step: a value that "
+    "overflows to inf at step 1 and is finite again at step 2 passes run(2) silently, although "
+    "step() twice raises",
+    strict=True,
+)
+def test_overflow_mid_run_is_reported_by_run_n() -> None:
+    engine = Engine(loads(MID_RUN, file="mid.pep"))
+    with pytest.raises(EnpsRuntimeError, match=r"membrane `m` program 1 .* at step 1"):
+        engine.run(2)
 
 
 @pytest.mark.xfail(
