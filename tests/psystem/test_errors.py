@@ -595,6 +595,16 @@ def test_non_utf8_error_shows_the_line_with_a_caret() -> None:
     assert lines[2].index("^") == 4 + 7
 
 
+@pytest.mark.xfail(
+    reason="BUG: a file with old-Mac CR-only line endings is one long line, so the first `#` "
+    "comment swallows the rest of the file; PeP reads files with universal newlines and loads it",
+    strict=True,
+)
+def test_cr_only_line_endings_load_like_pep() -> None:
+    text = "s = {\n # comment\n H = {m};\n structure = [m ]m;\n m = { var = {x}; };\n}\n"
+    assert loads(text.replace("\n", "\r")).names == ("x",)
+
+
 def test_utf8_bom_is_accepted() -> None:
     model = loads("\ufeff" + membrane("var = {x};"))
     assert model.names == ("x",)

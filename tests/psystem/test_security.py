@@ -307,3 +307,14 @@ def test_reference_models_generate_clean_source(shared_dir: Path) -> None:
                 )
         checked += 1
     assert checked >= 40
+
+
+def test_nfkc_lookalike_names_stay_distinct() -> None:
+    """Python would fold `ﬁ` into `fi` in source code; as data they are two variables."""
+    source = (
+        "s = {\n H = {m};\n structure = [m ]m;\n"
+        " m = { var = {\ufb01, fi}; var0 = (1, 2); pr = {\ufb01 * 10 + fi -> 1|fi}; };\n}\n"
+    )
+    engine = Engine(loads(source))
+    engine.step()
+    assert engine.values() == {"\ufb01": 0, "fi": 12.0}
