@@ -1019,3 +1019,46 @@ def test_deeply_nested_calls() -> None:
 
 def test_deeply_nested_parentheses_are_fine() -> None:
     assert _loads_and_steps(one_membrane("(" * 1000 + "a" + ")" * 1000)) == 1.0
+
+
+ACCUMULATE = """\
+s = {{
+ H = {{m}};
+ structure = [m ]m;
+ m = {{ var = {{x, y}}; var0 = ({big}, {big}); pr = {{x * 17 -> 1|y}}; }};
+}}
+""".format(big="1" + "0" * 307 + ".0")
+
+
+def test_overflow_in_distribution_names_variable_and_step() -> None:
+    """1.7e308 is finite, but y = 1e307 + 1.7e308 is not."""
+    engine = Engine(loads(ACCUMULATE, file="acc.pep"))
+    with pytest.raises(EnpsRuntimeError) as info:
+        engine.step()
+    message = str(info.value)
+    assert message.startswith("acc.pep")
+    assert "overflow" in message
+    assert "`y`" in message
+    assert "step 1" in message
+    assert engine.steps == 0
+    assert engine.values() == {"x": 1e307, "y": 1e307}
+
+
+@pytest.mark.xfail(
+    reason="BUG: an overflow in the distribution (finite production, infinite sum in the "
+    "target) names only the variable, not the membrane and program that sent the share",
+    strict=True,
+)
+def test_overflow_in_distribution_names_the_program() -> None:
+    engine = Engine(loads(ACCUMULATE, file="acc.pep"))
+    with pytest.raises(EnpsRuntimeError, match="membrane `m` program 1"):
+        engine.step()
+
+
+def test_reset_clears_nonfinite_report() -> None:
+    engine = Engine(loads(ACCUMULATE, file="acc.pep"), on_error="nan")
+    engine.run(2)
+    assert engine.nonfinite == {"y": 1}
+    engine.reset()
+    assert engine.nonfinite == {}
+    assert engine.values() == {"x": 1e307, "y": 1e307}
