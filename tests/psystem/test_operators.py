@@ -120,6 +120,15 @@ CASES: list[tuple[str, str, dict[str, Number], float]] = [
     ("floor", "floor(2.7)", {}, 2.0),
     ("floor-negative", "floor(~2.5)", {}, -3.0),
     ("floor-prefix", "floor a", {"a": 1.5}, 1.0),
+    # prefix functions without parentheses follow the level table too: a higher-level
+    # function may follow a lower one (`sin sqrt 4`), not the reverse (`sqrt sin 4` fails)
+    ("lower-then-higher-prefix-function", "sin sqrt 4", {}, math.sin(2.0)),
+    ("prefix-function-binds-before-times", "sqrt 4 * 4", {}, 8.0),
+    ("prefix-function-binds-before-power", "sin a ^ 2", {}, math.sin(1) ** 2),
+    ("negated-call", "~sin(a)", {}, -math.sin(1)),
+    ("times-negative", "2 * ~3", {}, -6.0),
+    ("negative-times", "~3 * 2", {}, -6.0),
+    ("nested-min", "min((min((c) (b))) (a))", {}, 1.0),
     ("sign-negative", "sign(~3)", {}, -1.0),
     ("sign-zero", "sign(0)", {}, 0.0),
     ("sign-positive", "sign(2.5)", {}, 1.0),
@@ -176,6 +185,7 @@ def test_comparison_nests_by_level_in_the_tree() -> None:
     ("expr", "column", "fragment"),
     [
         ("cos sin a", 0, "`cos` has no operand"),
+        ("sqrt sin 4", 0, "`sqrt` has no operand"),
         ("abs ~3", 0, "`abs` has no operand"),
         ("sin()", 0, "`sin` has no operand"),
         ("min((a))", 0, "`min` needs two operands"),
