@@ -193,6 +193,7 @@ def test_comparison_nests_by_level_in_the_tree() -> None:
     ],
     ids=[
         "function-of-bare-function",
+        "higher-level-then-lower",
         "function-of-bare-negation",
         "empty-call",
         "min-1",
