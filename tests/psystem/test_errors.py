@@ -605,6 +605,15 @@ def test_cr_only_line_endings_load_like_pep() -> None:
     assert loads(text.replace("\n", "\r")).names == ("x",)
 
 
+@pytest.mark.xfail(
+    reason="BUG: loads() of a str holding a lone surrogate (what `errors='surrogateescape'` "
+    "decoding gives for a bad byte) raises a bare UnicodeEncodeError",
+    strict=True,
+)
+def test_lone_surrogate_in_text_is_located() -> None:
+    check("s = {\n H = {m\udcff};\n}", EnpsSyntaxError, 2, 8)
+
+
 def test_utf8_bom_is_accepted() -> None:
     model = loads("\ufeff" + membrane("var = {x};"))
     assert model.names == ("x",)
