@@ -673,6 +673,16 @@ def test_directory_instead_of_file(tmp_path: Path) -> None:
         load(tmp_path)
 
 
+@pytest.mark.xfail(
+    reason="BUG: load() of a path with a NUL byte raises a bare ValueError "
+    "(`embedded null byte`) instead of the package's file error",
+    strict=True,
+)
+def test_path_with_nul_byte() -> None:
+    with pytest.raises(EnpsError):
+        load("model\x00.pep")
+
+
 def test_load_reports_the_path_in_locations(tmp_path: Path) -> None:
     path = tmp_path / "m.pep"
     path.write_text(one_membrane("a % 1"))
