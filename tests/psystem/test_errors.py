@@ -1081,3 +1081,21 @@ def test_reset_clears_nonfinite_report() -> None:
     engine.reset()
     assert engine.nonfinite == {}
     assert engine.values() == {"x": 1e307, "y": 1e307}
+
+
+@pytest.mark.xfail(
+    reason="BUG: EnpsRuntimeError has no `.location`/`.one_line` and str() shows no source line "
+    "with a caret (issue 2: every error names file:line:column and shows the offending line)",
+    strict=True,
+)
+def test_runtime_error_is_located_with_a_caret() -> None:
+    engine = Engine(loads(RUNTIME.format(expr="1 / c"), file="rt.pep"))
+    with pytest.raises(EnpsRuntimeError) as info:
+        engine.run(10)
+    error = info.value
+    location = error.location  # type: ignore[attr-defined]
+    assert (location.file, location.line, location.column) == ("rt.pep", 11, 9)
+    assert "\n" not in error.one_line  # type: ignore[attr-defined]
+    shown = str(error).split("\n")
+    assert shown[1].strip() == "pr = {1 / c -> 1|y};"
+    assert shown[2].strip() == "^"
