@@ -1099,3 +1099,39 @@ def test_runtime_error_is_located_with_a_caret() -> None:
     shown = str(error).split("\n")
     assert shown[1].strip() == "pr = {1 / c -> 1|y};"
     assert shown[2].strip() == "^"
+
+
+@pytest.mark.parametrize(
+    ("expr", "expected"),
+    [
+        ("1 / 0", math.inf),
+        ("~1 / 0", -math.inf),
+        ("1 / tan(0)", math.inf),
+        ("atan(1 / 0)", math.pi / 2),
+        ("sqrt(~1)", math.nan),
+    ],
+    ids=["div", "neg-div", "one-over-tan", "atan-of-inf", "sqrt"],
+)
+def test_nan_mode_gives_ieee_values(expr: str, expected: float) -> None:
+    engine = Engine(loads(one_membrane(expr), file="op.pep"), on_error="nan")
+    engine.step()
+    value = engine.get("out")
+    assert value == expected or (math.isnan(expected) and math.isnan(value))
+
+
+@pytest.mark.xfail(
+    reason="BUG: with on_error='nan' every ZeroDivisionError/ValueError inside a function gives "
+    "nan, not the IEEE value: cot(0) is nan although PeP defines it as 1/tan(0) (= inf in this "
+    "mode), acot(0) is nan instead of atan(inf) = pi/2, 0^~1 nan instead of inf, log(0) nan "
+    "instead of -inf",
+    strict=True,
+)
+@pytest.mark.parametrize(
+    ("expr", "expected"),
+    [("cot(0)", math.inf), ("acot(0)", math.pi / 2), ("0 ^ ~1", math.inf), ("log(0)", -math.inf)],
+    ids=["cot", "acot", "zero-power-negative", "log"],
+)
+def test_nan_mode_functions_give_ieee_values(expr: str, expected: float) -> None:
+    engine = Engine(loads(one_membrane(expr), file="op.pep"), on_error="nan")
+    engine.step()
+    assert engine.get("out") == expected
