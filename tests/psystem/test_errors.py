@@ -178,6 +178,21 @@ def test_sing_is_an_error_under_strict() -> None:
     )
 
 
+@pytest.mark.xfail(
+    reason="BUG: a declared variable followed by `(` is reported as an unknown function "
+    "(`out(a)`: 'unknown function `out` (did you mean `cot`?)') instead of a missing operator "
+    "after the variable `out`",
+    strict=True,
+)
+@pytest.mark.parametrize("expr", ["out(a)", "c (a + b)"], ids=["out", "c-space"])
+def test_variable_followed_by_parenthesis(expr: str) -> None:
+    with pytest.raises(EnpsSyntaxError) as info:
+        loads(one_membrane(expr), file="bad.pep")
+    message = info.value.message
+    assert "unknown function" not in message
+    assert "operator" in message
+
+
 def test_comma_between_function_operands() -> None:
     expr_error("min(a, b)", EnpsSyntaxError, 5, "`,`", "min((a) (b))")
 
