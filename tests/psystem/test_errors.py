@@ -205,10 +205,10 @@ def test_comma_between_function_operands() -> None:
     [
         ("~~a", 0, "`~` has no operand"),
         ("- 2 + a", 0, "write `~` for unary minus"),
-        ("2^-1", 1, "`^` needs an operand on each side"),
-        ("a +", 2, "`+` needs an operand on each side"),
-        ("+ a", 0, "`+` needs an operand on each side"),
-        ("a < > b", 2, "`<` needs an operand on each side"),
+        ("2^-1", 2, "`-` needs an operand"),
+        ("a +", 2, "`+` needs an operand"),
+        ("+ a", 0, "`+` needs an operand"),
+        ("a < > b", 4, "`>` needs an operand"),
     ],
     ids=[
         "double-negation",
@@ -225,18 +225,13 @@ def test_operator_without_operand(expr: str, offset: int, fragment: str) -> None
 
 @pytest.mark.parametrize(
     ("expr", "offset"),
-    [("a b", 2), ("a 2", 2), ("(a)(b)", 4), ("a sin(b)", 2)],
+    [("a b", 2), ("a 2", 2), ("(a)(b)", 3), ("a sin(b)", 2)],
     ids=["two-names", "name-number", "two-groups", "name-then-call"],
 )
 def test_two_operands_without_operator(expr: str, offset: int) -> None:
     expr_error(expr, EnpsSyntaxError, offset, "two operands with no operator")
 
 
-@pytest.mark.xfail(
-    reason="BUG: `abs(a) b` reports the missing operator at `abs` (the start of the expression) "
-    "instead of at the stray operand `b`",
-    strict=True,
-)
 def test_two_operands_after_a_call_points_at_the_stray_operand() -> None:
     expr_error("abs(a) b", EnpsSyntaxError, 7, "two operands with no operator")
 
@@ -588,20 +583,10 @@ def test_non_utf8_byte_on_first_line() -> None:
     check(b"\xc3(s = {", EnpsSyntaxError, 1, 1, "not UTF-8", "0xc3")
 
 
-@pytest.mark.xfail(
-    reason="BUG: the column of a non-UTF-8 byte counts bytes, not characters, unlike every "
-    "other error (`éé` before the bad byte gives column 11 instead of 9)",
-    strict=True,
-)
 def test_non_utf8_column_counts_characters() -> None:
     check(" H = {éé".encode() + b"\xff};", EnpsSyntaxError, 1, 9, "not UTF-8")
 
 
-@pytest.mark.xfail(
-    reason="BUG: the non-UTF-8 error has no source line, so str(error) shows no excerpt and "
-    "caret (issue 2: every error shows the offending line with a caret)",
-    strict=True,
-)
 def test_non_utf8_error_shows_the_line_with_a_caret() -> None:
     with pytest.raises(EnpsSyntaxError) as info:
         loads(b"s = {\n H = {m\xff};\n}", file="bad.pep")
@@ -836,14 +821,21 @@ def test_nan_mode_domain_error_gives_nan(expr: str) -> None:
     assert engine.nonfinite == {"y": 4}
 
 
-@pytest.mark.xfail(
-    reason="BUG: with on_error='nan', an int too large for a float (x^2000, then `1.0 * value` "
-    "in the distribution or an inline `*`/`+` with a float) raises EnpsRuntimeError instead of "
-    "giving inf and continuing",
+_INLINE_INT_OVERFLOW = pytest.mark.xfail(
+    reason="BUG: with on_error='nan', an int too large for a float meeting a float in an inline "
+    "`*` or `+` (x^2000 * 0.5, x^2000 + 0.5) raises EnpsRuntimeError instead of giving inf and "
+    "continuing (the distribution share alone is fixed)",
     strict=True,
 )
+
+
 @pytest.mark.parametrize(
-    "expr", ["x^2000", "x^2000 * 0.5", "x^2000 + 0.5"], ids=["share", "times-float", "plus-float"]
+    "expr",
+    [
+        pytest.param("x^2000", id="share"),
+        pytest.param("x^2000 * 0.5", id="times-float", marks=_INLINE_INT_OVERFLOW),
+        pytest.param("x^2000 + 0.5", id="plus-float", marks=_INLINE_INT_OVERFLOW),
+    ],
 )
 def test_nan_mode_int_overflow_continues(expr: str) -> None:
     engine = Engine(loads(GROWTH.format(x=2, expr=expr), file="g.pep"), on_error="nan")
@@ -899,11 +891,6 @@ def test_overflow_mid_run_is_reported_by_run_n() -> None:
         engine.run(2)
 
 
-@pytest.mark.xfail(
-    reason="BUG: after a runtime error in the distribution phase (x^2000 overflow) the engine "
-    "keeps the half-done step (x already reset to 0) instead of the last completed state",
-    strict=True,
-)
 def test_runtime_error_in_distribution_rolls_back_the_step() -> None:
     engine = Engine(loads(GROWTH.format(x=2, expr="x^2000"), file="g.pep"))
     with pytest.raises(EnpsRuntimeError):
@@ -967,28 +954,14 @@ def _loads_and_steps(source: str) -> float | None:
     return float(engine.get("out"))
 
 
-@pytest.mark.xfail(
-    reason="BUG: an integer literal of more than 4300 digits raises a bare ValueError "
-    "(Python's int string-conversion limit) instead of a located EnpsSyntaxError",
-    strict=True,
-)
 def test_huge_integer_literal_in_production() -> None:
     _loads_and_steps(one_membrane("9" * 5000 + " + a"))
 
 
-@pytest.mark.xfail(
-    reason="BUG: an integer initial value of more than 4300 digits raises a bare ValueError",
-    strict=True,
-)
 def test_huge_integer_initial_value() -> None:
     _loads_and_steps(one_membrane("a", a=int("1" + "0" * 10)).replace("10000000000", "9" * 5000))
 
 
-@pytest.mark.xfail(
-    reason="BUG: a float literal that rounds to inf (`999...9.5`, 400 digits) makes the code "
-    "generator's audit raise a bare AssertionError (`generated code names 'inf'`) in Engine()",
-    strict=True,
-)
 def test_float_literal_rounding_to_infinity() -> None:
     _loads_and_steps(one_membrane("9" * 400 + ".5 + a"))
 
@@ -1011,11 +984,6 @@ def test_long_sum_within_limits(terms: int) -> None:
     assert _loads_and_steps(one_membrane(" + ".join(["a"] * terms))) == float(terms)
 
 
-@pytest.mark.xfail(
-    reason="BUG: a production that sums more than 201 terms makes Engine() raise a bare "
-    "SyntaxError (`too many nested parentheses`: the generated source nests one `(` per `+`)",
-    strict=True,
-)
 def test_sum_of_300_terms() -> None:
     assert _loads_and_steps(one_membrane(" + ".join(["a"] * 300))) == 300.0
 
@@ -1029,19 +997,10 @@ def test_sum_of_1000_terms() -> None:
     assert _loads_and_steps(one_membrane(" + ".join(["a"] * 1000))) == 1000.0
 
 
-@pytest.mark.xfail(
-    reason="BUG: `a - ~1 - ~1 ...` with 200 terms makes Engine() raise a bare SyntaxError",
-    strict=True,
-)
 def test_chain_of_200_subtractions() -> None:
     assert _loads_and_steps(one_membrane("a" + " - ~1" * 200)) == 201.0
 
 
-@pytest.mark.xfail(
-    reason="BUG: 250 nested calls `sin(sin(...))` make Engine() raise a bare SyntaxError "
-    "(`too many nested parentheses`); expected the value or a located error",
-    strict=True,
-)
 def test_deeply_nested_calls() -> None:
     value = _loads_and_steps(one_membrane("sin(" * 250 + "a" + ")" * 250))
     if value is not None:

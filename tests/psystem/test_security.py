@@ -228,7 +228,8 @@ def _generated_names(source: str) -> set[str]:
     return {node.id for node in ast.walk(ast.parse(source)) if isinstance(node, ast.Name)}
 
 
-_GENERATED = re.compile(r"^(?:[vpac]\d+|_fn\d+|_i|_|values|n|randint|range)$")
+# names the code generator invents (t: temporaries, _share: the nan-mode share helper)
+_GENERATED = re.compile(r"^(?:[vpact]\d+|_fn\d+|_share|_i|_|values|n|randint|range)$")
 
 
 USER_NAMES = ["speed_left", "distance", "payload", "secretName", "Ω_angle", "x1", "enzymeA"]
