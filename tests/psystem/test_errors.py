@@ -989,8 +989,9 @@ def test_sum_of_300_terms() -> None:
 
 
 @pytest.mark.xfail(
-    reason="BUG: a production that sums 1000 terms makes loads() raise a bare RecursionError "
-    "(model.iter_refs recurses once per operator)",
+    reason="BUG: a production that sums 1000 terms (PeP runs it) is refused: on main 08b932e "
+    "with the located error `expression nests more than 400 operations deep` (already for 500 "
+    "terms), before that with a bare RecursionError in model.iter_refs",
     strict=True,
 )
 def test_sum_of_1000_terms() -> None:
