@@ -351,7 +351,13 @@ BINARY_OPS = ["+", "-", "*", "/", "<", ">", "<=", ">=", "==", "!="]
 
 
 @st.composite
-def expressions(draw: st.DrawFn, names: list[str], depth: int = 0) -> str:
+def expressions(
+    draw: st.DrawFn,
+    names: list[str],
+    depth: int = 0,
+    functions: list[str] = UNARY,
+    pairs: list[str] = BINARY_FUNCTIONS,
+) -> str:
     """A valid production function over ``names``, mixing bare chains and parentheses."""
 
     def atom() -> str:
@@ -360,16 +366,16 @@ def expressions(draw: st.DrawFn, names: list[str], depth: int = 0) -> str:
             return draw(st.sampled_from(NUMBERS))
         if choice <= 3:
             return draw(st.sampled_from(names))
-        inner = draw(expressions(names, depth + 1))
+        inner = draw(expressions(names, depth + 1, functions, pairs))
         if choice <= 5:
             return f"({inner})"
         if choice == 6:
             return f"~({inner})"
         if choice == 7:
-            return f"{draw(st.sampled_from(UNARY))}({inner})"
+            return f"{draw(st.sampled_from(functions))}({inner})"
         if choice == 8:
-            other = draw(expressions(names, depth + 1))
-            return f"{draw(st.sampled_from(BINARY_FUNCTIONS))}(({inner}) ({other}))"
+            other = draw(expressions(names, depth + 1, functions, pairs))
+            return f"{draw(st.sampled_from(pairs))}(({inner}) ({other}))"
         return f"({inner}) ^ {draw(st.sampled_from(['0', '1', '2', '3']))}"
 
     parts = [atom()]
@@ -379,7 +385,13 @@ def expressions(draw: st.DrawFn, names: list[str], depth: int = 0) -> str:
 
 
 @st.composite
-def random_models(draw: st.DrawFn) -> str:
+def random_models(
+    draw: st.DrawFn,
+    random_choice: bool = True,
+    functions: list[str] = UNARY,
+    pairs: list[str] = BINARY_FUNCTIONS,
+) -> str:
+    """A small valid model; ``random_choice=False`` keeps one program per plain membrane."""
     count = draw(st.integers(1, 3))
     variables = [[f"x{m}_{i}" for i in range(draw(st.integers(1, 3)))] for m in range(count)]
     enzymatic = [draw(st.booleans()) for _ in range(count)]
@@ -401,8 +413,9 @@ def random_models(draw: st.DrawFn) -> str:
             e0 = draw(st.lists(st.sampled_from(INITIAL), max_size=len(enzymes[m])))
             if e0:
                 lines.append(f"E0 = ({', '.join(e0)});")
-        for _ in range(draw(st.integers(0, 3))):
-            production = draw(expressions(all_names))
+        programs = 3 if enzymatic[m] or random_choice else 1
+        for _ in range(draw(st.integers(0, programs))):
+            production = draw(expressions(all_names, functions=functions, pairs=pairs))
             rules = draw(
                 st.lists(
                     st.tuples(st.integers(1, 4), st.sampled_from(all_vars)), min_size=1, max_size=3
