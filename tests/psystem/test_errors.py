@@ -1110,3 +1110,33 @@ def test_nan_mode_functions_give_ieee_values(expr: str, expected: float) -> None
     engine = Engine(loads(one_membrane(expr), file="op.pep"), on_error="nan")
     engine.step()
     assert engine.get("out") == expected
+
+
+FAILS_AT_4 = """\
+s = {
+ H = {m, g, r};
+ structure = [m [g ]g [r ]r ]m;
+ m = { var = {c}; pr = {c + 1 -> 1|c}; };
+ g = { var = {big}; pr = {(c > 2.5) * 10^400 -> 1|big}; };
+ r = {
+   var = {k0, k1, k2};
+   pr = {1 -> 1|k0}; pr = {1 -> 1|k1}; pr = {1 -> 1|k2};
+ };
+}
+"""
+
+
+def test_state_after_a_distribution_error_is_the_last_good_step() -> None:
+    """An int too large for the share fails in the distribution of step 4; random draws too."""
+    model = loads(FAILS_AT_4, file="f4.pep")
+    engine = Engine(model, seed=5)
+    with pytest.raises(EnpsRuntimeError, match=r"membrane `g` program 1 .* at step 4"):
+        engine.run(10)
+    good = Engine(model, seed=5)
+    good.run(3)
+    assert engine.steps == 3
+    assert engine.values() == good.values()
+    # and the failure is repeatable from there
+    with pytest.raises(EnpsRuntimeError, match="at step 4"):
+        engine.step()
+    assert engine.values() == good.values()
