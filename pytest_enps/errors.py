@@ -47,8 +47,8 @@ class EnpsError(Exception):
     """Root of every error raised by pytest-enps."""
 
 
-class EnpsInputError(EnpsError, ValueError):
-    """Bad input: a file, an option or a value that cannot be used.
+class _Located(EnpsError):  # noqa: N818 (a base, never raised itself)
+    """An error that may point at a position in a source file.
 
     ``location`` (when known) names ``file:line:column``; ``message`` is the bare message.
     """
@@ -71,6 +71,10 @@ class EnpsInputError(EnpsError, ValueError):
     def __str__(self) -> str:
         excerpt = self.location.excerpt() if self.location else ""
         return f"{self._render()}\n{excerpt}" if excerpt else self._render()
+
+
+class EnpsInputError(_Located, ValueError):
+    """Bad input: a file, an option or a value that cannot be used."""
 
 
 class EnpsSyntaxError(EnpsInputError):
@@ -96,5 +100,8 @@ class EnpsFileNotFoundError(EnpsError, FileNotFoundError):
         return str(self.args[0])
 
 
-class EnpsRuntimeError(EnpsError, ArithmeticError):
-    """A model that fails while running (division by zero, overflow, domain error, NaN)."""
+class EnpsRuntimeError(_Located, ArithmeticError):
+    """A model that fails while running (division by zero, overflow, domain error, NaN).
+
+    Its location is the failing program's, so the message shows that program's line.
+    """

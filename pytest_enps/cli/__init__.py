@@ -54,7 +54,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"enps: {error.one_line}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except EnpsRuntimeError as error:
-        print(f"enps: {error}", file=sys.stderr)
+        print(f"enps: {error.one_line}", file=sys.stderr)
         return EXIT_RUNTIME_ERROR
     except EnpsError as error:
         print(f"enps: {error}".splitlines()[0], file=sys.stderr)

@@ -116,7 +116,7 @@ def run(args: argparse.Namespace) -> int:
                 _run_single(model, args, out)
         except EnpsRuntimeError as error:
             out.flush()
-            print(f"enps: {error}", file=sys.stderr)
+            print(f"enps: {error.one_line}", file=sys.stderr)
             return EXIT_RUNTIME_ERROR
     return 0
 

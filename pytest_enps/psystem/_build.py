@@ -105,7 +105,9 @@ def _check_structure(
     parents: dict[str, str | None] = {}
     children: dict[str, list[str]] = {t.text: [] for t in h}
 
-    def place(tree: RawTree, parent: str | None) -> None:
+    pending: list[tuple[RawTree, str | None]] = [(t, None) for t in reversed(raw.structure)]
+    while pending:  # depth first, in file order, without recursion: structures nest deep
+        tree, parent = pending.pop()
         name = tree.name.text
         if name not in labels:
             raise EnpsModelError(
@@ -117,11 +119,7 @@ def _check_structure(
         parents[name] = parent
         if parent is not None:
             children[parent].append(name)
-        for child in tree.children:
-            place(child, name)
-
-    for tree in raw.structure:
-        place(tree, None)
+        pending.extend((child, name) for child in reversed(tree.children))
     if len(raw.structure) > 1:
         raise EnpsModelError(
             f"structure has {len(raw.structure)} outermost membranes; a P system has one skin",

@@ -21,36 +21,35 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Literal
 
+from pytest_enps.psystem._ieee import ieee
 from pytest_enps.psystem.model import Call, Expr, Model, Num, Program
-from pytest_enps.psystem.operators import BINARY, Fixity, Operator
+from pytest_enps.psystem.operators import Fixity, Operator
 
-__all__ = ["Compiled", "compile_model"]
+__all__ = ["Compiled", "Nonfinite", "compile_model"]
 
 Number = int | float
 ErrorMode = Literal["raise", "nan"]
 
 _COMPARISONS = frozenset({"==", "!=", "<", "<=", ">", ">="})
-_ARITHMETIC = frozenset({"+", "-", "*"})
-_SAFE_NAME = re.compile(r"^(?:[vpact]\d+|_fn\d+|_share|_i|values|n|randint|range)$")
+_INLINE = frozenset({"+", "-", "*", "/"})  # raise exactly as PeP's Python operators do
+_SAFE_NAME = re.compile(
+    r"^(?:[vpact]\d+|_fn\d+|_share|_Nonfinite|_i|_s|values|n|randint|check|range)$"
+)
 _SPILL = 40
 
 
 @dataclass
 class Compiled:
     source: str
-    run: Callable[[list[Number], int, Callable[[int, int], int]], None]
+    run: Callable[[list[Number], int, Callable[[int, int], int], bool], None]
     # generated line number -> (the program on it, "production" or "distribution")
     line_programs: dict[int, tuple[Program, str]] = field(default_factory=dict)
     code_name: str = "<enps>"
+    check_line: int = 0  # the line summing the targets (0: none)
 
 
-def _ieee_div(a: Number, b: Number) -> Number:
-    try:
-        return a / b
-    except ZeroDivisionError:
-        if a == 0 or a != a:
-            return math.nan
-        return math.copysign(math.inf, a) * math.copysign(1.0, b)
+class Nonfinite(Exception):  # noqa: N818 (a signal, not an error for users)
+    """Raised by the generated step when a value stopped being finite (raise mode)."""
 
 
 def _ieee_share(share: float, value: Number) -> float:
@@ -60,24 +59,12 @@ def _ieee_share(share: float, value: Number) -> float:
         return math.inf if value > 0 else -math.inf
 
 
-def _nan_on_error(fn: Callable[..., Number]) -> Callable[..., Number]:
-    def safe(*args: Number) -> Number:
-        try:
-            return fn(*args)
-        except OverflowError:
-            return math.inf
-        except (ValueError, ZeroDivisionError, TypeError):
-            return math.nan
-
-    return safe
-
-
 class _Writer:
     def __init__(self, model: Model, mode: ErrorMode) -> None:
         self.slot = {name: i for i, name in enumerate(model.names)}
         self.mode = mode
         self.functions: dict[str, Callable[..., Number]] = {}
-        self._fn_names: dict[int, str] = {}
+        self._fn_names: dict[object, str] = {}
         self.lines: list[str] = []
         self.line_programs: dict[int, tuple[Program, str]] = {}
         self.temps = 0
@@ -97,12 +84,12 @@ class _Writer:
             self.emit(line, indent, program)
         self.emit(f"{name} = {text}", indent, program)
 
-    def function(self, fn: Callable[..., Number]) -> str:
-        key = id(fn)
+    def function(self, fn: Callable[..., Number], key: object = None) -> str:
+        key = id(fn) if key is None else key
         if key not in self._fn_names:
             name = f"_fn{len(self._fn_names)}"
             self._fn_names[key] = name
-            self.functions[name] = _nan_on_error(fn) if self.mode == "nan" else fn
+            self.functions[name] = fn
         return self._fn_names[key]
 
     def expr(self, node: Expr, pre: list[str]) -> tuple[str, int]:
@@ -126,18 +113,14 @@ class _Writer:
         return f"v{self.slot[node.name]}", 0
 
     def call(self, op: Operator, args: list[str]) -> str:
-        if op.fixity is Fixity.BINARY:
-            a, b = args
-            if op.symbol in _COMPARISONS:
-                return f"(1 if {a} {op.symbol} {b} else 0)"
-            if op.symbol in _ARITHMETIC:
-                return f"({a} {op.symbol} {b})"
-            if op.symbol == "/" and self.mode == "raise":
-                return f"({a} / {b})"
-            fn = _ieee_div if op.symbol == "/" else BINARY["^"].apply
-            return f"{self.function(fn)}({a}, {b})"
+        if op.fixity is Fixity.BINARY and op.symbol in _COMPARISONS:
+            return f"(1 if {args[0]} {op.symbol} {args[1]} else 0)"  # never raises
         if op.symbol == "~":
             return f"(-{args[0]})"
+        if self.mode == "nan":
+            return f"{self.function(ieee(op), key=op.symbol)}({', '.join(args)})"
+        if op.fixity is Fixity.BINARY and op.symbol in _INLINE:
+            return f"({args[0]} {op.symbol} {args[1]})"
         return f"{self.function(op.apply)}({', '.join(args)})"
 
     def minimum(self, names: tuple[str, ...]) -> str:
@@ -155,7 +138,7 @@ def compile_model(model: Model, mode: ErrorMode = "raise") -> Compiled:
     number = {id(p): j for j, p in enumerate(programs)}
     state = ", ".join(f"v{i}" for i in range(len(model.names))) or "_"
     unpack = f"{state}," if len(model.names) == 1 else state
-    w.emit("def _run(values, n, randint):", 0)
+    w.emit("def _run(values, n, randint, check):", 0)
     if model.names:
         w.emit(f"{unpack} = values", 1)
     w.emit("for _i in range(n):", 1)
@@ -215,6 +198,18 @@ def compile_model(model: Model, mode: ErrorMode = "raise") -> Compiled:
             share = rule.coefficient / p.total
             term = f"_share({share!r}, p{j})" if mode == "nan" else f"{share!r} * p{j}"
             w.emit(f"v{w.slot[rule.target]} += {term}", indent, p, "distribution")
+    targets = sorted({w.slot[rule.target] for p in programs for rule in p.rules})
+    check_line = 0
+    if mode == "raise" and targets:
+        # Python floats overflow to inf silently (1e308 * 10): catch it in the step it
+        # happens.  Only targets change during a step; inf or nan anywhere makes the sum's
+        # `_s - _s` nan (truthy), a finite sum gives 0.0.  A sum that merely overflows is a
+        # false alarm the engine's exact replay clears.
+        w.emit("if check:", 2)
+        w.emit(f"_s = {' + '.join(f'v{t}' for t in targets)}", 3)
+        check_line = len(w.lines)
+        w.emit("if _s - _s:", 3)
+        w.emit("raise _Nonfinite", 4)
     if not programs:
         w.emit("pass", 2)
     if model.names:
@@ -223,12 +218,14 @@ def compile_model(model: Model, mode: ErrorMode = "raise") -> Compiled:
     _audit(source, set(w.functions))
     namespace: dict[str, object] = {
         "__builtins__": {"range": range},
+        "_Nonfinite": Nonfinite,
         "_share": _ieee_share,
         **w.functions,
     }
     code_name = f"<enps {model.name} {model.content_hash}>"
     exec(compile(source, code_name, "exec"), namespace)  # audited source: see module docstring
-    return Compiled(source, namespace["_run"], w.line_programs, code_name)  # type: ignore[arg-type]
+    run = namespace["_run"]
+    return Compiled(source, run, w.line_programs, code_name, check_line)  # type: ignore[arg-type]
 
 
 def _audit(source: str, functions: set[str]) -> None:

@@ -55,6 +55,7 @@ def parse_expression(
     start: int,
     stop_symbols: frozenset[str],
     warnings: list[tuple[str, Location]],
+    declared: frozenset[str] = frozenset(),
 ) -> tuple[Expr, int]:
     """Parse the expression starting at ``tokens[start]`` up to one of ``stop_symbols``.
 
@@ -85,7 +86,7 @@ def parse_expression(
             if op is not None:
                 _push(_OpItem(op, tok), stack, output)
                 expect_operand = True
-            elif nxt.kind is Kind.SYMBOL and nxt.text == "(":
+            elif nxt.kind is Kind.SYMBOL and nxt.text == "(" and tok.text not in declared:
                 hint = suggest(tok.text, FUNCTIONS)
                 split = _pep_prefix(tok.text)
                 if split is None:

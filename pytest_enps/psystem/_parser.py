@@ -62,6 +62,7 @@ class _Parser:
         self.tokens = tokens
         self.i = 0
         self.warnings: list[tuple[str, Location]] = []
+        self.declared = _declared_names(tokens)
 
     # -- token helpers -------------------------------------------------------------------
     @property
@@ -228,25 +229,40 @@ class _Parser:
         return trees
 
     def tree(self) -> RawTree:
-        self.expect("[", "to open a membrane")
-        if self.tok.kind is Kind.NUMBER:
-            raise EnpsSyntaxError(
-                f"membrane labels must be names, found `{self.tok.text}`", self.tok.location
-            )
-        name = self.expect_name("after `[` (the membrane's label)")
-        children: list[RawTree] = []
-        while self.at("["):
-            children.append(self.tree())
-        self.expect("]", f"to close membrane `{name.text}`")
-        if self.tok.kind is Kind.NAME:
-            closing = self.advance()
-            if closing.text != name.text:
+        """``[label children... ]label``, with an explicit stack: structures nest deep."""
+        open_trees: list[RawTree] = []
+        while True:
+            if self.at("["):
+                self.advance()
+                if self.tok.kind is Kind.NUMBER:
+                    raise EnpsSyntaxError(
+                        f"membrane labels must be names, found `{self.tok.text}`",
+                        self.tok.location,
+                    )
+                name = self.expect_name("after `[` (the membrane's label)")
+                node = RawTree(name, [])
+                if open_trees:
+                    open_trees[-1].children.append(node)
+                open_trees.append(node)
+                continue
+            if not open_trees:
                 raise EnpsSyntaxError(
-                    f"`]{closing.text}` closes membrane `{name.text}` (opened at line "
-                    f"{name.location.line})",
-                    closing.location,
+                    f"expected `[` to open a membrane, found {self.tok.describe()}",
+                    self.tok.location,
                 )
-        return RawTree(name, children)
+            node = open_trees[-1]
+            self.expect("]", f"to close membrane `{node.name.text}`")
+            if self.tok.kind is Kind.NAME:
+                closing = self.advance()
+                if closing.text != node.name.text:
+                    raise EnpsSyntaxError(
+                        f"`]{closing.text}` closes membrane `{node.name.text}` (opened at line "
+                        f"{node.name.location.line})",
+                        closing.location,
+                    )
+            open_trees.pop()
+            if not open_trees:
+                return node
 
     # -- membranes -----------------------------------------------------------------------
     def membrane(self, head: Token, system: RawSystem) -> RawMembrane:
@@ -295,7 +311,7 @@ class _Parser:
         open_brace = self.expect("{", "to open the program")
         start = self.i
         production, self.i = parse_expression(
-            self.tokens, self.i, frozenset({"->", "["}), self.warnings
+            self.tokens, self.i, frozenset({"->", "["}), self.warnings, self.declared
         )
         if self.tok.kind is Kind.END:
             raise EnpsSyntaxError("program never reaches `->`", open_brace.location)
@@ -345,6 +361,22 @@ class _Parser:
                 self.tok.location,
             )
         return rules
+
+
+def _declared_names(tokens: list[Token]) -> frozenset[str]:
+    """Names in ``var``/``E`` lists, found in one pass before parsing, so an expression can
+    tell a variable followed by ``(`` (a missing operator) from an unknown function."""
+    names: set[str] = set()
+    i = 0
+    while i < len(tokens) - 1:
+        if tokens[i].text in ("var", "E") and tokens[i + 1].text == "=":
+            i += 2
+            while i < len(tokens) and tokens[i].text != ";" and tokens[i].kind is not Kind.END:
+                if tokens[i].kind is Kind.NAME:
+                    names.add(tokens[i].text)
+                i += 1
+        i += 1
+    return frozenset(names)
 
 
 def _text_between(first: Token, last: Token) -> str:

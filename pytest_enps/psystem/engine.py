@@ -9,7 +9,7 @@ from types import TracebackType
 from typing import Literal
 
 from pytest_enps.errors import EnpsInputError, EnpsRuntimeError
-from pytest_enps.psystem._codegen import compile_model
+from pytest_enps.psystem._codegen import Nonfinite, compile_model
 from pytest_enps.psystem._expr import suggest
 from pytest_enps.psystem._interp import active_programs, evaluate
 from pytest_enps.psystem.model import Model, Program
@@ -114,9 +114,11 @@ class Engine:
                 self._note_nonfinite()
             return
         snapshot = (list(self._values), self._rng.getstate() if self._random_membranes else None)
-        self._run_checked(steps, snapshot)
-        if not _all_finite(self._values):
-            self._locate_nonfinite(snapshot, steps)
+        start = self.steps
+        try:
+            self._run_checked(steps, snapshot)
+        except Nonfinite:
+            self._locate_nonfinite(snapshot, start, start + steps)
 
     def trace(self, steps: int) -> Iterator[tuple[int, list[Number]]]:
         """Yield ``(k, values)`` for k = current step .. current + steps (row 0 included)."""
@@ -125,13 +127,21 @@ class Engine:
             self.run(1)
             yield self.steps, list(self._values)
 
-    def _run_checked(self, steps: int, snapshot: tuple[list[Number], object] | None = None) -> None:
+    def _run_checked(
+        self,
+        steps: int,
+        snapshot: tuple[list[Number], object] | None = None,
+        *,
+        check: bool = True,
+    ) -> None:
         try:
-            self._compiled.run(self._values, steps, self._rng.randint)
+            self._compiled.run(self._values, steps, self._rng.randint, check)
         except (ArithmeticError, ValueError, TypeError) as error:
             done, failure, frame_values = self._failure_point(error.__traceback__)
-            program = failure[0] if failure else None
-            if failure and failure[1] == "production" and frame_values is not None:
+            if failure == "check":
+                raise Nonfinite from None  # an int too large for the check's float sum
+            program = failure[0] if isinstance(failure, tuple) else None
+            if isinstance(failure, tuple) and failure[1] == "production" and frame_values:
                 self._values[:] = frame_values  # nothing of the failed step was written yet
                 self.steps += done
             elif snapshot is not None:
@@ -144,15 +154,17 @@ class Engine:
         self._values[:] = values
         if rng_state is not None:
             self._rng.setstate(rng_state)  # type: ignore[arg-type]
-        self._compiled.run(self._values, steps, self._rng.randint)
+        self._compiled.run(self._values, steps, self._rng.randint, False)
         self.steps += steps
 
     def _failure_point(
         self, tb: TracebackType | None
-    ) -> tuple[int, tuple[Program, str] | None, list[Number] | None]:
+    ) -> tuple[int, tuple[Program, str] | str | None, list[Number] | None]:
         while tb is not None:
             frame = tb.tb_frame
             if frame.f_code.co_filename == self._compiled.code_name:
+                if tb.tb_lineno == self._compiled.check_line:
+                    return 0, "check", None
                 program = self._compiled.line_programs.get(tb.tb_lineno)
                 local = frame.f_locals
                 done = int(local.get("_i", 0))
@@ -167,36 +179,48 @@ class Engine:
         kind = _ERROR_KIND.get(type(error), type(error).__name__)
         if isinstance(error, OverflowError) or "too large" in str(error):
             kind = "overflow"
-        where = f"{program.location}: " if program else f"{self.model.path}: "
-        what = f" in {program.label} `{program.source}`" if program else ""
-        return EnpsRuntimeError(f"{where}{kind}{what} at step {step}")
+        if program is None:
+            return EnpsRuntimeError(f"{self.model.path}: {kind} at step {step}")
+        return EnpsRuntimeError(
+            f"{kind} in {program.label} `{program.source}` at step {step}", program.location
+        )
 
-    def _locate_nonfinite(self, snapshot: tuple[list[Number], object], steps: int) -> None:
-        """Replay the steps just run, one at a time, to name the first non-finite result."""
+    def _locate_nonfinite(
+        self, snapshot: tuple[list[Number], object], start: int, end: int
+    ) -> None:
+        """Redo steps ``start..end`` from the snapshot, one at a time, checking exactly.
+
+        Names the program whose production, or whose share in a sum, first left the float
+        range.  A false alarm (a finite sum of targets that overflowed) just continues.
+        """
         values, rng_state = snapshot
         self._values[:] = values
-        self.steps -= steps
         if rng_state is not None:
             self._rng.setstate(rng_state)  # type: ignore[arg-type]
-        for _ in range(steps):
+        self.steps = start
+        while self.steps < end:
             before = list(self._values)
             rng_before = self._rng.getstate() if self._random_membranes else None
-            self._run_checked(1)
+            self._run_checked(1, check=False)
             if _all_finite(self._values):
                 continue
-            culprit = self._first_nonfinite_program(before, rng_before)
             bad = next(
                 n for n, v in zip(self.model.names, self._values, strict=True) if not _finite(v)
             )
             self._values[:] = before
             self.steps -= 1
+            culprit = self._first_nonfinite_program(before, rng_before)
             if culprit is not None:
                 raise EnpsRuntimeError(
-                    f"{culprit.location}: overflow in {culprit.label} `{culprit.source}` at "
-                    f"step {self.steps + 1} (the result is not finite)"
+                    f"overflow in {culprit.label} `{culprit.source}` at step {self.steps + 1} "
+                    "(the result is not finite)",
+                    culprit.location,
                 )
+            sender = next(p for p in self.model.programs if any(r.target == bad for r in p.rules))
             raise EnpsRuntimeError(
-                f"{self.model.path}: overflow at step {self.steps + 1}: `{bad}` is no longer finite"
+                f"overflow at step {self.steps + 1}: the shares sent to `{bad}` sum beyond the "
+                f"float range ({sender.label} `{sender.source}` sends to it)",
+                sender.location,
             )
 
     def _first_nonfinite_program(self, before: list[Number], rng_state: object) -> Program | None:

@@ -30,12 +30,15 @@ def load(path: str | Path, *, strict: bool = False) -> Model:
         raise EnpsFileNotFoundError(str(path), "is a directory, not a .pep file") from None
     except OSError as error:
         raise EnpsFileNotFoundError(str(path), error.strerror or "cannot be read") from None
+    except ValueError:  # e.g. a NUL byte in the path
+        raise EnpsFileNotFoundError(repr(str(path)), "is not a valid path") from None
     return loads(data, file=str(path), strict=strict)
 
 
 def loads(source: str | bytes, *, file: str = "<string>", strict: bool = False) -> Model:
     """Parse and check ``.pep`` source text (or UTF-8 bytes)."""
-    data = source.encode() if isinstance(source, str) else source
+    # surrogatepass: a lone surrogate becomes bytes that fail to decode, with a position
+    data = source.encode("utf-8", "surrogatepass") if isinstance(source, str) else source
     text = _decode(data, file)
     raw = parse_tokens(tokenize(text, file))
     model = build_model(raw, file, hashlib.sha256(data).hexdigest()[:12])
@@ -58,4 +61,5 @@ def _decode(data: bytes, file: str) -> str:
             f"not UTF-8: byte 0x{data[error.start]:02x} cannot be decoded",
             Location(file, before.count(b"\n") + 1, column, line_bytes.decode("utf-8", "replace")),
         ) from None
-    return text.removeprefix("\ufeff")
+    # Universal newlines, as PeP's open(): CR-only files have lines too.
+    return text.removeprefix("\ufeff").replace("\r\n", "\n").replace("\r", "\n")

@@ -178,12 +178,6 @@ def test_sing_is_an_error_under_strict() -> None:
     )
 
 
-@pytest.mark.xfail(
-    reason="BUG: a declared variable followed by `(` is reported as an unknown function "
-    "(`out(a)`: 'unknown function `out` (did you mean `cot`?)') instead of a missing operator "
-    "after the variable `out`",
-    strict=True,
-)
 @pytest.mark.parametrize("expr", ["out(a)", "c (a + b)"], ids=["out", "c-space"])
 def test_variable_followed_by_parenthesis(expr: str) -> None:
     with pytest.raises(EnpsSyntaxError) as info:
@@ -595,21 +589,11 @@ def test_non_utf8_error_shows_the_line_with_a_caret() -> None:
     assert lines[2].index("^") == 4 + 7
 
 
-@pytest.mark.xfail(
-    reason="BUG: a file with old-Mac CR-only line endings is one long line, so the first `#` "
-    "comment swallows the rest of the file; PeP reads files with universal newlines and loads it",
-    strict=True,
-)
 def test_cr_only_line_endings_load_like_pep() -> None:
     text = "s = {\n # comment\n H = {m};\n structure = [m ]m;\n m = { var = {x}; };\n}\n"
     assert loads(text.replace("\n", "\r")).names == ("x",)
 
 
-@pytest.mark.xfail(
-    reason="BUG: loads() of a str holding a lone surrogate (what `errors='surrogateescape'` "
-    "decoding gives for a bad byte) raises a bare UnicodeEncodeError",
-    strict=True,
-)
 def test_lone_surrogate_in_text_is_located() -> None:
     check("s = {\n H = {m\udcff};\n}", EnpsSyntaxError, 2, 8)
 
@@ -673,11 +657,6 @@ def test_directory_instead_of_file(tmp_path: Path) -> None:
         load(tmp_path)
 
 
-@pytest.mark.xfail(
-    reason="BUG: load() of a path with a NUL byte raises a bare ValueError "
-    "(`embedded null byte`) instead of the package's file error",
-    strict=True,
-)
 def test_path_with_nul_byte() -> None:
     with pytest.raises(EnpsError):
         load("model\x00.pep")
@@ -821,20 +800,12 @@ def test_nan_mode_domain_error_gives_nan(expr: str) -> None:
     assert engine.nonfinite == {"y": 4}
 
 
-_INLINE_INT_OVERFLOW = pytest.mark.xfail(
-    reason="BUG: with on_error='nan', an int too large for a float meeting a float in an inline "
-    "`*` or `+` (x^2000 * 0.5, x^2000 + 0.5) raises EnpsRuntimeError instead of giving inf and "
-    "continuing (the distribution share alone is fixed)",
-    strict=True,
-)
-
-
 @pytest.mark.parametrize(
     "expr",
     [
         pytest.param("x^2000", id="share"),
-        pytest.param("x^2000 * 0.5", id="times-float", marks=_INLINE_INT_OVERFLOW),
-        pytest.param("x^2000 + 0.5", id="plus-float", marks=_INLINE_INT_OVERFLOW),
+        pytest.param("x^2000 * 0.5", id="times-float"),
+        pytest.param("x^2000 + 0.5", id="plus-float"),
     ],
 )
 def test_nan_mode_int_overflow_continues(expr: str) -> None:
@@ -852,11 +823,6 @@ def test_nan_mode_int_overflow_in_division_gives_inf() -> None:
     assert engine.nonfinite == {"x": 1}
 
 
-@pytest.mark.xfail(
-    reason="BUG: with on_error='nan', a function of an int too large for a float gives inf for "
-    "every function (OverflowError is mapped to inf): atan(2^2000) should be atan(inf) = pi/2",
-    strict=True,
-)
 def test_nan_mode_function_of_huge_int_follows_ieee() -> None:
     engine = Engine(loads(GROWTH.format(x=2, expr="atan(x^2000)"), file="g.pep"), on_error="nan")
     engine.step()
@@ -879,12 +845,6 @@ def test_overflow_mid_run_is_reported_step_by_step() -> None:
         engine.step()
 
 
-@pytest.mark.xfail(
-    reason="BUG: in raise mode run(n) checks finiteness only after the last step: a value that "
-    "overflows to inf at step 1 and is finite again at step 2 passes run(2) silently, although "
-    "step() twice raises",
-    strict=True,
-)
 def test_overflow_mid_run_is_reported_by_run_n() -> None:
     engine = Engine(loads(MID_RUN, file="mid.pep"))
     with pytest.raises(EnpsRuntimeError, match=r"membrane `m` program 1 .* at step 1"):
@@ -966,14 +926,9 @@ def test_float_literal_rounding_to_infinity() -> None:
     _loads_and_steps(one_membrane("9" * 400 + ".5 + a"))
 
 
-@pytest.mark.xfail(
-    reason="BUG: an initial value that rounds to inf is accepted (Engine.set refuses it) and "
-    "step 1 then blames the program `a -> 1|out` for an overflow it did not cause",
-    strict=True,
-)
 def test_infinite_initial_value_is_rejected_at_load() -> None:
     source = one_membrane("a", a=1.5).replace("(1.5,", "(" + "9" * 400 + ".5,")
-    with pytest.raises(EnpsModelError) as info:
+    with pytest.raises(EnpsSyntaxError, match="too large for a float") as info:
         loads(source, file="big.pep")
     assert info.value.location is not None
     assert info.value.location.line == 7
@@ -1038,11 +993,6 @@ def test_overflow_in_distribution_names_variable_and_step() -> None:
     assert engine.values() == {"x": 1e307, "y": 1e307}
 
 
-@pytest.mark.xfail(
-    reason="BUG: an overflow in the distribution (finite production, infinite sum in the "
-    "target) names only the variable, not the membrane and program that sent the share",
-    strict=True,
-)
 def test_overflow_in_distribution_names_the_program() -> None:
     engine = Engine(loads(ACCUMULATE, file="acc.pep"))
     with pytest.raises(EnpsRuntimeError, match="membrane `m` program 1"):
@@ -1058,11 +1008,6 @@ def test_reset_clears_nonfinite_report() -> None:
     assert engine.values() == {"x": 1e307, "y": 1e307}
 
 
-@pytest.mark.xfail(
-    reason="BUG: EnpsRuntimeError has no `.location`/`.one_line` and str() shows no source line "
-    "with a caret (issue 2: every error names file:line:column and shows the offending line)",
-    strict=True,
-)
 def test_runtime_error_is_located_with_a_caret() -> None:
     engine = Engine(loads(RUNTIME.format(expr="1 / c"), file="rt.pep"))
     with pytest.raises(EnpsRuntimeError) as info:
@@ -1094,13 +1039,6 @@ def test_nan_mode_gives_ieee_values(expr: str, expected: float) -> None:
     assert value == expected or (math.isnan(expected) and math.isnan(value))
 
 
-@pytest.mark.xfail(
-    reason="BUG: with on_error='nan' every ZeroDivisionError/ValueError inside a function gives "
-    "nan, not the IEEE value: cot(0) is nan although PeP defines it as 1/tan(0) (= inf in this "
-    "mode), acot(0) is nan instead of atan(inf) = pi/2, 0^~1 nan instead of inf, log(0) nan "
-    "instead of -inf",
-    strict=True,
-)
 @pytest.mark.parametrize(
     ("expr", "expected"),
     [("cot(0)", math.inf), ("acot(0)", math.pi / 2), ("0 ^ ~1", math.inf), ("log(0)", -math.inf)],

@@ -166,7 +166,8 @@ def assert_located_inside(error: EnpsInputError, text: str) -> None:
     location = error.location
     assert location is not None, error
     assert location.file == "fuzz.pep"
-    lines = text.removeprefix("\ufeff").split("\n")
+    # Universal newlines, as PeP reads files: \r\n, \r and \n all end a line.
+    lines = re.split(r"\r\n|\r|\n", text.removeprefix("\ufeff"))
     assert 1 <= location.line <= len(lines), error.one_line
     line = lines[location.line - 1]
     assert 1 <= location.column <= len(line) + 1, error.one_line

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import random
 
-import pytest
-
 from pytest_enps.psystem import loads
 from pytest_enps.psystem._interp import reference_step
 from pytest_enps.psystem.engine import Engine
@@ -68,10 +66,5 @@ def test_three_hundred_nested_membranes_parse_and_run() -> None:
     _check(300, deep=True)
 
 
-@pytest.mark.xfail(
-    reason="BUG: a structure nested 1,000 membranes deep raises a bare RecursionError "
-    "(the structure parser recurses once per level)",
-    strict=True,
-)
 def test_thousand_nested_membranes_parse_and_run() -> None:
     _check(1000, deep=True)

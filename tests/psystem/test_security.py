@@ -229,7 +229,9 @@ def _generated_names(source: str) -> set[str]:
 
 
 # names the code generator invents (t: temporaries, _share: the nan-mode share helper)
-_GENERATED = re.compile(r"^(?:[vpact]\d+|_fn\d+|_share|_i|_|values|n|randint|range)$")
+_GENERATED = re.compile(
+    r"^(?:[vpact]\d+|_fn\d+|_share|_Nonfinite|_i|_s|_|values|n|randint|check|range)$"
+)
 
 
 USER_NAMES = ["speed_left", "distance", "payload", "secretName", "Ω_angle", "x1", "enzymeA"]
