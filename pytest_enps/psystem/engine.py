@@ -56,7 +56,10 @@ class Engine:
         self.model = model
         self.on_error: ErrorMode = on_error
         self.seed = seed
-        self._compiled = compile_model(model, on_error)
+        # The fast code raises exactly where Python raises; in nan mode only such a step is
+        # redone with the IEEE code (slower: every operation is a guarded call).
+        self._compiled = compile_model(model, "raise")
+        self._ieee = compile_model(model, "nan") if on_error == "nan" else None
         self._slot = {name: i for i, name in enumerate(model.names)}
         self._random_membranes = any(
             not m.enzymatic and len(m.programs) > 1 for m in model.membranes
@@ -109,9 +112,7 @@ class Engine:
         if steps < 0:
             raise EnpsInputError(f"steps must be >= 0, got {steps}")
         if self.on_error == "nan":
-            for _ in range(steps):
-                self._run_checked(1)
-                self._note_nonfinite()
+            self._run_nan(steps)
             return
         snapshot = (list(self._values), self._rng.getstate() if self._random_membranes else None)
         start = self.steps
@@ -119,6 +120,38 @@ class Engine:
             self._run_checked(steps, snapshot)
         except Nonfinite:
             self._locate_nonfinite(snapshot, start, start + steps)
+
+    def _run_nan(self, steps: int) -> None:
+        """Fast code while all values are finite; the IEEE code for a step the fast code
+        cannot do (Python raised) and for every step once a value is not finite."""
+        assert self._ieee is not None
+        end = self.steps + steps
+        while self.steps < end:
+            if self.nonfinite or self._random_membranes:
+                # Random choices would be drawn twice by a redone step: stay on IEEE code.
+                self._ieee.run(self._values, 1, self._rng.randint, False)
+                self.steps += 1
+                self._note_nonfinite()
+                continue
+            snapshot = (list(self._values), None)
+            try:
+                self._compiled.run(self._values, end - self.steps, self._rng.randint, True)
+                self.steps = end
+            except (Nonfinite, ArithmeticError, ValueError, TypeError) as signal:
+                done, failure, frame_values = self._failure_point(signal.__traceback__)
+                if isinstance(signal, Nonfinite) and frame_values is not None:
+                    self._values[:] = frame_values  # the step completed; a value is inf/nan
+                    self.steps += done + 1
+                    self._note_nonfinite()
+                    continue
+                if isinstance(failure, tuple) and failure[1] == "production" and frame_values:
+                    self._values[:] = frame_values  # before the step that raised
+                    self.steps += done
+                else:
+                    self._replay(snapshot, done)
+                self._ieee.run(self._values, 1, self._rng.randint, False)
+                self.steps += 1
+                self._note_nonfinite()
 
     def trace(self, steps: int) -> Iterator[tuple[int, list[Number]]]:
         """Yield ``(k, values)`` for k = current step .. current + steps (row 0 included)."""
