@@ -1,19 +1,30 @@
 """The pytest plugin: ``pytest --enps-model m2.pep`` runs lane-keeping properties on a model.
 
 Registered through the ``pytest11`` entry point.  Heavy imports (NumPy, shapely, DEAP) happen
-inside fixtures, never at import time, so ``pytest --help`` stays fast for every project.
+inside fixtures and hooks that need them, never at import time, so ``pytest --help`` stays
+fast for every project that has pytest-enps installed.
 """
 
 from __future__ import annotations
 
+from collections.abc import Generator
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
 import pytest
 
+from pytest_enps._plugin.corpus import add_corpus_examples, write_corpus_file
+from pytest_enps._plugin.driver import Driver, DriveRecord, DriveState
 from pytest_enps._plugin.settings import EnpsSettings, add_options, read_settings
 from pytest_enps.psystem import Model
 
-__all__ = ["SETTINGS"]
+if TYPE_CHECKING:
+    from pytest_enps._plugin.pepfile import PepFile
+
+__all__ = ["SETTINGS", "STATE"]
 
 SETTINGS = pytest.StashKey[EnpsSettings]()
+STATE = pytest.StashKey[DriveState]()
 
 
 def pytest_addoption(parser: pytest.Parser) -> None:
@@ -24,6 +35,9 @@ def pytest_configure(config: pytest.Config) -> None:
     # Models load here so a missing or malformed one stops the run as a usage error (exit 4)
     # with the parser's file:line:column message, before any test is collected.
     config.stash[SETTINGS] = read_settings(config)
+    config.stash[STATE] = DriveState()
+    if not hasattr(config, "workerinput"):
+        config.pluginmanager.register(_CorpusWriter(config), "enps-corpus-writer")
     config.addinivalue_line(
         "markers", "enps_search(budget=None): hunt failing roads for this property (pytest-enps)"
     )
@@ -61,6 +75,98 @@ def pytest_generate_tests(metafunc: pytest.Metafunc) -> None:
     )
 
 
+def pytest_collect_file(file_path: Path, parent: pytest.Collector) -> PepFile | None:
+    """``pytest models/m2.pep``: a model file given on the command line is a test suite."""
+    if file_path.suffix != ".pep":
+        return None
+    given = {Path(arg.split("::")[0]).resolve() for arg in parent.config.args}
+    if file_path.resolve() not in given:
+        return None
+    from pytest_enps._plugin.pepfile import PepFile
+
+    return PepFile.from_parent(parent, path=file_path)
+
+
+def corpus_dir(config: pytest.Config) -> Path:
+    """``--enps-corpus`` or ``enps-corpus/`` in the root directory."""
+    return config.stash[SETTINGS].corpus or config.rootpath / "enps-corpus"
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    corpus = corpus_dir(config)
+    for item in items:
+        if isinstance(item, pytest.Function) and "drive" in item.fixturenames:
+            add_corpus_examples(item.obj, corpus, item.originalname)
+
+
+@pytest.hookimpl(wrapper=True)
+def pytest_runtest_call(item: pytest.Item) -> Generator[None, None, None]:
+    state = item.config.stash[STATE]
+    state.current = item.name
+    try:
+        return (yield)
+    finally:
+        state.current = None
+
+
+@pytest.hookimpl(wrapper=True)
+def pytest_runtest_makereport(
+    item: pytest.Item, call: pytest.CallInfo[None]
+) -> Generator[None, pytest.TestReport, pytest.TestReport]:
+    report = yield
+    if call.when != "call":
+        return report
+    records = item.config.stash[STATE].last.pop(item.name, [])
+    if not records:
+        return report
+    record = records[-1]
+    # Plain data only: under xdist the report travels to the controller as a dict.
+    report.user_properties += [
+        ("enps_model", record.model_id),
+        ("enps_outcome", record.outcome),
+        ("enps_progress", f"{record.progress:.4f}"),
+        ("enps_road_file", record.corpus_file),
+    ]
+    if report.failed:
+        failing = [r for r in records if r.outcome != "PASS"] or records
+        report.enps_roads = [[r.corpus_file, r.road_json] for r in failing]  # type: ignore[attr-defined]
+        for r in failing:
+            report.sections.append(("pytest-enps", _failure_text(r)))
+    return report
+
+
+def _failure_text(record: DriveRecord) -> str:
+    verdict = record.outcome + (f": {record.description}" if record.description else "")
+    return (
+        f"minimal failing road -> {record.corpus_file}\n"
+        f"model {record.model_id}: {verdict} (progress {record.progress:.0%})\n"
+        f"replay: {record.replay}"
+    )
+
+
+class _CorpusWriter:
+    """Writes failing tests' last roads into the corpus; registered on the xdist controller
+    (or a plain run) only, so workers never write shared files."""
+
+    def __init__(self, config: pytest.Config) -> None:
+        self.config = config
+        self.written: list[tuple[str, str]] = []
+
+    def pytest_runtest_logreport(self, report: pytest.TestReport) -> None:
+        if report.when != "call":
+            return
+        for path, road_json in getattr(report, "enps_roads", []):
+            write_corpus_file(Path(path), road_json)
+            self.written.append((report.nodeid, path))
+
+    def pytest_terminal_summary(self, terminalreporter: Any) -> None:
+        if not self.written:
+            return
+        terminalreporter.section("pytest-enps")
+        for nodeid, path in self.written:
+            terminalreporter.write_line(f"{nodeid}: minimal failing road written to {path}")
+
+
 @pytest.fixture(scope="session")
 def enps_model(request: pytest.FixtureRequest) -> Model:
     """The model under test: each test using it runs once per ``--enps-model``."""
@@ -74,3 +180,19 @@ def enps_model(request: pytest.FixtureRequest) -> Model:
 def enps_settings(request: pytest.FixtureRequest) -> EnpsSettings:
     """The resolved pytest-enps settings (options over ini keys over defaults)."""
     return request.config.stash[SETTINGS]
+
+
+@pytest.fixture(scope="session")
+def drive(request: pytest.FixtureRequest, enps_model: Model) -> Driver:
+    """``drive(road) -> Run``: one closed-loop episode of the model under test on ``road``.
+
+    Session-scoped (safe inside ``@given``); binding, weights, seed and OOB tolerance come from
+    the options.  In a Hypothesis test it notes the road and the replay command, and targets
+    the run's badness.
+    """
+    settings = request.config.stash[SETTINGS]
+    ids = dict(zip((id(m) for m in settings.models), settings.model_ids, strict=True))
+    model_id = ids.get(id(enps_model), Path(enps_model.path).stem)
+    return Driver(
+        enps_model, model_id, settings, request.config.stash[STATE], corpus_dir(request.config)
+    )

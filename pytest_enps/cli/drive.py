@@ -32,7 +32,8 @@ def register(subparsers: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     from pytest_enps.psystem import load
     from pytest_enps.roads import read_road
-    from pytest_enps.sim import Binding, Limits, drive, read_binding
+    from pytest_enps.sim import Limits, drive
+    from pytest_enps.sim.bindings import binding_for
     from pytest_enps.sim.episode import make_world
     from pytest_enps.sim.plot import write_svg
 
@@ -40,10 +41,7 @@ def run(args: argparse.Namespace) -> int:
     if not model_path.is_file():
         raise EnpsFileNotFoundError(str(model_path))
     model = load(model_path)
-    binding_path = Path(args.binding) if args.binding else model_path.with_suffix(".toml")
-    binding = read_binding(binding_path) if args.binding or binding_path.is_file() else Binding()
-    if args.weights:
-        binding = binding.with_weights(args.weights)
+    binding = binding_for(model_path, args.binding, args.weights)
     road = read_road(args.road)
     limits = Limits(oob_tolerance=args.oob_tolerance, noise=not args.no_noise)
     world = make_world(road)

@@ -30,6 +30,7 @@ __all__ = [
     "AUTHORS_WEIGHTS",
     "CONVERSIONS",
     "Binding",
+    "binding_for",
     "read_binding",
     "read_weights",
 ]
@@ -214,3 +215,13 @@ def _table(data: dict[str, Any], key: str) -> dict[str, Any]:
     if not isinstance(value, dict):
         raise EnpsBindingError(f"[{key}] must be a table")
     return value
+
+
+def binding_for(
+    model_path: str | Path, binding: str | Path | None = None, weights: str | Path | None = None
+) -> Binding:
+    """The binding a model runs with: ``binding`` (TOML) if given, else ``MODEL.toml`` beside
+    the model if present, else the authors' default; then ``weights`` (Weights.txt) on top."""
+    path = Path(binding) if binding else Path(model_path).with_suffix(".toml")
+    chosen = read_binding(path) if binding or path.is_file() else Binding()
+    return chosen.with_weights(weights) if weights else chosen

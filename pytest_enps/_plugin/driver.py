@@ -1,0 +1,151 @@
+"""The ``drive`` fixture's callable: road → :class:`~pytest_enps.sim.Run` for the model under test.
+
+It knows the options (binding, weights, seed, OOB tolerance), remembers the last road each test
+drove (the plugin turns a failing test's last road into a corpus file and a replay command),
+and inside a Hypothesis test it notes a road summary and feeds :func:`hypothesis.target` with
+the run's badness, so targeted search steers generation towards failures.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import re
+import shlex
+from contextlib import suppress
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from pytest_enps._plugin.settings import EnpsSettings
+
+if TYPE_CHECKING:
+    from pytest_enps.psystem import Model
+    from pytest_enps.roads import Road
+    from pytest_enps.sim import Run
+
+__all__ = ["DriveRecord", "Driver", "badness", "corpus_json", "corpus_name"]
+
+
+@dataclass(frozen=True)
+class DriveRecord:
+    """The last road a test drove, as plain data (it travels on reports under xdist)."""
+
+    road_json: str
+    corpus_file: str
+    replay: str
+    outcome: str
+    description: str
+    progress: float
+    model_id: str
+
+
+@dataclass
+class DriveState:
+    """Per-process plugin state: the test now running and what it drove."""
+
+    current: str | None = None
+    # per test: the roads that may explain a failure (see Driver.__call__)
+    last: dict[str, list[DriveRecord]] = field(default_factory=dict)
+
+
+def badness(run: Run) -> float:
+    """How close a run came to failing, in [0, 2]: 1 + the fraction of the road not driven
+    for a failure, else the footprint fraction that left the road (0 for a clean pass)."""
+    if run.outcome in ("FAIL", "ERROR"):
+        return 1.0 + (1.0 - run.progress)
+    return float(run.max_oob)
+
+
+def corpus_json(road: Road) -> str:
+    """The project JSON of ``road`` without its provenance path, so that the same road read
+    back from the corpus gives the same text."""
+    from pytest_enps.roads.formats.project import project_document
+
+    document = project_document(road)
+    document["source"] = None
+    return json.dumps(document, indent=2, allow_nan=False) + "\n"
+
+
+def corpus_name(test_name: str, model_id: str, road_json: str) -> str:
+    digest = hashlib.sha256(road_json.encode()).hexdigest()[:12]
+    safe = re.sub(r"[^\w.-]+", "-", f"{test_name}--{model_id}").strip("-")
+    return f"{safe}--{digest}.json"
+
+
+class Driver:
+    def __init__(
+        self,
+        model: Model,
+        model_id: str,
+        settings: EnpsSettings,
+        state: DriveState,
+        corpus: Path,
+    ) -> None:
+        from pytest_enps.sim import Limits
+        from pytest_enps.sim.bindings import binding_for
+
+        self.model = model
+        self.model_id = model_id
+        self.settings = settings
+        self.state = state
+        self.corpus = corpus
+        self.binding = binding_for(model.path, settings.binding, settings.weights)
+        self.limits = Limits(oob_tolerance=settings.oob_tolerance)
+
+    def __call__(self, road: Road, *, seed: int | None = None, **world_options: Any) -> Run:
+        """Drive ``road`` once; ``seed`` defaults to ``--enps-seed``."""
+        from pytest_enps.sim import drive
+        from pytest_enps.testing import RunContext, remember
+
+        seed = self.settings.seed if seed is None else seed
+        run = drive(road, self.model, binding=self.binding, seed=seed, limits=self.limits,
+                    **world_options)  # fmt: skip
+        road_json = corpus_json(road)
+        test = self.state.current or "road"
+        path = self.corpus / corpus_name(test.split("[")[0], self.model_id, road_json)
+        replay = self.replay(path, seed)
+        remember(run, RunContext(replay, self.settings.oob_tolerance))
+        record = DriveRecord(
+            road_json, str(path), replay, run.outcome, run.description, run.progress,
+            self.model_id,
+        )  # fmt: skip
+        final = _hypothesis_feedback(road, run, replay)
+        records = self.state.last.setdefault(test, [])
+        if final is None:  # a plain test: its last road is the one to keep
+            records[:] = [record]
+        elif final and record not in records:
+            # Hypothesis replays each minimal failing example once more at the end ("final");
+            # the examples it runs while shrinking or explaining are not failures to keep.
+            records.append(record)
+        return run
+
+    def replay(self, road_file: Path, seed: int) -> str:
+        words = ["enps", "drive", self.model.path, "--road", str(road_file), "--seed", str(seed)]
+        if self.settings.oob_tolerance:
+            words += ["--oob-tolerance", repr(self.settings.oob_tolerance)]
+        if self.settings.weights:
+            words += ["--weights", str(self.settings.weights)]
+        if self.settings.binding:
+            words += ["--binding", str(self.settings.binding)]
+        return shlex.join(words)
+
+
+def _hypothesis_feedback(road: Road, run: Run, replay: str) -> bool | None:
+    """Note the road and target its badness; None outside Hypothesis, else whether this is the
+    final replay of a failing example."""
+    from hypothesis import note, target
+    from hypothesis.control import current_build_context, currently_in_test_context
+    from hypothesis.errors import InvalidArgument
+
+    if not currently_in_test_context():
+        return None
+    features = road.features()
+    note(
+        f"road: {len(road.points)} points, {road.length:.2f} m, "
+        f"{features.get('turns', 0):.0f} turns, total turning "
+        f"{features.get('total_turning_deg', 0.0):.0f} deg -> {run}\nreplay: {replay}"
+    )
+    with suppress(InvalidArgument):  # several roads in one example: the first one steers
+        target(badness(run), label="enps badness")
+    return bool(current_build_context().is_final)
