@@ -121,7 +121,8 @@ class Driver:
         return run
 
     def replay(self, road_file: Path, seed: int) -> str:
-        words = ["enps", "drive", self.model.path, "--road", str(road_file), "--seed", str(seed)]
+        model, road = _short(Path(self.model.path)), _short(road_file)
+        words = ["enps", "drive", model, "--road", road, "--seed", str(seed)]
         if self.settings.oob_tolerance:
             words += ["--oob-tolerance", repr(self.settings.oob_tolerance)]
         if self.settings.weights:
@@ -129,6 +130,14 @@ class Driver:
         if self.settings.binding:
             words += ["--binding", str(self.settings.binding)]
         return shlex.join(words)
+
+
+def _short(path: Path) -> str:
+    """``path`` relative to the working directory when it is below it (copy-pasteable)."""
+    try:
+        return str(path.resolve().relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return str(path)
 
 
 def _hypothesis_feedback(road: Road, run: Run, replay: str) -> bool | None:
