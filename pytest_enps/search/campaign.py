@@ -1,0 +1,456 @@
+"""A search campaign: NSGA-II (DEAP) or random search over road genomes, with budgets,
+per-generation checkpoints and the output files.
+
+NSGA-II follows DEAP's own loop (``examples/ga/nsga2.py``) with AmbieGen's settings (sbst.md
+§4.2): ``selTournamentDCD`` picks parents, pairs cross with ``crossover_rate``, each child mutates
+with ``mutation_rate``, children identical to their parent are dropped (not re-run), and
+``selNSGA2`` keeps the best ``population`` of parents and children.  Generation 0 is the random
+initial population, so 100 × 75 is 7,500 evaluations.  Random search draws ``population`` fresh
+genomes per generation with the same budgets, seeds and outputs.
+
+Determinism: one ``random.Random(seed)`` drives every choice (DEAP's tournament, which reads the
+global ``random`` module, borrows that stream's state and hands it back); simulator seeds come
+from test numbers; novelty is computed per generation in test order.  The checkpoint holds the
+population (with crowding distances), the archive, the stream state and every counter, so a
+resumed campaign continues exactly where the killed one stopped.
+"""
+
+from __future__ import annotations
+
+import random
+import time
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+from deap import base, tools
+
+from pytest_enps.errors import EnpsInputError
+from pytest_enps.search.evaluation import BatchTask, Evaluation, Evaluator, evaluate_batch, sim_seed
+from pytest_enps.search.executors import Executor, SerialExecutor
+from pytest_enps.search.genomes import Genes, genome_kind
+from pytest_enps.search.objectives import (
+    DISTINCT_DISTANCE,
+    INVALID_FITNESS,
+    Archive,
+    descriptor_distance,
+    hypervolume_2d,
+    nondominated,
+)
+from pytest_enps.search.outputs import (
+    SUMMARY,
+    load_checkpoint,
+    save_checkpoint,
+    test_path,
+    write_json,
+    write_stats,
+)
+
+__all__ = [
+    "ALGORITHMS",
+    "Individual",
+    "RoadFitness",
+    "SearchConfig",
+    "SearchResult",
+    "search",
+]
+
+ALGORITHMS = ("nsga2", "random")
+CHECKPOINT_VERSION = 1
+
+
+class RoadFitness(base.Fitness):  # type: ignore[misc]
+    """(badness, novelty), both maximised.  A plain module-level class (no ``deap.creator``),
+    so individuals pickle by reference on every backend."""
+
+    weights = (1.0, 1.0)
+
+
+class Individual(list):  # type: ignore[type-arg]
+    """A genome's genes plus its fitness and the number of the test that evaluated it."""
+
+    def __init__(self, genes: Sequence[Any] = (), test_id: int = 0) -> None:
+        super().__init__(genes)
+        self.fitness = RoadFitness()
+        self.test_id = test_id
+
+
+@dataclass(frozen=True)
+class SearchConfig:
+    """A campaign's settings; defaults are AmbieGen's paper configuration (100 × 75, mutation
+    0.4, crossover 1.0).  ``generations`` counts generation 0; ``None`` means 75 unless another
+    budget is given.  Budgets combine: the campaign stops at the first one reached."""
+
+    algorithm: str = "nsga2"
+    population: int = 100
+    generations: int | None = None
+    budget_evals: int | None = None
+    time_budget: float | None = None
+    seed: int = 0
+    mutation_rate: float = 0.4
+    crossover_rate: float = 1.0
+    genome: str = "ambiegen"
+    preset: str = "epuck"
+    repair: bool = True
+    minimise: int = 0
+
+    def __post_init__(self) -> None:
+        if self.algorithm not in ALGORITHMS:
+            raise EnpsInputError(f"unknown algorithm {self.algorithm!r} (known: nsga2, random)")
+        if self.population < 4 or self.population % 4:
+            raise EnpsInputError(
+                f"population must be a positive multiple of 4 (NSGA-II's tournament), "
+                f"got {self.population}"
+            )
+        for name in ("generations", "budget_evals", "time_budget"):
+            value = getattr(self, name)
+            if value is not None and value <= 0:
+                raise EnpsInputError(f"{name.replace('_', '-')} must be positive, got {value}")
+        for name in ("mutation_rate", "crossover_rate"):
+            if not 0.0 <= getattr(self, name) <= 1.0:
+                raise EnpsInputError(f"{name.replace('_', '-')} must be in [0, 1]")
+        if self.minimise < 0:
+            raise EnpsInputError("minimise must be ≥ 0")
+        genome_kind(self.genome)
+
+    @property
+    def generation_limit(self) -> int | None:
+        if self.generations is not None:
+            return self.generations
+        return None if self.budget_evals or self.time_budget else 75
+
+    def resumable_fields(self) -> dict[str, Any]:
+        """Everything that must match for ``--resume`` (the budgets may be extended)."""
+        data = asdict(self)
+        for name in ("generations", "budget_evals", "time_budget", "minimise"):
+            data.pop(name)
+        return data
+
+
+@dataclass
+class SearchResult:
+    """What :func:`search` returns: the summary written to ``summary.json`` and where."""
+
+    out: Path
+    summary: dict[str, Any]
+    population: list[Individual] = field(default_factory=list)
+
+
+@contextmanager
+def _deap_random(rng: random.Random) -> Iterator[None]:
+    """Let DEAP's global-``random`` operators draw from ``rng``'s stream, then restore."""
+    saved = random.getstate()
+    random.setstate(rng.getstate())
+    try:
+        yield
+    finally:
+        rng.setstate(random.getstate())
+        random.setstate(saved)
+
+
+def _fresh_state(config: SearchConfig, evaluator: Evaluator) -> dict[str, Any]:
+    return {
+        "version": CHECKPOINT_VERSION,
+        "config": config.resumable_fields(),
+        "evaluator": evaluator.label,
+        "rng": random.Random(config.seed).getstate(),
+        "generation": 0,
+        "next_test_id": 1,
+        "population": [],
+        "archive": [],
+        "records": [],
+        "stats": [],
+        "hypervolume": [],
+        "best_badness": [],
+        "elapsed": 0.0,
+        "time_generation": 0.0,
+        "time_execution": 0.0,
+        "first_failure_seconds": None,
+    }
+
+
+def _individuals(saved: list[tuple[Genes, tuple[float, float], int, float]]) -> list[Individual]:
+    population = []
+    for genes, values, test_id, crowding in saved:
+        individual = Individual(genes, test_id)
+        individual.fitness.values = values
+        individual.fitness.crowding_dist = crowding
+        population.append(individual)
+    return population
+
+
+def _saved(population: list[Individual]) -> list[tuple[Genes, tuple[float, float], int, float]]:
+    return [
+        (
+            list(ind),
+            tuple(ind.fitness.values),
+            ind.test_id,
+            getattr(ind.fitness, "crowding_dist", 0.0),
+        )
+        for ind in population
+    ]
+
+
+def _children(
+    population: list[Individual], config: SearchConfig, rng: random.Random
+) -> list[Genes]:
+    """NSGA-II's variation: DCD tournament, paired crossover, mutation; unchanged children out."""
+    kind = genome_kind(config.genome)
+    with _deap_random(rng):
+        parents = tools.selTournamentDCD(population, len(population))
+    genes = [list(parent) for parent in parents]
+    for i in range(0, len(genes) - 1, 2):
+        if rng.random() < config.crossover_rate:
+            genes[i], genes[i + 1] = kind.crossover(genes[i], genes[i + 1], rng)
+    for i in range(len(genes)):
+        if rng.random() < config.mutation_rate:
+            genes[i] = kind.mutate(genes[i], rng)
+    return [child for child, parent in zip(genes, parents, strict=True) if child != list(parent)]
+
+
+def _split(items: list[Any], parts: int) -> list[list[Any]]:
+    """Contiguous, nearly equal chunks (one lockstep batch per worker)."""
+    parts = max(1, min(parts, len(items)))
+    size, extra = divmod(len(items), parts)
+    chunks, start = [], 0
+    for index in range(parts):
+        end = start + size + (1 if index < extra else 0)
+        chunks.append(items[start:end])
+        start = end
+    return chunks
+
+
+def _remaining(config: SearchConfig, state: dict[str, Any]) -> int | None:
+    if config.budget_evals is None:
+        return None
+    used: int = state["next_test_id"] - 1
+    return config.budget_evals - used
+
+
+def _finished(config: SearchConfig, state: dict[str, Any]) -> bool:
+    limit = config.generation_limit
+    if limit is not None and state["generation"] >= limit:
+        return True
+    remaining = _remaining(config, state)
+    if remaining is not None and remaining <= 0:
+        return True
+    if config.time_budget is not None and state["elapsed"] >= config.time_budget:
+        return True
+    generation = state["generation"]
+    population = state["population"]
+    return (
+        config.algorithm == "nsga2"
+        and generation > 0
+        and (len(population) < config.population or len(population) % 4 != 0)
+    )
+
+
+def _stats_row(state: dict[str, Any]) -> dict[str, Any]:
+    records = state["records"]
+    outcomes = [r["outcome"] for r in records]
+    return {
+        "generation": state["generation"] - 1,
+        "test_generated": len(records),
+        "test_valid": sum(r["valid"] for r in records),
+        "test_invalid": outcomes.count("INVALID"),
+        "test_passed": outcomes.count("PASS"),
+        "test_failed": outcomes.count("FAIL"),
+        "test_in_error": outcomes.count("ERROR"),
+        "real_time_generation": round(state["time_generation"], 3),
+        "real_time_execution": round(state["time_execution"], 3),
+        "simulated_time_execution": round(sum(r["sim_time"] for r in records), 3),
+    }
+
+
+def _points(records: list[dict[str, Any]]) -> list[tuple[float, float]]:
+    return [(r["badness"], r["novelty"]) for r in records if r["valid"]]
+
+
+def _run_generation(
+    config: SearchConfig,
+    state: dict[str, Any],
+    evaluator: Evaluator,
+    executor: Executor,
+    out: Path,
+    rng: random.Random,
+) -> list[Evaluation]:
+    started = time.perf_counter()
+    kind = genome_kind(config.genome)
+    population = _individuals(state["population"])
+    if config.algorithm == "random" or state["generation"] == 0:
+        candidates = [kind.random(rng) for _ in range(config.population)]
+    else:
+        candidates = _children(population, config, rng)
+    remaining = _remaining(config, state)
+    if remaining is not None:
+        candidates = candidates[:remaining]
+    first = state["next_test_id"]
+    items = [
+        (first + offset, genes, sim_seed(config.seed, first + offset))
+        for offset, genes in enumerate(candidates)
+    ]
+    tasks = [
+        BatchTask(config.genome, config.preset, config.repair, evaluator, tuple(chunk))
+        for chunk in _split(items, executor.workers)
+    ]
+    varied = time.perf_counter()
+    results = [evaluation for batch in executor.map(evaluate_batch, tasks) for evaluation in batch]
+    executed = time.perf_counter()
+    if [r.test_id for r in results] != [item[0] for item in items]:
+        raise RuntimeError("executor returned evaluations out of order or incomplete")
+
+    archive = Archive(state["archive"])
+    valid = [r for r in results if r.valid]
+    novelty = dict(
+        zip((r.test_id for r in valid), archive.novelty([r.descriptor for r in valid]), strict=True)
+    )
+    archive.extend([r.descriptor for r in valid])
+    children = []
+    for result in results:
+        individual = Individual(result.genes, result.test_id)
+        score = novelty.get(result.test_id)
+        values = INVALID_FITNESS if score is None else (result.badness, score)
+        individual.fitness.values = values
+        children.append(individual)
+        state["records"].append(
+            {
+                "test_id": result.test_id,
+                "outcome": result.outcome,
+                "description": result.description,
+                "valid": result.valid,
+                "repaired": result.repaired,
+                "badness": values[0],
+                "novelty": values[1],
+                "sim_time": result.episode.sim_time if result.episode else 0.0,
+                "descriptor": result.descriptor if result.failed else None,
+            }
+        )
+        document = dict(result.document)
+        document["novelty"] = values[1]
+        document["generation"] = state["generation"]
+        write_json(test_path(out, result.test_id), document)
+    if config.algorithm == "nsga2":
+        pool = population + children
+        population = tools.selNSGA2(pool, min(config.population, len(pool)))
+    state["population"] = _saved(population)
+    state["archive"] = archive.descriptors
+    state["next_test_id"] = first + len(items)
+    state["generation"] += 1
+    finished = time.perf_counter()
+    state["time_generation"] += (varied - started) + (finished - executed)
+    state["time_execution"] += executed - varied
+    state["elapsed"] += finished - started
+    if state["first_failure_seconds"] is None and any(r.failed for r in results):
+        state["first_failure_seconds"] = state["elapsed"]
+    points = _points(state["records"])
+    state["hypervolume"].append(hypervolume_2d(points))
+    state["best_badness"].append(max((p[0] for p in points), default=INVALID_FITNESS[0]))
+    state["stats"].append(_stats_row(state))
+    return results
+
+
+def distinct_failures(records: Sequence[dict[str, Any]]) -> list[int]:
+    """Test numbers of the failures that are not near-copies of an earlier failure (heading
+    profiles closer than :data:`DISTINCT_DISTANCE`), in test order."""
+    kept: list[dict[str, Any]] = []
+    for record in records:
+        if record["outcome"] != "FAIL" or record["descriptor"] is None:
+            continue
+        if all(
+            descriptor_distance(record["descriptor"], other["descriptor"]) > DISTINCT_DISTANCE
+            for other in kept
+        ):
+            kept.append(record)
+    return [record["test_id"] for record in kept]
+
+
+def _summary(config: SearchConfig, state: dict[str, Any], evaluator: Evaluator) -> dict[str, Any]:
+    records = state["records"]
+    failures = [r for r in records if r["outcome"] == "FAIL"]
+    valid = [r for r in records if r["valid"]]
+    front = [valid[i] for i in nondominated(_points(records))]
+    first_failure = failures[0]["test_id"] if failures else None
+    return {
+        "algorithm": config.algorithm,
+        "evaluator": evaluator.label,
+        "config": asdict(config),
+        "generations": state["generation"],
+        "evaluations": len(records),
+        "valid": len(valid),
+        "invalid": sum(not r["valid"] for r in records),
+        "repaired": sum(r["repaired"] for r in records),
+        "passed": sum(r["outcome"] == "PASS" for r in records),
+        "failures": len(failures),
+        "errors": sum(r["outcome"] == "ERROR" for r in records),
+        "distinct_failures": len(distinct := distinct_failures(records)),
+        "distinct_failure_tests": distinct,
+        "evaluations_to_first_failure": first_failure,
+        "best_badness": max((r["badness"] for r in valid), default=None),
+        "hypervolume": state["hypervolume"],
+        "final_hypervolume": state["hypervolume"][-1] if state["hypervolume"] else 0.0,
+        "best_badness_per_generation": state["best_badness"],
+        "pareto_front": [
+            {
+                "test_id": r["test_id"],
+                "badness": r["badness"],
+                "novelty": r["novelty"],
+                "outcome": r["outcome"],
+            }
+            for r in front
+        ],
+        "timing": {
+            "elapsed_seconds": round(state["elapsed"], 3),
+            "time_to_first_failure_seconds": state["first_failure_seconds"],
+            "real_time_generation": round(state["time_generation"], 3),
+            "real_time_execution": round(state["time_execution"], 3),
+        },
+    }
+
+
+def search(
+    config: SearchConfig,
+    evaluator: Evaluator,
+    out: str | Path,
+    *,
+    executor: Executor | None = None,
+    resume: bool = False,
+    on_generation: Callable[[dict[str, Any]], None] | None = None,
+) -> SearchResult:
+    """Run (or, with ``resume``, continue) a campaign writing its files to ``out``.
+
+    ``on_generation`` is called with the state after each checkpoint (progress bars, tests that
+    kill a campaign mid-way).
+    """
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    executor = executor or SerialExecutor()
+    state = load_checkpoint(out) if resume else None
+    if state is None:
+        state = _fresh_state(config, evaluator)
+    elif state.get("version") != CHECKPOINT_VERSION or state["config"] != config.resumable_fields():
+        raise EnpsInputError(f"{out}: the checkpoint was made with other settings; cannot resume")
+    elif state["evaluator"] != evaluator.label:
+        raise EnpsInputError(
+            f"{out}: the checkpoint is of {state['evaluator']}, not {evaluator.label}"
+        )
+    rng = random.Random()
+    rng.setstate(state["rng"])
+    while not _finished(config, state):
+        _run_generation(config, state, evaluator, executor, out, rng)
+        state["rng"] = rng.getstate()
+        write_stats(out, state["stats"])
+        save_checkpoint(out, state)
+        if on_generation is not None:
+            on_generation(state)
+    summary = _summary(config, state, evaluator)
+    if config.minimise:
+        from pytest_enps.search.shrink import minimise_failures
+
+        summary["counterexamples"] = minimise_failures(
+            out, state["records"], summary["distinct_failure_tests"], config, evaluator
+        )
+    write_stats(out, state["stats"])
+    write_json(out / SUMMARY, summary)
+    return SearchResult(out, summary, _individuals(state["population"]))

@@ -1,0 +1,299 @@
+"""Minimal counterexamples: a failing road made as simple as it can be while it still fails the
+same way.
+
+Greedy and deterministic: list every single simplification step of the current road in a fixed
+order (largest first: trim the end, trim the start, drop a segment, straighten a turn, halve or
+ease an angle, halve or shorten a straight), keep only those whose road is valid, run them in
+order (in small lockstep batches) and move to the first that fails with the same failure kind.
+Stop when none does: the result is then locally minimal by construction — no single step of
+it still fails (the tests check exactly that).  Every step strictly lowers (segments, total
+turning, straight length) in that order, so the loop ends.
+
+AmbieGen and κ roads are simplified through their genome; a road with points only (an SBST
+file) by dropping and straightening control points.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from pytest_enps.errors import EnpsInputError
+from pytest_enps.roads import AmbieGenGenome, KappaGenome, Road
+from pytest_enps.search.evaluation import Episode, Evaluator
+from pytest_enps.search.genomes import AMBIEGEN, KAPPA, Genes
+from pytest_enps.search.objectives import failure_kind
+
+__all__ = [
+    "Minimised",
+    "counterexample_document",
+    "describe_road",
+    "minimise",
+    "minimise_failures",
+    "road_of_document",
+    "simplifications",
+]
+
+#: AmbieGen's turn path radius in units (turn radius 15 + half the 10-unit vector).
+_TURN_PATH_RADIUS = 20.0
+_MIN_LENGTH, _MAX_LENGTH, _MIN_ANGLE = 5.0, 30.0, 10.0
+
+
+@dataclass(frozen=True)
+class Minimised:
+    """A minimisation's outcome: the simplest road found, its run, and the before/after report."""
+
+    road: Road
+    genome: str
+    genes: Genes
+    episode: Episode
+    failure: str
+    seed: int
+    runs: int
+    steps: int
+    before: dict[str, float]
+    after: dict[str, float]
+    trail: list[str] = field(default_factory=list)
+
+    def report(self) -> dict[str, Any]:
+        return {
+            "genome": self.genome,
+            "failure": self.failure,
+            "description": self.episode.description,
+            "seed": self.seed,
+            "runs": self.runs,
+            "steps": self.steps,
+            "before": self.before,
+            "after": self.after,
+            "trail": self.trail,
+        }
+
+
+def describe_road(road: Road, genome: str, genes: Genes) -> dict[str, float]:
+    """Segments, length (m) and total turning (degrees) of a road."""
+    segments = len(genes) if genome != "points" else max(len(road.points) - 1, 0)
+    features = road.features()
+    return {
+        "segments": float(segments),
+        "length": round(float(road.length), 6),
+        "total_turning_deg": round(float(features["total_turning_deg"]), 6),
+    }
+
+
+def _ambiegen_steps(genes: Genes) -> Iterator[tuple[str, Genes]]:
+    n = len(genes)
+    if n > 1:
+        yield "trim end", genes[:-1]
+        yield "trim start", genes[1:]
+    for i in range(1, n - 1):
+        yield f"drop segment {i}", genes[:i] + genes[i + 1 :]
+    for i, (move, length, angle) in enumerate(genes):
+
+        def at(state: list[float], i: int = i) -> Genes:
+            return [*genes[:i], state, *genes[i + 1 :]]
+
+        if move != 0:
+            arc = min(max(round(math.radians(angle) * _TURN_PATH_RADIUS), _MIN_LENGTH), _MAX_LENGTH)
+            yield f"straighten turn {i}", at([0, float(arc), 0.0])
+            if angle / 2 >= _MIN_ANGLE:
+                yield f"halve angle {i}", at([move, 0.0, angle / 2])
+            if angle - 5 >= _MIN_ANGLE:
+                yield f"ease angle {i}", at([move, 0.0, angle - 5])
+        else:
+            if length / 2 >= _MIN_LENGTH:
+                yield f"halve straight {i}", at([0, length / 2, 0.0])
+            if length - 2 >= _MIN_LENGTH:
+                yield f"shorten straight {i}", at([0, length - 2, 0.0])
+
+
+def _kappa_steps(genes: Genes) -> Iterator[tuple[str, Genes]]:
+    n = len(genes)
+    if n > 2:
+        yield "trim end", genes[:-1]
+        yield "trim start", genes[1:]
+    for i, kappa in enumerate(genes):
+        if kappa != 0.0:
+            yield f"straighten {i}", [*genes[:i], 0.0, *genes[i + 1 :]]
+            if abs(kappa) > 1e-4:
+                yield f"halve {i}", [*genes[:i], kappa / 2, *genes[i + 1 :]]
+
+
+def _points_steps(points: Genes) -> Iterator[tuple[str, Genes]]:
+    n = len(points)
+    if n > 2:
+        yield "trim end", points[:-1]
+        yield "trim start", points[1:]
+    for i in range(1, n - 1):
+        yield f"drop point {i}", points[:i] + points[i + 1 :]
+    for i in range(1, n - 1):
+        (ax, ay), (bx, by) = points[i - 1], points[i + 1]
+        mid = [(ax + bx) / 2, (ay + by) / 2]
+        if math.dist(mid, points[i]) > 1e-6:
+            yield f"straighten point {i}", [*points[:i], mid, *points[i + 1 :]]
+
+
+def _decode(genome: str, genes: Genes, template: Road) -> Road:
+    if genome == "ambiegen":
+        return AMBIEGEN.decode(genes, template.preset)
+    if genome == "kappa":
+        return KAPPA.decode(genes, template.preset)
+    return Road.from_points(genes, template.preset, template.width)
+
+
+def _genes_of(genome: str, road: Road) -> Genes:
+    if genome == "ambiegen":
+        return AMBIEGEN.genes_of(road)
+    if genome == "kappa":
+        return KAPPA.genes_of(road)
+    return [list(point) for point in road.points]
+
+
+def _complexity(genome: str, genes: Genes, road: Road) -> tuple[float, float, float]:
+    if genome == "ambiegen":
+        turning = sum(a for m, _l, a in genes if m != 0)
+        straight = sum(length for m, length, _a in genes if m == 0)
+        return (len(genes), turning, straight)
+    if genome == "kappa":
+        return (len(genes), sum(abs(k) for k in genes), 0.0)
+    return (len(genes), float(road.features()["total_turning_deg"]), float(road.length))
+
+
+def simplifications(road: Road, genome: str, genes: Genes) -> list[tuple[str, Road, Genes]]:
+    """Every single simplification step of ``road`` that gives a valid, strictly simpler road,
+    in the order the minimiser tries them."""
+    steps = {"ambiegen": _ambiegen_steps, "kappa": _kappa_steps}.get(genome, _points_steps)
+    current = _complexity(genome, genes, road)
+    result = []
+    for name, candidate_genes in steps(genes):
+        try:
+            candidate = _decode(genome, candidate_genes, road)
+        except EnpsInputError:
+            continue
+        if not candidate.validity.valid:
+            continue
+        decoded_genes = _genes_of(genome, candidate)
+        if _complexity(genome, decoded_genes, candidate) >= current:
+            continue
+        result.append((name, candidate, decoded_genes))
+    return result
+
+
+def _genome_of(road: Road) -> tuple[str, Genes]:
+    if isinstance(road.genome, AmbieGenGenome):
+        return "ambiegen", AMBIEGEN.genes_of(road)
+    if isinstance(road.genome, KappaGenome):
+        return "kappa", KAPPA.genes_of(road)
+    return "points", [list(point) for point in road.points]
+
+
+def minimise(
+    road: Road, evaluator: Evaluator, *, seed: int = 0, batch: int = 8, max_steps: int = 10_000
+) -> Minimised:
+    """The simplest road reachable from failing ``road`` by single steps that keep it failing
+    the same way (same outcome and failure kind, same simulator ``seed``)."""
+    genome, genes = _genome_of(road)
+    if not road.validity.valid:
+        raise EnpsInputError(f"the road is invalid ({road.validity.reason}); nothing to minimise")
+    (episode,) = evaluator.run([road], [seed])
+    runs = 1
+    if episode.outcome not in ("FAIL", "ERROR"):
+        raise EnpsInputError(f"the road does not fail ({episode.outcome}: {episode.description})")
+    kind = (episode.outcome, failure_kind(episode.description))
+    before = describe_road(road, genome, genes)
+    trail: list[str] = []
+    current, current_genes = road, genes
+    for _ in range(max_steps):
+        candidates = simplifications(current, genome, current_genes)
+        found = None
+        for start in range(0, len(candidates), batch):
+            chunk = candidates[start : start + batch]
+            episodes = evaluator.run([c[1] for c in chunk], [seed] * len(chunk))
+            runs += len(chunk)
+            for (name, candidate, candidate_genes), result in zip(chunk, episodes, strict=True):
+                if (result.outcome, failure_kind(result.description)) == kind:
+                    found = (name, candidate, candidate_genes, result)
+                    break
+            if found:
+                break
+        if found is None:
+            break
+        name, current, current_genes, episode = found
+        trail.append(name)
+    return Minimised(
+        road=current,
+        genome=genome,
+        genes=current_genes,
+        episode=episode,
+        failure=f"{kind[0]}: {kind[1]}",
+        seed=seed,
+        runs=runs,
+        steps=len(trail),
+        before=before,
+        after=describe_road(current, genome, current_genes),
+        trail=trail,
+    )
+
+
+def counterexample_document(result: Minimised, source: str | None = None) -> dict[str, Any]:
+    """An SBST test document of the minimised road, with its genome and the report."""
+    from pytest_enps.roads.formats.sbst import sbst_document
+
+    document = sbst_document(
+        result.road, 1, result.episode.outcome, result.episode.description, result.road.features()
+    )
+    if result.genome != "points":
+        document["genome"] = {"type": result.genome, "genes": result.genes}
+    document["sim_seed"] = result.seed
+    document["minimised"] = {**result.report(), "source": source}
+    return document
+
+
+def minimise_failures(
+    out: Path,
+    records: Sequence[dict[str, Any]],
+    distinct: Sequence[int],
+    config: Any,
+    evaluator: Evaluator,
+) -> list[dict[str, Any]]:
+    """Minimise the ``config.minimise`` worst distinct failures of a campaign into
+    ``out/counterexamples/min.NNNN.json``."""
+    import json
+
+    from pytest_enps.search.outputs import test_path, write_json
+
+    by_id = {r["test_id"]: r for r in records}
+    chosen = sorted(distinct, key=lambda t: (-by_id[t]["badness"], t))[: config.minimise]
+    folder = out / "counterexamples"
+    folder.mkdir(exist_ok=True)
+    reports = []
+    for test_id in chosen:
+        document = json.loads(test_path(out, test_id).read_text(encoding="utf-8"))
+        road = road_of_document(document)
+        result = minimise(road, evaluator, seed=int(document.get("sim_seed", 0)))
+        write_json(
+            folder / f"min.{test_id:04d}.json",
+            counterexample_document(result, f"test.{test_id:04d}.json"),
+        )
+        reports.append({"test_id": test_id, **result.report()})
+    return reports
+
+
+def road_of_document(document: dict[str, Any], preset: Any = None) -> Road:
+    """The road of a test document: from its genome when it has one, else its points."""
+    from pytest_enps.roads import EPUCK
+
+    chosen = preset or EPUCK
+    genome = document.get("genome")
+    if isinstance(genome, dict) and genome.get("type") in ("ambiegen", "kappa"):
+        genes = genome.get("genes", genome.get("states", genome.get("kappas")))
+        if not isinstance(genes, list):
+            raise EnpsInputError("the document's genome has no gene list")
+        kind = AMBIEGEN if genome["type"] == "ambiegen" else KAPPA
+        return kind.decode(list(genes), chosen)
+    points = document.get("road_points")
+    if not isinstance(points, list):
+        raise EnpsInputError("the document has neither a genome nor road_points")
+    return Road.from_points(points, chosen)
