@@ -330,7 +330,7 @@ def _run_generation(
         document = dict(result.document)
         document["novelty"] = values[1]
         document["generation"] = state["generation"]
-        write_json(test_path(out, result.test_id), document)
+        write_json(test_path(out, result.test_id), document, indent=None)
     if config.algorithm == "nsga2":
         pool = population + children
         population = tools.selNSGA2(pool, min(config.population, len(pool)))

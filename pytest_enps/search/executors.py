@@ -93,7 +93,7 @@ class DaskExecutor:
     """
 
     def __init__(
-        self, address: str | None = None, workers: int | None = None, connect_timeout: float = 10
+        self, address: str | None = None, workers: int | None = None, connect_timeout: float = 3
     ) -> None:
         try:
             from distributed import Client, LocalCluster

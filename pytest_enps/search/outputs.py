@@ -56,8 +56,10 @@ def test_path(out: Path, test_id: int) -> Path:
     return out / f"test.{test_id:04d}.json"
 
 
-def write_json(path: Path, document: Any) -> None:
-    _atomic_write(path, (json.dumps(document, indent=2, allow_nan=False) + "\n").encode())
+def write_json(path: Path, document: Any, *, indent: int | None = 2) -> None:
+    """Write ``document`` as strict JSON (test files pass ``indent=None``: thousands of them)."""
+    text = json.dumps(document, indent=indent, allow_nan=False)
+    _atomic_write(path, (text + "\n").encode())
 
 
 def write_stats(out: Path, rows: Sequence[Mapping[str, Any]]) -> None:

@@ -1,0 +1,137 @@
+"""``enps search``: hunt failing roads for a ``.pep`` controller with NSGA-II or random search.
+
+Every argument is checked (population, model, binding, scheduler) before any work starts, and a
+bad one is a one-line error.  ``--workers N`` alone means a dask ``LocalCluster`` of N workers;
+``--backend process --workers N`` a process pool of N; the default is a process pool with one
+worker per core.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Any
+
+__all__ = ["register"]
+
+
+def register(subparsers: Any) -> None:
+    parser = subparsers.add_parser(
+        "search", help="search for roads the controller fails on (NSGA-II or random search)"
+    )
+    parser.add_argument("model", metavar="MODEL.pep")
+    parser.add_argument("--out", required=True, metavar="DIR", help="output directory")
+    parser.add_argument("--algorithm", choices=("nsga2", "random"), default="nsga2")
+    parser.add_argument("--population", type=int, default=100, help="a multiple of 4")
+    parser.add_argument(
+        "--generations", type=int, default=None, help="including generation 0 (default 75)"
+    )
+    parser.add_argument("--budget-evals", type=int, default=None, metavar="N")
+    parser.add_argument("--time-budget", type=float, default=None, metavar="S")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--genome", choices=("ambiegen", "kappa"), default="ambiegen")
+    parser.add_argument("--mutation-rate", type=float, default=0.4)
+    parser.add_argument("--crossover-rate", type=float, default=1.0)
+    parser.add_argument(
+        "--invalid",
+        choices=("repair", "dominate"),
+        default="repair",
+        help="repair invalid roads, or give them a dominated fitness without running them",
+    )
+    parser.add_argument(
+        "--minimise",
+        type=int,
+        default=3,
+        metavar="K",
+        help="minimise the K worst distinct failures",
+    )
+    parser.add_argument("--binding", metavar="B.toml")
+    parser.add_argument("--oob-tolerance", type=float, default=0.0, metavar="T")
+    parser.add_argument("--backend", choices=("serial", "process", "dask"), default=None)
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=int, default=None, metavar="N")
+    where.add_argument("--scheduler", metavar="ADDR", help="dask scheduler, e.g. tcp://host:8786")
+    parser.add_argument("--resume", action="store_true", help="continue from DIR/checkpoint.pkl")
+    parser.set_defaults(handler=run)
+
+
+def _backend(args: argparse.Namespace) -> str:
+    if args.scheduler:
+        return "dask"
+    if args.backend:
+        return str(args.backend)
+    return "dask" if args.workers else "process"
+
+
+def run(args: argparse.Namespace) -> int:
+    from pytest_enps.search import SearchConfig, SimEvaluator, make_executor, search
+
+    config = SearchConfig(
+        algorithm=args.algorithm,
+        population=args.population,
+        generations=args.generations,
+        budget_evals=args.budget_evals,
+        time_budget=args.time_budget,
+        seed=args.seed,
+        mutation_rate=args.mutation_rate,
+        crossover_rate=args.crossover_rate,
+        genome=args.genome,
+        repair=args.invalid == "repair",
+        minimise=args.minimise,
+    )
+    evaluator = SimEvaluator.for_model(args.model, args.binding, oob_tolerance=args.oob_tolerance)
+    executor = make_executor(_backend(args), args.workers, args.scheduler)
+    progress = _progress_bar(config)
+    try:
+        result = search(
+            config,
+            evaluator,
+            Path(args.out),
+            executor=executor,
+            resume=args.resume,
+            on_generation=progress,
+        )
+    finally:
+        executor.close()
+        if progress is not None:
+            progress.close()
+    summary = result.summary
+    print(
+        f"{summary['algorithm']} on {summary['evaluator']}: {summary['evaluations']} tests, "
+        f"{summary['failures']} failures ({summary['distinct_failures']} distinct), "
+        f"best badness {summary['best_badness']:.4f}, hypervolume "
+        f"{summary['final_hypervolume']:.4f}, {summary['timing']['elapsed_seconds']:.1f} s "
+        f"→ {result.out}"
+    )
+    return 0
+
+
+class _Progress:
+    """A tqdm bar on stderr, advanced once per generation; only on a terminal."""
+
+    def __init__(self, total: int | None) -> None:
+        from tqdm import tqdm
+
+        self._bar = tqdm(total=total, unit="test", file=sys.stderr, dynamic_ncols=True)
+        self._seen = 0
+
+    def __call__(self, state: dict[str, Any]) -> None:
+        done = len(state["records"])
+        if self._seen == 0 and done > 0 and state["generation"] > 1:
+            self._bar.update(0)
+        self._bar.update(done - self._seen)
+        self._seen = done
+        failures = sum(r["outcome"] == "FAIL" for r in state["records"])
+        self._bar.set_postfix(generation=state["generation"], failures=failures)
+
+    def close(self) -> None:
+        self._bar.close()
+
+
+def _progress_bar(config: Any) -> _Progress | None:
+    if not sys.stderr.isatty():
+        return None
+    limit = config.generation_limit
+    total = config.budget_evals or (config.population * limit if limit else None)
+    return _Progress(total)
