@@ -1,0 +1,144 @@
+from __future__ import annotations
+
+import csv
+import json
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from pytest_enps.errors import EnpsInputError
+from pytest_enps.search import SearchConfig, SyntheticEvaluator, search
+from pytest_enps.search.outputs import STATS_COLUMNS
+
+
+def _tests(out: Path) -> dict[str, Any]:
+    return {p.name: json.loads(p.read_text()) for p in sorted(out.glob("test.*.json"))}
+
+
+def _result(out: Path) -> tuple[dict[str, Any], dict[str, Any]]:
+    summary = json.loads((out / "summary.json").read_text())
+    summary.pop("timing")
+    return summary, _tests(out)
+
+
+def test_outputs(tmp_path: Path, small: SearchConfig, synthetic: SyntheticEvaluator) -> None:
+    result = search(small, synthetic, tmp_path)
+    summary = result.summary
+    assert summary["evaluations"] == len(list(tmp_path.glob("test.*.json")))
+    assert summary["evaluations"] <= 12 * 4
+    assert summary["failures"] > 0
+    assert 0 < summary["distinct_failures"] <= summary["failures"]
+    assert len(summary["hypervolume"]) == 4
+    assert summary["hypervolume"] == sorted(summary["hypervolume"])  # cumulative front
+    assert summary["pareto_front"]
+    assert summary["evaluations_to_first_failure"] >= 1
+    rows = list(csv.DictReader((tmp_path / "generation_stats.csv").open()))
+    assert [int(r["generation"]) for r in rows] == [0, 1, 2, 3]
+    assert list(rows[0])[1:] == list(STATS_COLUMNS)
+    assert int(rows[-1]["test_generated"]) == summary["evaluations"]
+    test = json.loads((tmp_path / "test.0001.json").read_text())
+    for key in ("is_valid", "road_points", "interpolated_points", "id", "test_outcome",
+                "description", "features", "genome", "badness", "novelty", "sim_seed"):  # fmt: skip
+        assert key in test
+    assert test["id"] == 1
+    assert test["test_outcome"] in ("PASS", "FAIL")
+
+
+def test_same_seed_same_campaign(tmp_path: Path, small: SearchConfig, synthetic) -> None:  # type: ignore[no-untyped-def]
+    search(small, synthetic, tmp_path / "a")
+    search(small, synthetic, tmp_path / "b")
+    search(replace(small, seed=4), synthetic, tmp_path / "c")
+    assert _result(tmp_path / "a") == _result(tmp_path / "b")
+    assert _result(tmp_path / "a") != _result(tmp_path / "c")
+
+
+class _KilledError(Exception):
+    pass
+
+
+def test_resume_ends_like_an_uninterrupted_run(tmp_path: Path, synthetic) -> None:  # type: ignore[no-untyped-def]
+    config = SearchConfig(population=8, generations=6, seed=11, minimise=1)
+    search(config, synthetic, tmp_path / "whole")
+
+    def kill_after_two(state: dict[str, Any]) -> None:
+        if state["generation"] == 2:
+            raise _KilledError
+
+    with pytest.raises(_KilledError):
+        search(config, synthetic, tmp_path / "killed", on_generation=kill_after_two)
+    assert not (tmp_path / "killed" / "summary.json").exists()
+    resumed = search(config, synthetic, tmp_path / "killed", resume=True)
+    assert resumed.summary["generations"] == 6
+    assert _result(tmp_path / "whole") == _result(tmp_path / "killed")
+
+
+def test_resume_refuses_other_settings(tmp_path: Path, small: SearchConfig, synthetic) -> None:  # type: ignore[no-untyped-def]
+    search(replace(small, generations=1), synthetic, tmp_path)
+    with pytest.raises(EnpsInputError, match="other settings"):
+        search(replace(small, seed=99), synthetic, tmp_path, resume=True)
+
+
+def test_evaluation_budget_is_exact(tmp_path: Path, synthetic) -> None:  # type: ignore[no-untyped-def]
+    config = SearchConfig(population=8, budget_evals=21, seed=2)
+    summary = search(config, synthetic, tmp_path).summary
+    assert summary["evaluations"] == 21
+    assert sorted(p.name for p in tmp_path.glob("test.*.json"))[-1] == "test.0021.json"
+
+
+def test_time_budget_stops(tmp_path: Path) -> None:
+    slow = SyntheticEvaluator(threshold_deg=70.0, delay=0.01)
+    config = SearchConfig(population=8, time_budget=0.2, seed=2)
+    summary = search(config, slow, tmp_path).summary
+    assert 1 <= summary["generations"] < 10
+
+
+def test_random_search_baseline(tmp_path: Path, small: SearchConfig, synthetic) -> None:  # type: ignore[no-untyped-def]
+    summary = search(replace(small, algorithm="random"), synthetic, tmp_path).summary
+    assert summary["algorithm"] == "random"
+    assert summary["evaluations"] == 12 * 4  # fresh genomes every generation
+
+
+class _Recording(SyntheticEvaluator):
+    runs: list[int]
+
+    def run(self, roads, seeds):  # type: ignore[no-untyped-def]
+        assert all(road.validity.valid for road in roads)
+        object.__getattribute__(self, "runs").append(len(roads))
+        return super().run(roads, seeds)
+
+
+def test_invalid_roads_never_run_and_are_counted(tmp_path: Path) -> None:
+    evaluator = _Recording(threshold_deg=70.0)
+    object.__setattr__(evaluator, "runs", [])
+    config = SearchConfig(population=12, generations=3, seed=5, repair=False)
+    summary = search(config, evaluator, tmp_path).summary
+    assert summary["invalid"] > 0
+    assert sum(evaluator.runs) == summary["valid"] == summary["evaluations"] - summary["invalid"]
+    invalid = [t for t in _tests(tmp_path).values() if t["test_outcome"] == "INVALID"]
+    assert len(invalid) == summary["invalid"]
+    assert all(t["badness"] == -1.0 and t["novelty"] == 0.0 for t in invalid)
+
+
+def test_repair_turns_invalid_roads_into_valid_ones(tmp_path: Path, small, synthetic) -> None:  # type: ignore[no-untyped-def]
+    summary = search(small, synthetic, tmp_path).summary
+    assert summary["invalid"] == 0
+    assert summary["repaired"] > 0
+
+
+def test_kappa_genome_plugs_in(tmp_path: Path, synthetic) -> None:  # type: ignore[no-untyped-def]
+    config = SearchConfig(population=8, generations=2, genome="kappa", seed=1)
+    summary = search(config, synthetic, tmp_path).summary
+    assert summary["evaluations"] > 8
+    assert json.loads((tmp_path / "test.0001.json").read_text())["genome"]["type"] == "kappa"
+
+
+def test_nsga2_beats_random_on_the_synthetic_controller(tmp_path: Path) -> None:
+    # Nothing fails: the search must climb towards the sharpest turns, random search only samples.
+    hard = SyntheticEvaluator(threshold_deg=88.0, window=0.3)
+    scores = {}
+    for algorithm in ("nsga2", "random"):
+        config = SearchConfig(algorithm=algorithm, population=16, generations=8, seed=0)
+        scores[algorithm] = search(config, hard, tmp_path / algorithm).summary["best_badness"]
+    assert scores["nsga2"] > scores["random"]
