@@ -2,9 +2,12 @@
 indicators reported per generation (Pareto front, 2-D hypervolume).
 
 Both objectives are maximised.  *Badness* ranks runs on one continuous scale: a passing run
-scores how little clearance it kept (``[0, 1)``), a failing run scores ``1`` plus the OOB
-fraction it reached, with earlier failures (less progress) a hair worse, so the search is pulled
-towards failing and, among failures, towards the worst.  *Novelty* is the mean distance of a
+scores how little clearance it kept (``[0, 1)``), a failing run scores ``1`` plus the mean of the
+OOB fraction it reached and the fraction of the road it did not reach, so the search is pulled
+towards failing and, among failures, towards the worst and earliest.  Lost progress is weighted
+equally rather than used as a tie-break only: with the project's default oracle (tolerance 0, the
+episode ends at the first touch of a border) the OOB fraction at the end is always tiny, and a
+tie-break of weight 1e-3 would leave failing runs almost indistinguishable.  *Novelty* is the mean distance of a
 road's heading profile to its nearest neighbours in the archive of every road run so far
 (AmbieGen uses 5 neighbours, sbst.md §4.1).
 """
@@ -44,8 +47,6 @@ _PROFILE_MAPS = 2.0
 NEIGHBOURS = 5
 #: Failures closer than this (mean heading difference / π) are the same failure.
 DISTINCT_DISTANCE = 0.1
-#: Weight of lost progress among failing runs: breaks ties without outranking the OOB fraction.
-_PROGRESS_TIE = 1e-3
 #: The fitness of an invalid road that was not repaired: dominated by every road that ran.
 INVALID_FITNESS = (-1.0, 0.0)
 
@@ -54,7 +55,7 @@ def badness(
     outcome: str, progress: float, max_oob: float, min_clearance: float, free_clearance: float
 ) -> float:
     """How bad a run was: ``[0, 1)`` for a pass (1 − kept clearance / free clearance),
-    ``[1, 2]`` for a failure (1 + OOB fraction reached, less progress breaking ties), ``1`` for
+    ``[1, 2]`` for a failure (1 + mean of OOB fraction reached and progress lost), ``1`` for
     an ERROR (the controller could not finish) and ``−1`` for an INVALID road (never ran)."""
     if outcome == "INVALID":
         return INVALID_FITNESS[0]
@@ -63,7 +64,7 @@ def badness(
     if outcome == "FAIL":
         oob = min(max(max_oob, 0.0), 1.0)
         lost = 1.0 - min(max(progress, 0.0), 1.0)
-        return float(1.0 + oob * (1.0 - _PROGRESS_TIE) + _PROGRESS_TIE * lost)
+        return float(1.0 + (oob + lost) / 2)
     if free_clearance <= 0:
         return 0.0
     return float(min(max(1.0 - min_clearance / free_clearance, 0.0), 1.0 - 1e-9))

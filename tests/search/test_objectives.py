@@ -22,7 +22,8 @@ def test_badness_orders_runs_pass_below_fail_and_by_clearance() -> None:
     early = badness("FAIL", 0.1, 0.2, -0.01, 0.06)
     late = badness("FAIL", 0.9, 0.2, -0.01, 0.06)
     deep = badness("FAIL", 0.9, 0.6, -0.01, 0.06)
-    assert 0 <= safe < close < 1 <= late < early < deep <= 2
+    assert 0 <= safe < close < 1 <= late < deep <= 2
+    assert late < early <= 2
     assert badness("INVALID", 0, 0, 0, 0) < 0
 
 

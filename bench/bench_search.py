@@ -1,0 +1,159 @@
+"""Search benchmarks and experiments (issue 5's targets), reproducible from one command each.
+
+    python bench/bench_search.py paper   [--repeats 3]            # 100 × 75 NSGA-II on m2.pep
+    python bench/bench_search.py scaling [--repeats 3]            # LocalCluster: 1 vs 2 workers
+    python bench/bench_search.py compare [--seeds 5]              # NSGA-II vs random, M1 and M2
+    python bench/bench_search.py                                  # all three, small sizes
+
+Sizes are options (``--population``, ``--generations``); every campaign is seeded, so re-running
+a command repeats the same campaigns and only the wall times move.  Times are medians of
+``--repeats`` runs; on a shared or loaded machine they say so only if you note it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+from _util import ROOT
+
+from pytest_enps.search import SearchConfig, SimEvaluator, make_executor, search
+
+MODELS = ROOT / "models"
+
+
+def _campaign(
+    model: str, config: SearchConfig, backend: str, workers: int | None
+) -> tuple[float, dict[str, Any]]:
+    evaluator = SimEvaluator.for_model(MODELS / model)
+    executor = make_executor(backend, workers)
+    try:
+        with tempfile.TemporaryDirectory() as out:
+            start = time.perf_counter()
+            summary = search(config, evaluator, out, executor=executor).summary
+            return time.perf_counter() - start, summary
+    finally:
+        executor.close()
+
+
+def paper(args: argparse.Namespace) -> dict[str, Any]:
+    """The paper's configuration on M2 with the default backend (process pool, 1 per core)."""
+    config = SearchConfig(population=args.population, generations=args.generations, seed=0)
+    times = []
+    for repeat in range(args.repeats):
+        seconds, summary = _campaign("m2.pep", config, "process", None)
+        times.append(seconds)
+        print(f"  paper run {repeat + 1}: {seconds:.1f} s, {summary['evaluations']} episodes")
+    result = {
+        "population": args.population,
+        "generations": args.generations,
+        "episodes": summary["evaluations"],
+        "median_seconds": statistics.median(times),
+        "runs_seconds": times,
+    }
+    print(f"paper configuration: median {result['median_seconds']:.1f} s over {args.repeats}")
+    return result
+
+
+def scaling(args: argparse.Namespace) -> dict[str, Any]:
+    """Same campaign on a LocalCluster of 1 and of 2 workers (batches = workers)."""
+    config = SearchConfig(population=args.population, generations=args.generations, seed=0)
+    medians = {}
+    for workers in (1, 2):
+        times = [_campaign("m2.pep", config, "dask", workers)[0] for _ in range(args.repeats)]
+        medians[workers] = statistics.median(times)
+        print(f"  LocalCluster {workers} worker(s): median {medians[workers]:.1f} s {times}")
+    speedup = medians[1] / medians[2]
+    print(f"LocalCluster speed-up 2 vs 1 workers: {speedup:.2f}×")
+    return {"population": args.population, "generations": args.generations,
+            "median_seconds": medians, "speedup": speedup}  # fmt: skip
+
+
+def compare(args: argparse.Namespace) -> dict[str, Any]:
+    """NSGA-II vs random search at equal budget, per model, over ``--seeds`` seeds."""
+    rows: dict[str, Any] = {}
+    for model in ("m1.pep", "m2.pep"):
+        for algorithm in ("nsga2", "random"):
+            per_seed = []
+            for seed in range(args.seeds):
+                config = SearchConfig(
+                    algorithm=algorithm, population=args.population,
+                    generations=args.generations, seed=seed,
+                )  # fmt: skip
+                seconds, s = _campaign(model, config, "process", None)
+                per_seed.append({
+                    "seed": seed, "failures": s["failures"],
+                    "distinct_failures": s["distinct_failures"], "best_badness": s["best_badness"],
+                    "final_hypervolume": s["final_hypervolume"],
+                    "evaluations_to_first_failure": s["evaluations_to_first_failure"],
+                    "time_to_first_failure": s["timing"]["time_to_first_failure_seconds"],
+                    "seconds": seconds,
+                })  # fmt: skip
+            rows[f"{model} {algorithm}"] = per_seed
+            print(f"  {model} {algorithm}: " + _line(per_seed), flush=True)
+    print(_table(rows))
+    return rows
+
+
+def _mean(values: list[Any]) -> float | None:
+    present = [v for v in values if v is not None]
+    return statistics.mean(present) if present else None
+
+
+def _line(per_seed: list[dict[str, Any]]) -> str:
+    keys = ("failures", "distinct_failures", "best_badness", "final_hypervolume")
+    return ", ".join(f"{k} {_mean([r[k] for r in per_seed]):.4g}" for k in keys)
+
+
+def _table(rows: dict[str, Any]) -> str:
+    head = ("| model, algorithm | failures | distinct | best badness | final HV | "
+            "evals to 1st failure | s to 1st failure |\n| --- | --- | --- | --- | --- | --- | --- |")  # fmt: skip
+    lines = [head]
+    for name, per_seed in rows.items():
+        cells = []
+        for key in ("failures", "distinct_failures", "best_badness", "final_hypervolume",
+                    "evaluations_to_first_failure", "time_to_first_failure"):  # fmt: skip
+            mean = _mean([r[key] for r in per_seed])
+            cells.append("–" if mean is None else f"{mean:.4g}")
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("what", nargs="?", choices=("paper", "scaling", "compare", "all"),
+                        default="all")  # fmt: skip
+    parser.add_argument("--repeats", type=int, default=None)
+    parser.add_argument("--seeds", type=int, default=5)
+    parser.add_argument("--population", type=int, default=None)
+    parser.add_argument("--generations", type=int, default=None)
+    parser.add_argument("--json", metavar="OUT.json", help="also write the results here")
+    args = parser.parse_args()
+    results: dict[str, Any] = {}
+    sizes = {"paper": (100, 75, 3), "scaling": (40, 5, 3), "compare": (20, 10, 1)}
+    quick = {"paper": (20, 5, 1), "scaling": (20, 3, 1), "compare": (12, 4, 1)}
+    for what in ("paper", "scaling", "compare"):
+        if args.what not in (what, "all"):
+            continue
+        population, generations, repeats = (quick if args.what == "all" else sizes)[what]
+        ns = argparse.Namespace(**vars(args))
+        ns.population = args.population or population
+        ns.generations = args.generations or generations
+        ns.repeats = args.repeats or repeats
+        if args.what == "all":
+            ns.seeds = min(args.seeds, 2)
+        print(f"== {what}: population {ns.population} × {ns.generations} generations", flush=True)
+        results[what] = {"function": globals()[what](ns)}
+    if args.json:
+        Path(args.json).write_text(json.dumps(results, indent=2) + "\n", encoding="utf-8")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
