@@ -274,21 +274,22 @@ def _document(
         features.update(
             MEAN_LP=episode.mean_lateral, MAX_LP=episode.max_lateral, STD_SA=episode.std_steering
         )
-    document = sbst_document(road, test_id, outcome, description, features)
+    document = sbst_document(road, test_id, outcome, description, _finite(features))
     document["genome"] = {"type": kind, "genes": genes}
     document["badness"] = score
     document["sim_seed"] = seed
     if episode is not None:
-        document["execution_summary"] = {
-            "progress": episode.progress,
-            "max_oob": episode.max_oob,
-            "min_clearance": episode.min_clearance,
-            "max_lateral": episode.max_lateral,
-            "steps": episode.steps,
-            "sim_time": episode.sim_time,
-        }
-    finite: dict[str, Any] = _finite(document)
-    return finite
+        document["execution_summary"] = _finite(
+            {
+                "progress": episode.progress,
+                "max_oob": episode.max_oob,
+                "min_clearance": episode.min_clearance,
+                "max_lateral": episode.max_lateral,
+                "steps": episode.steps,
+                "sim_time": episode.sim_time,
+            }
+        )
+    return document
 
 
 def _finite(value: Any) -> Any:
