@@ -41,11 +41,9 @@ FloatArray = NDArray[np.float64]
 
 #: Points of the heading profile (cumulative turning sampled at equal arc lengths).
 DESCRIPTOR_POINTS = 48
-#: The profile covers this many map sizes of road; a road's heading is held after its end.
-_PROFILE_MAPS = 2.0
 #: Nearest neighbours novelty averages over (AmbieGen: the first 5 of the population).
 NEIGHBOURS = 5
-#: Failures closer than this (mean heading difference / π) are the same failure.
+#: Failures closer than this (mean wrapped heading difference / π) are the same failure.
 DISTINCT_DISTANCE = 0.1
 #: The fitness of an invalid road that was not repaired: dominated by every road that ran.
 INVALID_FITNESS = (-1.0, 0.0)
@@ -79,10 +77,11 @@ def failure_kind(description: str) -> str:
 
 def descriptor(road: Road) -> tuple[float, ...]:
     """The road's heading profile: turning since the start (÷ π) at :data:`DESCRIPTOR_POINTS`
-    equal arc lengths over two map sizes, held constant after the road ends.
+    equal fractions of its own length.
 
     Relative headings make the profile independent of where and which way the road starts;
-    a fixed arc-length grid keeps long and short roads comparable.
+    sampling the road's own length compares shapes (a fixed metre grid padded past the end of
+    short roads would make the final heading dominate every distance).
     """
     points = np.asarray(road.unit_spine_points, dtype=np.float64)
     if len(points) < 2:
@@ -96,14 +95,25 @@ def descriptor(road: Road) -> tuple[float, ...]:
     heading = np.unwrap(np.arctan2(step[:, 1], step[:, 0]))
     heading = heading - heading[0]
     arc = np.concatenate([[0.0], np.cumsum(lengths)[:-1]]) + lengths / 2
-    grid = np.linspace(0.0, _PROFILE_MAPS * road.preset.map_size, DESCRIPTOR_POINTS)
+    grid = np.linspace(0.0, float(np.sum(lengths)), DESCRIPTOR_POINTS)
     profile = np.interp(grid, arc, heading) / math.pi
     return tuple(float(value) for value in np.round(profile, 9))
 
 
+def _angle_gap(difference: FloatArray) -> FloatArray:
+    """|difference| of headings in units of π, wrapped to [0, 1] (a heading 2π further on points
+    the same way)."""
+    gap: FloatArray = np.abs(np.mod(difference + 1.0, 2.0) - 1.0)
+    return gap
+
+
 def descriptor_distance(a: Sequence[float], b: Sequence[float]) -> float:
-    """Mean absolute difference of two heading profiles (in units of π)."""
-    return float(np.mean(np.abs(np.asarray(a) - np.asarray(b))))
+    """Mean wrapped heading difference of two profiles, in [0, 1] (1: opposite everywhere).
+
+    Wrapping keeps spirals from being infinitely novel: distances are bounded, so one odd road
+    cannot dominate the novelty objective or the hypervolume.
+    """
+    return float(np.mean(_angle_gap(np.asarray(a) - np.asarray(b))))
 
 
 @dataclass
@@ -120,7 +130,7 @@ class Archive:
             return []
         new = np.asarray(batch, dtype=np.float64)
         pool = np.asarray(list(self.descriptors) + [tuple(b) for b in batch], dtype=np.float64)
-        distances = np.abs(new[:, None, :] - pool[None, :, :]).mean(axis=2)
+        distances = _angle_gap(new[:, None, :] - pool[None, :, :]).mean(axis=2)
         offset = len(self.descriptors)
         for index in range(len(new)):
             distances[index, offset + index] = np.inf  # not its own neighbour
