@@ -112,8 +112,10 @@ def _line(per_seed: list[dict[str, Any]]) -> str:
 
 
 def _table(rows: dict[str, Any]) -> str:
-    head = ("| model, algorithm | failures | distinct | best badness | final HV | "
-            "evals to 1st failure | s to 1st failure |\n| --- | --- | --- | --- | --- | --- | --- |")  # fmt: skip
+    head = (
+        "| model, algorithm | failures | distinct | best badness | final HV | "
+        "evals to 1st failure | s to 1st failure |\n" + "| --- " * 7 + "|"
+    )
     lines = [head]
     for name, per_seed in rows.items():
         cells = []

@@ -7,9 +7,10 @@ OOB fraction it reached and the fraction of the road it did not reach, so the se
 towards failing and, among failures, towards the worst and earliest.  Lost progress is weighted
 equally rather than used as a tie-break only: with the project's default oracle (tolerance 0, the
 episode ends at the first touch of a border) the OOB fraction at the end is always tiny, and a
-tie-break of weight 1e-3 would leave failing runs almost indistinguishable.  *Novelty* is the mean distance of a
-road's heading profile to its nearest neighbours in the archive of every road run so far
-(AmbieGen uses 5 neighbours, sbst.md §4.1).
+tie-break of weight 1e-3 would leave failing runs almost indistinguishable.
+
+*Novelty* is the mean distance of a road's heading profile to its nearest neighbours in the
+archive of every road run so far (AmbieGen uses 5 neighbours, sbst.md §4.1).
 """
 
 from __future__ import annotations
