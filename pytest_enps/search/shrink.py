@@ -83,13 +83,18 @@ def describe_road(road: Road, genome: str, genes: Genes) -> dict[str, float]:
     }
 
 
+def _removals(items: Genes, keep: int, what: str) -> Iterator[tuple[str, Genes]]:
+    """Trim the end, trim the start, then drop each interior item, never below ``keep``."""
+    n = len(items)
+    if n > keep:
+        yield "trim end", items[:-1]
+        yield "trim start", items[1:]
+        for i in range(1, n - 1):
+            yield f"drop {what} {i}", items[:i] + items[i + 1 :]
+
+
 def _ambiegen_steps(genes: Genes) -> Iterator[tuple[str, Genes]]:
-    n = len(genes)
-    if n > 1:
-        yield "trim end", genes[:-1]
-        yield "trim start", genes[1:]
-    for i in range(1, n - 1):
-        yield f"drop segment {i}", genes[:i] + genes[i + 1 :]
+    yield from _removals(genes, 1, "segment")
     for i, (move, length, angle) in enumerate(genes):
 
         def at(state: list[float], i: int = i) -> Genes:
@@ -123,11 +128,7 @@ def _kappa_steps(genes: Genes) -> Iterator[tuple[str, Genes]]:
 
 def _points_steps(points: Genes) -> Iterator[tuple[str, Genes]]:
     n = len(points)
-    if n > 2:
-        yield "trim end", points[:-1]
-        yield "trim start", points[1:]
-    for i in range(1, n - 1):
-        yield f"drop point {i}", points[:i] + points[i + 1 :]
+    yield from _removals(points, 2, "point")
     for i in range(1, n - 1):
         (ax, ay), (bx, by) = points[i - 1], points[i + 1]
         mid = [(ax + bx) / 2, (ay + by) / 2]
