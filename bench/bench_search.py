@@ -3,6 +3,7 @@
     python bench/bench_search.py paper   [--repeats 3]            # 100 × 75 NSGA-II on m2.pep
     python bench/bench_search.py scaling [--repeats 3]            # LocalCluster: 1 vs 2 workers
     python bench/bench_search.py compare [--seeds 5]              # NSGA-II vs random, M1 and M2
+    python bench/bench_search.py compare --synthetic              # same, synthetic controllers
     python bench/bench_search.py                                  # all three, small sizes
 
 Sizes are options (``--population``, ``--generations``); every campaign is seeded, so re-running
@@ -23,15 +24,31 @@ from typing import Any
 
 from _util import ROOT
 
-from pytest_enps.search import SearchConfig, SimEvaluator, make_executor, search
+from pytest_enps.search import (
+    Evaluator,
+    SearchConfig,
+    SimEvaluator,
+    SyntheticEvaluator,
+    make_executor,
+    search,
+)
 
 MODELS = ROOT / "models"
+
+
+#: Stand-ins with a slope to climb (fail on turn clusters), for ``compare --synthetic``.
+SYNTHETIC = {
+    "synthetic-70deg": SyntheticEvaluator(threshold_deg=70.0, window=0.3),
+    "synthetic-88deg": SyntheticEvaluator(threshold_deg=88.0, window=0.3),
+}
 
 
 def _campaign(
     model: str, config: SearchConfig, backend: str, workers: int | None
 ) -> tuple[float, dict[str, Any]]:
-    evaluator = SimEvaluator.for_model(MODELS / model)
+    evaluator: Evaluator = (
+        SYNTHETIC[model] if model in SYNTHETIC else SimEvaluator.for_model(MODELS / model)
+    )
     executor = make_executor(backend, workers)
     try:
         with tempfile.TemporaryDirectory() as out:
@@ -78,7 +95,8 @@ def scaling(args: argparse.Namespace) -> dict[str, Any]:
 def compare(args: argparse.Namespace) -> dict[str, Any]:
     """NSGA-II vs random search at equal budget, per model, over ``--seeds`` seeds."""
     rows: dict[str, Any] = {}
-    for model in ("m1.pep", "m2.pep"):
+    models = tuple(SYNTHETIC) if args.synthetic else ("m1.pep", "m2.pep")
+    for model in models:
         for algorithm in ("nsga2", "random"):
             per_seed = []
             for seed in range(args.seeds):
@@ -98,6 +116,17 @@ def compare(args: argparse.Namespace) -> dict[str, Any]:
             rows[f"{model} {algorithm}"] = per_seed
             print(f"  {model} {algorithm}: " + _line(per_seed), flush=True)
     print(_table(rows))
+    for model in models:
+        nsga2, rand = rows[f"{model} nsga2"], rows[f"{model} random"]
+        wins = {
+            key: sum(a[key] > b[key] for a, b in zip(nsga2, rand, strict=True))
+            for key in ("best_badness", "final_hypervolume")
+        }
+        n = len(nsga2)
+        print(
+            f"{model}: NSGA-II strictly better on best badness {wins['best_badness']}/{n} seeds, "
+            f"on final hypervolume {wins['final_hypervolume']}/{n}"
+        )
     return rows
 
 
@@ -135,6 +164,7 @@ def main() -> int:
     parser.add_argument("--seeds", type=int, default=5)
     parser.add_argument("--population", type=int, default=None)
     parser.add_argument("--generations", type=int, default=None)
+    parser.add_argument("--synthetic", action="store_true", help="compare: synthetic controllers")
     parser.add_argument("--json", metavar="OUT.json", help="also write the results here")
     args = parser.parse_args()
     results: dict[str, Any] = {}
