@@ -76,9 +76,7 @@ def ambiegen_genomes(
     states = ambiegen_states(
         min_length=min_length, max_length=max_length, min_angle=min_angle, max_angle=max_angle
     )
-    return st.lists(states, min_size=min_segments, max_size=max_segments).map(
-        lambda genes: AmbieGenGenome(tuple(genes))
-    )
+    return st.lists(states, min_size=min_segments, max_size=max_segments).map(AmbieGenGenome.of)
 
 
 def roads(
@@ -124,11 +122,11 @@ def kappa_genomes(
     """Frenetic-style κ genomes: ``min_size…max_size`` curvatures (1/unit) ``step`` units apart,
     ``|κ| ≤ kappa_bound`` and ``|κᵢ − κᵢ₋₁| ≤ local_bound`` by construction.
 
-    Each κ is a change from the previous one, a whole number of ``kappa_bound / 25`` steps drawn
-    symmetrically around 0 and clipped to the global bound, so examples shrink by deleting nodes
-    first and then towards constant curvature, then towards a straight road (all κ = 0).  The
-    default global bound is a little under Frenetic's 0.07, which would allow radii under the
-    competition's 14.33-unit limit.
+    Each κ is a change from the previous one (the first from 0), a whole number of
+    ``kappa_bound / 25`` steps drawn symmetrically around 0 and clipped to the global bound, so
+    examples shrink by deleting nodes first, then by zeroing changes, earliest first: towards a
+    straight road (all κ = 0).  The default global bound is a little under Frenetic's 0.07, which
+    would allow radii under the competition's 14.33-unit limit.
     """
     _check_range("size", min_size, max_size, floor=1)
     if not (kappa_bound > 0 and local_bound > 0 and step > 0):
@@ -158,8 +156,7 @@ def kappa_roads(
     """Valid roads of ``preset`` decoded from :func:`kappa_genomes`, truncated to their longest
     valid prefix (a straight of the minimum length when none is valid).
 
-    Examples shrink like :func:`kappa_genomes`: fewer nodes, then constant curvature, then a
-    straight road.
+    Examples shrink like :func:`kappa_genomes`: fewer nodes first, then towards a straight road.
     """
     genomes = kappa_genomes(
         min_size=min_size, max_size=max_size, kappa_bound=kappa_bound, local_bound=local_bound
