@@ -56,7 +56,7 @@ class Limits:
     min_time_limit: float = 60.0
     noise: bool = True
     record_variables: bool = False
-    window: int = 3  # spine segments searched either side of the last one, per step
+    window: int | None = None  # spine segments searched either side; None: the world's
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.oob_tolerance < 1.0:
@@ -66,8 +66,8 @@ class Limits:
         return max(self.min_time_limit, self.seconds_per_metre * length)
 
 
-def noise_block(rng: np.random.Generator | None) -> np.ndarray | None:
-    return None if rng is None else rng.standard_normal((NOISE_BLOCK, 8))
+def noise_block(rng: np.random.Generator | None, sensors: int = 8) -> np.ndarray | None:
+    return None if rng is None else rng.standard_normal((NOISE_BLOCK, sensors))
 
 
 def start_segment(spine: Spine, x: float, y: float) -> int:
@@ -170,21 +170,23 @@ def drive(
 
     x, y, c, s = world.start_pose()
     seg = start_segment(spine, x, y)
-    seg, prog, lat = track(spine, seg, x, y, limits.window)
+    window = limits.window or world.track_window
+    seg, prog, lat = track(spine, seg, x, y, window)
     idx = world.candidates(x, y)
+    seen = world.surroundings(x, y, idx)[1] if len(idx) else idx
     trace = [(x, y, c, s, lat, 0.0)]
-    readings_log: list[np.ndarray] = []
+    readings_log: list[list[float]] = []
     wheels_log: list[tuple[float, float]] = []
     variables_log: list[list[float]] = []
     min_clear = half_width - abs(lat) - r
     best, best_step = prog, 0
     outcome, description = "FAIL", ""
-    noise = noise_block(rng)
+    noise = _rows(noise_block(rng, len(robot.sensors)))
     k = 0
     while True:
         row = None if noise is None else noise[k % NOISE_BLOCK]
-        readings = world.sense(x, y, c, s, row, idx)
-        values = binding.convert(readings).tolist()
+        readings = world.sense_one(x, y, c, s, row, seen)
+        values = binding.convert_one(readings)
         if fast:
             for slot, value in zip(in_slots, values, strict=True):
                 raw[slot] = value
@@ -210,14 +212,20 @@ def drive(
         right = min(max(float(right), -vmax), vmax)
         wheels_log.append((left, right))
         x, y, c, s = arc_step(x, y, c, s, left, right, dt, robot)
-        seg, prog, lat = track(spine, seg, x, y, limits.window)
+        seg, prog, lat = track(spine, seg, x, y, window)
         idx = world.candidates(x, y)
         # Exact distance to the borders near the robot; far from them, the spine offset suffices.
-        near = len(idx) > 0
-        clearance = world.border_distance(x, y, idx) - r if near else half_width - abs(lat) - r
+        if len(idx):
+            border, seen = world.surroundings(x, y, idx)
+            clearance = border - r
+        else:
+            clearance, seen = half_width - abs(lat) - r, idx
         frac = 0.0
         if clearance < 0.0:
-            frac = max(world.oob_fraction(x, y), 1e-12)
+            # Touching a border (exact distance) counts even if the polygonised disc does not
+            # show it; far from every border the spine offset only says where to look.
+            frac = world.oob_fraction(x, y)
+            frac = max(frac, 1e-12) if len(idx) else frac
         trace.append((x, y, c, s, lat, frac))
         min_clear = min(min_clear, clearance)
         if frac > tolerance:
@@ -240,12 +248,16 @@ def drive(
             description = f"timeout at {_percent(prog, length)} after {k * dt:g} s"
             break
         if noise is not None and k % NOISE_BLOCK == 0:
-            noise = noise_block(rng)
+            noise = _rows(noise_block(rng, len(robot.sensors)))
 
     return finish_run(
         world, np.array(trace, dtype=np.float64), readings_log, wheels_log, outcome, description,
         prog, min_clear, seed, names, variables_log if limits.record_variables else None,
     )  # fmt: skip
+
+
+def _rows(block: np.ndarray | None) -> list[list[float]] | None:
+    return None if block is None else block.tolist()
 
 
 def _finite(value: float) -> bool:
@@ -255,7 +267,7 @@ def _finite(value: float) -> bool:
 def finish_run(
     world: World,
     table: np.ndarray,
-    readings: list[np.ndarray] | np.ndarray,
+    readings: list[list[float]] | np.ndarray,
     wheels: list[tuple[float, float]] | np.ndarray,
     outcome: str,
     description: str,
@@ -288,7 +300,7 @@ def finish_run(
         gps=np.column_stack([x + robot.gps_offset * c, y + robot.gps_offset * s]),
         lateral=lat.copy(),
         oob=oob.copy(),
-        sensors=np.array(readings, dtype=np.float64).reshape(-1, 8),
+        sensors=np.array(readings, dtype=np.float64).reshape(-1, len(robot.sensors)),
         wheels=np.array(wheels, dtype=np.float64).reshape(-1, 2),
         variables=None if variables is None else _variables(names, variables),
     )

@@ -2,9 +2,11 @@
 
 Physics lives in a pymunk ``Space``: the robot is a kinematic circle (Webots' kinematic mode),
 the road borders are sensor segments (IR-visible, passable, as the paper's borders with bounding
-objects off) and obstacles are static boxes the robot collides with.  IR rays are cast with
-vectorised numpy against the same segments through a cell-grid prefilter; one pymunk segment
-query per ray in Python is several times slower (see ``bench/bench_sim.py``).
+objects off) and obstacles are static boxes the robot collides with (pymunk shape queries).
+IR rays are cast with numpy against the same segments, after a cell-grid prefilter, because
+the batched lockstep casts all N × 8 rays in one pass, and the single path must compute the
+same floats.  (For one robot, eight pymunk ``segment_query_first`` calls are about as fast as
+the numpy cast; ``bench/bench_sim.py`` measures both.)
 """
 
 from __future__ import annotations
@@ -12,6 +14,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -20,11 +23,25 @@ import shapely
 from numpy.typing import NDArray
 from shapely.geometry import LineString, Point, Polygon
 
-from pytest_enps.robot.epuck import EPUCK, IR_SENSORS, EPuck
-from pytest_enps.robot.ir import noisy_reading
-from pytest_enps.sim._geometry import Grid, Segments, Spine, cast, nearest_distance
+from pytest_enps.robot.epuck import EPUCK, EPuck, IRSensor
+from pytest_enps.robot.ir import response
+from pytest_enps.sim._geometry import (
+    Grid,
+    IntArray,
+    Segments,
+    Spine,
+    cast,
+    surroundings,
+)
 
-__all__ = ["DEFAULT_BORDER_REFLECTION", "DEFAULT_ROAD_WIDTH", "Obstacle", "World"]
+__all__ = [
+    "DEFAULT_BORDER_REFLECTION",
+    "DEFAULT_ROAD_WIDTH",
+    "Obstacle",
+    "SensorFrames",
+    "World",
+    "effective_distance",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -33,11 +50,38 @@ DEFAULT_BORDER_REFLECTION = 0.25
 DEFAULT_ROAD_WIDTH = 0.19
 """m between the borders, calibrated (epuck.md §4.4)."""
 
-_SENSOR_X = np.array([s.x for s in IR_SENSORS])
-_SENSOR_Y = np.array([s.y for s in IR_SENSORS])
-_SENSOR_C = np.array([math.cos(s.heading) for s in IR_SENSORS])
-_SENSOR_S = np.array([math.sin(s.heading) for s in IR_SENSORS])
-_NO_HIT = np.full(len(IR_SENSORS), np.inf)
+
+@dataclass(frozen=True, eq=False)
+class SensorFrames:
+    """The sensors' ray origins (x, y) and unit directions (c, s) in the body frame."""
+
+    x: FloatArray
+    y: FloatArray
+    c: FloatArray
+    s: FloatArray
+
+    @classmethod
+    def of(cls, robot: EPuck) -> SensorFrames:
+        return _frames(robot.sensors)
+
+    def rays(
+        self, x: Any, y: Any, c: Any, s: Any
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """World ray origins and directions (…, n_sensors) for robots at (x, y) heading (c, s)."""
+        ox = x + (c * self.x - s * self.y)
+        oy = y + (s * self.x + c * self.y)
+        dx = c * self.c - s * self.s
+        dy = s * self.c + c * self.s
+        return ox, oy, dx, dy
+
+
+@lru_cache(maxsize=8)
+def _frames(sensors: tuple[IRSensor, ...]) -> SensorFrames:
+    return SensorFrames(
+        np.array([q.x for q in sensors]), np.array([q.y for q in sensors]),
+        np.array([math.cos(q.heading) for q in sensors]),
+        np.array([math.sin(q.heading) for q in sensors]),
+    )  # fmt: skip
 
 
 @dataclass(frozen=True, slots=True)
@@ -91,14 +135,25 @@ class World:
         self.border_reflection = float(border_reflection)
         points = spine if isinstance(spine, np.ndarray) else _coords(spine)
         self.spine = Spine.build(points)
+        # Spine segments searched either side of the last one when tracking the robot: enough
+        # to cover the farthest it can move in one step.
+        step = robot.wheel_radius * robot.max_wheel_speed * robot.time_step
+        self.track_window = _window(self.spine.seglen, step)
         parts = [
             (_coords(left_border), self.border_reflection, True),
             (_coords(right_border), self.border_reflection, True),
         ]
         parts += [(ob.corners(), ob.reflection, False) for ob in self.obstacles]
         self.segments = Segments.build(parts)
-        reach = max(math.hypot(s.x, s.y) for s in IR_SENSORS)
+        self.ir = response(robot.lookup_table)
+        self.frames = SensorFrames.of(robot)
+        self._no_hit = np.full(len(robot.sensors), np.inf)
+        self._no_hit_list: list[float] = self._no_hit.tolist()
+        reach = max(math.hypot(q.x, q.y) for q in robot.sensors)
         sense = reach + robot.ir_range * math.cos(robot.ir_pitch) * self.segments.reflection
+        # Farthest a ray can see anything from the robot's centre.  One radius for all
+        # segments (not each one's own), so a dark border still occludes what lies behind it.
+        self.sense_reach = float(np.max(sense))
         radius = np.maximum(sense, robot.body_radius + 0.01)[: len(self.segments)]
         self.grid = Grid.build(self.segments, radius, cell)
         shapely.prepare(self.polygon)
@@ -131,35 +186,46 @@ class World:
         """Centre one body radius along the spine (back edge on the start line), along it."""
         return self.spine.point_at(self.robot.body_radius)
 
-    def candidates(self, x: float, y: float) -> NDArray[np.intp]:
+    def candidates(self, x: float, y: float) -> IntArray:
         """Segments that may matter to a robot centred at (x, y) (empty far from everything)."""
-        cell = self.grid.cell(x, y)
-        return self.grid.table[cell, : self.grid.count[cell]]
+        row = self.grid.row(x, y)
+        result: IntArray = self.grid.table[row, : self.grid.count[row]].astype(np.intp)
+        return result
 
     def sense(
-        self,
-        x: float,
-        y: float,
-        c: float,
-        s: float,
-        noise: FloatArray | None,
-        idx: NDArray[np.intp] | None = None,
-    ) -> FloatArray:
+        self, x: float, y: float, c: float, s: float, noise: FloatArray | None,
+        idx: IntArray | None = None,
+    ) -> FloatArray:  # fmt: skip
         """Readings of ps0…ps7 for the robot at (x, y) heading (c, s)."""
         if idx is None:
             idx = self.candidates(x, y)
         if len(idx) == 0:
-            return noisy_reading(_NO_HIT, noise)
-        ox, oy, dx, dy = ray_frames(x, y, c, s)
+            return self.ir.noisy(self._no_hit, noise)
+        ox, oy, dx, dy = self.frames.rays(x, y, c, s)
         t, factor = cast(ox, oy, dx, dy, idx, self.segments)
-        return noisy_reading(effective_distance(t, factor, self.robot), noise)
+        return self.ir.noisy(effective_distance(t, factor, self.robot), noise)
 
-    def border_distance(self, x: float, y: float, idx: NDArray[np.intp]) -> float:
-        """Distance from (x, y) to the nearest candidate border segment (inf if none)."""
-        if len(idx) == 0:
-            return math.inf
-        distance = nearest_distance(np.array(x), np.array(y), idx, self.segments, True)
-        return float(distance)
+    def sense_one(
+        self, x: float, y: float, c: float, s: float, noise: list[float] | None, seen: IntArray
+    ) -> list[float]:
+        """:meth:`sense` in plain Python (numpy only to cast rays at segments in sight)."""
+        if len(seen) == 0:
+            distances = self._no_hit_list
+        else:
+            ox, oy, dx, dy = self.frames.rays(x, y, c, s)
+            t, factor = cast(ox, oy, dx, dy, seen, self.segments)
+            distances = effective_distance(t, factor, self.robot).tolist()
+        one = self.ir.one
+        if noise is None:
+            return [one(d, None) for d in distances]
+        return [one(d, n) for d, n in zip(distances, noise, strict=True)]
+
+    def surroundings(self, x: float, y: float, idx: IntArray) -> tuple[float, IntArray]:
+        """Distance to the nearest border among candidates ``idx``, and the candidates the
+        robot's rays can reach from (x, y)."""
+        border, seen = surroundings(np.array(x), np.array(y), idx, self.segments, self.sense_reach)
+        visible: IntArray = idx[seen]
+        return float(border), visible
 
     def oob_fraction(self, x: float, y: float) -> float:
         """Fraction of the robot's footprint outside the road polygon."""
@@ -177,22 +243,20 @@ class World:
         return any(hit.shape in self._obstacle_shapes for hit in hits)
 
 
+def _window(seglen: FloatArray, step: float, most: int = 64) -> int:
+    """Fewest segments w such that any w consecutive ones span a step, plus slack (3 at least)."""
+    ends = np.concatenate([[0.0], np.cumsum(seglen)])
+    for w in range(1, min(most, len(seglen))):
+        if float(np.min(ends[w:] - ends[:-w])) >= step:
+            return max(3, w + 1)
+    return min(most, max(3, len(seglen)))
+
+
 def _border_coords(segs: Segments) -> list[tuple[float, float, float, float]]:
     n = len(segs)
     mask = segs.is_border[:n]
     ax, ay = segs.ax[:n][mask], segs.ay[:n][mask]
     return list(zip(ax, ay, ax + segs.ex[:n][mask], ay + segs.ey[:n][mask], strict=True))
-
-
-def ray_frames(
-    x: Any, y: Any, c: Any, s: Any
-) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-    """World ray origins and unit directions (…, 8) for robots at (x, y) heading (c, s)."""
-    ox = x + (c * _SENSOR_X - s * _SENSOR_Y)
-    oy = y + (s * _SENSOR_X + c * _SENSOR_Y)
-    dx = c * _SENSOR_C - s * _SENSOR_S
-    dy = s * _SENSOR_C + c * _SENSOR_S
-    return ox, oy, dx, dy
 
 
 def effective_distance(t: FloatArray, factor: FloatArray, robot: EPuck) -> FloatArray:

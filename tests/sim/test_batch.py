@@ -4,12 +4,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from pytest_enps.psystem import load
 from pytest_enps.sim import Limits, Obstacle, World, drive
 from pytest_enps.sim.batch import drive_many
-from pytest_enps.sim.shapes import straight_spine, world_from_spine
-from tests.sim.roads import curved_roads
+from pytest_enps.sim.shapes import curved_roads, straight_spine, world_from_spine
 
 
 def _same(a, b) -> None:  # type: ignore[no-untyped-def]
@@ -33,7 +34,8 @@ def test_lockstep_equals_single_runs(name: str, bend: World, straight: World) ->
 
 def test_lockstep_obstacles_tolerance_and_variables(m2: Path) -> None:
     blocked = world_from_spine(straight_spine(0.6), obstacles=[Obstacle(0.4, 0.05, 0.01, 0.03)])
-    worlds = [blocked, world_from_spine(straight_spine(0.3))]
+    dense = world_from_spine(straight_spine(0.3, step=0.0005))  # a wider tracking window
+    worlds = [blocked, dense, world_from_spine(straight_spine(0.3))]
     limits = Limits(oob_tolerance=0.3, record_variables=True, noise=False)
     model = load(m2)
     many = drive_many(worlds, model, seeds=5, limits=limits)
@@ -43,3 +45,44 @@ def test_lockstep_obstacles_tolerance_and_variables(m2: Path) -> None:
         assert single.variables is not None
         assert run.variables is not None
         assert np.array_equal(single.variables["lw"], run.variables["lw"])
+
+
+def test_invalid_roads_in_a_batch_are_reported_in_place(straight: World, m1: Path) -> None:
+    from pytest_enps.roads import Road
+
+    loop = Road.from_points([(1, 1), (2, 1), (2, 1.5), (1.5, 0.5)])
+    runs = drive_many([loop, straight], m1, seeds=[0, 1])
+    assert [run.outcome for run in runs] == ["INVALID", "PASS"]
+    _same(runs[1], drive(straight, m1, seed=1))
+
+
+@settings(max_examples=5, deadline=None)
+@given(
+    st.lists(st.integers(0, 2**16), min_size=1, max_size=3),
+    st.floats(0.25, 0.6),
+    st.floats(1.0, 3.0),
+)
+def test_lockstep_equals_single_runs_on_random_bends(
+    seeds: list[int], radius: float, angle: float
+) -> None:
+    from pytest_enps.sim.shapes import arc_spine
+
+    model = load(Path(__file__).parents[2] / "models" / "m2.pep")
+    worlds = [world_from_spine(arc_spine(radius + 0.05 * i, angle)) for i in range(len(seeds))]
+    for world, seed, run in zip(worlds, seeds, drive_many(worlds, model, seeds=seeds), strict=True):
+        _same(drive(world, model, seed=seed), run)
+
+
+def test_lockstep_error_names_the_unclipped_speed(tmp_path: Path, straight: World) -> None:
+    from pytest_enps.sim import Binding
+
+    model = tmp_path / "inf.pep"
+    model.write_text(
+        "inf = { H = {a}; structure = [a ]a; a = { var = {s1, lw, rw};"
+        " pr = {1 / s1 + 0 * (lw + rw) -> 1|lw}; var0 = (0, 0, 0); }; }"
+    )
+    binding = Binding(sensors=(("s1", "ps7"),), constants={})
+    (run,) = drive_many([straight], model, binding=binding)
+    assert run.outcome == "ERROR"
+    assert run.description == "non-finite speed lw = inf at step 1"
+    _same(run, drive(straight, model, binding=binding))

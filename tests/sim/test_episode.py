@@ -105,3 +105,36 @@ def test_oob_tolerance_lets_the_body_overhang(straight: World) -> None:
     assert loose.steps > strict.steps
     with pytest.raises(ValueError, match="OOB tolerance"):
         Limits(oob_tolerance=1.5)
+
+
+def test_invalid_roads_never_run(m2: Path) -> None:
+    from pytest_enps.roads import Road
+
+    loop = Road.from_points([(1, 1), (2, 1), (2, 1.5), (1.5, 0.5)])
+    run = drive(loop, m2)
+    assert run.outcome == "INVALID"
+    assert run.description == "The road is self-intersecting"
+    assert run.steps == 0
+    assert drive(Road.from_points([(1, 1), (1.5, 1), (2, 1)]), m2).passed
+
+
+def test_spine_tracking_keeps_up_with_a_fast_robot_on_a_dense_spine() -> None:
+    dense = world_from_spine(straight_spine(0.5, step=0.0005))
+    assert dense.track_window >= 9  # 4 mm per step at full speed over 0.5 mm segments
+    run = drive(dense, Constant(6.28, 6.28))
+    assert run.outcome == "PASS"
+    assert run.max_lateral < 1e-12
+
+
+def test_error_and_invalid_runs_serialise(straight: World, m2: Path) -> None:
+    from pytest_enps.roads import Road
+
+    error = drive(straight, Constant(math.nan, 1.0))
+    data = json.loads(error.to_json())
+    assert data["wheels"][-1] == [None, None]
+    assert len(error.execution_data()) == error.steps + 1
+    invalid = drive(Road.from_points([(1, 1), (2, 1), (2, 1.5), (1.5, 0.5)]), m2)
+    data = json.loads(invalid.to_json())
+    assert data["outcome"] == "INVALID"
+    assert data["trajectory"] == []
+    assert invalid.execution_data() == []
