@@ -142,3 +142,12 @@ def test_nsga2_beats_random_on_the_synthetic_controller(tmp_path: Path) -> None:
         config = SearchConfig(algorithm=algorithm, population=16, generations=8, seed=0)
         scores[algorithm] = search(config, hard, tmp_path / algorithm).summary["best_badness"]
     assert scores["nsga2"] > scores["random"]
+
+
+def test_the_global_random_stream_is_left_alone(tmp_path: Path, small, synthetic) -> None:  # type: ignore[no-untyped-def]
+    import random
+
+    random.seed(1234)
+    before = random.getstate()
+    search(small, synthetic, tmp_path)
+    assert random.getstate() == before
