@@ -20,6 +20,7 @@ import weakref
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+from pytest_enps._plugin.searching import search_roads
 from pytest_enps.errors import EnpsError
 
 if TYPE_CHECKING:
@@ -35,6 +36,7 @@ __all__ = [
     "assert_reaches_end",
     "describe",
     "replay_command",
+    "search_roads",
 ]
 
 

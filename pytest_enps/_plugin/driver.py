@@ -90,6 +90,7 @@ class Driver:
         self.settings = settings
         self.state = state
         self.corpus = corpus
+        self.last_record: DriveRecord | None = None
         self.binding = binding_for(model.path, settings.binding, settings.weights)
         self.limits = Limits(oob_tolerance=settings.oob_tolerance)
 
@@ -110,6 +111,7 @@ class Driver:
             road_json, str(path), replay, run.outcome, run.description, run.progress,
             self.model_id,
         )  # fmt: skip
+        self.last_record = record
         final = _hypothesis_feedback(road, run, replay)
         records = self.state.last.setdefault(test, [])
         if final is None:  # a plain test: its last road is the one to keep
@@ -119,6 +121,11 @@ class Driver:
             # the examples it runs while shrinking or explaining are not failures to keep.
             records.append(record)
         return run
+
+    def keep(self, records: list[DriveRecord]) -> None:
+        """Make ``records`` the roads the current test reports (and writes to the corpus) if it
+        fails, instead of the last road driven."""
+        self.state.last[self.state.current or "road"] = list(records)
 
     def replay(self, road_file: Path, seed: int) -> str:
         model, road = _short(Path(self.model.path)), _short(road_file)

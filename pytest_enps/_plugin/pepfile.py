@@ -2,7 +2,8 @@
 
 The suite is the paper's experiment as tests: replay every corpus road of the suite, then a
 Hypothesis property (the model keeps the lane and reaches the end on every valid road the
-``roads()`` strategy draws, shrunk to a minimal failing road).
+``roads()`` strategy draws, shrunk to a minimal failing road), then the same property hunted by
+the NSGA-II search with ``--enps-search-budget`` evaluations (minimal counterexamples).
 """
 
 from __future__ import annotations
@@ -36,6 +37,7 @@ class PepFile(pytest.File):
                     self, name=f"corpus[{road_file.stem}]", model=model, road_file=road_file
                 )
         yield KeepsLane.from_parent(self, name=f"{KEEPS_LANE}[hypothesis]", model=model)
+        yield NoFailingRoad.from_parent(self, name=f"{KEEPS_LANE}[search]", model=model)
 
 
 class _ModelItem(pytest.Item):
@@ -106,3 +108,25 @@ class KeepsLane(_ModelItem):
             assert_reaches_end(run)
 
         keeps_lane()
+
+
+def _keeps_lane_and_reaches_end(run: Any) -> None:
+    from pytest_enps.testing import assert_keeps_lane, assert_reaches_end
+
+    assert_keeps_lane(run)
+    assert_reaches_end(run)
+
+
+class NoFailingRoad(_ModelItem):
+    """The search finds no road on which the robot leaves the lane or stops short."""
+
+    def runtest(self) -> None:
+        from pytest_enps._plugin.searching import hunt
+        from pytest_enps.plugin import SETTINGS
+        from pytest_enps.testing import LaneKeepingError
+
+        work = self.config._tmp_path_factory.mktemp("enps-search")  # type: ignore[attr-defined]
+        settings = self.config.stash[SETTINGS]
+        failures = hunt(_keeps_lane_and_reaches_end, self.model, self.driver(), settings, work)
+        if failures:
+            raise LaneKeepingError(failures)

@@ -11,11 +11,12 @@ import pytest
 from pytest_enps.errors import EnpsError
 from pytest_enps.psystem import Model, load
 
-__all__ = ["BUDGET_PRESETS", "EnpsSettings", "add_options", "read_settings"]
+__all__ = ["BUDGET_PRESETS", "DEFAULT_BUDGET", "EnpsSettings", "add_options", "read_settings"]
 
 # Named search budgets, in closed-loop evaluations.  `paper` is the paper's NSGA-II set-up:
 # population 100 x 75 generations.
-BUDGET_PRESETS = {"quick": 200, "default": 1_000, "paper": 7_500}
+BUDGET_PRESETS = {"quick": 200, "thorough": 1_000, "paper": 7_500}
+DEFAULT_BUDGET = "quick"
 
 # (option, ini key, help, kind); kind is how the ini value is typed and read
 _OPTIONS: list[tuple[str, str, str, str]] = [
@@ -60,8 +61,8 @@ class EnpsSettings:
     binding: Path | None = None
     seed: int = 0
     oob_tolerance: float = 0.0
-    budget: int = BUDGET_PRESETS["default"]
-    budget_name: str = "default"
+    budget: int = BUDGET_PRESETS[DEFAULT_BUDGET]
+    budget_name: str = DEFAULT_BUDGET
     workers: int | None = None
     scheduler: str | None = None
     corpus: Path | None = None
@@ -105,7 +106,10 @@ def read_settings(config: pytest.Config) -> EnpsSettings:
             value, source = config.getini(ini), ini
         raw[ini] = None if value in (None, "") else _convert(kind, str(value), source, config)
     models = tuple(_load(path) for path in raw["enps_models"])
-    budget, budget_name = raw["enps_search_budget"] or (BUDGET_PRESETS["default"], "default")
+    budget, budget_name = raw["enps_search_budget"] or (
+        BUDGET_PRESETS[DEFAULT_BUDGET],
+        DEFAULT_BUDGET,
+    )
     return EnpsSettings(
         models=models,
         model_ids=model_ids([Path(m.path) for m in models], config.invocation_params.dir),

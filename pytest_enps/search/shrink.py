@@ -16,7 +16,7 @@ file) by dropping and straightening control points.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -32,6 +32,7 @@ __all__ = [
     "counterexample_document",
     "describe_road",
     "minimise",
+    "minimise_by",
     "minimise_failures",
     "road_of_document",
     "simplifications",
@@ -190,6 +191,44 @@ def _genome_of(road: Road) -> tuple[str, Genes]:
     return "points", [list(point) for point in road.points]
 
 
+def minimise_by(
+    road: Road,
+    fails: Callable[[Sequence[Road]], Sequence[Any]],
+    *,
+    batch: int = 8,
+    max_steps: int = 10_000,
+) -> tuple[Road, Genes, list[str], int, Any]:
+    """Greedy local minimisation of ``road`` under any oracle.
+
+    ``fails(roads)`` returns, per road, a truthy value (kept as the result's evidence) when
+    the road still fails, else a falsy one.  Returns (road, genes, trail of step names, number
+    of oracle calls, evidence of the last failing step or None when ``road`` was kept).
+    """
+    genome, genes = _genome_of(road)
+    trail: list[str] = []
+    runs = 0
+    evidence: Any = None
+    current, current_genes = road, genes
+    for _ in range(max_steps):
+        candidates = simplifications(current, genome, current_genes)
+        found = None
+        for start in range(0, len(candidates), batch):
+            chunk = candidates[start : start + batch]
+            verdicts = fails([c[1] for c in chunk])
+            runs += len(chunk)
+            for (name, candidate, candidate_genes), verdict in zip(chunk, verdicts, strict=True):
+                if verdict:
+                    found = (name, candidate, candidate_genes, verdict)
+                    break
+            if found:
+                break
+        if found is None:
+            break
+        name, current, current_genes, evidence = found
+        trail.append(name)
+    return current, current_genes, trail, runs, evidence
+
+
 def minimise(
     road: Road, evaluator: Evaluator, *, seed: int = 0, batch: int = 8, max_steps: int = 10_000
 ) -> Minimised:
@@ -199,40 +238,27 @@ def minimise(
     if not road.validity.valid:
         raise EnpsInputError(f"the road is invalid ({road.validity.reason}); nothing to minimise")
     (episode,) = evaluator.run([road], [seed])
-    runs = 1
     if episode.outcome not in ("FAIL", "ERROR"):
         raise EnpsInputError(f"the road does not fail ({episode.outcome}: {episode.description})")
     kind = (episode.outcome, failure_kind(episode.description))
-    before = describe_road(road, genome, genes)
-    trail: list[str] = []
-    current, current_genes = road, genes
-    for _ in range(max_steps):
-        candidates = simplifications(current, genome, current_genes)
-        found = None
-        for start in range(0, len(candidates), batch):
-            chunk = candidates[start : start + batch]
-            episodes = evaluator.run([c[1] for c in chunk], [seed] * len(chunk))
-            runs += len(chunk)
-            for (name, candidate, candidate_genes), result in zip(chunk, episodes, strict=True):
-                if (result.outcome, failure_kind(result.description)) == kind:
-                    found = (name, candidate, candidate_genes, result)
-                    break
-            if found:
-                break
-        if found is None:
-            break
-        name, current, current_genes, episode = found
-        trail.append(name)
+
+    def same_failure(roads: Sequence[Road]) -> list[Episode | None]:
+        episodes = evaluator.run(list(roads), [seed] * len(roads))
+        return [e if (e.outcome, failure_kind(e.description)) == kind else None for e in episodes]
+
+    current, current_genes, trail, runs, last = minimise_by(
+        road, same_failure, batch=batch, max_steps=max_steps
+    )
     return Minimised(
         road=current,
         genome=genome,
         genes=current_genes,
-        episode=episode,
+        episode=last or episode,
         failure=f"{kind[0]}: {kind[1]}",
         seed=seed,
-        runs=runs,
+        runs=runs + 1,
         steps=len(trail),
-        before=before,
+        before=describe_road(road, genome, genes),
         after=describe_road(current, genome, current_genes),
         trail=trail,
     )

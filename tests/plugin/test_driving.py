@@ -122,3 +122,39 @@ def test_xdist_gives_the_serial_results_and_writes_the_corpus_once(
     parallel_corpus = sorted(p.read_text() for p in (project.path / "enps-corpus").glob("*"))
     assert parallel_corpus == serial_corpus
     assert len(parallel_corpus) == 1
+
+
+SEARCHED = """
+from pytest_enps.testing import assert_keeps_lane, search_roads
+
+@search_roads(budget=20, candidates=4, counterexamples=2)
+def test_no_road_breaks_it(run):
+    assert_keeps_lane(run)
+"""
+
+
+def test_search_as_a_test_reports_minimal_counterexamples_most_severe_first(
+    project: pytest.Pytester,
+) -> None:
+    project.makepyfile(test_searched=SEARCHED)
+    result = project.runpytest(
+        "--enps-model", "m1.pep", "--enps-model", "m2.pep", "--enps-workers", "1", "-v"
+    )
+    result.assert_outcomes(passed=1, failed=1)
+    result.stdout.fnmatch_lines(
+        [
+            "*test_no_road_breaks_it[[]m1[]] FAILED*",
+            "*test_no_road_breaks_it[[]m2[]] PASSED*",
+            "*search (nsga2, 20 evaluations, seed 0) found * road(s) breaking the property*",
+            "*1. the robot left the lane*",
+            "*(minimised in * steps, * runs: *",
+        ]
+    )
+    progress = [
+        float(line.split("progress ")[1].split("%")[0])
+        for line in result.stdout.lines
+        if line.strip().startswith("E") and "% of " in line and "progress " in line
+    ]
+    assert progress == sorted(progress)  # most severe (least progress) first
+    written = sorted((project.path / "enps-corpus").glob("test_no_road_breaks_it--m1--*.json"))
+    assert 1 <= len(written) <= 2

@@ -66,7 +66,7 @@ def test_report_header_names_models_with_hash_and_seed(project: pytest.Pytester)
     result.stdout.re_match_lines(
         [
             r"enps: models m2 \([0-9a-f]{12}\)",
-            r"enps: seed 0, search budget default \(1000 evaluations\), OOB tolerance 0.0",
+            r"enps: seed 0, search budget quick \(200 evaluations\), OOB tolerance 0.0",
         ]
     )
 
