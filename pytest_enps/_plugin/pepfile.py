@@ -55,7 +55,7 @@ class _ModelItem(pytest.Item):
         )  # fmt: skip
 
     def reportinfo(self) -> tuple[Path, int, str]:
-        return self.path, 0, f"{self.path.name}::{self.name}"
+        return self.path, 0, self.name
 
     def repr_failure(self, excinfo: pytest.ExceptionInfo[BaseException], style: Any = None) -> str:
         from pytest_enps.testing import LaneKeepingError

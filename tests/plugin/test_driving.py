@@ -54,7 +54,7 @@ def _replay(result: pytest.RunResult) -> list[str]:
 def test_model_file_m1_fails_with_a_minimal_road_that_replays(
     project: pytest.Pytester, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    result = project.runpytest("m1.pep", "--hypothesis-profile", "few")
+    result = project.runpytest("m1.pep", "--hypothesis-profile", "few", "-k", "hypothesis")
     result.assert_outcomes(failed=1)
     result.stdout.fnmatch_lines(
         [
@@ -69,14 +69,21 @@ def test_model_file_m1_fails_with_a_minimal_road_that_replays(
     assert main(_replay(result)) == 1  # the replay reproduces the failure exactly
     assert capsys.readouterr().out.startswith("FAIL: drove off the road")
     # Next run: the corpus road is replayed first, as its own test, before any generation.
-    again = project.runpytest("m1.pep", "--hypothesis-profile", "few")
+    again = project.runpytest("m1.pep", "--hypothesis-profile", "few", "-k", "not search")
     again.assert_outcomes(failed=2)
     again.stdout.fnmatch_lines([f"FAILED m1.pep::corpus[[]{road_file.stem}[]]*"])
 
 
-def test_model_file_m2_keeps_the_lane(project: pytest.Pytester) -> None:
-    result = project.runpytest("m2.pep", "--hypothesis-profile", "few")
-    result.assert_outcomes(passed=1)
+def test_model_file_m2_keeps_the_lane_in_every_part_of_the_suite(
+    project: pytest.Pytester,
+) -> None:
+    result = project.runpytest(
+        "m2.pep", "--hypothesis-profile", "few", "--enps-search-budget", "20",
+        "--enps-workers", "1", "-v",
+    )  # fmt: skip
+    result.assert_outcomes(passed=2)
+    result.stdout.fnmatch_lines(["*m2.pep::keeps_lane[[]hypothesis[]] PASSED*",
+                                 "*m2.pep::keeps_lane[[]search[]] PASSED*"])  # fmt: skip
 
 
 def test_user_property_minimal_counterexample_and_corpus_replay(project: pytest.Pytester) -> None:
