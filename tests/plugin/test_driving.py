@@ -58,7 +58,7 @@ def test_model_file_m1_fails_with_a_minimal_road_that_replays(
     result.assert_outcomes(failed=1)
     result.stdout.fnmatch_lines(
         [
-            "*m1.pep::keeps_lane*hypothesis*",
+            "*keeps_lane[[]hypothesis[]]*",
             "the robot left the lane*",
             "FAIL: drove off the road at *",
             "minimal failing road -> *enps-corpus/keeps_lane--m1--*.json",
