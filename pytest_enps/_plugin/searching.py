@@ -114,8 +114,9 @@ def hunt(
     config = SearchConfig(algorithm=algorithm, population=population, budget_evals=evaluations,
                           seed=settings.seed)  # fmt: skip
     evaluator = SimEvaluator.for_model(
-        model.path, settings.binding, oob_tolerance=settings.oob_tolerance
-    )
+        model.path, settings.binding, oob_tolerance=settings.oob_tolerance,
+        weights=settings.weights,
+    )  # fmt: skip
     # Inside a pytest-xdist worker the cores are already busy: search serially there.
     in_xdist = "PYTEST_XDIST_WORKER" in os.environ
     backend = "serial" if in_xdist and not settings.scheduler else "process"

@@ -84,14 +84,20 @@ class SimEvaluator:
     binding_path: str | None = None
     oob_tolerance: float = 0.0
     noise: bool = True
+    weights_path: str | None = None
 
     @classmethod
     def for_model(
-        cls, path: str | Path, binding: str | Path | None = None, *, oob_tolerance: float = 0.0
+        cls,
+        path: str | Path,
+        binding: str | Path | None = None,
+        *,
+        oob_tolerance: float = 0.0,
+        weights: str | Path | None = None,
     ) -> SimEvaluator:
-        """Check the model (and binding) load here, before any work is sent anywhere."""
+        """Check the model (binding, weights) load here, before any work is sent anywhere."""
         from pytest_enps.psystem import load
-        from pytest_enps.sim import read_binding
+        from pytest_enps.sim import read_binding, read_weights
 
         model_path = Path(path)
         if not model_path.is_file():
@@ -103,9 +109,15 @@ class SimEvaluator:
         )
         if chosen is not None:
             read_binding(chosen)
+        if weights is not None:
+            read_weights(weights)
         digest = hashlib.sha256(model_path.read_bytes()).hexdigest()
         return cls(
-            str(model_path.resolve()), digest, str(chosen) if chosen else None, oob_tolerance
+            str(model_path.resolve()),
+            digest,
+            str(chosen) if chosen else None,
+            oob_tolerance,
+            weights_path=str(weights) if weights else None,
         )
 
     @property
@@ -131,6 +143,8 @@ class SimEvaluator:
         if not roads:
             return []
         binding = read_binding(self.binding_path) if self.binding_path else Binding()
+        if self.weights_path:
+            binding = binding.with_weights(self.weights_path)
         limits = Limits(oob_tolerance=self.oob_tolerance, noise=self.noise)
         runs = drive_many(
             list(roads), self._model(), binding=binding, seeds=list(seeds), limits=limits
