@@ -58,6 +58,11 @@ class IRResponse:
         self._lists: tuple[list[float], ...] = tuple(
             a.tolist() for a in (self.d, self.v, self.s, self.v_slope, self.s_slope)
         )
+        # one(inf, n)'s value and sigma, the same floats computed once
+        dd, vv, ss, vs, sg = self._lists
+        j = bisect_right(dd, self.range) - 1
+        self._far_value = vv[j] + (self.range - dd[j]) * vs[j]
+        self._far_sigma = ss[j] + (self.range - dd[j]) * sg[j]
 
     def _interval(self, distance: FloatArray) -> tuple[FloatArray, NDArray[np.intp]]:
         d = np.minimum(np.maximum(distance, 0.0), self.range)
@@ -88,6 +93,29 @@ class IRResponse:
         if noise is None:
             return value
         return value * (1.0 + (ss[j] + (d - dd[j]) * sg[j]) * noise)
+
+    def many(self, distances: list[float], noise: list[float] | None) -> list[float]:
+        """:meth:`one` of each distance (with its noise draw), in one loop."""
+        dd, vv, ss, vs, sg = self._lists
+        top = self.range
+        readings = []
+        for i, distance in enumerate(distances):
+            d = distance if distance < top else top  # min(max(distance, 0), range)
+            if d < 0.0:
+                d = 0.0
+            j = bisect_right(dd, d) - 1
+            value = vv[j] + (d - dd[j]) * vs[j]
+            if noise is not None:
+                value = value * (1.0 + (ss[j] + (d - dd[j]) * sg[j]) * noise[i])
+            readings.append(value)
+        return readings
+
+    def far(self, noise: list[float] | None, sensors: int) -> list[float]:
+        """:meth:`many` for rays that hit nothing: every reading is the saturated one."""
+        if noise is None:
+            return [self._far_value] * sensors
+        value, sigma = self._far_value, self._far_sigma
+        return [value * (1.0 + sigma * n) for n in noise]
 
 
 @lru_cache(maxsize=8)

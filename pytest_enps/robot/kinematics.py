@@ -9,7 +9,6 @@ Python floats (one robot) and numpy arrays (a batch): no libm/SIMD differences b
 from __future__ import annotations
 
 import math
-from functools import lru_cache
 from typing import TypeVar
 
 import numpy as np
@@ -44,10 +43,10 @@ _SIN = tuple((-1) ** k / math.factorial(2 * k + 1) for k in range(8))
 _COS = tuple((-1) ** k / math.factorial(2 * k + 2) for k in range(8))
 
 
-@lru_cache(maxsize=32)
 def _terms(robot: EPuck, dt: float) -> int:
     """Series terms needed for the largest turn per step: 6 suffice up to 0.25 rad (next term
-    < 1e-19), 8 up to 1 rad (< 1e-17)."""
+    < 1e-19), 8 up to 1 rad (< 1e-17).  Not cached: hashing the robot (its eight sensors)
+    costs more than these three multiplications."""
     omega_max = 2.0 * robot.wheel_radius * robot.max_wheel_speed / robot.axle_length
     return 6 if omega_max * dt <= 0.25 else 8
 

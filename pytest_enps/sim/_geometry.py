@@ -306,6 +306,17 @@ class Spine:
         cum = np.concatenate([[0.0], np.cumsum(seglen)[:-1]])
         return cls(pts[:-1, 0], pts[:-1, 1], ex, ey, ee, cum, seglen, float(np.sum(seglen)))
 
+    @cached_property
+    def rows(self) -> list[tuple[float, float, float, float, float]]:
+        """Segments as Python floats (ax, ay, ex, ey, |e|²), for :func:`track`."""
+        columns = (self.ax, self.ay, self.ex, self.ey, self.ee)
+        return list(zip(*(a.tolist() for a in columns), strict=True))
+
+    @cached_property
+    def lengths(self) -> list[tuple[float, float]]:
+        """(length before, length) of every segment as Python floats."""
+        return list(zip(self.cum.tolist(), self.seglen.tolist(), strict=True))
+
     def point_at(self, s: float) -> tuple[float, float, float, float]:
         """Point and unit tangent (x, y, cos, sin) at arc length ``s`` along the spine."""
         i = int(np.clip(np.searchsorted(self.cum, s, side="right") - 1, 0, len(self.cum) - 1))
@@ -323,28 +334,34 @@ class Spine:
 def track(spine: Spine, i: int, x: float, y: float, window: int) -> tuple[int, float, float]:
     """Nearest spine segment to (x, y) among i ± window: (segment, progress m, signed lateral m).
 
-    Pure-Python twin of :func:`track_many`, with the same operations in the same order.
+    Pure-Python twin of :func:`track_many`, with the same operations in the same order, over
+    the spine's rows as Python floats (indexing numpy arrays per element is slow).
     """
     best_j = i
     best_d2 = math.inf
     best_u = 0.0
+    rows = spine.rows
     lo = max(i - window, 0)
-    hi = min(i + window, len(spine.ax) - 1)
-    ax, ay, ex, ey, ee = spine.ax, spine.ay, spine.ex, spine.ey, spine.ee
+    hi = min(i + window, len(rows) - 1)
     for j in range(lo, hi + 1):
-        wx = x - float(ax[j])
-        wy = y - float(ay[j])
-        u = min(max((wx * float(ex[j]) + wy * float(ey[j])) / float(ee[j]), 0.0), 1.0)
-        qx = wx - u * float(ex[j])
-        qy = wy - u * float(ey[j])
+        ax, ay, ex, ey, ee = rows[j]
+        wx = x - ax
+        wy = y - ay
+        u = (wx * ex + wy * ey) / ee
+        if u < 0.0:  # min(max(u, 0), 1), without two builtin calls
+            u = 0.0
+        elif u > 1.0:
+            u = 1.0
+        qx = wx - u * ex
+        qy = wy - u * ey
         d2 = qx * qx + qy * qy
         if d2 < best_d2:
             best_j, best_d2, best_u = j, d2, u
-    cross = float(ex[best_j]) * (y - float(ay[best_j])) - float(ey[best_j]) * (
-        x - float(ax[best_j])
-    )
+    ax, ay, ex, ey, _ = rows[best_j]
+    cross = ex * (y - ay) - ey * (x - ax)
     lateral = math.copysign(math.sqrt(best_d2), cross)
-    return best_j, float(spine.cum[best_j]) + best_u * float(spine.seglen[best_j]), lateral
+    cum, seglen = spine.lengths[best_j]
+    return best_j, cum + best_u * seglen, lateral
 
 
 def track_many(

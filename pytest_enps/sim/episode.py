@@ -158,7 +158,6 @@ def drive(
     max_steps = math.ceil(limits.time_limit(length) / dt - 1e-9)
     stuck_steps = math.ceil(limits.stuck_time / dt - 1e-9)
     has_obstacles = bool(world.obstacles)
-    is_border = world.segments.is_border
 
     raw: Any = getattr(engine, "raw", None)
     fast = isinstance(raw, list) and hasattr(engine, "slot")
@@ -172,8 +171,8 @@ def drive(
     seg = start_segment(spine, x, y)
     window = limits.window or world.track_window
     seg, prog, lat = track(spine, seg, x, y, window)
-    idx = world.candidates(x, y)
-    seen = world.surroundings(x, y, idx)[1] if len(idx) else idx
+    near = world.nearby(x, y)
+    seen = world.nearby_one(x, y, near)[1] if near else near
     trace = [(x, y, c, s, lat, 0.0)]
     readings_log: list[list[float]] = []
     wheels_log: list[tuple[float, float]] = []
@@ -213,25 +212,25 @@ def drive(
         wheels_log.append((left, right))
         x, y, c, s = arc_step(x, y, c, s, left, right, dt, robot)
         seg, prog, lat = track(spine, seg, x, y, window)
-        idx = world.candidates(x, y)
+        near = world.nearby(x, y)
         # Exact distance to the borders near the robot; far from them, the spine offset suffices.
-        if len(idx):
-            border, seen = world.surroundings(x, y, idx)
+        if near:
+            border, seen = world.nearby_one(x, y, near)
             clearance = border - r
         else:
-            clearance, seen = half_width - abs(lat) - r, idx
+            clearance, seen = half_width - abs(lat) - r, near
         frac = 0.0
         if clearance < 0.0:
             # Touching a border (exact distance) counts even if the polygonised disc does not
             # show it; far from every border the spine offset only says where to look.
             frac = world.oob_fraction(x, y)
-            frac = max(frac, 1e-12) if len(idx) else frac
+            frac = max(frac, 1e-12) if near else frac
         trace.append((x, y, c, s, lat, frac))
         min_clear = min(min_clear, clearance)
         if frac > tolerance:
             description = f"drove off the road at {_percent(prog, length)}"
             break
-        if has_obstacles and len(idx) and not bool(np.all(is_border[idx])) and world.collides(x, y):
+        if has_obstacles and not all(row[6] for row in near) and world.collides(x, y):
             description = f"collision with an obstacle at {_percent(prog, length)}"
             break
         if prog >= goal:

@@ -33,6 +33,7 @@ from pytest_enps.sim._geometry import (
     cast,
     surroundings,
 )
+from pytest_enps.sim._scalar import Row, cast_one, rows_of, surroundings_one
 
 __all__ = [
     "DEFAULT_BORDER_REFLECTION",
@@ -49,6 +50,8 @@ DEFAULT_BORDER_REFLECTION = 0.25
 """Reflection factor f of the road borders: dark, as calibrated against the authors' runs."""
 DEFAULT_ROAD_WIDTH = 0.19
 """m between the borders, calibrated (epuck.md §4.4)."""
+_REACH_MARGIN = 1e-6
+"""m added to how far a ray can see: far above rounding, so what lies beyond reads as nothing."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -148,14 +151,27 @@ class World:
         self.ir = response(robot.lookup_table)
         self.frames = SensorFrames.of(robot)
         self._no_hit = np.full(len(robot.sensors), np.inf)
-        self._no_hit_list: list[float] = self._no_hit.tolist()
         reach = max(math.hypot(q.x, q.y) for q in robot.sensors)
         sense = reach + robot.ir_range * math.cos(robot.ir_pitch) * self.segments.reflection
-        # Farthest a ray can see anything from the robot's centre.  One radius for all
-        # segments (not each one's own), so a dark border still occludes what lies behind it.
-        self.sense_reach = float(np.max(sense))
+        # Farthest along a ray that a hit still changes a reading: its effective distance
+        # (t / (f·cos pitch)) stays within range only up to here, for the lightest segment.
+        # One length for all segments (not each one's own), so a dark border still occludes
+        # what lies behind it.  The dummy segment (f = 1) is not a real one.
+        lightest = float(np.max(self.segments.reflection[: len(self.segments)], initial=0.0))
+        self.ray_reach = robot.ir_range * math.cos(robot.ir_pitch) * lightest + _REACH_MARGIN
+        # Farthest a ray can see anything from the robot's centre.
+        self.sense_reach = reach + self.ray_reach
         radius = np.maximum(sense, robot.body_radius + 0.01)[: len(self.segments)]
         self.grid = Grid.build(self.segments, radius, cell)
+        # The single path's plain-Python forms: segments, their lists per grid cell (filled
+        # as the robot visits cells) and the sensors' frames.
+        self._rows = rows_of(self.segments)
+        self._cell_rows: dict[int, list[Row]] = {}
+        self._frame_rows = list(
+            zip(*(a.tolist() for a in (self.frames.x, self.frames.y, self.frames.c,
+                                       self.frames.s)), strict=True)
+        )  # fmt: skip
+        self._cos_pitch = math.cos(robot.ir_pitch)
         shapely.prepare(self.polygon)
         self._build_space()
 
@@ -205,20 +221,29 @@ class World:
         t, factor = cast(ox, oy, dx, dy, idx, self.segments)
         return self.ir.noisy(effective_distance(t, factor, self.robot), noise)
 
+    def nearby(self, x: float, y: float) -> list[Row]:
+        """:meth:`candidates` as plain-Python rows, cached per grid cell."""
+        row = self.grid.row(x, y)
+        rows = self._cell_rows.get(row)
+        if rows is None:
+            segments = self.grid.table[row, : self.grid.count[row]].tolist()
+            rows = self._cell_rows[row] = [self._rows[i] for i in segments]
+        return rows
+
     def sense_one(
-        self, x: float, y: float, c: float, s: float, noise: list[float] | None, seen: IntArray
+        self, x: float, y: float, c: float, s: float, noise: list[float] | None, seen: list[Row]
     ) -> list[float]:
-        """:meth:`sense` in plain Python (numpy only to cast rays at segments in sight)."""
-        if len(seen) == 0:
-            distances = self._no_hit_list
-        else:
-            ox, oy, dx, dy = self.frames.rays(x, y, c, s)
-            t, factor = cast(ox, oy, dx, dy, seen, self.segments)
-            distances = effective_distance(t, factor, self.robot).tolist()
-        one = self.ir.one
-        if noise is None:
-            return [one(d, None) for d in distances]
-        return [one(d, n) for d, n in zip(distances, noise, strict=True)]
+        """:meth:`sense` in plain Python, for the segments in sight (from :meth:`nearby_one`)."""
+        if not seen:
+            return self.ir.far(noise, len(self._frame_rows))
+        rays = [
+            (x + (c * fx - s * fy), y + (s * fx + c * fy), c * fc - s * fs, s * fc + c * fs)
+            for fx, fy, fc, fs in self._frame_rows
+        ]
+        t, factor = cast_one(rays, seen, self.ray_reach)
+        # effective_distance(), with the same operations
+        distances = [ti / (fi * self._cos_pitch) for ti, fi in zip(t, factor, strict=True)]
+        return self.ir.many(distances, noise)
 
     def surroundings(self, x: float, y: float, idx: IntArray) -> tuple[float, IntArray]:
         """Distance to the nearest border among candidates ``idx``, and the candidates the
@@ -226,6 +251,10 @@ class World:
         border, seen = surroundings(np.array(x), np.array(y), idx, self.segments, self.sense_reach)
         visible: IntArray = idx[seen]
         return float(border), visible
+
+    def nearby_one(self, x: float, y: float, near: list[Row]) -> tuple[float, list[Row]]:
+        """:meth:`surroundings` in plain Python, for rows from :meth:`nearby`."""
+        return surroundings_one(x, y, near, self.sense_reach)
 
     def oob_fraction(self, x: float, y: float) -> float:
         """Fraction of the robot's footprint outside the road polygon."""
