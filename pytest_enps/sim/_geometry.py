@@ -21,8 +21,6 @@ __all__ = [
     "Spine",
     "cast",
     "cell_keys",
-    "compact",
-    "lookup",
     "surroundings",
     "track",
     "track_many",
@@ -112,16 +110,6 @@ def surroundings(
                      segs.ey[idx], segs.ee[idx])  # fmt: skip
     border = np.sqrt(np.min(np.where(segs.is_border[idx], d2, np.inf), axis=-1))
     return border, d2 <= reach * reach
-
-
-def compact(idx: IntArray, keep: NDArray[np.bool_], dummy: int) -> tuple[IntArray, IntArray]:
-    """Rows of idx (M, K) with only the kept entries, left-aligned, padded with ``dummy``."""
-    count = keep.sum(axis=1)
-    width = max(int(count.max()) if len(count) else 0, 1)
-    result: IntArray = np.full((len(idx), width), dummy, dtype=np.intp)
-    r, c = np.nonzero(keep)
-    result[r, (np.cumsum(keep, axis=1) - 1)[r, c]] = idx[r, c]
-    return result, count
 
 
 def cast(
@@ -266,18 +254,6 @@ def cell_keys(
     iy = np.floor((y - y0) / h).astype(np.int64)
     inside = (ix >= 0) & (ix < nx) & (iy >= 0) & (iy < ny)
     result: NDArray[np.int64] = np.where(inside, ix * ny + iy, -1)
-    return result
-
-
-def lookup(
-    keys: NDArray[np.int64], wanted: NDArray[np.int64], empty: int | None = None
-) -> IntArray:
-    """Rows of ``wanted`` keys in sorted ``keys``; missing ones give ``empty`` (default len)."""
-    missing = len(keys) if empty is None else empty
-    if len(keys) == 0:
-        return np.full(np.shape(wanted), missing, dtype=np.intp)
-    pos = np.minimum(np.searchsorted(keys, wanted), len(keys) - 1)
-    result: IntArray = np.where(keys[pos] == wanted, pos, missing)
     return result
 
 

@@ -23,8 +23,6 @@ from pytest_enps.sim._geometry import (
     Spine,
     cast,
     cell_keys,
-    compact,
-    lookup,
     surroundings,
     track,
     track_many,
@@ -50,9 +48,14 @@ IntArray = NDArray[np.integer[Any]]
 @dataclass(eq=False)
 class _Grids:
     """Several worlds' sparse grids as one: keys offset per world, candidate lists stored flat
-    (``flat[start[row] : start[row] + count[row]]``, global segment indices)."""
+    (``flat[start[row] : start[row] + count[row]]``, global segment indices).
 
-    keys: NDArray[np.int64]
+    ``dense[key]`` is the row of every cell of every world (a few MB at N = 100): one gather
+    instead of a binary search in all worlds' keys, whose cache misses cost more.  Its last
+    entry, for key −1 (off the grid), is the empty row.
+    """
+
+    dense: NDArray[np.int32]
     flat: IntArray
     start: IntArray
     count: IntArray
@@ -76,8 +79,11 @@ class _Grids:
         counts.append(np.zeros(1, dtype=np.intp))  # the empty row
         count = np.concatenate(counts).astype(np.intp)
         start = (np.cumsum(count) - count).astype(np.intp)
+        occupied = np.concatenate(keys)
+        dense = np.full(int(sizes.sum()) + 1, len(occupied), dtype=np.int32)
+        dense[occupied] = np.arange(len(occupied), dtype=np.int32)
         return cls(
-            np.concatenate(keys), np.concatenate([*flats, [0]]).astype(np.intp), start, count,
+            dense, np.concatenate([*flats, [0]]).astype(np.intp), start, count,
             len(segs.ax) - 1, key_off, np.array([g.x0 for g in grids]),
             np.array([g.y0 for g in grids]), np.array([g.h for g in grids]),
             np.array([g.nx for g in grids], dtype=np.int64),
@@ -88,7 +94,7 @@ class _Grids:
         """Global table rows for points of episodes ``e`` (broadcast against x, y)."""
         local = cell_keys(x, y, self.x0[e], self.y0[e], self.h[e], self.nx[e], self.ny[e])
         wanted = np.where(local >= 0, local + self.key_off[e], -1)
-        return lookup(self.keys, wanted)
+        return self.dense[wanted]
 
     def candidates(self, rows: IntArray) -> IntArray:
         """Candidate segments of rows, as wide as the fullest of them, padded with the dummy."""
@@ -106,6 +112,7 @@ class _Pack:
 
     segs: Segments
     grid: _Grids
+    rays: _Grids  # the worlds' ray grids
     spine: Spine
     lo: IntArray
     hi: IntArray
@@ -118,12 +125,13 @@ class _Pack:
               for f in ("ax", "ay", "ex", "ey", "ee", "reflection", "is_border"))
         )  # fmt: skip
         grid = _Grids.build([w.grid for w in worlds], seg_off, segs)
+        rays = _Grids.build([w.ray_grid for w in worlds], seg_off, segs)
         sp_off = np.cumsum([0] + [len(w.spine.ax) for w in worlds])
         fields = ("ax", "ay", "ex", "ey", "ee", "cum", "seglen")
         arrays = {f: np.concatenate([getattr(w.spine, f) for w in worlds]) for f in fields}
         spine = Spine(**arrays, length=0.0)
         lo, hi = sp_off[:-1].astype(np.intp), (sp_off[1:] - 1).astype(np.intp)
-        return cls(segs, grid, spine, lo, hi)
+        return cls(segs, grid, rays, spine, lo, hi)
 
 
 def drive_many(
@@ -226,17 +234,15 @@ def _lockstep(
     logs_wheel: list[tuple[FloatArray, FloatArray]] = []
     logs_vars: list[FloatArray] = []
     gcell: IntArray = pack.grid.rows(ep, x, y)
-    reach = np.array([w.sense_reach for w in worlds])
-    seen_idx, seen_count, _ = _surroundings(pack, gcell, x, y, reach, np.zeros(n), r)
+    half_ray = np.array([[0.5 * w.ray_reach] for w in worlds])
     k = 0
     while len(ep):
         # -- sense ---------------------------------------------------------------------------
         d_eff = np.full((len(ep), n_sensors), np.inf)
-        near = np.nonzero(seen_count > 0)[0]
+        near = np.nonzero(pack.grid.count[gcell] > 0)[0]  # no segment in sight elsewhere
         if len(near):
-            d_eff[near] = _sense(
-                pack, frames, robot, seen_idx[near], x[near], y[near], c[near], s[near]
-            )
+            d_eff[near] = _sense(pack, frames, robot, ep[near], x[near], y[near], c[near],
+                                 s[near], half_ray[ep[near]])  # fmt: skip
         rows = None if noise is None else noise[ep, k % NOISE_BLOCK]
         readings = ir.noisy(d_eff, rows)
         values = binding.convert(readings)
@@ -262,7 +268,7 @@ def _lockstep(
         seg, prog, lat = located
         gcell = pack.grid.rows(ep, x, y)
         clearance = half_width[ep] - np.abs(lat) - r
-        seen_idx, seen_count, clearance = _surroundings(pack, gcell, x, y, reach, clearance, r)
+        clearance = _clearance(pack, gcell, x, y, clearance, r)
         frac = np.zeros(len(ep))
         for i in np.nonzero(clearance < 0.0)[0]:
             if not bad[i]:
@@ -302,7 +308,6 @@ def _lockstep(
             ep, x, y, c, s, seg, prog, lat, gcell, best, best_step, min_clear = (
                 a[keep] for a in (ep, x, y, c, s, seg, prog, lat, gcell, best, best_step, min_clear)
             )
-            seen_idx, seen_count, reach = seen_idx[keep], seen_count[keep], reach[keep]
         if noise is not None and rngs is not None and k % NOISE_BLOCK == 0:
             for e in ep.tolist():
                 noise[e] = rngs[e].standard_normal((NOISE_BLOCK, n_sensors))
@@ -338,33 +343,36 @@ def _verdict(
 
 
 def _sense(
-    pack: _Pack, frames: SensorFrames, robot: Any, idx: IntArray, x: FloatArray, y: FloatArray,
-    c: FloatArray, s: FloatArray,
+    pack: _Pack, frames: SensorFrames, robot: Any, ep: IntArray, x: FloatArray, y: FloatArray,
+    c: FloatArray, s: FloatArray, half_ray: FloatArray,
 ) -> FloatArray:  # fmt: skip
-    """Effective distances (M, n_sensors) for robots with segments in sight (candidates idx)."""
+    """Effective distances (M, n_sensors) of every robot's rays (inf for no hit).
+
+    Each ray is cast only at the segments its midpoint's ray-grid cell lists: all it can hit
+    within its reach, beyond which any hit reads as nothing anyway.
+    """
     ox, oy, dx, dy = frames.rays(x[:, None], y[:, None], c[:, None], s[:, None])
-    t, factor = cast(ox, oy, dx, dy, idx, pack.segs)
-    return effective_distance(t, factor, robot)
+    cells = pack.rays.rows(ep[:, None], ox + half_ray * dx, oy + half_ray * dy)
+    d_eff = np.full(ox.shape, np.inf)
+    aim = np.nonzero(pack.rays.count[cells] > 0)
+    if len(aim[0]):
+        idx = pack.rays.candidates(cells[aim])
+        one = (slice(None), None)  # each ray against its own candidates: (R, 1) rays
+        t, factor = cast(ox[aim][one], oy[aim][one], dx[aim][one], dy[aim][one], idx, pack.segs)
+        d_eff[aim] = effective_distance(t[:, 0], factor[:, 0], robot)
+    return d_eff
 
 
-def _surroundings(
-    pack: _Pack, gcell: IntArray, x: FloatArray, y: FloatArray, reach: FloatArray,
-    clearance: FloatArray, r: float,
-) -> tuple[IntArray, IntArray, FloatArray]:  # fmt: skip
-    """Segments in sight (padded rows and counts) and clearances, exact near the borders."""
-    dummy = len(pack.segs.ax) - 1
-    seen_idx = np.full((len(x), 1), dummy, dtype=np.intp)
-    seen_count = np.zeros(len(x), dtype=np.intp)
+def _clearance(
+    pack: _Pack, gcell: IntArray, x: FloatArray, y: FloatArray, clearance: FloatArray, r: float
+) -> FloatArray:
+    """Clearances, exact (nearest border) for robots whose cell lists segments."""
     near = np.nonzero(pack.grid.count[gcell] > 0)[0]
     if len(near):
         idx = pack.grid.candidates(gcell[near])
-        border, seen = surroundings(x[near], y[near], idx, pack.segs, reach[near, None])
+        border, _ = surroundings(x[near], y[near], idx, pack.segs, 0.0)
         clearance[near] = border - r
-        packed, count = compact(idx, seen, dummy)
-        seen_idx = np.full((len(x), packed.shape[1]), dummy, dtype=np.intp)
-        seen_idx[near] = packed
-        seen_count[near] = count
-    return seen_idx, seen_count, clearance
+    return clearance
 
 
 def _columns(log: Sequence[tuple[FloatArray, ...]]) -> FloatArray:

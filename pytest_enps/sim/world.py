@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cached_property, lru_cache
 from typing import Any
 
 import numpy as np
@@ -172,8 +172,17 @@ class World:
                                        self.frames.s)), strict=True)
         )  # fmt: skip
         self._cos_pitch = math.cos(robot.ir_pitch)
+        self._cell = cell
         shapely.prepare(self.polygon)
         self._build_space()
+
+    @cached_property
+    def ray_grid(self) -> Grid:
+        """Cells listing every segment within half a ray's reach (+1 µm) of any of their
+        points: the cell of a ray's midpoint lists all it can hit within its reach (the batch's
+        ray candidates; built on first use)."""
+        radius = np.full(len(self.segments), 0.5 * self.ray_reach + _REACH_MARGIN)
+        return Grid.build(self.segments, radius, self._cell / 2)
 
     @classmethod
     def from_road(cls, road: Any, **options: Any) -> World:
