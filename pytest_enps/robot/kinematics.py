@@ -41,6 +41,7 @@ def twist(left: T, right: T, robot: EPuck = EPUCK) -> tuple[T, T]:
 # (1 − cos a)/a = a·Σ (−1)^k a^2k/(2k+2)!
 _SIN = tuple((-1) ** k / math.factorial(2 * k + 1) for k in range(8))
 _COS = tuple((-1) ** k / math.factorial(2 * k + 2) for k in range(8))
+_STACKED = np.array([_SIN, _COS])  # the same coefficients, one series per row
 
 
 def _terms(robot: EPuck, dt: float) -> int:
@@ -54,6 +55,13 @@ def _terms(robot: EPuck, dt: float) -> int:
 def _arc_factors(a: T, terms: int = 8) -> tuple[T, T, T, T]:
     """sin(a)/a, (1 − cos a)/a, cos a, sin a for |a| <= 1, to double precision (Horner in a²)."""
     a2 = a * a
+    if isinstance(a2, np.ndarray):  # a batch: both series in one pass over a (2, N) array
+        acc = _STACKED[:, terms - 1 : terms] + 0.0 * a2
+        for k in range(terms - 2, -1, -1):
+            acc = acc * a2 + _STACKED[:, k : k + 1]
+        s_over, c_acc = acc
+        c_over = a * c_acc
+        return s_over, c_over, 1.0 - a * c_over, a * s_over
     s_over = _SIN[terms - 1] + 0.0 * a2
     c_acc = _COS[terms - 1] + 0.0 * a2
     for k in range(terms - 2, -1, -1):

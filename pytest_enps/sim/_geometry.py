@@ -20,7 +20,6 @@ __all__ = [
     "Segments",
     "Spine",
     "cast",
-    "cell_keys",
     "surroundings",
     "track",
     "track_many",
@@ -244,17 +243,6 @@ def _sorted_unique(values: NDArray[np.int64]) -> NDArray[np.int64]:
     keep[0] = True
     np.not_equal(ordered[1:], ordered[:-1], out=keep[1:])
     return ordered[keep]
-
-
-def cell_keys(
-    x: FloatArray, y: FloatArray, x0: Any, y0: Any, h: Any, nx: Any, ny: Any
-) -> NDArray[np.int64]:
-    """Cell keys ix·ny + iy of points (−1 off the grid); parameters may be per point."""
-    ix = np.floor((x - x0) / h).astype(np.int64)
-    iy = np.floor((y - y0) / h).astype(np.int64)
-    inside = (ix >= 0) & (ix < nx) & (iy >= 0) & (iy < ny)
-    result: NDArray[np.int64] = np.where(inside, ix * ny + iy, -1)
-    return result
 
 
 @dataclass(frozen=True, eq=False)

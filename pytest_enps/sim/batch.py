@@ -22,7 +22,6 @@ from pytest_enps.sim._geometry import (
     Segments,
     Spine,
     cast,
-    cell_keys,
     surroundings,
     track,
     track_many,
@@ -47,12 +46,12 @@ IntArray = NDArray[np.integer[Any]]
 
 @dataclass(eq=False)
 class _Grids:
-    """Several worlds' sparse grids as one: keys offset per world, candidate lists stored flat
+    """Several worlds' sparse grids as one: candidate lists stored flat
     (``flat[start[row] : start[row] + count[row]]``, global segment indices).
 
-    ``dense[key]`` is the row of every cell of every world (a few MB at N = 100): one gather
-    instead of a binary search in all worlds' keys, whose cache misses cost more.  Its last
-    entry, for key −1 (off the grid), is the empty row.
+    ``dense`` maps every cell of every world, framed by one empty cell on each side, to its
+    row (a few MB at N = 100): one gather instead of a binary search in all worlds' keys, and
+    a point off its grid is clipped onto the empty frame instead of being tested for it.
     """
 
     dense: NDArray[np.int32]
@@ -60,41 +59,44 @@ class _Grids:
     start: IntArray
     count: IntArray
     dummy: int
-    key_off: NDArray[np.int64]
-    x0: FloatArray
-    y0: FloatArray
-    h: FloatArray
-    nx: NDArray[np.int64]
-    ny: NDArray[np.int64]
+    params: FloatArray  # per world: x0, y0, h, nx, ny, framed row stride, offset of cell (0, 0)
 
     @classmethod
     def build(cls, grids: list[Grid], seg_off: IntArray, segs: Segments) -> _Grids:
-        sizes = np.array([g.nx * g.ny for g in grids], dtype=np.int64)
+        nx = np.array([g.nx for g in grids], dtype=np.int64)
+        ny = np.array([g.ny for g in grids], dtype=np.int64)
+        sizes = (nx + 2) * (ny + 2)
         key_off = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
         flats, keys, counts = [], [], []
         for g, s_off, k_off in zip(grids, seg_off, key_off, strict=False):
             flats.append(g.flat + np.int32(s_off))
-            keys.append(g.keys + k_off)
+            ix, iy = np.divmod(g.keys, g.ny)
+            keys.append((ix + 1) * (g.ny + 2) + (iy + 1) + k_off)
             counts.append(g.count[:-1])
         counts.append(np.zeros(1, dtype=np.intp))  # the empty row
         count = np.concatenate(counts).astype(np.intp)
         start = (np.cumsum(count) - count).astype(np.intp)
         occupied = np.concatenate(keys)
-        dense = np.full(int(sizes.sum()) + 1, len(occupied), dtype=np.int32)
+        dense = np.full(int(sizes.sum()), len(occupied), dtype=np.int32)
         dense[occupied] = np.arange(len(occupied), dtype=np.int32)
+        params = np.column_stack([
+            [g.x0 for g in grids], [g.y0 for g in grids], [g.h for g in grids], nx, ny,
+            ny + 2, key_off + ny + 3,
+        ]).astype(np.float64)  # fmt: skip
         return cls(
             dense, np.concatenate([*flats, [0]]).astype(np.intp), start, count,
-            len(segs.ax) - 1, key_off, np.array([g.x0 for g in grids]),
-            np.array([g.y0 for g in grids]), np.array([g.h for g in grids]),
-            np.array([g.nx for g in grids], dtype=np.int64),
-            np.array([g.ny for g in grids], dtype=np.int64),
+            len(segs.ax) - 1, params,
         )  # fmt: skip
 
-    def rows(self, e: IntArray, x: FloatArray, y: FloatArray) -> IntArray:
-        """Global table rows for points of episodes ``e`` (broadcast against x, y)."""
-        local = cell_keys(x, y, self.x0[e], self.y0[e], self.h[e], self.nx[e], self.ny[e])
-        wanted = np.where(local >= 0, local + self.key_off[e], -1)
-        return self.dense[wanted]
+    def rows(self, p: FloatArray, x: FloatArray, y: FloatArray) -> IntArray:
+        """Global table rows for points (x, y) of episodes whose :attr:`params` rows are ``p``
+        (p[0] … p[6], each broadcast against x, y)."""
+        x0, y0, h, nx, ny, stride, origin = p
+        ix = np.clip(np.floor((x - x0) / h), -1.0, nx)
+        iy = np.clip(np.floor((y - y0) / h), -1.0, ny)
+        # integers below 2**53, exact in float64
+        result: IntArray = self.dense[(ix * stride + iy + origin).astype(np.intp)]
+        return result
 
     def candidates(self, rows: IntArray) -> IntArray:
         """Candidate segments of rows, as wide as the fullest of them, padded with the dummy."""
@@ -233,16 +235,22 @@ def _lockstep(
     logs_read: list[FloatArray] = []
     logs_wheel: list[tuple[FloatArray, FloatArray]] = []
     logs_vars: list[FloatArray] = []
-    gcell: IntArray = pack.grid.rows(ep, x, y)
-    half_ray = np.array([[0.5 * w.ray_reach] for w in worlds])
+    # Per-episode constants, gathered for the active episodes only when some finish.
+    consts: tuple[Any, ...] = (
+        pack.lo, pack.hi, windows, half_width, goal, max_steps, has_obstacles,
+        np.array([[0.5 * w.ray_reach] for w in worlds]),  # (n, 1): broadcast against rays
+        pack.grid.params.T.copy(), pack.rays.params.T[:, :, None].copy(),
+    )  # fmt: skip
+    lo, hi, win, hw, goal_e, max_steps_e, obstacles_e, half_ray, grid_p, ray_p = consts
+    gcell: IntArray = pack.grid.rows(grid_p, x, y)
     k = 0
     while len(ep):
         # -- sense ---------------------------------------------------------------------------
         d_eff = np.full((len(ep), n_sensors), np.inf)
-        near = np.nonzero(pack.grid.count[gcell] > 0)[0]  # no segment in sight elsewhere
+        near = np.flatnonzero(pack.grid.count[gcell])  # no segment within sight elsewhere
         if len(near):
-            d_eff[near] = _sense(pack, frames, robot, ep[near], x[near], y[near], c[near],
-                                 s[near], half_ray[ep[near]])  # fmt: skip
+            d_eff[near] = _sense(pack, frames, robot, ray_p[:, near], x[near], y[near],
+                                 c[near], s[near], half_ray[near])  # fmt: skip
         rows = None if noise is None else noise[ep, k % NOISE_BLOCK]
         readings = ir.noisy(d_eff, rows)
         values = binding.convert(readings)
@@ -259,15 +267,14 @@ def _lockstep(
         right = np.minimum(np.maximum(right, -vmax), vmax)
         # -- move, locate, judge ---------------------------------------------------------------
         moved = arc_step(x, y, c, s, left, right, dt, robot)
-        located = track_many(pack.spine, seg, moved[0], moved[1], pack.lo[ep], pack.hi[ep],
-                             windows[ep])  # fmt: skip
+        located = track_many(pack.spine, seg, moved[0], moved[1], lo, hi, win)
         if any_bad:  # an ERROR robot stays where it was
             moved = _keep_where(bad, (x, y, c, s), moved)
             located = _keep_where(bad, (seg, prog, lat), located)
         x, y, c, s = moved
         seg, prog, lat = located
-        gcell = pack.grid.rows(ep, x, y)
-        clearance = half_width[ep] - np.abs(lat) - r
+        gcell = pack.grid.rows(grid_p, x, y)
+        clearance = hw - np.abs(lat) - r
         clearance = _clearance(pack, gcell, x, y, clearance, r)
         frac = np.zeros(len(ep))
         for i in np.nonzero(clearance < 0.0)[0]:
@@ -288,14 +295,14 @@ def _lockstep(
         off = frac > tolerance
         hit = np.zeros(len(ep), dtype=bool)
         if any_obstacles:
-            for i in np.nonzero(has_obstacles[ep] & (pack.grid.count[gcell] > 0))[0]:
+            for i in np.nonzero(obstacles_e & (pack.grid.count[gcell] > 0))[0]:
                 hit[i] = worlds[ep[i]].collides(float(x[i]), float(y[i]))
-        passed = prog >= goal[ep]
+        passed = prog >= goal_e
         improved = prog > best + limits.stuck_distance
         best = np.where(improved, prog, best)
         best_step = np.where(improved, k, best_step)
         stuck = ~improved & (k - best_step >= stuck_steps)
-        late = k >= max_steps[ep]
+        late = k >= max_steps_e
         ended = bad | off | hit | passed | stuck | late
         if ended.any():
             for j in np.nonzero(ended)[0].tolist():
@@ -308,6 +315,8 @@ def _lockstep(
             ep, x, y, c, s, seg, prog, lat, gcell, best, best_step, min_clear = (
                 a[keep] for a in (ep, x, y, c, s, seg, prog, lat, gcell, best, best_step, min_clear)
             )
+            consts = tuple(a[keep] for a in consts[:-2]) + tuple(a[:, keep] for a in consts[-2:])
+            lo, hi, win, hw, goal_e, max_steps_e, obstacles_e, half_ray, grid_p, ray_p = consts
         if noise is not None and rngs is not None and k % NOISE_BLOCK == 0:
             for e in ep.tolist():
                 noise[e] = rngs[e].standard_normal((NOISE_BLOCK, n_sensors))
@@ -343,23 +352,25 @@ def _verdict(
 
 
 def _sense(
-    pack: _Pack, frames: SensorFrames, robot: Any, ep: IntArray, x: FloatArray, y: FloatArray,
-    c: FloatArray, s: FloatArray, half_ray: FloatArray,
+    pack: _Pack, frames: SensorFrames, robot: Any, ray_p: FloatArray, x: FloatArray,
+    y: FloatArray, c: FloatArray, s: FloatArray, half_ray: FloatArray,
 ) -> FloatArray:  # fmt: skip
     """Effective distances (M, n_sensors) of every robot's rays (inf for no hit).
 
     Each ray is cast only at the segments its midpoint's ray-grid cell lists: all it can hit
-    within its reach, beyond which any hit reads as nothing anyway.
+    within its reach, beyond which any hit reads as nothing anyway (so a far robot whose
+    ray cell lists a segment it cannot reach still reads nothing).
     """
     ox, oy, dx, dy = frames.rays(x[:, None], y[:, None], c[:, None], s[:, None])
-    cells = pack.rays.rows(ep[:, None], ox + half_ray * dx, oy + half_ray * dy)
+    cells = pack.rays.rows(ray_p, ox + half_ray * dx, oy + half_ray * dy).ravel()
     d_eff = np.full(ox.shape, np.inf)
-    aim = np.nonzero(pack.rays.count[cells] > 0)
-    if len(aim[0]):
+    aim = np.flatnonzero(pack.rays.count[cells] > 0)
+    if len(aim):
         idx = pack.rays.candidates(cells[aim])
-        one = (slice(None), None)  # each ray against its own candidates: (R, 1) rays
-        t, factor = cast(ox[aim][one], oy[aim][one], dx[aim][one], dy[aim][one], idx, pack.segs)
-        d_eff[aim] = effective_distance(t[:, 0], factor[:, 0], robot)
+        # each ray against its own candidates: rays of shape (R, 1)
+        rx, ry, rdx, rdy = (a.reshape(-1, 1).take(aim, axis=0) for a in (ox, oy, dx, dy))
+        t, factor = cast(rx, ry, rdx, rdy, idx, pack.segs)
+        d_eff.ravel()[aim] = effective_distance(t[:, 0], factor[:, 0], robot)
     return d_eff
 
 

@@ -71,11 +71,19 @@ class SensorFrames:
         self, x: Any, y: Any, c: Any, s: Any
     ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         """World ray origins and directions (…, n_sensors) for robots at (x, y) heading (c, s)."""
-        ox = x + (c * self.x - s * self.y)
-        oy = y + (s * self.x + c * self.y)
-        dx = c * self.c - s * self.s
-        dy = s * self.c + c * self.s
-        return ox, oy, dx, dy
+        # Origins and directions rotate alike: one pass over both halves of (x | c), (y | s).
+        n = len(self.x)
+        along = c * self._xc - s * self._ys  # c·x − s·y | c·c − s·s
+        across = s * self._xc + c * self._ys  # s·x + c·y | s·c + c·s
+        return x + along[..., :n], y + across[..., :n], along[..., n:], across[..., n:]
+
+    @cached_property
+    def _xc(self) -> FloatArray:
+        return np.concatenate([self.x, self.c])
+
+    @cached_property
+    def _ys(self) -> FloatArray:
+        return np.concatenate([self.y, self.s])
 
 
 @lru_cache(maxsize=8)
