@@ -2,8 +2,8 @@
 
 Targets (issue 4): one M2 episode on a 3 m road (~4,700 steps) in <= 0.15 s on one core;
 >= 300,000 robot-steps/s batched at N = 100.  Also times one pymunk segment query per ray
-against the vectorised numpy cast.  All times are medians of this process's CPU seconds (the
-machine is shared, so wall time is noisier).
+against the numpy and plain-Python casts.  All times are medians of this process's CPU
+seconds (the machine is shared, so wall time is noisier).
 
     python bench/bench_sim.py [--repeat 5] [--batch 100]
 """
@@ -93,6 +93,12 @@ def ray_casting(repeat: int) -> None:
         for _ in range(1000):
             world.sense(x, y, c, s, None, idx)
 
+    seen = world.nearby_one(x, y, world.nearby(x, y))[1]
+
+    def python_cast() -> None:  # what a single episode runs
+        for _ in range(1000):
+            world.sense_one(x, y, c, s, None, seen)
+
     def pymunk_cast() -> None:
         for _ in range(1000):
             for k in range(8):
@@ -100,10 +106,11 @@ def ray_casting(repeat: int) -> None:
                 space.segment_query_first((ox[k], oy[k]), end, 0.0, query)
 
     a = median_time(numpy_cast, repeat) / 1000
+    p = median_time(python_cast, repeat) / 1000
     b = median_time(pymunk_cast, repeat) / 1000
     print(
-        f"8 rays beside a border: numpy cast + lookup {a * 1e6:.1f} µs, "
-        f"pymunk segment_query_first per ray {b * 1e6:.1f} µs (ray only, no lookup)"
+        f"8 rays beside a border: plain-Python cast + lookup {p * 1e6:.1f} µs, numpy "
+        f"{a * 1e6:.1f} µs, pymunk segment_query_first per ray {b * 1e6:.1f} µs (no lookup)"
     )
 
 

@@ -20,6 +20,7 @@ __all__ = [
     "Segments",
     "Spine",
     "cast",
+    "project",
     "surroundings",
     "track",
     "track_many",
@@ -82,7 +83,7 @@ class Segments:
         return len(self.ax) - 1
 
 
-def _project(
+def project(
     px: FloatArray,
     py: FloatArray,
     ax: FloatArray,
@@ -105,7 +106,7 @@ def surroundings(
 ) -> tuple[FloatArray, NDArray[np.bool_]]:
     """For points (…,) and their candidate segments idx (…, K): the distance to the nearest
     road border, and which candidates lie within ``reach`` (the only ones a ray can see)."""
-    _, d2 = _project(px[..., None], py[..., None], segs.ax[idx], segs.ay[idx], segs.ex[idx],
+    _, d2 = project(px[..., None], py[..., None], segs.ax[idx], segs.ay[idx], segs.ex[idx],
                      segs.ey[idx], segs.ee[idx])  # fmt: skip
     border = np.sqrt(np.min(np.where(segs.is_border[idx], d2, np.inf), axis=-1))
     return border, d2 <= reach * reach
@@ -207,7 +208,7 @@ class Grid:
         off_x, off_y = (a.ravel() for a in np.meshgrid(offsets, offsets, indexing="ij"))
         cx = np.floor((pax - x0) / h).astype(np.intp)[:, None] + off_x[None, :]
         cy = np.floor((pay - y0) / h).astype(np.intp)[:, None] + off_y[None, :]
-        _, d2 = _project(
+        _, d2 = project(
             x0 + (cx + 0.5) * h, y0 + (cy + 0.5) * h,
             pax[:, None], pay[:, None], pex[:, None], pey[:, None], pee[:, None],
         )  # fmt: skip
@@ -338,7 +339,7 @@ def track_many(
     first = np.maximum(lo, i - window)[:, None]
     last = np.minimum(hi, i + window)[:, None]
     j = np.minimum(np.maximum(i[:, None] + offsets[None, :], first), last)
-    u, d2 = _project(
+    u, d2 = project(
         x[:, None], y[:, None], spine.ax[j], spine.ay[j], spine.ex[j], spine.ey[j], spine.ee[j]
     )
     k = np.argmin(d2, axis=1)

@@ -22,7 +22,7 @@ from pytest_enps.sim._geometry import (
     Segments,
     Spine,
     cast,
-    surroundings,
+    project,
     track,
     track_many,
 )
@@ -377,12 +377,26 @@ def _sense(
 def _clearance(
     pack: _Pack, gcell: IntArray, x: FloatArray, y: FloatArray, clearance: FloatArray, r: float
 ) -> FloatArray:
-    """Clearances, exact (nearest border) for robots whose cell lists segments."""
-    near = np.nonzero(pack.grid.count[gcell] > 0)[0]
+    """Clearances, exact (nearest border) for robots whose cell lists segments.
+
+    The candidates are taken as one flat run per robot rather than rows padded to the
+    fullest cell's width: cells list ~20 segments on average but up to ~50.
+    """
+    near = np.flatnonzero(pack.grid.count[gcell])
     if len(near):
-        idx = pack.grid.candidates(gcell[near])
-        border, _ = surroundings(x[near], y[near], idx, pack.segs, 0.0)
-        clearance[near] = border - r
+        grid, segs = pack.grid, pack.segs
+        rows = gcell[near]
+        count = grid.count[rows]
+        first = np.cumsum(count) - count  # each robot's run in the flat list
+        idx = grid.flat[
+            np.arange(first[-1] + count[-1]) + np.repeat(grid.start[rows] - first, count)
+        ]
+        px, py = np.repeat(x[near], count), np.repeat(y[near], count)
+        _, d2 = project(
+            px, py, segs.ax[idx], segs.ay[idx], segs.ex[idx], segs.ey[idx], segs.ee[idx]
+        )
+        nearest = np.minimum.reduceat(np.where(segs.is_border[idx], d2, np.inf), first)
+        clearance[near] = np.sqrt(nearest) - r
     return clearance
 
 

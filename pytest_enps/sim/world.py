@@ -3,10 +3,11 @@
 Physics lives in a pymunk ``Space``: the robot is a kinematic circle (Webots' kinematic mode),
 the road borders are sensor segments (IR-visible, passable, as the paper's borders with bounding
 objects off) and obstacles are static boxes the robot collides with (pymunk shape queries).
-IR rays are cast with numpy against the same segments, after a cell-grid prefilter, because
-the batched lockstep casts all N × 8 rays in one pass, and the single path must compute the
-same floats.  (For one robot, eight pymunk ``segment_query_first`` calls are about as fast as
-the numpy cast; ``bench/bench_sim.py`` measures both.)
+IR rays are cast against the same segments, after a cell-grid prefilter, by our own kernels
+rather than pymunk's queries: the batched lockstep casts all N × 8 rays in one numpy pass, and
+the single path runs plain-Python twins of the same operations (:mod:`._scalar`; numpy's
+per-call cost dominates for one robot), so both compute the same floats.
+``bench/bench_sim.py`` times the plain-Python, numpy and pymunk casts.
 """
 
 from __future__ import annotations
