@@ -67,9 +67,13 @@ class _Grids:
         ny = np.array([g.ny for g in grids], dtype=np.int64)
         sizes = (nx + 2) * (ny + 2)
         key_off = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
-        flats, keys, counts = [], [], []
+        # ~10 M entries at N = 100: filled in place, no concatenated temporaries
+        flat = np.zeros(sum(len(g.flat) for g in grids) + 1, dtype=np.intp)
+        keys, counts = [], []
+        at = 0
         for g, s_off, k_off in zip(grids, seg_off, key_off, strict=False):
-            flats.append(g.flat + np.int32(s_off))
+            np.add(g.flat, s_off, out=flat[at : at + len(g.flat)], dtype=np.intp)
+            at += len(g.flat)
             ix, iy = np.divmod(g.keys, g.ny)
             keys.append((ix + 1) * (g.ny + 2) + (iy + 1) + k_off)
             counts.append(g.count[:-1])
@@ -83,10 +87,7 @@ class _Grids:
             [g.x0 for g in grids], [g.y0 for g in grids], [g.h for g in grids], nx, ny,
             ny + 2, key_off + ny + 3,
         ]).astype(np.float64)  # fmt: skip
-        return cls(
-            dense, np.concatenate([*flats, [0]]).astype(np.intp), start, count,
-            len(segs.ax) - 1, params,
-        )  # fmt: skip
+        return cls(dense, flat, start, count, len(segs.ax) - 1, params)
 
     def rows(self, p: FloatArray, x: FloatArray, y: FloatArray) -> IntArray:
         """Global table rows for points (x, y) of episodes whose :attr:`params` rows are ``p``
