@@ -93,8 +93,8 @@ class _Grids:
         """Global table rows for points (x, y) of episodes whose :attr:`params` rows are ``p``
         (p[0] … p[6], each broadcast against x, y)."""
         x0, y0, h, nx, ny, stride, origin = p
-        ix = np.clip(np.floor((x - x0) / h), -1.0, nx)
-        iy = np.clip(np.floor((y - y0) / h), -1.0, ny)
+        ix = np.minimum(np.maximum(np.floor((x - x0) / h), -1.0), nx)  # (np.clip is slower)
+        iy = np.minimum(np.maximum(np.floor((y - y0) / h), -1.0), ny)
         # integers below 2**53, exact in float64
         result: IntArray = self.dense[(ix * stride + iy + origin).astype(np.intp)]
         return result
@@ -236,11 +236,14 @@ def _lockstep(
     logs_read: list[FloatArray] = []
     logs_wheel: list[tuple[FloatArray, FloatArray]] = []
     logs_vars: list[FloatArray] = []
-    # Per-episode constants, gathered for the active episodes only when some finish.
+    # Per-episode constants, gathered for the active episodes only when some finish.  The
+    # rays' ones are repeated per sensor: numpy is ~3x slower broadcasting (M, 1) against
+    # (M, 8) than on two contiguous (M, 8) arrays.
+    per_ray = np.array([[0.5 * w.ray_reach] for w in worlds])
     consts: tuple[Any, ...] = (
         pack.lo, pack.hi, windows, half_width, goal, max_steps, has_obstacles,
-        np.array([[0.5 * w.ray_reach] for w in worlds]),  # (n, 1): broadcast against rays
-        pack.grid.params.T.copy(), pack.rays.params.T[:, :, None].copy(),
+        np.repeat(per_ray, n_sensors, axis=1), pack.grid.params.T.copy(),
+        np.repeat(pack.rays.params.T[:, :, None], n_sensors, axis=2),
     )  # fmt: skip
     lo, hi, win, hw, goal_e, max_steps_e, obstacles_e, half_ray, grid_p, ray_p = consts
     gcell: IntArray = pack.grid.rows(grid_p, x, y)
