@@ -20,6 +20,7 @@ __all__ = [
     "Segments",
     "Spine",
     "cast",
+    "cast_rows",
     "project",
     "surroundings",
     "track",
@@ -152,6 +153,31 @@ def cast(
     t_min = t_min.reshape(t.shape[:-1])
     factor = factor.reshape(t.shape[:-1])
     return t_min, factor
+
+
+def cast_rows(
+    ox: FloatArray, oy: FloatArray, dx: FloatArray, dy: FloatArray, idx: IntArray, segs: Segments
+) -> tuple[FloatArray, FloatArray]:
+    """:func:`cast` for rays (R,) each against its own candidates idx (R, K): the same
+    operations, on (R, K) arrays with the rays repeated once, since numpy broadcasts an
+    (R, 1) operand against (R, K) about 3x slower than it combines two (R, K) arrays."""
+    shape = idx.shape
+    o_x, o_y, d_x, d_y = (np.repeat(a, shape[1]).reshape(shape) for a in (ox, oy, dx, dy))
+    ex = segs.ex[idx]
+    ey = segs.ey[idx]
+    wx = segs.ax[idx] - o_x
+    wy = segs.ay[idx] - o_y
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inv = 1.0 / (d_x * ey - d_y * ex)
+        t = (wx * ey - wy * ex) * inv
+        u = (wx * d_y - wy * d_x) * inv
+    hit = (t >= 0.0) & (u >= 0.0) & (u <= 1.0)  # parallel rays fail, as in cast()
+    t = np.where(hit, t, np.inf)
+    rows = np.arange(shape[0])
+    j = np.argmin(t, axis=1)
+    t_min = t[rows, j]
+    reflection = segs.reflection[0] if segs.uniform else segs.reflection[idx[rows, j]]
+    return t_min, np.where(t_min < np.inf, reflection, 1.0)
 
 
 @dataclass(frozen=True, eq=False)

@@ -21,7 +21,7 @@ from pytest_enps.sim._geometry import (
     Grid,
     Segments,
     Spine,
-    cast,
+    cast_rows,
     project,
     track,
     track_many,
@@ -371,10 +371,9 @@ def _sense(
     aim = np.flatnonzero(pack.rays.count[cells] > 0)
     if len(aim):
         idx = pack.rays.candidates(cells[aim])
-        # each ray against its own candidates: rays of shape (R, 1)
-        rx, ry, rdx, rdy = (a.reshape(-1, 1).take(aim, axis=0) for a in (ox, oy, dx, dy))
-        t, factor = cast(rx, ry, rdx, rdy, idx, pack.segs)
-        d_eff.ravel()[aim] = effective_distance(t[:, 0], factor[:, 0], robot)
+        rx, ry, rdx, rdy = (a.ravel().take(aim) for a in (ox, oy, dx, dy))
+        t, factor = cast_rows(rx, ry, rdx, rdy, idx, pack.segs)
+        d_eff.ravel()[aim] = effective_distance(t, factor, robot)
     return d_eff
 
 
