@@ -3,7 +3,8 @@
 Targets (issue 4): one M2 episode on a 3 m road (~4,700 steps) in <= 0.15 s on one core;
 >= 300,000 robot-steps/s batched at N = 100.  Also times one pymunk segment query per ray
 against the numpy and plain-Python casts.  All times are medians of this process's CPU
-seconds (the machine is shared, so wall time is noisier).
+seconds (the machine is shared, so wall time is noisier), over --repeat runs each (the 100
+single runs of the batch comparison: once).
 
     python bench/bench_sim.py [--repeat 5] [--batch 100]
 """
@@ -120,7 +121,7 @@ def main() -> None:
     parser.add_argument("--batch", type=int, default=100)
     args = parser.parse_args()
     single(args.repeat)
-    batch(args.batch, max(1, args.repeat // 2))
+    batch(args.batch, args.repeat)  # a median of 2 was too noisy on a shared machine
     ray_casting(args.repeat)
 
 
