@@ -20,9 +20,8 @@ __all__ = [
     "Segments",
     "Spine",
     "cast",
-    "cell_keys",
-    "compact",
-    "lookup",
+    "cast_rows",
+    "project",
     "surroundings",
     "track",
     "track_many",
@@ -85,7 +84,7 @@ class Segments:
         return len(self.ax) - 1
 
 
-def _project(
+def project(
     px: FloatArray,
     py: FloatArray,
     ax: FloatArray,
@@ -108,20 +107,10 @@ def surroundings(
 ) -> tuple[FloatArray, NDArray[np.bool_]]:
     """For points (…,) and their candidate segments idx (…, K): the distance to the nearest
     road border, and which candidates lie within ``reach`` (the only ones a ray can see)."""
-    _, d2 = _project(px[..., None], py[..., None], segs.ax[idx], segs.ay[idx], segs.ex[idx],
+    _, d2 = project(px[..., None], py[..., None], segs.ax[idx], segs.ay[idx], segs.ex[idx],
                      segs.ey[idx], segs.ee[idx])  # fmt: skip
     border = np.sqrt(np.min(np.where(segs.is_border[idx], d2, np.inf), axis=-1))
     return border, d2 <= reach * reach
-
-
-def compact(idx: IntArray, keep: NDArray[np.bool_], dummy: int) -> tuple[IntArray, IntArray]:
-    """Rows of idx (M, K) with only the kept entries, left-aligned, padded with ``dummy``."""
-    count = keep.sum(axis=1)
-    width = max(int(count.max()) if len(count) else 0, 1)
-    result: IntArray = np.full((len(idx), width), dummy, dtype=np.intp)
-    r, c = np.nonzero(keep)
-    result[r, (np.cumsum(keep, axis=1) - 1)[r, c]] = idx[r, c]
-    return result, count
 
 
 def cast(
@@ -164,6 +153,31 @@ def cast(
     t_min = t_min.reshape(t.shape[:-1])
     factor = factor.reshape(t.shape[:-1])
     return t_min, factor
+
+
+def cast_rows(
+    ox: FloatArray, oy: FloatArray, dx: FloatArray, dy: FloatArray, idx: IntArray, segs: Segments
+) -> tuple[FloatArray, FloatArray]:
+    """:func:`cast` for rays (R,) each against its own candidates idx (R, K): the same
+    operations, on (R, K) arrays with the rays repeated once, since numpy broadcasts an
+    (R, 1) operand against (R, K) about 3x slower than it combines two (R, K) arrays."""
+    shape = idx.shape
+    o_x, o_y, d_x, d_y = (np.repeat(a, shape[1]).reshape(shape) for a in (ox, oy, dx, dy))
+    ex = segs.ex[idx]
+    ey = segs.ey[idx]
+    wx = segs.ax[idx] - o_x
+    wy = segs.ay[idx] - o_y
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inv = 1.0 / (d_x * ey - d_y * ex)
+        t = (wx * ey - wy * ex) * inv
+        u = (wx * d_y - wy * d_x) * inv
+    hit = (t >= 0.0) & (u >= 0.0) & (u <= 1.0)  # parallel rays fail, as in cast()
+    t = np.where(hit, t, np.inf)
+    rows = np.arange(shape[0])
+    j = np.argmin(t, axis=1)
+    t_min = t[rows, j]
+    reflection = segs.reflection[0] if segs.uniform else segs.reflection[idx[rows, j]]
+    return t_min, np.where(t_min < np.inf, reflection, 1.0)
 
 
 @dataclass(frozen=True, eq=False)
@@ -220,7 +234,7 @@ class Grid:
         off_x, off_y = (a.ravel() for a in np.meshgrid(offsets, offsets, indexing="ij"))
         cx = np.floor((pax - x0) / h).astype(np.intp)[:, None] + off_x[None, :]
         cy = np.floor((pay - y0) / h).astype(np.intp)[:, None] + off_y[None, :]
-        _, d2 = _project(
+        _, d2 = project(
             x0 + (cx + 0.5) * h, y0 + (cy + 0.5) * h,
             pax[:, None], pay[:, None], pex[:, None], pey[:, None], pee[:, None],
         )  # fmt: skip
@@ -258,29 +272,6 @@ def _sorted_unique(values: NDArray[np.int64]) -> NDArray[np.int64]:
     return ordered[keep]
 
 
-def cell_keys(
-    x: FloatArray, y: FloatArray, x0: Any, y0: Any, h: Any, nx: Any, ny: Any
-) -> NDArray[np.int64]:
-    """Cell keys ix·ny + iy of points (−1 off the grid); parameters may be per point."""
-    ix = np.floor((x - x0) / h).astype(np.int64)
-    iy = np.floor((y - y0) / h).astype(np.int64)
-    inside = (ix >= 0) & (ix < nx) & (iy >= 0) & (iy < ny)
-    result: NDArray[np.int64] = np.where(inside, ix * ny + iy, -1)
-    return result
-
-
-def lookup(
-    keys: NDArray[np.int64], wanted: NDArray[np.int64], empty: int | None = None
-) -> IntArray:
-    """Rows of ``wanted`` keys in sorted ``keys``; missing ones give ``empty`` (default len)."""
-    missing = len(keys) if empty is None else empty
-    if len(keys) == 0:
-        return np.full(np.shape(wanted), missing, dtype=np.intp)
-    pos = np.minimum(np.searchsorted(keys, wanted), len(keys) - 1)
-    result: IntArray = np.where(keys[pos] == wanted, pos, missing)
-    return result
-
-
 @dataclass(frozen=True, eq=False)
 class Spine:
     """The road's centre line as segments, with cumulative length, for progress and offset."""
@@ -306,6 +297,17 @@ class Spine:
         cum = np.concatenate([[0.0], np.cumsum(seglen)[:-1]])
         return cls(pts[:-1, 0], pts[:-1, 1], ex, ey, ee, cum, seglen, float(np.sum(seglen)))
 
+    @cached_property
+    def rows(self) -> list[tuple[float, float, float, float, float]]:
+        """Segments as Python floats (ax, ay, ex, ey, |e|²), for :func:`track`."""
+        columns = (self.ax, self.ay, self.ex, self.ey, self.ee)
+        return list(zip(*(a.tolist() for a in columns), strict=True))
+
+    @cached_property
+    def lengths(self) -> list[tuple[float, float]]:
+        """(length before, length) of every segment as Python floats."""
+        return list(zip(self.cum.tolist(), self.seglen.tolist(), strict=True))
+
     def point_at(self, s: float) -> tuple[float, float, float, float]:
         """Point and unit tangent (x, y, cos, sin) at arc length ``s`` along the spine."""
         i = int(np.clip(np.searchsorted(self.cum, s, side="right") - 1, 0, len(self.cum) - 1))
@@ -323,28 +325,34 @@ class Spine:
 def track(spine: Spine, i: int, x: float, y: float, window: int) -> tuple[int, float, float]:
     """Nearest spine segment to (x, y) among i ± window: (segment, progress m, signed lateral m).
 
-    Pure-Python twin of :func:`track_many`, with the same operations in the same order.
+    Pure-Python twin of :func:`track_many`, with the same operations in the same order, over
+    the spine's rows as Python floats (indexing numpy arrays per element is slow).
     """
     best_j = i
     best_d2 = math.inf
     best_u = 0.0
+    rows = spine.rows
     lo = max(i - window, 0)
-    hi = min(i + window, len(spine.ax) - 1)
-    ax, ay, ex, ey, ee = spine.ax, spine.ay, spine.ex, spine.ey, spine.ee
+    hi = min(i + window, len(rows) - 1)
     for j in range(lo, hi + 1):
-        wx = x - float(ax[j])
-        wy = y - float(ay[j])
-        u = min(max((wx * float(ex[j]) + wy * float(ey[j])) / float(ee[j]), 0.0), 1.0)
-        qx = wx - u * float(ex[j])
-        qy = wy - u * float(ey[j])
+        ax, ay, ex, ey, ee = rows[j]
+        wx = x - ax
+        wy = y - ay
+        u = (wx * ex + wy * ey) / ee
+        if u < 0.0:  # min(max(u, 0), 1), without two builtin calls
+            u = 0.0
+        elif u > 1.0:
+            u = 1.0
+        qx = wx - u * ex
+        qy = wy - u * ey
         d2 = qx * qx + qy * qy
         if d2 < best_d2:
             best_j, best_d2, best_u = j, d2, u
-    cross = float(ex[best_j]) * (y - float(ay[best_j])) - float(ey[best_j]) * (
-        x - float(ax[best_j])
-    )
+    ax, ay, ex, ey, _ = rows[best_j]
+    cross = ex * (y - ay) - ey * (x - ax)
     lateral = math.copysign(math.sqrt(best_d2), cross)
-    return best_j, float(spine.cum[best_j]) + best_u * float(spine.seglen[best_j]), lateral
+    cum, seglen = spine.lengths[best_j]
+    return best_j, cum + best_u * seglen, lateral
 
 
 def track_many(
@@ -357,7 +365,7 @@ def track_many(
     first = np.maximum(lo, i - window)[:, None]
     last = np.minimum(hi, i + window)[:, None]
     j = np.minimum(np.maximum(i[:, None] + offsets[None, :], first), last)
-    u, d2 = _project(
+    u, d2 = project(
         x[:, None], y[:, None], spine.ax[j], spine.ay[j], spine.ex[j], spine.ey[j], spine.ee[j]
     )
     k = np.argmin(d2, axis=1)

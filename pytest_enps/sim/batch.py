@@ -21,11 +21,8 @@ from pytest_enps.sim._geometry import (
     Grid,
     Segments,
     Spine,
-    cast,
-    cell_keys,
-    compact,
-    lookup,
-    surroundings,
+    cast_rows,
+    project,
     track,
     track_many,
 )
@@ -49,46 +46,58 @@ IntArray = NDArray[np.integer[Any]]
 
 @dataclass(eq=False)
 class _Grids:
-    """Several worlds' sparse grids as one: keys offset per world, candidate lists stored flat
-    (``flat[start[row] : start[row] + count[row]]``, global segment indices)."""
+    """Several worlds' sparse grids as one: candidate lists stored flat
+    (``flat[start[row] : start[row] + count[row]]``, global segment indices).
 
-    keys: NDArray[np.int64]
+    ``dense`` maps every cell of every world, framed by one empty cell on each side, to its
+    row (a few MB at N = 100): one gather instead of a binary search in all worlds' keys, and
+    a point off its grid is clipped onto the empty frame instead of being tested for it.
+    """
+
+    dense: NDArray[np.int32]
     flat: IntArray
     start: IntArray
     count: IntArray
     dummy: int
-    key_off: NDArray[np.int64]
-    x0: FloatArray
-    y0: FloatArray
-    h: FloatArray
-    nx: NDArray[np.int64]
-    ny: NDArray[np.int64]
+    params: FloatArray  # per world: x0, y0, h, nx, ny, framed row stride, offset of cell (0, 0)
 
     @classmethod
     def build(cls, grids: list[Grid], seg_off: IntArray, segs: Segments) -> _Grids:
-        sizes = np.array([g.nx * g.ny for g in grids], dtype=np.int64)
+        nx = np.array([g.nx for g in grids], dtype=np.int64)
+        ny = np.array([g.ny for g in grids], dtype=np.int64)
+        sizes = (nx + 2) * (ny + 2)
         key_off = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
-        flats, keys, counts = [], [], []
+        # ~10 M entries at N = 100: filled in place, no concatenated temporaries
+        flat = np.zeros(sum(len(g.flat) for g in grids) + 1, dtype=np.intp)
+        keys, counts = [], []
+        at = 0
         for g, s_off, k_off in zip(grids, seg_off, key_off, strict=False):
-            flats.append(g.flat + np.int32(s_off))
-            keys.append(g.keys + k_off)
+            np.add(g.flat, s_off, out=flat[at : at + len(g.flat)], dtype=np.intp)
+            at += len(g.flat)
+            ix, iy = np.divmod(g.keys, g.ny)
+            keys.append((ix + 1) * (g.ny + 2) + (iy + 1) + k_off)
             counts.append(g.count[:-1])
         counts.append(np.zeros(1, dtype=np.intp))  # the empty row
         count = np.concatenate(counts).astype(np.intp)
         start = (np.cumsum(count) - count).astype(np.intp)
-        return cls(
-            np.concatenate(keys), np.concatenate([*flats, [0]]).astype(np.intp), start, count,
-            len(segs.ax) - 1, key_off, np.array([g.x0 for g in grids]),
-            np.array([g.y0 for g in grids]), np.array([g.h for g in grids]),
-            np.array([g.nx for g in grids], dtype=np.int64),
-            np.array([g.ny for g in grids], dtype=np.int64),
-        )  # fmt: skip
+        occupied = np.concatenate(keys)
+        dense = np.full(int(sizes.sum()), len(occupied), dtype=np.int32)
+        dense[occupied] = np.arange(len(occupied), dtype=np.int32)
+        params = np.column_stack([
+            [g.x0 for g in grids], [g.y0 for g in grids], [g.h for g in grids], nx, ny,
+            ny + 2, key_off + ny + 3,
+        ]).astype(np.float64)  # fmt: skip
+        return cls(dense, flat, start, count, len(segs.ax) - 1, params)
 
-    def rows(self, e: IntArray, x: FloatArray, y: FloatArray) -> IntArray:
-        """Global table rows for points of episodes ``e`` (broadcast against x, y)."""
-        local = cell_keys(x, y, self.x0[e], self.y0[e], self.h[e], self.nx[e], self.ny[e])
-        wanted = np.where(local >= 0, local + self.key_off[e], -1)
-        return lookup(self.keys, wanted)
+    def rows(self, p: FloatArray, x: FloatArray, y: FloatArray) -> IntArray:
+        """Global table rows for points (x, y) of episodes whose :attr:`params` rows are ``p``
+        (p[0] … p[6], each broadcast against x, y)."""
+        x0, y0, h, nx, ny, stride, origin = p
+        ix = np.minimum(np.maximum(np.floor((x - x0) / h), -1.0), nx)  # (np.clip is slower)
+        iy = np.minimum(np.maximum(np.floor((y - y0) / h), -1.0), ny)
+        # integers below 2**53, exact in float64
+        result: IntArray = self.dense[(ix * stride + iy + origin).astype(np.intp)]
+        return result
 
     def candidates(self, rows: IntArray) -> IntArray:
         """Candidate segments of rows, as wide as the fullest of them, padded with the dummy."""
@@ -106,6 +115,7 @@ class _Pack:
 
     segs: Segments
     grid: _Grids
+    rays: _Grids  # the worlds' ray grids
     spine: Spine
     lo: IntArray
     hi: IntArray
@@ -118,12 +128,13 @@ class _Pack:
               for f in ("ax", "ay", "ex", "ey", "ee", "reflection", "is_border"))
         )  # fmt: skip
         grid = _Grids.build([w.grid for w in worlds], seg_off, segs)
+        rays = _Grids.build([w.ray_grid for w in worlds], seg_off, segs)
         sp_off = np.cumsum([0] + [len(w.spine.ax) for w in worlds])
         fields = ("ax", "ay", "ex", "ey", "ee", "cum", "seglen")
         arrays = {f: np.concatenate([getattr(w.spine, f) for w in worlds]) for f in fields}
         spine = Spine(**arrays, length=0.0)
         lo, hi = sp_off[:-1].astype(np.intp), (sp_off[1:] - 1).astype(np.intp)
-        return cls(segs, grid, spine, lo, hi)
+        return cls(segs, grid, rays, spine, lo, hi)
 
 
 def drive_many(
@@ -225,18 +236,25 @@ def _lockstep(
     logs_read: list[FloatArray] = []
     logs_wheel: list[tuple[FloatArray, FloatArray]] = []
     logs_vars: list[FloatArray] = []
-    gcell: IntArray = pack.grid.rows(ep, x, y)
-    reach = np.array([w.sense_reach for w in worlds])
-    seen_idx, seen_count, _ = _surroundings(pack, gcell, x, y, reach, np.zeros(n), r)
+    # Per-episode constants, gathered for the active episodes only when some finish.  The
+    # rays' ones are repeated per sensor: numpy is ~3x slower broadcasting (M, 1) against
+    # (M, 8) than on two contiguous (M, 8) arrays.
+    per_ray = np.array([[0.5 * w.ray_reach] for w in worlds])
+    consts: tuple[Any, ...] = (
+        pack.lo, pack.hi, windows, half_width, goal, max_steps, has_obstacles,
+        np.repeat(per_ray, n_sensors, axis=1), pack.grid.params.T.copy(),
+        np.repeat(pack.rays.params.T[:, :, None], n_sensors, axis=2),
+    )  # fmt: skip
+    lo, hi, win, hw, goal_e, max_steps_e, obstacles_e, half_ray, grid_p, ray_p = consts
+    gcell: IntArray = pack.grid.rows(grid_p, x, y)
     k = 0
     while len(ep):
         # -- sense ---------------------------------------------------------------------------
         d_eff = np.full((len(ep), n_sensors), np.inf)
-        near = np.nonzero(seen_count > 0)[0]
+        near = np.flatnonzero(pack.grid.count[gcell])  # no segment within sight elsewhere
         if len(near):
-            d_eff[near] = _sense(
-                pack, frames, robot, seen_idx[near], x[near], y[near], c[near], s[near]
-            )
+            d_eff[near] = _sense(pack, frames, robot, ray_p[:, near], x[near], y[near],
+                                 c[near], s[near], half_ray[near])  # fmt: skip
         rows = None if noise is None else noise[ep, k % NOISE_BLOCK]
         readings = ir.noisy(d_eff, rows)
         values = binding.convert(readings)
@@ -253,16 +271,15 @@ def _lockstep(
         right = np.minimum(np.maximum(right, -vmax), vmax)
         # -- move, locate, judge ---------------------------------------------------------------
         moved = arc_step(x, y, c, s, left, right, dt, robot)
-        located = track_many(pack.spine, seg, moved[0], moved[1], pack.lo[ep], pack.hi[ep],
-                             windows[ep])  # fmt: skip
+        located = track_many(pack.spine, seg, moved[0], moved[1], lo, hi, win)
         if any_bad:  # an ERROR robot stays where it was
             moved = _keep_where(bad, (x, y, c, s), moved)
             located = _keep_where(bad, (seg, prog, lat), located)
         x, y, c, s = moved
         seg, prog, lat = located
-        gcell = pack.grid.rows(ep, x, y)
-        clearance = half_width[ep] - np.abs(lat) - r
-        seen_idx, seen_count, clearance = _surroundings(pack, gcell, x, y, reach, clearance, r)
+        gcell = pack.grid.rows(grid_p, x, y)
+        clearance = hw - np.abs(lat) - r
+        clearance = _clearance(pack, gcell, x, y, clearance, r)
         frac = np.zeros(len(ep))
         for i in np.nonzero(clearance < 0.0)[0]:
             if not bad[i]:
@@ -282,14 +299,14 @@ def _lockstep(
         off = frac > tolerance
         hit = np.zeros(len(ep), dtype=bool)
         if any_obstacles:
-            for i in np.nonzero(has_obstacles[ep] & (pack.grid.count[gcell] > 0))[0]:
+            for i in np.nonzero(obstacles_e & (pack.grid.count[gcell] > 0))[0]:
                 hit[i] = worlds[ep[i]].collides(float(x[i]), float(y[i]))
-        passed = prog >= goal[ep]
+        passed = prog >= goal_e
         improved = prog > best + limits.stuck_distance
         best = np.where(improved, prog, best)
         best_step = np.where(improved, k, best_step)
         stuck = ~improved & (k - best_step >= stuck_steps)
-        late = k >= max_steps[ep]
+        late = k >= max_steps_e
         ended = bad | off | hit | passed | stuck | late
         if ended.any():
             for j in np.nonzero(ended)[0].tolist():
@@ -302,7 +319,8 @@ def _lockstep(
             ep, x, y, c, s, seg, prog, lat, gcell, best, best_step, min_clear = (
                 a[keep] for a in (ep, x, y, c, s, seg, prog, lat, gcell, best, best_step, min_clear)
             )
-            seen_idx, seen_count, reach = seen_idx[keep], seen_count[keep], reach[keep]
+            consts = tuple(a[keep] for a in consts[:-2]) + tuple(a[:, keep] for a in consts[-2:])
+            lo, hi, win, hw, goal_e, max_steps_e, obstacles_e, half_ray, grid_p, ray_p = consts
         if noise is not None and rngs is not None and k % NOISE_BLOCK == 0:
             for e in ep.tolist():
                 noise[e] = rngs[e].standard_normal((NOISE_BLOCK, n_sensors))
@@ -338,33 +356,51 @@ def _verdict(
 
 
 def _sense(
-    pack: _Pack, frames: SensorFrames, robot: Any, idx: IntArray, x: FloatArray, y: FloatArray,
-    c: FloatArray, s: FloatArray,
+    pack: _Pack, frames: SensorFrames, robot: Any, ray_p: FloatArray, x: FloatArray,
+    y: FloatArray, c: FloatArray, s: FloatArray, half_ray: FloatArray,
 ) -> FloatArray:  # fmt: skip
-    """Effective distances (M, n_sensors) for robots with segments in sight (candidates idx)."""
+    """Effective distances (M, n_sensors) of every robot's rays (inf for no hit).
+
+    Each ray is cast only at the segments its midpoint's ray-grid cell lists: all it can hit
+    within its reach, beyond which any hit reads as nothing anyway (so a far robot whose
+    ray cell lists a segment it cannot reach still reads nothing).
+    """
     ox, oy, dx, dy = frames.rays(x[:, None], y[:, None], c[:, None], s[:, None])
-    t, factor = cast(ox, oy, dx, dy, idx, pack.segs)
-    return effective_distance(t, factor, robot)
+    cells = pack.rays.rows(ray_p, ox + half_ray * dx, oy + half_ray * dy).ravel()
+    d_eff = np.full(ox.shape, np.inf)
+    aim = np.flatnonzero(pack.rays.count[cells] > 0)
+    if len(aim):
+        idx = pack.rays.candidates(cells[aim])
+        rx, ry, rdx, rdy = (a.ravel().take(aim) for a in (ox, oy, dx, dy))
+        t, factor = cast_rows(rx, ry, rdx, rdy, idx, pack.segs)
+        d_eff.ravel()[aim] = effective_distance(t, factor, robot)
+    return d_eff
 
 
-def _surroundings(
-    pack: _Pack, gcell: IntArray, x: FloatArray, y: FloatArray, reach: FloatArray,
-    clearance: FloatArray, r: float,
-) -> tuple[IntArray, IntArray, FloatArray]:  # fmt: skip
-    """Segments in sight (padded rows and counts) and clearances, exact near the borders."""
-    dummy = len(pack.segs.ax) - 1
-    seen_idx = np.full((len(x), 1), dummy, dtype=np.intp)
-    seen_count = np.zeros(len(x), dtype=np.intp)
-    near = np.nonzero(pack.grid.count[gcell] > 0)[0]
+def _clearance(
+    pack: _Pack, gcell: IntArray, x: FloatArray, y: FloatArray, clearance: FloatArray, r: float
+) -> FloatArray:
+    """Clearances, exact (nearest border) for robots whose cell lists segments.
+
+    The candidates are taken as one flat run per robot rather than rows padded to the
+    fullest cell's width: cells list ~20 segments on average but up to ~50.
+    """
+    near = np.flatnonzero(pack.grid.count[gcell])
     if len(near):
-        idx = pack.grid.candidates(gcell[near])
-        border, seen = surroundings(x[near], y[near], idx, pack.segs, reach[near, None])
-        clearance[near] = border - r
-        packed, count = compact(idx, seen, dummy)
-        seen_idx = np.full((len(x), packed.shape[1]), dummy, dtype=np.intp)
-        seen_idx[near] = packed
-        seen_count[near] = count
-    return seen_idx, seen_count, clearance
+        grid, segs = pack.grid, pack.segs
+        rows = gcell[near]
+        count = grid.count[rows]
+        first = np.cumsum(count) - count  # each robot's run in the flat list
+        idx = grid.flat[
+            np.arange(first[-1] + count[-1]) + np.repeat(grid.start[rows] - first, count)
+        ]
+        px, py = np.repeat(x[near], count), np.repeat(y[near], count)
+        _, d2 = project(
+            px, py, segs.ax[idx], segs.ay[idx], segs.ex[idx], segs.ey[idx], segs.ee[idx]
+        )
+        nearest = np.minimum.reduceat(np.where(segs.is_border[idx], d2, np.inf), first)
+        clearance[near] = np.sqrt(nearest) - r
+    return clearance
 
 
 def _columns(log: Sequence[tuple[FloatArray, ...]]) -> FloatArray:

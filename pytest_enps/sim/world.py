@@ -3,10 +3,11 @@
 Physics lives in a pymunk ``Space``: the robot is a kinematic circle (Webots' kinematic mode),
 the road borders are sensor segments (IR-visible, passable, as the paper's borders with bounding
 objects off) and obstacles are static boxes the robot collides with (pymunk shape queries).
-IR rays are cast with numpy against the same segments, after a cell-grid prefilter, because
-the batched lockstep casts all N × 8 rays in one pass, and the single path must compute the
-same floats.  (For one robot, eight pymunk ``segment_query_first`` calls are about as fast as
-the numpy cast; ``bench/bench_sim.py`` measures both.)
+IR rays are cast against the same segments, after a cell-grid prefilter, by our own kernels
+rather than pymunk's queries: the batched lockstep casts all N × 8 rays in one numpy pass, and
+the single path runs plain-Python twins of the same operations (:mod:`._scalar`; numpy's
+per-call cost dominates for one robot), so both compute the same floats.
+``bench/bench_sim.py`` times the plain-Python, numpy and pymunk casts.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cached_property, lru_cache
 from typing import Any
 
 import numpy as np
@@ -33,6 +34,7 @@ from pytest_enps.sim._geometry import (
     cast,
     surroundings,
 )
+from pytest_enps.sim._scalar import Row, cast_one, rows_of, surroundings_one
 
 __all__ = [
     "DEFAULT_BORDER_REFLECTION",
@@ -49,6 +51,8 @@ DEFAULT_BORDER_REFLECTION = 0.25
 """Reflection factor f of the road borders: dark, as calibrated against the authors' runs."""
 DEFAULT_ROAD_WIDTH = 0.19
 """m between the borders, calibrated (epuck.md §4.4)."""
+_REACH_MARGIN = 1e-6
+"""m added to how far a ray can see: far above rounding, so what lies beyond reads as nothing."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -68,11 +72,19 @@ class SensorFrames:
         self, x: Any, y: Any, c: Any, s: Any
     ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         """World ray origins and directions (…, n_sensors) for robots at (x, y) heading (c, s)."""
-        ox = x + (c * self.x - s * self.y)
-        oy = y + (s * self.x + c * self.y)
-        dx = c * self.c - s * self.s
-        dy = s * self.c + c * self.s
-        return ox, oy, dx, dy
+        # Origins and directions rotate alike: one pass over both halves of (x | c), (y | s).
+        n = len(self.x)
+        along = c * self._xc - s * self._ys  # c·x − s·y | c·c − s·s
+        across = s * self._xc + c * self._ys  # s·x + c·y | s·c + c·s
+        return x + along[..., :n], y + across[..., :n], along[..., n:], across[..., n:]
+
+    @cached_property
+    def _xc(self) -> FloatArray:
+        return np.concatenate([self.x, self.c])
+
+    @cached_property
+    def _ys(self) -> FloatArray:
+        return np.concatenate([self.y, self.s])
 
 
 @lru_cache(maxsize=8)
@@ -148,16 +160,38 @@ class World:
         self.ir = response(robot.lookup_table)
         self.frames = SensorFrames.of(robot)
         self._no_hit = np.full(len(robot.sensors), np.inf)
-        self._no_hit_list: list[float] = self._no_hit.tolist()
         reach = max(math.hypot(q.x, q.y) for q in robot.sensors)
         sense = reach + robot.ir_range * math.cos(robot.ir_pitch) * self.segments.reflection
-        # Farthest a ray can see anything from the robot's centre.  One radius for all
-        # segments (not each one's own), so a dark border still occludes what lies behind it.
-        self.sense_reach = float(np.max(sense))
+        # Farthest along a ray that a hit still changes a reading: its effective distance
+        # (t / (f·cos pitch)) stays within range only up to here, for the lightest segment.
+        # One length for all segments (not each one's own), so a dark border still occludes
+        # what lies behind it.  The dummy segment (f = 1) is not a real one.
+        lightest = float(np.max(self.segments.reflection[: len(self.segments)], initial=0.0))
+        self.ray_reach = robot.ir_range * math.cos(robot.ir_pitch) * lightest + _REACH_MARGIN
+        # Farthest a ray can see anything from the robot's centre.
+        self.sense_reach = reach + self.ray_reach
         radius = np.maximum(sense, robot.body_radius + 0.01)[: len(self.segments)]
         self.grid = Grid.build(self.segments, radius, cell)
+        # The single path's plain-Python forms: segments, their lists per grid cell (filled
+        # as the robot visits cells) and the sensors' frames.
+        self._rows = rows_of(self.segments)
+        self._cell_rows: dict[int, list[Row]] = {}
+        self._frame_rows = list(
+            zip(*(a.tolist() for a in (self.frames.x, self.frames.y, self.frames.c,
+                                       self.frames.s)), strict=True)
+        )  # fmt: skip
+        self._cos_pitch = math.cos(robot.ir_pitch)
+        self._cell = cell
         shapely.prepare(self.polygon)
         self._build_space()
+
+    @cached_property
+    def ray_grid(self) -> Grid:
+        """Cells listing every segment within half a ray's reach (+1 µm) of any of their
+        points: the cell of a ray's midpoint lists all it can hit within its reach (the batch's
+        ray candidates; built on first use)."""
+        radius = np.full(len(self.segments), 0.5 * self.ray_reach + _REACH_MARGIN)
+        return Grid.build(self.segments, radius, self._cell / 2)
 
     @classmethod
     def from_road(cls, road: Any, **options: Any) -> World:
@@ -205,20 +239,29 @@ class World:
         t, factor = cast(ox, oy, dx, dy, idx, self.segments)
         return self.ir.noisy(effective_distance(t, factor, self.robot), noise)
 
+    def nearby(self, x: float, y: float) -> list[Row]:
+        """:meth:`candidates` as plain-Python rows, cached per grid cell."""
+        row = self.grid.row(x, y)
+        rows = self._cell_rows.get(row)
+        if rows is None:
+            segments = self.grid.table[row, : self.grid.count[row]].tolist()
+            rows = self._cell_rows[row] = [self._rows[i] for i in segments]
+        return rows
+
     def sense_one(
-        self, x: float, y: float, c: float, s: float, noise: list[float] | None, seen: IntArray
+        self, x: float, y: float, c: float, s: float, noise: list[float] | None, seen: list[Row]
     ) -> list[float]:
-        """:meth:`sense` in plain Python (numpy only to cast rays at segments in sight)."""
-        if len(seen) == 0:
-            distances = self._no_hit_list
-        else:
-            ox, oy, dx, dy = self.frames.rays(x, y, c, s)
-            t, factor = cast(ox, oy, dx, dy, seen, self.segments)
-            distances = effective_distance(t, factor, self.robot).tolist()
-        one = self.ir.one
-        if noise is None:
-            return [one(d, None) for d in distances]
-        return [one(d, n) for d, n in zip(distances, noise, strict=True)]
+        """:meth:`sense` in plain Python, for the segments in sight (from :meth:`nearby_one`)."""
+        if not seen:
+            return self.ir.far(noise, len(self._frame_rows))
+        rays = [
+            (x + (c * fx - s * fy), y + (s * fx + c * fy), c * fc - s * fs, s * fc + c * fs)
+            for fx, fy, fc, fs in self._frame_rows
+        ]
+        t, factor = cast_one(rays, seen, self.ray_reach)
+        # effective_distance(), with the same operations
+        distances = [ti / (fi * self._cos_pitch) for ti, fi in zip(t, factor, strict=True)]
+        return self.ir.many(distances, noise)
 
     def surroundings(self, x: float, y: float, idx: IntArray) -> tuple[float, IntArray]:
         """Distance to the nearest border among candidates ``idx``, and the candidates the
@@ -226,6 +269,10 @@ class World:
         border, seen = surroundings(np.array(x), np.array(y), idx, self.segments, self.sense_reach)
         visible: IntArray = idx[seen]
         return float(border), visible
+
+    def nearby_one(self, x: float, y: float, near: list[Row]) -> tuple[float, list[Row]]:
+        """:meth:`surroundings` in plain Python, for rows from :meth:`nearby`."""
+        return surroundings_one(x, y, near, self.sense_reach)
 
     def oob_fraction(self, x: float, y: float) -> float:
         """Fraction of the robot's footprint outside the road polygon."""
