@@ -944,9 +944,8 @@ def test_sum_of_300_terms() -> None:
 
 
 @pytest.mark.xfail(
-    reason="BUG: a production that sums 1000 terms (PeP runs it) is refused: on main 08b932e "
-    "with the located error `expression nests more than 400 operations deep` (already for 500 "
-    "terms), before that with a bare RecursionError in model.iter_refs",
+    reason="KNOWN LIMITATION: a production of 1000 summed terms (PeP runs it) is refused with "
+    "the located error `expression nests more than 400 operations deep`",
     strict=True,
 )
 def test_sum_of_1000_terms() -> None:
