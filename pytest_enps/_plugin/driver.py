@@ -24,7 +24,7 @@ if TYPE_CHECKING:
     from pytest_enps.roads import Road
     from pytest_enps.sim import Run
 
-__all__ = ["DriveRecord", "Driver", "badness", "corpus_json", "corpus_name"]
+__all__ = ["DriveRecord", "Driver", "corpus_json", "corpus_name"]
 
 
 @dataclass(frozen=True)
@@ -47,14 +47,6 @@ class DriveState:
     current: str | None = None
     # per test: the roads that may explain a failure (see Driver.__call__)
     last: dict[str, list[DriveRecord]] = field(default_factory=dict)
-
-
-def badness(run: Run) -> float:
-    """How close a run came to failing, in [0, 2]: 1 + the fraction of the road not driven
-    for a failure, else the footprint fraction that left the road (0 for a clean pass)."""
-    if run.outcome in ("FAIL", "ERROR"):
-        return 1.0 + (1.0 - run.progress)
-    return float(run.max_oob)
 
 
 def corpus_json(road: Road) -> str:
@@ -154,6 +146,8 @@ def _hypothesis_feedback(road: Road, run: Run, replay: str) -> bool | None:
     from hypothesis.control import current_build_context, currently_in_test_context
     from hypothesis.errors import InvalidArgument
 
+    from pytest_enps.search.objectives import run_badness
+
     if not currently_in_test_context():
         return None
     features = road.features()
@@ -163,5 +157,5 @@ def _hypothesis_feedback(road: Road, run: Run, replay: str) -> bool | None:
         f"{features.get('total_turning_deg', 0.0):.0f} deg -> {run}\nreplay: {replay}"
     )
     with suppress(InvalidArgument):  # several roads in one example: the first one steers
-        target(badness(run), label="enps badness")
+        target(run_badness(run), label="enps badness")
     return bool(current_build_context().is_final)

@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -36,6 +37,7 @@ __all__ = [
     "failure_kind",
     "hypervolume_2d",
     "nondominated",
+    "run_badness",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -67,6 +69,15 @@ def badness(
     if free_clearance <= 0:
         return 0.0
     return float(min(max(1.0 - min_clearance / free_clearance, 0.0), 1.0 - 1e-9))
+
+
+def run_badness(run: Any) -> float:
+    """:func:`badness` of a :class:`~pytest_enps.sim.Run` (its free clearance is half the road
+    width less the robot's body radius)."""
+    from pytest_enps.robot.epuck import EPUCK as ROBOT
+
+    free = float(run.road_width) / 2 - ROBOT.body_radius
+    return badness(run.outcome, run.progress, run.max_oob, run.min_clearance, free)
 
 
 def failure_kind(description: str) -> str:
