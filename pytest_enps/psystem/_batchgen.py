@@ -92,7 +92,7 @@ _NUMPY_FUNCTIONS = """
     radians degrees take copyto logical_or logical_not
 """
 NUMPY_NAMES: dict[str, Any] = {f"np_{name}": getattr(np, name) for name in _NUMPY_FUNCTIONS.split()}
-_SAFE = re.compile(r"^(?:[SAPT]|NA|[bik]\d+|np_\w+|_risky|_i|rng_integers|size)$")
+_SAFE = re.compile(r"^(?:[SAP]|NA|[bik]\d+|np_\w+|_risky|rng_integers|size)$")
 
 
 def _shape(expr: Expr) -> str:

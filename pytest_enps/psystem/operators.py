@@ -15,7 +15,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from enum import Enum
 
-__all__ = ["BINARY", "FUNCTIONS", "PREFIX", "Fixity", "Operator", "lookup_function"]
+__all__ = ["BINARY", "FUNCTIONS", "PREFIX", "Fixity", "Operator"]
 
 Number = int | float
 
@@ -119,7 +119,3 @@ FUNCTIONS: dict[str, Operator] = {
 }
 
 PREFIX: dict[str, Operator] = {"~": NEGATE, **FUNCTIONS}
-
-
-def lookup_function(name: str) -> Operator | None:
-    return FUNCTIONS.get(name)
