@@ -1,0 +1,147 @@
+"""The paper's experiment: diverse road selection, the straight control, pass rates, and a tiny
+end-to-end run (search with both models, pick, drive)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pytest_enps.errors import EnpsInputError
+from pytest_enps.roads import EPUCK, Road, validate
+from pytest_enps.search.experiment import (
+    ANGLE_BIN_DEG,
+    MAX_TURNS_BIN,
+    ExperimentConfig,
+    Pick,
+    pass_rates,
+    run_experiment,
+    select_diverse,
+    straight_control,
+)
+from pytest_enps.sim.shapes import curved_roads
+
+MODELS = Path(__file__).parents[2] / "models"
+
+
+def _pick(road: Road, source: str) -> Pick:
+    features = road.features()
+    return Pick("", road, source, int(features["turns"]), float(features["total_turning_deg"]))
+
+
+@pytest.fixture(scope="module")
+def candidates() -> list[Pick]:
+    roads = curved_roads(30, seed=11, min_turning=0.0)
+    return [_pick(road, f"t/{i}") for i, road in enumerate(roads)]
+
+
+def _cell(pick: Pick) -> tuple[int, int]:
+    return min(pick.turns, MAX_TURNS_BIN), int(pick.total_turning_deg // ANGLE_BIN_DEG)
+
+
+def test_every_occupied_cell_is_represented_before_any_repeats(candidates: list[Pick]) -> None:
+    cells = {_cell(p) for p in candidates}
+    assert len(cells) >= 4, "the fixture should span several cells"
+    chosen = select_diverse(candidates, len(cells))
+    assert {_cell(p) for p in chosen} == cells
+    assert len(chosen) == len(cells)
+
+
+def test_fewer_picks_than_cells_spread_over_turn_counts(candidates: list[Pick]) -> None:
+    turn_counts = {min(p.turns, MAX_TURNS_BIN) for p in candidates}
+    chosen = select_diverse(candidates, len(turn_counts))
+    assert {min(p.turns, MAX_TURNS_BIN) for p in chosen} == turn_counts
+
+
+def test_selection_is_ordered_deterministic_and_has_no_duplicates(
+    candidates: list[Pick],
+) -> None:
+    doubled = candidates + [_pick(p.road, p.source + "-again") for p in candidates]
+    chosen = select_diverse(doubled, 100)
+    assert len(chosen) == len(candidates)  # the copies count once
+    assert all(not p.source.endswith("-again") for p in chosen)  # the first occurrence wins
+    keys = [(p.turns, p.total_turning_deg) for p in chosen]
+    assert keys == sorted(keys)
+    assert [p.source for p in select_diverse(doubled, 7)] == [
+        p.source for p in select_diverse(doubled, 7)
+    ]
+    assert len(select_diverse(doubled, 7)) == 7
+
+
+def test_straight_control_is_a_valid_straight_road_of_the_asked_length() -> None:
+    road = straight_control(1.5)
+    assert validate(road)
+    assert road.length == pytest.approx(1.5)
+    assert road.features()["total_turning_deg"] == pytest.approx(0.0, abs=1e-9)
+    assert validate(straight_control(0.0))  # clamped to the preset's minimum
+    assert straight_control(1e9).length < EPUCK.map_size
+
+
+def test_pass_rates_count_curved_roads_and_the_control(candidates: list[Pick]) -> None:
+    class FakeRun:
+        def __init__(self, outcome: str) -> None:
+            self.outcome = outcome
+            self.passed = outcome == "PASS"
+
+    control = Pick("straight", straight_control(1.0), "control", 0, 0.0)
+    gentle = Pick("g", control.road, "x", 1, 30.0)
+    sharp = Pick("s", control.road, "y", 2, 200.0)
+    runs = {"m1": [FakeRun("PASS"), FakeRun("PASS"), FakeRun("FAIL")]}
+    table = pass_rates([control, gentle, sharp], runs)  # type: ignore[arg-type]
+    assert table["m1"] == {
+        "roads": 3,
+        "passed": 2,
+        "curved_roads": 1,
+        "curved_passed": 0,
+        "curved_pass_rate": 0.0,
+        "control": "PASS",
+    }
+
+
+@pytest.mark.parametrize(
+    ("changes", "message"),
+    [
+        ({"preset": "huge"}, "unknown preset 'huge'"),
+        ({"population": 10}, "multiple of 4"),
+        ({"roads": 0}, "--roads must be at least 1"),
+        ({"models": {}}, "at least one model"),
+    ],
+)
+def test_bad_configuration_is_refused_before_any_work(
+    tmp_path: Path, changes: dict[str, object], message: str
+) -> None:
+    settings: dict[str, object] = {"models": {"m1": MODELS / "m1.pep"}, "out": tmp_path / "o"}
+    settings.update(changes)
+    with pytest.raises(EnpsInputError, match=message):
+        ExperimentConfig(**settings)  # type: ignore[arg-type]
+    assert not (tmp_path / "o").exists()
+
+
+def test_tiny_experiment_reproduces_the_straight_road_finding(tmp_path: Path) -> None:
+    config = ExperimentConfig(
+        models={"m1": MODELS / "m1.pep", "m2": MODELS / "m2.pep"},
+        out=tmp_path,
+        preset="quick",
+        population=8,
+        generations=2,
+        roads=4,
+        backend="serial",
+        record_variables=False,
+    )
+    result = run_experiment(config)
+    assert set(result.searches) == {"m1", "m2"}
+    assert all((path / "summary.json").is_file() for path in result.searches.values())
+    assert result.picks[0].source == "control"
+    assert 2 <= len(result.picks) <= 5
+    for label in ("m1", "m2"):
+        runs = result.runs[label]
+        assert len(runs) == len(result.picks)
+        assert runs[0].passed, f"{label} must pass the straight control"
+    rates = result.meta["pass_rates"]
+    assert rates["m2"]["passed"] >= rates["m1"]["passed"]
+    # the same seed gives the same picks
+    again = run_experiment(config)
+    assert [p.source for p in again.picks] == [p.source for p in result.picks]
+    for a, b in zip(again.runs["m1"], result.runs["m1"], strict=True):
+        assert a.outcome == b.outcome and np.array_equal(a.poses, b.poses)
