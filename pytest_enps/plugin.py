@@ -15,6 +15,7 @@ import pytest
 
 from pytest_enps._plugin.corpus import add_corpus_examples, write_corpus_file
 from pytest_enps._plugin.driver import Driver, DriveRecord, DriveState
+from pytest_enps._plugin.reporting import ReportWriter, case_data, html_extras, report_dir
 from pytest_enps._plugin.settings import EnpsSettings, add_options, read_settings
 from pytest_enps.psystem import Model
 
@@ -38,6 +39,10 @@ def pytest_configure(config: pytest.Config) -> None:
     config.stash[STATE] = DriveState()
     if not hasattr(config, "workerinput"):
         config.pluginmanager.register(_CorpusWriter(config), "enps-corpus-writer")
+        out = report_dir(config)
+        if out is not None:
+            explicit = config.stash[SETTINGS].report is not None
+            config.pluginmanager.register(ReportWriter(config, out, explicit), "enps-report")
     config.addinivalue_line(
         "markers", "enps_search(budget=None): hunt failing roads for this property (pytest-enps)"
     )
@@ -116,7 +121,7 @@ def pytest_runtest_makereport(
     report = yield
     if call.when != "call":
         return report
-    records = item.config.stash[STATE].last.pop(item.name, [])
+    records, runs, original = item.config.stash[STATE].pop(item.name)
     if not records:
         return report
     record = records[-1]
@@ -127,11 +132,18 @@ def pytest_runtest_makereport(
         ("enps_progress", f"{record.progress:.4f}"),
         ("enps_road_file", record.corpus_file),
     ]
+    report.enps_model_path = record.model_path  # type: ignore[attr-defined]
     if report.failed:
-        failing = [r for r in records if r.outcome != "PASS"] or records
-        report.enps_roads = [[r.corpus_file, r.road_json] for r in failing]  # type: ignore[attr-defined]
-        for r in failing:
+        failing = [(r, run) for r, run in zip(records, runs, strict=True) if r.outcome != "PASS"]
+        failing = failing or list(zip(records, runs, strict=True))
+        report.enps_roads = [[r.corpus_file, r.road_json] for r, _ in failing]  # type: ignore[attr-defined]
+        cases = [case_data(r, run, original) for r, run in failing]
+        report.enps_cases = cases  # type: ignore[attr-defined]
+        for r, _ in failing:
             report.sections.append(("pytest-enps", _failure_text(r)))
+        extras = html_extras(item.config, report.nodeid, cases)
+        if extras:
+            report.extras = [*getattr(report, "extras", []), *extras]  # type: ignore[attr-defined]
     return report
 
 

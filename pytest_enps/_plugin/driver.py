@@ -38,6 +38,7 @@ class DriveRecord:
     description: str
     progress: float
     model_id: str
+    model_path: str = ""
 
 
 @dataclass
@@ -47,6 +48,26 @@ class DriveState:
     current: str | None = None
     # per test: the roads that may explain a failure (see Driver.__call__)
     last: dict[str, list[DriveRecord]] = field(default_factory=dict)
+    # the run of each record in `last` (for the HTML report; pruned with `last`)
+    runs: dict[DriveRecord, Run] = field(default_factory=dict)
+    # per Hypothesis test: the first road whose run did not pass, before shrinking
+    first_failure: dict[str, DriveRecord] = field(default_factory=dict)
+
+    def replace(self, test: str, records: list[DriveRecord], runs: list[Run]) -> None:
+        """Make ``records`` (with their runs) the test's roads, forgetting the old ones' runs."""
+        for old in self.last.get(test, []):
+            self.runs.pop(old, None)
+        self.last[test] = list(records)
+        self.runs.update(zip(records, runs, strict=True))
+
+    def pop(self, test: str) -> tuple[list[DriveRecord], list[Run | None], DriveRecord | None]:
+        """The test's records, their runs and its first failing road; forgets them all."""
+        records = self.last.pop(test, [])
+        return (
+            records,
+            [self.runs.pop(r, None) for r in records],
+            self.first_failure.pop(test, None),
+        )
 
 
 def corpus_json(road: Road) -> str:
@@ -83,6 +104,7 @@ class Driver:
         self.state = state
         self.corpus = corpus
         self.last_record: DriveRecord | None = None
+        self.last_run: Run | None = None
         self.binding = binding_for(model.path, settings.binding, settings.weights)
         self.limits = Limits(oob_tolerance=settings.oob_tolerance)
 
@@ -101,23 +123,28 @@ class Driver:
         remember(run, RunContext(replay, self.settings.oob_tolerance))
         record = DriveRecord(
             road_json, str(path), replay, run.outcome, run.description, run.progress,
-            self.model_id,
+            self.model_id, str(self.model.path),
         )  # fmt: skip
         self.last_record = record
+        self.last_run = run
         final = _hypothesis_feedback(road, run, replay)
         records = self.state.last.setdefault(test, [])
         if final is None:  # a plain test: its last road is the one to keep
-            records[:] = [record]
+            self.state.replace(test, [record], [run])
         elif final and record not in records:
             # Hypothesis replays each minimal failing example once more at the end ("final");
             # the examples it runs while shrinking or explaining are not failures to keep.
             records.append(record)
+            self.state.runs[record] = run
+        elif not final and not run.passed:
+            # the road Hypothesis's shrinking starts from: the report's "original road"
+            self.state.first_failure.setdefault(test, record)
         return run
 
-    def keep(self, records: list[DriveRecord]) -> None:
-        """Make ``records`` the roads the current test reports (and writes to the corpus) if it
-        fails, instead of the last road driven."""
-        self.state.last[self.state.current or "road"] = list(records)
+    def keep(self, records: list[DriveRecord], runs: list[Run]) -> None:
+        """Make ``records`` (driven as ``runs``) the roads the current test reports (and writes
+        to the corpus) if it fails, instead of the last road driven."""
+        self.state.replace(self.state.current or "road", records, runs)
 
     def replay(self, road_file: Path, seed: int) -> str:
         model, road = _short(Path(self.model.path)), _short(road_file)

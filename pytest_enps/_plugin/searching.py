@@ -157,7 +157,8 @@ def hunt(
                                            f"{runs} runs: {', '.join(trail) or 'already minimal'})",
                       record))  # fmt: skip
     found.sort(key=lambda item: -item[0])
-    drive.keep([record for *_, record in reversed(found)])  # corpus + report sections
+    kept = list(reversed(found))
+    drive.keep([item[3] for item in kept], [item[1] for item in kept])  # corpus + report
     lines = [
         f"search ({algorithm}, {evaluations} evaluations, seed {settings.seed}) found "
         f"{len(found)} road(s) breaking the property; minimal counterexamples, most severe first:"

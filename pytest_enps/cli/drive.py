@@ -50,6 +50,6 @@ def run(args: argparse.Namespace) -> int:
     print(result)
     if args.json:
         Path(args.json).write_text(result.to_json(), encoding="utf-8")
-    if args.plot and not isinstance(world, str):
-        write_svg(args.plot, world, result)
+    if args.plot:
+        write_svg(args.plot, road, result, label=model_path.stem)
     return 0 if result.passed else 1

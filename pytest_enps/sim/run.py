@@ -76,6 +76,7 @@ class Run:
             "steps": self.steps,
             "sim_time": self.sim_time,
             "road_length": self.road_length,
+            "road_width": self.road_width,
             "time_step": self.time_step,
             "seed": self.seed,
         }
@@ -84,9 +85,41 @@ class Run:
             data["trajectory"] = _json_list(self.trajectory)
             data["sensors"] = _json_list(self.sensors)
             data["wheels"] = _json_list(self.wheels)  # null where an ERROR run had no speed
+            data["lateral"] = _json_list(self.lateral)
+            data["oob"] = _json_list(self.oob)
             if self.variables is not None:
                 data["variables"] = {k: _json_list(v) for k, v in self.variables.items()}
         return data
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> Run:
+        """The run back from :meth:`to_dict` (with its trace): reports read shipped runs."""
+        trajectory = _array(data["trajectory"], 6)
+        return cls(
+            outcome=str(data["outcome"]),
+            description=str(data["description"]),
+            progress=float(data["progress"]),
+            max_oob=float(data["max_oob"]),
+            min_clearance=_number(data["min_clearance"]),
+            max_lateral=_number(data["max_lateral"]),
+            steps=int(data["steps"]),
+            sim_time=float(data["sim_time"]),
+            road_length=float(data["road_length"]),
+            road_width=float(data["road_width"]),
+            time_step=float(data["time_step"]),
+            seed=int(data["seed"]),
+            poses=trajectory[:, 1:4],
+            gps=trajectory[:, 4:6],
+            lateral=_array(data["lateral"], 0),
+            oob=_array(data["oob"], 0),
+            sensors=_array(data["sensors"], 8),
+            wheels=_array(data["wheels"], 2),
+            variables=(
+                {k: _array(v, 0) for k, v in data["variables"].items()}
+                if data.get("variables") is not None
+                else None
+            ),
+        )
 
     def to_json(self, path: str | Path | None = None, *, trace: bool = True) -> str:
         text = json.dumps(self.to_dict(trace=trace), allow_nan=False, default=_finite_or_none)
@@ -135,6 +168,18 @@ def _json_list(array: np.ndarray) -> list[Any]:
     cleaned[~np.isfinite(array)] = None
     result_: list[Any] = cleaned.tolist()
     return result_
+
+
+def _array(values: list[Any], columns: int) -> FloatArray:
+    """JSON lists (null for nan) back to a float array; ``columns`` 0 for one dimension."""
+    array = np.array(values, dtype=np.float64)  # None becomes nan
+    if columns:
+        array = array.reshape(-1, columns)
+    return array
+
+
+def _number(value: Any) -> float:
+    return float("nan") if value is None else float(value)
 
 
 def _finite_or_none(value: object) -> object:

@@ -86,8 +86,9 @@ def test_plot_writes_an_svg(road_file: Path, tmp_path: Path) -> None:
 
 def test_svg_draws_trajectories() -> None:
     road = GENOME.decode(SBST)
-    svg = road_svg(road, trajectories=[road.spine_points[:10]])
-    assert svg.count("<path") == 5  # surface, two borders, spine, one trajectory
+    plain, with_one = road_svg(road), road_svg(road, trajectories=[road.spine_points[:10]])
+    assert "#e41a1c" not in plain.lower()  # the first trajectory's colour
+    assert "#e41a1c" in with_one.lower()
 
 
 @pytest.mark.parametrize("genome", ["ambiegen", "kappa"])

@@ -1,0 +1,217 @@
+"""The HTML report of a pytest session (``--enps-report DIR``, default ``reports/``).
+
+Workers (or a plain run) attach plain data to each failing test's report: per failing road the
+model, verdict, road JSON, replay command, the run itself (:meth:`Run.to_dict`) and the road
+Hypothesis started shrinking from.  The controller collects every test's outcome per model and
+writes the report once, at the end of the session; the terminal summary names it.  With
+pytest-html and ``--html``, failing tests also carry extras: the road plot, the run JSON, links.
+"""
+
+from __future__ import annotations
+
+import base64
+import hashlib
+import json
+import os
+import re
+import time
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import pytest
+
+if TYPE_CHECKING:
+    from pytest_enps._plugin.driver import DriveRecord
+    from pytest_enps.report import TestResult
+    from pytest_enps.sim import Run
+
+__all__ = ["ReportWriter", "case_data", "html_extras", "row_name", "slug_of"]
+
+_DISABLED = ("none", "off", "no", "false")
+_HYPOTHESIS_SHRUNK = "Hypothesis shrank the first failing road it drew (left) to this one (right)."
+
+
+def row_name(nodeid: str, model_id: str) -> str:
+    """The table row of a test: its node id without the model's parameter id (the model is the
+    column); for the built-in suite of ``pytest MODEL.pep``, the item name."""
+    path, _, name = nodeid.partition("::")
+    if path.endswith(".pep"):
+        return name
+    base, bracket, params = nodeid.partition("[")
+    if not bracket:
+        return nodeid
+    params = params.removesuffix("]")
+    for rest in (params.removeprefix(f"{model_id}-"), params.removesuffix(f"-{model_id}")):
+        if rest != params:
+            return f"{base}[{rest}]"
+    return base if params == model_id else nodeid
+
+
+def slug_of(nodeid: str, model_id: str, road_json: str) -> str:
+    """The failure page's name: test, model and road (the same on workers and controller)."""
+    from pytest_enps.report import case_slug
+
+    digest = hashlib.sha256(road_json.encode()).hexdigest()[:8]
+    return case_slug(row_name(nodeid, model_id), model_id, digest)
+
+
+def case_data(record: DriveRecord, run: Run | None, original: DriveRecord | None) -> dict[str, Any]:
+    """What a failure page needs, as plain (xdist-serialisable) data."""
+    return {
+        "model": record.model_id,
+        "model_path": record.model_path,
+        "outcome": record.outcome,
+        "description": record.description,
+        "road_json": record.road_json,
+        "road_file": record.corpus_file,
+        "replay": record.replay,
+        "run": None if run is None else run.to_dict(),
+        "original_road_json": (
+            original.road_json if original is not None and original != record else None
+        ),
+    }
+
+
+def report_dir(config: pytest.Config) -> Path | None:
+    """Where the report goes: ``--enps-report``/``enps_report`` or ``reports/`` under the root
+    directory; None when switched off (``--enps-report none``)."""
+    from pytest_enps.plugin import SETTINGS
+
+    chosen = config.stash[SETTINGS].report
+    if chosen is not None and chosen.name.lower() in _DISABLED:
+        return None
+    return chosen or config.rootpath / "reports"
+
+
+def _road(road_json: str) -> Any:
+    from pytest_enps.roads.formats.project import project_road
+
+    return project_road(Path("road.json"), json.loads(road_json), None, 1.0)
+
+
+def html_extras(config: pytest.Config, nodeid: str, cases: list[dict[str, Any]]) -> list[Any]:
+    """pytest-html extras for a failing test (only with ``--html``): per road the plot as a
+    base64 SVG image, the run JSON, and links to the report page and the road file."""
+    html_path = config.getoption("htmlpath", None)
+    if not html_path:
+        return []
+    from pytest_html import extras
+
+    from pytest_enps.report.colours import model_colours
+    from pytest_enps.report.roadplot import road_figure
+    from pytest_enps.report.svg import svg_text
+    from pytest_enps.sim.run import Run
+
+    html_dir = Path(html_path).resolve().parent
+    out = report_dir(config)
+    found: list[Any] = []
+    for case in cases:
+        runs = {case["model"]: Run.from_dict(case["run"])} if case["run"] else {}
+        figure = road_figure(_road(case["road_json"]), runs, model_colours(runs), size=3.6)
+        svg = svg_text(figure, "html-extra")
+        found.append(extras.svg(base64.b64encode(svg.encode()).decode(), name="road"))
+        if case["run"]:
+            found.append(extras.json(case["run"], name=f"run of {case['model']}"))
+        if out is not None:
+            slug = slug_of(nodeid, case["model"], case["road_json"])
+            page = out / "cases" / f"{slug}.html"
+            found.append(extras.url(os.path.relpath(page, html_dir), name="report page"))
+        found.append(extras.url(os.path.relpath(case["road_file"], html_dir), name="road file"))
+    return found
+
+
+def _example(longrepr: str) -> str | None:
+    """Hypothesis's falsifying example (with its notes) from a failure's text."""
+    match = re.search(r"^.*(Falsifying example|Failing test case).*$", longrepr, flags=re.MULTILINE)
+    if match is None:
+        return None
+    return longrepr[match.start() :].strip() or None
+
+
+class ReportWriter:
+    """Collects every lane-keeping test's outcome; writes the report at the end of the session.
+    Registered on the xdist controller (or a plain run) only."""
+
+    def __init__(self, config: pytest.Config, out: Path, explicit: bool) -> None:
+        self.config = config
+        self.out = out
+        self.explicit = explicit  # an explicit --enps-report writes even without enps tests
+        self.started = time.monotonic()
+        self.results: list[TestResult] = []
+        self.models: dict[str, Path] = {}
+        self.written: Path | None = None
+
+    def pytest_runtest_logreport(self, report: pytest.TestReport) -> None:
+        properties = dict(report.user_properties)
+        model = properties.get("enps_model")
+        if report.when != "call" or model is None:
+            return
+        from pytest_enps.report import TestResult
+
+        model = str(model)
+        row = row_name(report.nodeid, model)
+        cases: list[dict[str, Any]] = getattr(report, "enps_cases", [])
+        for case in cases:
+            if case.get("model_path"):
+                self.models.setdefault(case["model"], Path(case["model_path"]))
+        path = getattr(report, "enps_model_path", None)
+        if path:
+            self.models.setdefault(model, Path(path))
+        if report.passed or not cases:
+            status = "PASS" if report.passed else "FAIL"
+            if report.skipped:
+                return
+            detail = f"{float(str(properties.get('enps_progress', 0))):.0%}"
+            self.results.append(TestResult(row, model, status, detail))
+            return
+        example = _example(report.longreprtext)
+        for case in cases:
+            self.results.append(self._failure(report.nodeid, row, case, example))
+
+    def _failure(self, nodeid: str, row: str, case: dict[str, Any], example: str | None) -> Any:
+        from pytest_enps.report import Case, Shrink, TestResult
+        from pytest_enps.sim.run import Run
+
+        road = _road(case["road_json"])
+        runs = {case["model"]: Run.from_dict(case["run"])} if case["run"] else {}
+        original = case.get("original_road_json")
+        status = case["outcome"] if case["outcome"] != "PASS" else "FAIL"
+        page = Case(
+            slug=slug_of(nodeid, case["model"], case["road_json"]),
+            title=f"{row} on {case['model']}",
+            road=road, runs=runs, example=example,
+            notes=[f"test {nodeid}", f"road file {case['road_file']}"],
+            replay=[case["replay"]],
+            shrink=Shrink(_road(original), how=_HYPOTHESIS_SHRUNK) if original else None,
+            verdict=status,
+        )  # fmt: skip
+        detail = case["description"] or ("the property failed on a PASS run")
+        return TestResult(row, case["model"], status, detail, page)
+
+    @pytest.hookimpl(trylast=True)
+    def pytest_sessionfinish(self, session: pytest.Session) -> None:
+        if not self.results and not self.explicit:
+            return  # no lane-keeping test ran: leave the project's folders alone
+        from pytest_enps.plugin import SETTINGS
+        from pytest_enps.report import write_test_report
+        from pytest_enps.report.metaline import generated_line
+
+        settings = self.config.stash[SETTINGS]
+        models = {i: Path(m.path) for i, m in zip(settings.model_ids, settings.models, strict=True)}
+        meta = {
+            "command": " ".join(["pytest", *self.config.invocation_params.args]),
+            "seed": settings.seed,
+            "search budget": f"{settings.budget_name} ({settings.budget} evaluations)",
+            "OOB tolerance": settings.oob_tolerance,
+            "exit status": int(session.exitstatus),
+        }
+        duration = time.monotonic() - self.started
+        self.written = write_test_report(
+            self.out, self.results, models={**self.models, **models}, meta=meta,
+            generated=generated_line(duration=duration),
+        )  # fmt: skip
+
+    @pytest.hookimpl(trylast=True)  # after the corpus lines
+    def pytest_terminal_summary(self, terminalreporter: Any) -> None:
+        if self.written is not None:
+            terminalreporter.write_line(f"pytest-enps: HTML report written to {self.written}")

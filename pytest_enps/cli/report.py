@@ -1,0 +1,41 @@
+"""``enps report RUN_DIR... [--out DIR]``: the HTML report of ``enps search`` output folders."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from pytest_enps.errors import EnpsFileNotFoundError
+
+__all__ = ["register"]
+
+
+def register(subparsers: Any) -> None:
+    parser = subparsers.add_parser(
+        "report",
+        help="write the HTML report of `enps search` output folders",
+        description="Write DIR/index.html for one or several `enps search --out` folders (e.g. "
+        "an NSGA-II and a random campaign of one model: their plots are compared).",
+    )
+    parser.add_argument("runs", nargs="+", type=Path, metavar="RUN_DIR")
+    parser.add_argument("--out", type=Path, default=Path("reports"), metavar="DIR",
+                        help="report folder (default: reports)")  # fmt: skip
+    parser.add_argument(
+        "--model", action="append", default=[], type=Path, metavar="MODEL.pep",
+        help="the campaigns' model, to drive their minimal counterexamples again and plot the "
+        "runs (repeat for several models)",
+    )  # fmt: skip
+    parser.set_defaults(handler=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from pytest_enps.report import write_search_report
+
+    for model in args.model:
+        if not model.is_file():
+            raise EnpsFileNotFoundError(str(model))
+    models = {model.name: model for model in args.model}
+    index = write_search_report(args.out, args.runs, models=models)
+    print(f"wrote {index}")
+    return 0

@@ -1,0 +1,161 @@
+"""One road's page: a failure (plugin, search) or a road of the experiment.
+
+The page shows the road with every model's trajectory and the failure zoom with the IR fan,
+a metrics table, the time series, the shrink history (original → minimal road) and the
+Hypothesis example when known, and the replay commands.  Beside it, in a folder of the same
+name: the road as project JSON, SBST JSON and Webots ``.wbt``, each run's JSON and the images.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from pytest_enps.report.colours import model_colours
+from pytest_enps.report.files import atomic_write
+from pytest_enps.report.page import badge, esc, page, section, table
+from pytest_enps.report.roadplot import road_axes, road_figure
+from pytest_enps.report.series import series_figure
+from pytest_enps.report.svg import new_figure, styled, svg_text
+from pytest_enps.roads import Road
+from pytest_enps.roads.formats import road_text
+from pytest_enps.sim.run import Run
+
+__all__ = ["CASES", "Case", "Shrink", "case_slug", "write_case"]
+
+CASES = "cases"
+
+
+@dataclass(frozen=True)
+class Shrink:
+    """How the road was minimised: the road it started from and the steps taken."""
+
+    original: Road
+    steps: Sequence[str] = ()
+    how: str = ""  # when there are no steps to list: who shrank it
+
+
+@dataclass(frozen=True)
+class Case:
+    """What one road's page shows.  ``runs``: model label → run on ``road``."""
+
+    slug: str
+    title: str
+    road: Road
+    runs: Mapping[str, Run]
+    notes: Sequence[str] = ()
+    example: str | None = None
+    replay: Sequence[str] = ()
+    shrink: Shrink | None = None
+    colours: Mapping[str, str] = field(default_factory=dict)
+    verdict: str | None = None  # the status when ``runs`` cannot tell (no run to show)
+
+    def colour_map(self) -> dict[str, str]:
+        return {**model_colours(self.runs), **self.colours}
+
+    @property
+    def status(self) -> str:
+        """The worst outcome of its runs (PASS only when every run passed)."""
+        if self.verdict is not None:
+            return self.verdict
+        outcomes = [run.outcome for run in self.runs.values()]
+        for status in ("ERROR", "FAIL", "INVALID"):
+            if status in outcomes:
+                return status
+        return "PASS"
+
+
+def case_slug(*parts: str) -> str:
+    """A file-name-safe, readable id from e.g. a test id and a model label."""
+    text = "--".join(parts)
+    return re.sub(r"[^\w.-]+", "-", text).strip("-.")[:120] or "case"
+
+
+def _number(value: float, scale: float = 1.0, digits: int = 1) -> str:
+    return "–" if not math.isfinite(value) else f"{value * scale:.{digits}f}"
+
+
+def metrics_table(runs: Mapping[str, Run]) -> str:
+    rows = []
+    for label, run in runs.items():
+        rows.append([
+            f"<b>{esc(label)}</b>", badge(run.outcome), esc(run.description or ""),
+            f"{run.progress:.0%}", f"{run.max_oob:.3g}", _number(run.min_clearance, 1000),
+            _number(run.max_lateral, 100), str(run.steps), f"{run.sim_time:.1f}",
+            str(run.seed),
+        ])  # fmt: skip
+    return table(
+        ["model", "outcome", "description", "progress", "max OOB", "min clearance (mm)",
+         "max |lateral| (cm)", "steps", "time (s)", "seed"],
+        rows, numeric=(3, 4, 5, 6, 7, 8, 9),
+    )  # fmt: skip
+
+
+def _shrink_figure(shrink: Shrink, minimal: Road) -> str:
+    with styled():
+        figure = new_figure(7.0, 3.4)
+        before, after = figure.subplots(1, 2)
+        for ax, road, name in ((before, shrink.original, "original"), (after, minimal, "minimal")):
+            road_axes(ax, road, {}, {}, legend=False)
+            ax.set_title(f"{name}: {len(road.points)} points, {road.length:.2f} m", fontsize=9)
+    return svg_text(figure, "shrink")
+
+
+def road_files(folder: Path, road: Road) -> list[tuple[str, str]]:
+    """Write the road in the three formats; (file name, label) pairs."""
+    files = [("road.json", "project JSON"), ("road.sbst.json", "SBST JSON"), ("road.wbt", "Webots")]
+    for name, fmt in zip((f for f, _ in files), ("json", "sbst", "wbt"), strict=True):
+        atomic_write(folder / name, road_text(road, fmt))
+    return files
+
+
+def write_case(out: Path, case: Case, *, index: str = "../index.html") -> Path:
+    """Write ``out/cases/<slug>.html`` and its files in ``out/cases/<slug>/``; the page's path."""
+    folder = out / CASES / case.slug
+    colours = case.colour_map()
+    files = road_files(folder, case.road)
+    for label, run in case.runs.items():
+        name = f"run-{case_slug(label)}.json"
+        atomic_write(folder / name, run.to_json())
+        files.append((name, f"run of {label}"))
+    road_svg = svg_text(road_figure(case.road, case.runs, colours), f"road-{case.slug}")
+    atomic_write(folder / "road.svg", road_svg)
+    parts = [
+        section(
+            "Road and trajectories",
+            f'<div class="figure">{road_svg}</div>',
+            "<p>Grey: the road (white dashes: its spine). Circle: start; square: where a "
+            "run ended; cross: where it failed (first pose off the road).</p>",
+        ),
+        section("Metrics", metrics_table(case.runs), *(f"<p>{esc(n)}</p>" for n in case.notes)),
+    ]
+    if any(run.steps for run in case.runs.values()):
+        series_svg = svg_text(series_figure(case.runs, colours), f"series-{case.slug}")
+        atomic_write(folder / "series.svg", series_svg)
+        files.append(("series.svg", "time series"))
+        parts.append(section("Wheels, sensors and P-system variables",
+                             f'<div class="figure">{series_svg}</div>'))  # fmt: skip
+    files.append(("road.svg", "road plot"))
+    if case.shrink is not None:
+        steps = ", ".join(case.shrink.steps)
+        told = f"{len(case.shrink.steps)} steps: {steps}" if steps else case.shrink.how
+        atomic_write(folder / "original.json", road_text(case.shrink.original, "json"))
+        files.append(("original.json", "original road"))
+        parts.append(section(
+            "Shrink history", f'<div class="figure">{_shrink_figure(case.shrink, case.road)}</div>',
+            f"<p>{esc(told or 'already minimal')}</p>",
+        ))  # fmt: skip
+    if case.example:
+        parts.append(section("Hypothesis example", f"<pre>{esc(case.example)}</pre>"))
+    if case.replay:
+        parts.append(section("Replay", f"<pre>{esc(chr(10).join(case.replay))}</pre>"))
+    links = " ".join(
+        f'<a href="{esc(case.slug)}/{esc(name)}">{esc(text)}</a>' for name, text in files
+    )
+    parts.append(section("Files", f'<p class="files">{links}</p>'))
+    title = f"{case.title}: {case.status}"
+    text = page(title, "\n".join(parts), crumbs=[(index, "report")])
+    return atomic_write(out / CASES / f"{case.slug}.html", text)

@@ -1,0 +1,120 @@
+"""The paper's experiment as a report: the Figure-1-style grid (every selected road with every
+model's trajectory), the pass rate of each model, a page per road and the search section."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from pytest_enps.errors import EnpsInputError
+from pytest_enps.report.case import CASES, Case, case_slug, write_case
+from pytest_enps.report.colours import model_colours
+from pytest_enps.report.files import atomic_write
+from pytest_enps.report.metadata import meta_table, models_table
+from pytest_enps.report.metaline import generated_line, split_meta
+from pytest_enps.report.page import badge, esc, page, section, table
+from pytest_enps.report.roadplot import road_axes
+from pytest_enps.report.search import counterexample_cases, search_section
+from pytest_enps.report.searchdata import load_search_run
+from pytest_enps.report.svg import new_figure, styled, svg_text
+from pytest_enps.roads import Road
+from pytest_enps.sim.run import OUTCOMES, Run
+
+__all__ = ["write_experiment_report"]
+
+
+def _check(roads: Sequence[tuple[str, Road]], runs: Mapping[str, Sequence[Run]]) -> None:
+    if not roads:
+        raise EnpsInputError("the experiment report needs at least one road")
+    for label, model_runs in runs.items():
+        if len(model_runs) != len(roads):
+            raise EnpsInputError(
+                f"model {label}: {len(model_runs)} runs for {len(roads)} roads (one per road)"
+            )
+
+
+def _pass_rates(runs: Mapping[str, Sequence[Run]]) -> str:
+    rows = []
+    for label, model_runs in runs.items():
+        counts = {o: sum(r.outcome == o for r in model_runs) for o in OUTCOMES}
+        total = len(model_runs)
+        rows.append([
+            f"<b>{esc(label)}</b>", f"{counts['PASS']} / {total}",
+            f"{100 * counts['PASS'] / total:.0f} %" if total else "–",
+            *(str(counts[o]) for o in OUTCOMES[1:]),
+        ])  # fmt: skip
+    return table(["model", "passed", "pass rate", "FAIL", "ERROR", "INVALID"], rows,
+                 numeric=(1, 2, 3, 4, 5))  # fmt: skip
+
+
+def _cell(number: int, label: str, road: Road, runs: Mapping[str, Run],
+          colours: Mapping[str, str], link: str) -> str:  # fmt: skip
+    with styled():
+        figure = new_figure(2.9, 2.9)
+        ax = figure.subplots()
+        road_axes(ax, road, runs, colours, legend=number == 0)
+        ax.set_xticks([])
+        ax.set_yticks([])
+        for spine in ax.spines.values():
+            spine.set_visible(False)
+    svg = svg_text(figure, f"grid-{number}")
+    verdicts = " ".join(f"{esc(m)} {badge(r.outcome)}" for m, r in runs.items())
+    turns = road.features().get("turns", 0.0)
+    caption = f"<b>{esc(label)}</b> · {road.length:.2f} m, {turns:.0f} curves<br>{verdicts}"
+    return (f'<a href="{esc(link)}"><div class="cell"><div class="figure">{svg}</div>'
+            f'<div class="caption">{caption}</div></div></a>')  # fmt: skip
+
+
+def write_experiment_report(
+    out: Path,
+    *,
+    roads: Sequence[tuple[str, Road]],
+    runs: Mapping[str, Sequence[Run]],
+    models: Mapping[str, Path],
+    meta: Mapping[str, Any],
+    searches: Mapping[str, Path] | None = None,
+) -> Path:
+    """Write ``out/index.html`` (grid, pass rates, metadata, search section), a page per road
+    in ``out/cases/`` with its files; returns the index's path.
+
+    ``roads``: (label, road) in display order; ``runs``: model label → one run per road, same
+    order; ``models``: model label → ``.pep`` path; ``meta``: seed, preset, budget, command
+    line… (a ``duration`` goes on the generated line); ``searches``: model label → ``enps
+    search`` output folder."""
+    out = Path(out)
+    _check(roads, runs)
+    colours = model_colours(runs)
+    cells = []
+    for number, (label, road) in enumerate(roads):
+        road_runs = {model: model_runs[number] for model, model_runs in runs.items()}
+        slug = case_slug(f"road-{number + 1:02d}", label)
+        replay = [
+            f"enps drive {models[m]} --road {out / CASES / slug / 'road.json'} --seed {r.seed}"
+            for m, r in road_runs.items() if m in models
+        ]  # fmt: skip
+        case = Case(slug=slug, title=f"road {number + 1}: {label}", road=road, runs=road_runs,
+                    replay=replay, colours=colours)  # fmt: skip
+        link = write_case(out, case).relative_to(out).as_posix()
+        cells.append(_cell(number, label, road, road_runs, colours, link))
+    stable, volatile = split_meta(meta)
+    parts = [
+        section("Roads and trajectories", f'<div class="grid">{"".join(cells)}</div>',
+                "<p>Each road with every model's trajectory (as in the paper's Figure 1: "
+                "Π<sub>M1</sub> red, Π<sub>M2</sub> green). Click a road for its page.</p>"),
+        section("Pass rate per model", _pass_rates(runs)),
+        section("Run", models_table(models), meta_table(stable)),
+    ]  # fmt: skip
+    if searches:
+        campaigns = {label: load_search_run(folder) for label, folder in searches.items()}
+        parts.append(search_section(list(campaigns.values())))
+        items = []
+        for label, campaign in campaigns.items():
+            for case in counterexample_cases(campaign, models.get(label)):
+                link = write_case(out, case).relative_to(out).as_posix()
+                items.append(f'<li><a href="{esc(link)}">{esc(case.title)}</a> '
+                             f"{badge(case.status)}</li>")  # fmt: skip
+        if items:
+            parts.append(section("Minimal counterexamples", "<ul>" + "\n".join(items) + "</ul>"))
+    text = page("The paper's experiment", "\n".join(parts), generated=generated_line(volatile))
+    return atomic_write(out / "index.html", text)
