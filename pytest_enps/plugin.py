@@ -126,12 +126,15 @@ def pytest_runtest_makereport(
         return report
     record = records[-1]
     # Plain data only: under xdist the report travels to the controller as a dict.
-    report.user_properties += [
+    properties = [
         ("enps_model", record.model_id),
         ("enps_outcome", record.outcome),
         ("enps_progress", f"{record.progress:.4f}"),
         ("enps_road_file", record.corpus_file),
     ]
+    report.user_properties += properties
+    # JUnit XML writes the properties of the teardown report, made later from the item's list
+    item.user_properties += properties
     report.enps_model_path = record.model_path  # type: ignore[attr-defined]
     if report.failed:
         failing = [(r, run) for r, run in zip(records, runs, strict=True) if r.outcome != "PASS"]

@@ -206,8 +206,14 @@ class ReportWriter:
             "exit status": int(session.exitstatus),
         }
         duration = time.monotonic() - self.started
+        # xdist delivers reports in completion order: sort so every run gives the same page
+        # (tests by name, models in option order, then by name)
+        rank = {model: i for i, model in enumerate(settings.model_ids)}
+        results = sorted(self.results, key=lambda r: (
+            r.test, rank.get(r.model, len(rank)), r.model, r.case.slug if r.case else "",
+        ))  # fmt: skip
         self.written = write_test_report(
-            self.out, self.results, models={**self.models, **models}, meta=meta,
+            self.out, results, models={**models, **dict(sorted(self.models.items()))}, meta=meta,
             generated=generated_line(duration=duration),
         )  # fmt: skip
 

@@ -4,12 +4,15 @@ the inner runs need is imported here, once, in the outer process."""
 
 from collections.abc import Iterator
 
+import matplotlib.backends.backend_agg
+import matplotlib.backends.backend_svg  # noqa: F401
 import numpy.fft  # noqa: F401
 import pytest
 import scipy.interpolate
 import scipy.spatial  # noqa: F401
 from hypothesis import settings
 
+import pytest_enps.report
 import pytest_enps.roads
 import pytest_enps.sim
 import pytest_enps.sim.batch
