@@ -28,7 +28,8 @@ def test_index_shows_road_and_trajectories_and_loads_nothing_else(
     red = count_colour(seen.pixels, PAPER_COLOURS["m1"])
     green = count_colour(seen.pixels, PAPER_COLOURS["m2"])
     assert grey > 5000, "the road surface is not drawn"
-    assert red > 50 and green > 50, (red, green)
+    assert red > 50, "M1's trajectory is not drawn"
+    assert green > 50, "M2's trajectory is not drawn"
 
 
 def test_the_check_sees_a_page_that_fetches_a_missing_file(tmp_path: Path) -> None:

@@ -19,12 +19,15 @@ def test_report_compares_campaigns_and_drives_counterexamples_again(
     assert main([*args, "--model", str(models["m1"])]) == 0
     assert capsys.readouterr().out.strip() == f"wrote {out / 'index.html'}"
     index = (out / "index.html").read_text()
-    assert "nsga2 on m1.pep" in index and "random on m1.pep" in index
+    assert "nsga2 on m1.pep" in index
+    assert "random on m1.pep" in index
     assert index.count("<svg") == 3  # progress, Pareto front, failures over evaluations
     pages = list((out / "cases").glob("*.html"))
     assert len(pages) == 1  # the one minimised counterexample (random search minimised none)
     page = pages[0].read_text()
-    assert "run-m1.json" in page and "Shrink history" in page and "IR rays" not in index
+    assert "run-m1.json" in page
+    assert "Shrink history" in page
+    assert "IR rays" not in index
     assert re.search(r"enps drive \S+m1\.pep --road \S+min\.\d{4}\.json --seed \d+", page)
 
 
@@ -34,7 +37,9 @@ def test_without_the_model_the_counterexample_page_has_the_road_only(
     assert main(["report", str(campaigns["nsga2"]), "--out", str(tmp_path)]) == 0
     (page,) = (tmp_path / "cases").glob("*.html")
     text = page.read_text()
-    assert "Pass --model" in text and "run-m1.json" not in text and "FAIL" in text
+    assert "Pass --model" in text
+    assert "run-m1.json" not in text
+    assert "FAIL" in text
 
 
 @pytest.mark.parametrize("bad", ["missing", "not-a-run", "broken-summary", "model"])
@@ -52,5 +57,6 @@ def test_bad_input_is_one_line_and_exit_2(
         args = ["report", str(campaigns["random"]), "--model", str(tmp_path / "none.pep")]
     assert main(args) == 2
     err = capsys.readouterr().err
-    assert err.startswith("enps: ") and err.count("\n") == 1
+    assert err.startswith("enps: ")
+    assert err.count("\n") == 1
     assert not (tmp_path / "out").exists()

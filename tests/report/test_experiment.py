@@ -50,7 +50,8 @@ def test_two_writes_differ_only_in_the_generated_line(
         differing = [(x, y) for x, y in zip(a, b, strict=True) if x != y]
         assert len(differing) <= 1, name
         for x, _ in differing:
-            assert x.startswith('<p class="generated">generated ') and name == "index.html"
+            assert x.startswith('<p class="generated">generated ')
+            assert name == "index.html"
 
 
 def test_index_has_grid_pass_rates_metadata_and_search(
@@ -61,11 +62,14 @@ def test_index_has_grid_pass_rates_metadata_and_search(
     assert index.count('<div class="cell">') == 2
     rows = re.findall(r"<tr><td><b>(m\d)</b></td><td class=\"num\">(\d) / 2</td>", index)
     assert rows == [("m1", "0"), ("m2", "2")]  # M1 fails the curved roads, M2 keeps the lane
-    assert PAPER_COLOURS["m1"] in index and PAPER_COLOURS["m2"] in index
+    assert PAPER_COLOURS["m1"] in index
+    assert PAPER_COLOURS["m2"] in index
     for path in models.values():
         assert str(path) in index
     assert "duration 12.5 s" in index.splitlines()[index.splitlines().index("<main>") + 1]
-    assert "matplotlib" in index and "best badness" in index and "Distinct failures" in index
+    assert "matplotlib" in index
+    assert "best badness" in index
+    assert "Distinct failures" in index
     assert not re.search(r"""(src|href)=["']?(https?:)?//""", index)
     assert "<script" not in index
 
@@ -76,7 +80,7 @@ def test_each_road_has_a_page_with_its_files(
     out, files, _ = written
     pages = sorted(n for n in files if re.fullmatch(r"cases/road-\d\d--[^/]+\.html", n))
     assert len(pages) == 2
-    for (label, road), name in zip(roads, pages, strict=True):
+    for (_label, road), name in zip(roads, pages, strict=True):
         folder = out / name.removesuffix(".html")
         assert read_road(folder / "road.json") == road
         assert len(read_road(folder / "road.sbst.json").points) == len(road.points)
@@ -94,7 +98,8 @@ def test_counterexample_pages_show_the_shrink_history(
     _, files, _ = written
     pages = [n for n in files if "--min." in n and n.endswith(".html")]
     assert len(pages) == 1
-    assert "Shrink history" in files[pages[0]] and "steps:" in files[pages[0]]
+    assert "Shrink history" in files[pages[0]]
+    assert "steps:" in files[pages[0]]
 
 
 def test_runs_that_do_not_match_the_roads_are_refused(

@@ -45,16 +45,21 @@ def test_svg_is_byte_stable_and_leaves_matplotlib_settings_alone(
     first = svg_text(road_figure(road, pair, model_colours(pair)), "k")
     second = svg_text(road_figure(road, pair, model_colours(pair)), "k")
     assert first == second
-    assert first.startswith("<svg") and "<dc:date>" not in first
-    assert 'id="' in first and svg_text(road_figure(road, pair, model_colours(pair)), "j") != first
+    assert first.startswith("<svg")
+    assert "<dc:date>" not in first
+    assert 'id="' in first
+    assert svg_text(road_figure(road, pair, model_colours(pair)), "j") != first
     assert (mpl.get_backend(), dict(mpl.rcParams)) == before
 
 
 def test_failure_point_is_the_first_pose_off_the_road(runs: dict[str, list[Run]]) -> None:
     m1, m2 = runs["m1"][0], runs["m2"][0]
-    assert m1.outcome == "FAIL" and m2.passed
+    assert m1.outcome == "FAIL"
+    assert m2.passed
     index = failure_index(m1)
-    assert index is not None and m1.oob[index] > 0 and not (m1.oob[:index] > 0).any()
+    assert index is not None
+    assert m1.oob[index] > 0
+    assert not (m1.oob[:index] > 0).any()
     assert failure_index(m2) is None
 
 

@@ -77,9 +77,12 @@ def test_xdist_report_matches_the_serial_one_with_junit_and_html_extras(
     }
     pages = _pages(project.path / "reports")
     assert list(pages) == [n for n in pages if n.startswith("test_lane.py-test_curve--m1--")]
-    assert len(pages) == 1 and pages == _pages(project.path / "serial")  # same data under xdist
+    assert len(pages) == 1
+    assert pages == _pages(project.path / "serial")
     (page,) = pages.values()
-    assert "run-m1.json" in page and "IR" in page and "enps drive m1.pep --road" in page
+    assert "run-m1.json" in page
+    assert "IR" in page
+    assert "enps drive m1.pep --road" in page
 
     cases = {}
     for case in ET.parse(project.path / "junit.xml").getroot().iter("testcase"):
@@ -92,8 +95,10 @@ def test_xdist_report_matches_the_serial_one_with_junit_and_html_extras(
     html = (project.path / "html" / "report.html").read_text()
     assert "image/svg+xml;base64," in html or "assets" in html
     assets = list((project.path / "html" / "assets").glob("*"))
-    assert any(p.suffix == ".svg" for p in assets) and any(p.suffix == ".json" for p in assets)
-    assert "report page" in html and "../reports/cases/test_lane.py-test_curve--m1--" in html
+    assert any(p.suffix == ".svg" for p in assets)
+    assert any(p.suffix == ".json" for p in assets)
+    assert "report page" in html
+    assert "../reports/cases/test_lane.py-test_curve--m1--" in html
 
 
 def test_hypothesis_failure_page_has_the_example_and_the_shrink_history(
@@ -103,8 +108,10 @@ def test_hypothesis_failure_page_has_the_example_and_the_shrink_history(
     result = project.runpytest("--enps-model", "m1.pep", "--hypothesis-profile", "few")
     result.assert_outcomes(failed=1)
     (page,) = _pages(project.path / "reports").values()
-    assert "Hypothesis example" in page and "test_any_road(" in page
-    assert "Shrink history" in page and "Hypothesis shrank" in page
+    assert "Hypothesis example" in page
+    assert "test_any_road(" in page
+    assert "Shrink history" in page
+    assert "Hypothesis shrank" in page
 
 
 def test_report_can_be_switched_off_and_is_not_written_without_lane_tests(
