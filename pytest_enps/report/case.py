@@ -128,7 +128,9 @@ def write_case(out: Path, case: Case, *, index: str = "../index.html") -> Path:
             "Road and trajectories",
             f'<div class="figure">{road_svg}</div>',
             "<p>Grey: the road (white dashes: its spine). Circle: start; square: where a "
-            "run ended; cross: where it failed (first pose off the road).</p>",
+            "run ended; cross: where it failed (first pose off the road). Zoom: the robot's body "
+            "there and its eight IR rays, solid up to the border they see, dotted when no "
+            "border is within their reach.</p>",
         ),
         section("Metrics", metrics_table(case.runs), *(f"<p>{esc(n)}</p>" for n in case.notes)),
     ]

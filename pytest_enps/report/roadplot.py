@@ -128,7 +128,7 @@ def _zoom_axes(ax: Axes, road: Road, runs: Mapping[str, Run], colours: Mapping[s
     ax.set_xlim(pose[0] - _ZOOM, pose[0] + _ZOOM)
     ax.set_ylim(pose[1] - _ZOOM, pose[1] + _ZOOM)
     t = index * run.time_step
-    ax.set_title(f"{label} at the failure: t = {t:.2f} s, IR rays (dotted: nothing in reach)")
+    ax.set_title(f"{label} at the failure (t = {t:.2f} s) and its IR rays")
     ax.set_xlabel("x (m)")
 
 

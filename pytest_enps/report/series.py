@@ -48,7 +48,8 @@ def series_figure(
 ) -> Figure:
     """Panels sharing the time axis: wheel speeds and lateral offset of every run, then per
     run its eight IR readings and (when recorded) its selected P-system variables; dashed:
-    the failure."""
+    the failure.  Readings are noisy (every step a new value): their lines are rasterised
+    inside the SVG, a tenth of the size of thousands of vector segments."""
     per_run = []
     for label, run in runs.items():
         per_run.append((label, run, "sensors"))
@@ -84,14 +85,15 @@ def series_figure(
             if kind == "sensors":
                 for i, sensor in enumerate(EPUCK.sensors):
                     ax.plot(t, run.sensors[:, i], linewidth=0.8, label=sensor.name,
-                            color=f"C{i}")  # fmt: skip
+                            color=f"C{i}", rasterized=True)  # fmt: skip
                 ax.set_ylabel(f"{label}: IR value")
             else:
                 assert run.variables is not None
                 for i, name in enumerate(select_variables(run, variables)):
                     series = run.variables[name]
                     ax.plot(np.arange(1, len(series) + 1) * run.time_step, series,
-                            linewidth=0.8, label=name, color=f"C{i}")  # fmt: skip
+                            linewidth=0.8, label=name, color=f"C{i}",
+                            rasterized=True)  # fmt: skip
                 ax.set_ylabel(f"{label}: P-system")
             ax.legend(loc="upper right", ncols=4, fontsize=7)
             _mark_failure(ax, run)
