@@ -88,7 +88,7 @@ def test_each_road_has_a_page_with_its_files(
         page = files[name]
         for needle in ("run-m1.json", "run-m2.json", "series.svg", "Metrics", "enps drive"):
             assert needle in page, needle
-        for link in re.findall(r'href="([^"#]+)"', page):
+        for link in re.findall(r' href="([^"#]+)"', page):  # links, not inline images
             assert (out / "cases" / link).resolve().exists(), link
 
 
