@@ -121,7 +121,11 @@ def pytest_runtest_makereport(
     report = yield
     if call.when != "call":
         return report
-    records, runs, original = item.config.stash[STATE].pop(item.name)
+    state = item.config.stash[STATE]
+    records, runs, original = state.pop(item.name)
+    campaign = state.searches.pop(item.name, None)
+    if campaign is not None:  # a folder on this machine: xdist workers run locally
+        report.enps_search = campaign  # type: ignore[attr-defined]
     if not records:
         return report
     record = records[-1]

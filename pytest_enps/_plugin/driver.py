@@ -52,6 +52,8 @@ class DriveState:
     runs: dict[DriveRecord, Run] = field(default_factory=dict)
     # per Hypothesis test: the first road whose run did not pass, before shrinking
     first_failure: dict[str, DriveRecord] = field(default_factory=dict)
+    # per search test: its campaign's output folder
+    searches: dict[str, str] = field(default_factory=dict)
 
     def replace(self, test: str, records: list[DriveRecord], runs: list[Run]) -> None:
         """Make ``records`` (with their runs) the test's roads, forgetting the old ones' runs."""

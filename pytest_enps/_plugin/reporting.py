@@ -140,6 +140,7 @@ class ReportWriter:
         self.results: list[TestResult] = []
         self.models: dict[str, Path] = {}
         self.written: Path | None = None
+        self.searches: list[tuple[str, str]] = []  # (test and model, campaign folder)
 
     def pytest_runtest_logreport(self, report: pytest.TestReport) -> None:
         properties = dict(report.user_properties)
@@ -150,6 +151,9 @@ class ReportWriter:
 
         model = str(model)
         row = row_name(report.nodeid, model)
+        campaign = getattr(report, "enps_search", None)
+        if campaign:
+            self.searches.append((f"{row}, {model}", campaign))
         cases: list[dict[str, Any]] = getattr(report, "enps_cases", [])
         for case in cases:
             if case.get("model_path"):
@@ -193,7 +197,7 @@ class ReportWriter:
         if not self.results and not self.explicit:
             return  # no lane-keeping test ran: leave the project's folders alone
         from pytest_enps.plugin import SETTINGS
-        from pytest_enps.report import write_test_report
+        from pytest_enps.report import load_search_run, write_test_report
         from pytest_enps.report.metaline import generated_line
 
         settings = self.config.stash[SETTINGS]
@@ -212,9 +216,14 @@ class ReportWriter:
         results = sorted(self.results, key=lambda r: (
             r.test, rank.get(r.model, len(rank)), r.model, r.case.slug if r.case else "",
         ))  # fmt: skip
+        campaigns = [
+            load_search_run(folder, name)
+            for name, folder in sorted(self.searches)
+            if (Path(folder) / "summary.json").is_file()
+        ]
         self.written = write_test_report(
             self.out, results, models={**models, **dict(sorted(self.models.items()))}, meta=meta,
-            generated=generated_line(duration=duration),
+            generated=generated_line(duration=duration), searches=campaigns,
         )  # fmt: skip
 
     @pytest.hookimpl(trylast=True)  # after the corpus lines

@@ -128,6 +128,7 @@ def hunt(
         close = getattr(executor, "close", None)
         if callable(close):
             close()
+    drive.state.searches[drive.state.current or "road"] = str(out)  # the report's search part
 
     documents = [json.loads(p.read_text()) for p in sorted(out.glob("test.*.json"))]
     documents = [d for d in documents if d.get("test_outcome") != "INVALID"]

@@ -22,6 +22,7 @@ class SearchRun:
     summary: dict[str, Any]
     stats: list[dict[str, str]]
     tests: list[dict[str, Any]]
+    name: str | None = None  # shown instead of the folder's name
 
     @property
     def algorithm(self) -> str:
@@ -34,7 +35,7 @@ class SearchRun:
     @property
     def label(self) -> str:
         """``nsga2 on m1.pep (folder)``: unique enough to tell campaigns apart in a legend."""
-        return f"{self.algorithm} on {self.model} ({self.folder.name})"
+        return f"{self.algorithm} on {self.model} ({self.name or self.folder.name})"
 
     def failure_ids(self) -> list[int]:
         return [int(t["id"]) for t in self.tests if t.get("test_outcome") == "FAIL"]
@@ -49,7 +50,7 @@ def _json(path: Path) -> Any:
         ) from None
 
 
-def load_search_run(folder: str | Path) -> SearchRun:
+def load_search_run(folder: str | Path, name: str | None = None) -> SearchRun:
     """Read ``folder``; an :class:`EnpsInputError` naming the file when it is no search output."""
     folder = Path(folder)
     summary_path = folder / "summary.json"
@@ -72,4 +73,4 @@ def load_search_run(folder: str | Path) -> SearchRun:
             raise EnpsInputError(f"{path}: not an SBST test document (no 'id')")
         tests.append(document)
     tests.sort(key=lambda t: int(t["id"]))
-    return SearchRun(folder, summary, stats, tests)
+    return SearchRun(folder, summary, stats, tests, name)

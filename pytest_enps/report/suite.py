@@ -11,6 +11,8 @@ from pytest_enps.report.case import Case, write_case
 from pytest_enps.report.files import atomic_write
 from pytest_enps.report.metadata import meta_table, models_table
 from pytest_enps.report.page import badge, esc, page, section, table
+from pytest_enps.report.search import search_section
+from pytest_enps.report.searchdata import SearchRun
 
 __all__ = ["TestResult", "results_table", "write_test_report"]
 
@@ -51,6 +53,7 @@ def write_test_report(
     meta: Mapping[str, Any],
     generated: str | None = None,
     title: str = "pytest-enps report",
+    searches: Sequence[SearchRun] = (),
 ) -> Path:
     """Write ``out/index.html`` and the failure pages; returns the index's path."""
     links = {}
@@ -74,5 +77,7 @@ def write_test_report(
     ]
     if failures:
         parts.append(section("Failures", "<ul>" + "\n".join(failures) + "</ul>"))
+    if searches:
+        parts.append(search_section(searches))
     text = page(title, "\n".join(parts), generated=generated)
     return atomic_write(out / "index.html", text)

@@ -50,7 +50,9 @@ def project(pytester: pytest.Pytester) -> pytest.Pytester:
 
 
 def _cells(index: str) -> dict[str, list[str]]:
-    rows = re.findall(r"<tr><td><code>([^<]+)</code></td>(.*?)</tr>", index)
+    """The tests × models table: test → the badges of its row."""
+    table = index[index.index("<h2>Tests × models") :].split("</section>")[0]
+    rows = re.findall(r"<tr><td><code>([^<]+)</code></td>(.*?)</tr>", table)
     return {name: re.findall(r'class="badge (\w+)"', cells) for name, cells in rows}
 
 
@@ -127,3 +129,24 @@ def test_report_can_be_switched_off_and_is_not_written_without_lane_tests(
     explicit = project.runpytest("test_plain.py", "--enps-report", "out")
     explicit.assert_outcomes(passed=1)
     assert "no lane-keeping test ran" in (project.path / "out" / "index.html").read_text()
+
+
+SEARCH = """
+from pytest_enps.testing import assert_keeps_lane, search_roads
+
+@search_roads(budget=8, candidates=2, counterexamples=1)
+def test_search(run):
+    assert_keeps_lane(run)
+"""
+
+
+def test_search_tests_add_their_campaign_to_the_index(project: pytest.Pytester) -> None:
+    project.makepyfile(test_search=SEARCH)
+    result = project.runpytest_subprocess("--enps-model", "m1.pep", "-p", "no:cacheprovider")
+    result.assert_outcomes(failed=1)
+    index = (project.path / "reports" / "index.html").read_text()
+    assert "nsga2 on m1.pep (test_search.py::test_search, m1)" in index
+    assert "hypervolume" in index
+    assert _cells(index) == {"test_search.py::test_search": ["FAIL"]}
+    (page,) = _pages(project.path / "reports").values()
+    assert "run-m1.json" in page
