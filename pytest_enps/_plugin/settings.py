@@ -49,7 +49,12 @@ _OPTIONS: list[tuple[str, str, str, str]] = [
         "str",
     ),
     ("--enps-corpus", "enps_corpus", "folder of minimal failing roads, replayed first", "path"),
-    ("--enps-report", "enps_report", "folder for the HTML failure report", "path"),
+    (
+        "--enps-report",
+        "enps_report",
+        "folder for the HTML report (default reports/; 'none' writes none)",
+        "path",
+    ),
 ]
 
 

@@ -122,9 +122,12 @@ def _zoom_axes(ax: Axes, road: Road, runs: Mapping[str, Run], colours: Mapping[s
             ax.plot(*end, marker="o", markersize=3, color=_RAY, zorder=9)
     ax.add_patch(Circle((float(pose[0]), float(pose[1])), EPUCK.body_radius, fill=False,
                         edgecolor=colours[label], linewidth=1.2, zorder=8))  # fmt: skip
-    heading = np.array([math.cos(pose[2]), math.sin(pose[2])]) * EPUCK.body_radius
-    ax.plot([pose[0], pose[0] + heading[0]], [pose[1], pose[1] + heading[1]],
-            color=colours[label], linewidth=1.2, zorder=8)  # fmt: skip
+    # the heading as a black arrow, so it cannot be mistaken for a piece of trajectory
+    centre = (float(pose[0]), float(pose[1]))
+    tip = (centre[0] + EPUCK.body_radius * math.cos(pose[2]),
+           centre[1] + EPUCK.body_radius * math.sin(pose[2]))  # fmt: skip
+    ax.annotate("", xy=tip, xytext=centre, zorder=9,
+                arrowprops={"arrowstyle": "-|>", "color": "black", "linewidth": 1.0})  # fmt: skip
     ax.set_xlim(pose[0] - _ZOOM, pose[0] + _ZOOM)
     ax.set_ylim(pose[1] - _ZOOM, pose[1] + _ZOOM)
     t = index * run.time_step
