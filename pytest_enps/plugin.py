@@ -144,7 +144,7 @@ def pytest_runtest_makereport(
         failing = [(r, run) for r, run in zip(records, runs, strict=True) if r.outcome != "PASS"]
         failing = failing or list(zip(records, runs, strict=True))
         report.enps_roads = [[r.corpus_file, r.road_json] for r, _ in failing]  # type: ignore[attr-defined]
-        cases = [case_data(r, run, original) for r, run in failing]
+        cases = [case_data(r, run, original, state.shrinks.pop(r, None)) for r, run in failing]
         report.enps_cases = cases  # type: ignore[attr-defined]
         for r, _ in failing:
             report.sections.append(("pytest-enps", _failure_text(r)))

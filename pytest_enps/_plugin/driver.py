@@ -54,6 +54,8 @@ class DriveState:
     first_failure: dict[str, DriveRecord] = field(default_factory=dict)
     # per search test: its campaign's output folder
     searches: dict[str, str] = field(default_factory=dict)
+    # per minimised counterexample: the road it was minimised from and the steps taken
+    shrinks: dict[DriveRecord, tuple[str, list[str]]] = field(default_factory=dict)
 
     def replace(self, test: str, records: list[DriveRecord], runs: list[Run]) -> None:
         """Make ``records`` (with their runs) the test's roads, forgetting the old ones' runs."""

@@ -55,8 +55,17 @@ def slug_of(nodeid: str, model_id: str, road_json: str) -> str:
     return case_slug(row_name(nodeid, model_id), model_id, digest)
 
 
-def case_data(record: DriveRecord, run: Run | None, original: DriveRecord | None) -> dict[str, Any]:
-    """What a failure page needs, as plain (xdist-serialisable) data."""
+def case_data(
+    record: DriveRecord,
+    run: Run | None,
+    original: DriveRecord | None,
+    shrink: tuple[str, list[str]] | None = None,
+) -> dict[str, Any]:
+    """What a failure page needs, as plain (xdist-serialisable) data; ``original`` is the road
+    Hypothesis started shrinking from, ``shrink`` a search minimisation's (road JSON, steps)."""
+    if shrink is not None:
+        return {**case_data(record, run, None), "original_road_json": shrink[0],
+                "shrink_steps": shrink[1]}  # fmt: skip
     return {
         "model": record.model_id,
         "model_path": record.model_path,
@@ -186,7 +195,11 @@ class ReportWriter:
             road=road, runs=runs, example=example,
             notes=[f"test {nodeid}", f"road file {case['road_file']}"],
             replay=[case["replay"]],
-            shrink=Shrink(_road(original), how=_HYPOTHESIS_SHRUNK) if original else None,
+            shrink=(
+                Shrink(_road(original), tuple(case.get("shrink_steps", ())), _HYPOTHESIS_SHRUNK)
+                if original
+                else None
+            ),
             verdict=status,
         )  # fmt: skip
         detail = case["description"] or ("the property failed on a PASS run")

@@ -105,6 +105,7 @@ def hunt(
     counterexamples: int = 3,
 ) -> str | None:
     """Search, check, minimise; the failure report, or None when no road breaks ``prop``."""
+    from pytest_enps._plugin.driver import corpus_json
     from pytest_enps.search import SearchConfig, SimEvaluator, make_executor, search
     from pytest_enps.search.objectives import run_badness
     from pytest_enps.search.shrink import minimise_by, road_of_document
@@ -154,6 +155,7 @@ def hunt(
         message = _breaks(prop, run) or "the property fails"
         record = drive.last_record
         assert record is not None
+        drive.state.shrinks[record] = (corpus_json(road), list(trail))  # the report's history
         found.append((run_badness(run), run, f"{message}\n(minimised in {len(trail)} steps, "
                                            f"{runs} runs: {', '.join(trail) or 'already minimal'})",
                       record))  # fmt: skip

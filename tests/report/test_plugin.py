@@ -150,3 +150,4 @@ def test_search_tests_add_their_campaign_to_the_index(project: pytest.Pytester) 
     assert _cells(index) == {"test_search.py::test_search": ["FAIL"]}
     (page,) = _pages(project.path / "reports").values()
     assert "run-m1.json" in page
+    assert re.search(r"<p>\d+ steps: [a-z]", page)  # the search's minimisation, step by step
