@@ -123,12 +123,14 @@ def pytest_runtest_makereport(
         return report
     state = item.config.stash[STATE]
     records, runs, original = state.pop(item.name)
+    latest = state.latest.pop(item.name, None)
     campaign = state.searches.pop(item.name, None)
     if campaign is not None:  # a folder on this machine: xdist workers run locally
         report.enps_search = campaign  # type: ignore[attr-defined]
-    if not records:
+    if not records and latest is None:
         return report
-    record = records[-1]
+    record = records[-1] if records else latest
+    assert record is not None
     # Plain data only: under xdist the report travels to the controller as a dict.
     properties = [
         ("enps_model", record.model_id),
@@ -140,7 +142,7 @@ def pytest_runtest_makereport(
     # JUnit XML writes the properties of the teardown report, made later from the item's list
     item.user_properties += properties
     report.enps_model_path = record.model_path  # type: ignore[attr-defined]
-    if report.failed:
+    if report.failed and records:
         failing = [(r, run) for r, run in zip(records, runs, strict=True) if r.outcome != "PASS"]
         failing = failing or list(zip(records, runs, strict=True))
         report.enps_roads = [[r.corpus_file, r.road_json] for r, _ in failing]  # type: ignore[attr-defined]

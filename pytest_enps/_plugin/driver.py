@@ -52,6 +52,9 @@ class DriveState:
     runs: dict[DriveRecord, Run] = field(default_factory=dict)
     # per Hypothesis test: the first road whose run did not pass, before shrinking
     first_failure: dict[str, DriveRecord] = field(default_factory=dict)
+    # per test: the last road driven, whatever it was (a passing Hypothesis test keeps no
+    # record in `last`, yet its report names the model)
+    latest: dict[str, DriveRecord] = field(default_factory=dict)
     # per search test: its campaign's output folder
     searches: dict[str, str] = field(default_factory=dict)
     # per minimised counterexample: the road it was minimised from and the steps taken
@@ -131,6 +134,7 @@ class Driver:
         )  # fmt: skip
         self.last_record = record
         self.last_run = run
+        self.state.latest[test] = record
         final = _hypothesis_feedback(road, run, replay)
         records = self.state.last.setdefault(test, [])
         if final is None:  # a plain test: its last road is the one to keep

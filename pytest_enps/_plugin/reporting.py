@@ -174,7 +174,8 @@ class ReportWriter:
             status = "PASS" if report.passed else "FAIL"
             if report.skipped:
                 return
-            detail = f"{float(str(properties.get('enps_progress', 0))):.0%}"
+            progress = float(str(properties.get("enps_progress", 0)))
+            detail = "" if report.passed else f"{progress:.0%}"
             self.results.append(TestResult(row, model, status, detail))
             return
         example = _example(report.longreprtext)

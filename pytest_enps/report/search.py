@@ -22,6 +22,10 @@ from pytest_enps.roads import Road
 __all__ = ["counterexample_cases", "search_section", "write_search_report"]
 
 
+def _or_dash(value: Any) -> str:
+    return "–" if value is None else str(value)
+
+
 def _summary_table(runs: Sequence[SearchRun]) -> str:
     rows = []
     for run in runs:
@@ -33,7 +37,7 @@ def _summary_table(runs: Sequence[SearchRun]) -> str:
             str(s.get("distinct_failures", "")), str(s.get("errors", "")),
             str(s.get("invalid", "")), f"{s.get('best_badness', float('nan')):.4f}",
             f"{hv:.4f}" if isinstance(hv, float) else "–",
-            str(s.get("evaluations_to_first_failure", "–")),
+            _or_dash(s.get("evaluations_to_first_failure")),
             f"{timing.get('elapsed_seconds', float('nan')):.1f}",
             str(s.get("config", {}).get("seed", "")),
         ])  # fmt: skip

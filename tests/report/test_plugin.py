@@ -107,8 +107,11 @@ def test_hypothesis_failure_page_has_the_example_and_the_shrink_history(
     project: pytest.Pytester,
 ) -> None:
     project.makepyfile(test_any=HYPOTHESIS)
-    result = project.runpytest("--enps-model", "m1.pep", "--hypothesis-profile", "few")
-    result.assert_outcomes(failed=1)
+    models = ["--enps-model", "m1.pep", "--enps-model", "m2.pep"]
+    result = project.runpytest(*models, "--hypothesis-profile", "few")
+    result.assert_outcomes(failed=1, passed=1)
+    index = (project.path / "reports" / "index.html").read_text()
+    assert _cells(index) == {"test_any.py::test_any_road": ["FAIL", "PASS"]}
     (page,) = _pages(project.path / "reports").values()
     assert "Hypothesis example" in page
     assert "test_any_road(" in page
