@@ -15,6 +15,7 @@ import pytest
 
 from pytest_enps._plugin.corpus import add_corpus_examples, write_corpus_file
 from pytest_enps._plugin.driver import Driver, DriveRecord, DriveState
+from pytest_enps._plugin.reporting import ReportWriter, case_data, html_extras, report_dir
 from pytest_enps._plugin.settings import EnpsSettings, add_options, read_settings
 from pytest_enps.psystem import Model
 
@@ -38,6 +39,10 @@ def pytest_configure(config: pytest.Config) -> None:
     config.stash[STATE] = DriveState()
     if not hasattr(config, "workerinput"):
         config.pluginmanager.register(_CorpusWriter(config), "enps-corpus-writer")
+        out = report_dir(config)
+        if out is not None:
+            explicit = config.stash[SETTINGS].report is not None
+            config.pluginmanager.register(ReportWriter(config, out, explicit), "enps-report")
     config.addinivalue_line(
         "markers", "enps_search(budget=None): hunt failing roads for this property (pytest-enps)"
     )
@@ -116,22 +121,38 @@ def pytest_runtest_makereport(
     report = yield
     if call.when != "call":
         return report
-    records = item.config.stash[STATE].last.pop(item.name, [])
-    if not records:
+    state = item.config.stash[STATE]
+    records, runs, original = state.pop(item.name)
+    latest = state.latest.pop(item.name, None)
+    campaign = state.searches.pop(item.name, None)
+    if campaign is not None:  # a folder on this machine: xdist workers run locally
+        report.enps_search = campaign  # type: ignore[attr-defined]
+    if not records and latest is None:
         return report
-    record = records[-1]
+    record = records[-1] if records else latest
+    assert record is not None
     # Plain data only: under xdist the report travels to the controller as a dict.
-    report.user_properties += [
+    properties = [
         ("enps_model", record.model_id),
         ("enps_outcome", record.outcome),
         ("enps_progress", f"{record.progress:.4f}"),
         ("enps_road_file", record.corpus_file),
     ]
-    if report.failed:
-        failing = [r for r in records if r.outcome != "PASS"] or records
-        report.enps_roads = [[r.corpus_file, r.road_json] for r in failing]  # type: ignore[attr-defined]
-        for r in failing:
+    report.user_properties += properties
+    # JUnit XML writes the properties of the teardown report, made later from the item's list
+    item.user_properties += properties
+    report.enps_model_path = record.model_path  # type: ignore[attr-defined]
+    if report.failed and records:
+        failing = [(r, run) for r, run in zip(records, runs, strict=True) if r.outcome != "PASS"]
+        failing = failing or list(zip(records, runs, strict=True))
+        report.enps_roads = [[r.corpus_file, r.road_json] for r, _ in failing]  # type: ignore[attr-defined]
+        cases = [case_data(r, run, original, state.shrinks.pop(r, None)) for r, run in failing]
+        report.enps_cases = cases  # type: ignore[attr-defined]
+        for r, _ in failing:
             report.sections.append(("pytest-enps", _failure_text(r)))
+        extras = html_extras(item.config, report.nodeid, cases)
+        if extras:
+            report.extras = [*getattr(report, "extras", []), *extras]  # type: ignore[attr-defined]
     return report
 
 

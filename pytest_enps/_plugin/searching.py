@@ -105,6 +105,7 @@ def hunt(
     counterexamples: int = 3,
 ) -> str | None:
     """Search, check, minimise; the failure report, or None when no road breaks ``prop``."""
+    from pytest_enps._plugin.driver import corpus_json
     from pytest_enps.search import SearchConfig, SimEvaluator, make_executor, search
     from pytest_enps.search.objectives import run_badness
     from pytest_enps.search.shrink import minimise_by, road_of_document
@@ -128,6 +129,7 @@ def hunt(
         close = getattr(executor, "close", None)
         if callable(close):
             close()
+    drive.state.searches[drive.state.current or "road"] = str(out)  # the report's search part
 
     documents = [json.loads(p.read_text()) for p in sorted(out.glob("test.*.json"))]
     documents = [d for d in documents if d.get("test_outcome") != "INVALID"]
@@ -153,11 +155,13 @@ def hunt(
         message = _breaks(prop, run) or "the property fails"
         record = drive.last_record
         assert record is not None
+        drive.state.shrinks[record] = (corpus_json(road), list(trail))  # the report's history
         found.append((run_badness(run), run, f"{message}\n(minimised in {len(trail)} steps, "
                                            f"{runs} runs: {', '.join(trail) or 'already minimal'})",
                       record))  # fmt: skip
     found.sort(key=lambda item: -item[0])
-    drive.keep([record for *_, record in reversed(found)])  # corpus + report sections
+    kept = list(reversed(found))
+    drive.keep([item[3] for item in kept], [item[1] for item in kept])  # corpus + report
     lines = [
         f"search ({algorithm}, {evaluations} evaluations, seed {settings.seed}) found "
         f"{len(found)} road(s) breaking the property; minimal counterexamples, most severe first:"
