@@ -3,6 +3,7 @@ fetches nothing but itself."""
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import pytest
@@ -12,6 +13,9 @@ from pytest_enps.roads import Road
 from pytest_enps.sim import Run
 from tests.report.browser import CHROMIUM, count_colour, visit
 
+# CI installs chromium and sets ENPS_REQUIRE_CHROMIUM: there, a missing browser is a failure
+if CHROMIUM is None and os.environ.get("ENPS_REQUIRE_CHROMIUM"):
+    pytest.fail("ENPS_REQUIRE_CHROMIUM is set but chromium is not on PATH", pytrace=False)
 pytestmark = pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed")
 
 

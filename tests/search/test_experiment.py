@@ -144,4 +144,54 @@ def test_tiny_experiment_reproduces_the_straight_road_finding(tmp_path: Path) ->
     again = run_experiment(config)
     assert [p.source for p in again.picks] == [p.source for p in result.picks]
     for a, b in zip(again.runs["m1"], result.runs["m1"], strict=True):
-        assert a.outcome == b.outcome and np.array_equal(a.poses, b.poses)
+        assert a.outcome == b.outcome
+        assert np.array_equal(a.poses, b.poses)
+
+
+def test_cli_writes_the_report_and_prints_the_pass_rates(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import json
+
+    from pytest_enps.cli import main
+
+    out = tmp_path / "paper"
+    models = [str(MODELS / "m1.pep"), str(MODELS / "m2.pep")]
+    arguments = ["--population", "8", "--generations", "2", "--roads", "2", "--backend", "serial"]
+    assert main(["experiment", "--models", *models, "--out", str(out), *arguments]) == 0
+    printed = capsys.readouterr().out.splitlines()
+    assert printed[0].startswith("m1: passed ")
+    assert "straight PASS" in printed[0]
+    assert printed[1].startswith("m2: passed ")
+    assert printed[2] == f"report → {out / 'index.html'}"
+    summary = json.loads((out / "experiment.json").read_text())
+    assert next(road["source"] for road in summary["roads"]) == "control"
+    assert set(summary["pass_rates"]) == {"m1", "m2"}
+    page = (out / "index.html").read_text()
+    assert "enps experiment --models" in page  # the command that reproduces it
+    assert "m2" in page
+    assert "Pass rate" in page
+
+
+@pytest.mark.parametrize(
+    ("arguments", "message"),
+    [
+        (["--preset", "huge"], "unknown preset 'huge'"),
+        (["--population", "6"], "multiple of 4"),
+        (["--models", "nope.pep"], "nope.pep: no such file"),
+        (["--models", "models/m1.pep", "models/m1.pep"], "two models are both called 'm1'"),
+    ],
+)
+def test_cli_bad_arguments_fail_in_one_line_before_any_work(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], arguments: list[str], message: str
+) -> None:
+    from pytest_enps.cli import main
+
+    out = tmp_path / "out"
+    models = ["--models", str(MODELS / "m1.pep")] if "--models" not in arguments else []
+    arguments = [str(MODELS.parent / a) if a.startswith("models/") else a for a in arguments]
+    assert main(["experiment", *models, *arguments, "--out", str(out)]) == 2
+    error = capsys.readouterr().err
+    assert message in error
+    assert error.count("\n") == 1
+    assert not out.exists()

@@ -1,0 +1,118 @@
+"""``enps experiment``: the paper's experiment — search, pick diverse roads, drive every model on
+each, and write the report with the Figure-1-style grid and a pass-rate table per model."""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+import sys
+from pathlib import Path
+from typing import Any
+
+from pytest_enps.errors import EnpsInputError
+
+__all__ = ["register"]
+
+
+def register(subparsers: Any) -> None:
+    from pytest_enps.search.experiment import PRESETS
+
+    presets = ", ".join(f"{name} {pop}×{gens}" for name, (pop, gens) in PRESETS.items())
+    parser = subparsers.add_parser(
+        "experiment", help="reproduce the paper's experiment as a report (search, pick, drive)"
+    )
+    parser.add_argument("--models", nargs="+", required=True, metavar="MODEL.pep")
+    parser.add_argument("--out", required=True, metavar="DIR", help="report directory")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--preset", default="quick", help=f"search size, population × generations ({presets})"
+    )
+    parser.add_argument("--population", type=int, default=None, help="override the preset's")
+    parser.add_argument("--generations", type=int, default=None, help="override the preset's")
+    parser.add_argument(
+        "--roads", type=int, default=12, help="diverse roads to pick (plus a straight one)"
+    )
+    parser.add_argument("--oob-tolerance", type=float, default=0.0, metavar="T")
+    parser.add_argument("--backend", choices=("serial", "process", "dask"), default=None)
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=int, default=None, metavar="N")
+    where.add_argument("--scheduler", metavar="ADDR", help="dask scheduler, e.g. tcp://host:8786")
+    parser.set_defaults(handler=run)
+
+
+def model_labels(paths: list[str]) -> dict[str, Path]:
+    """``models/m1.pep`` → ``m1``; two models with one file name would share a label."""
+    labels: dict[str, Path] = {}
+    for raw in paths:
+        path = Path(raw)
+        if path.stem in labels:
+            raise EnpsInputError(
+                f"two models are both called {path.stem!r}: {labels[path.stem]}, {path}"
+            )
+        labels[path.stem] = path
+    return labels
+
+
+def _command(args: argparse.Namespace) -> str:
+    """The command that reproduces this report (defaults spelt out)."""
+    words = ["enps", "experiment", "--models", *args.models, "--out", args.out]
+    words += ["--seed", str(args.seed), "--preset", args.preset, "--roads", str(args.roads)]
+    for name in ("population", "generations"):
+        if getattr(args, name) is not None:
+            words += [f"--{name}", str(getattr(args, name))]
+    if args.oob_tolerance:
+        words += ["--oob-tolerance", str(args.oob_tolerance)]
+    return shlex.join(words)
+
+
+def run(args: argparse.Namespace) -> int:
+    from pytest_enps.report import write_experiment_report
+    from pytest_enps.search.experiment import (
+        CURVED_TURNING_DEG,
+        ExperimentConfig,
+        run_experiment,
+        write_summary,
+    )
+
+    backend = (
+        "dask" if args.scheduler else (args.backend or ("dask" if args.workers else "process"))
+    )
+    config = ExperimentConfig(
+        models=model_labels(args.models),
+        out=Path(args.out),
+        seed=args.seed,
+        preset=args.preset,
+        population=args.population,
+        generations=args.generations,
+        roads=args.roads,
+        backend=backend,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        oob_tolerance=args.oob_tolerance,
+    )
+    result = run_experiment(config, log=lambda line: print(line, file=sys.stderr))
+    write_summary(result, config.out)
+    rates = result.meta["pass_rates"]
+    meta = {k: v for k, v in result.meta.items() if k != "pass_rates"}  # the page has its table
+    meta[f"curved roads passed (≥ {CURVED_TURNING_DEG:g}° turning)"] = ", ".join(
+        f"{label} {row['curved_passed']}/{row['curved_roads']}" for label, row in rates.items()
+    )
+    meta["straight control"] = ", ".join(
+        f"{label} {row['control']}" for label, row in rates.items()
+    )
+    meta["command"] = _command(args)
+    index = write_experiment_report(
+        config.out,
+        roads=[(pick.label, pick.road) for pick in result.picks],
+        runs=result.runs,
+        models=dict(config.models),
+        meta=meta,
+        searches=result.searches,
+    )
+    for label, row in rates.items():
+        print(
+            f"{label}: passed {row['passed']}/{row['roads']} roads, "
+            f"{row['curved_passed']}/{row['curved_roads']} curved, straight {row['control']}"
+        )
+    print(f"report → {index}")
+    return 0
