@@ -114,6 +114,8 @@ class Driver:
         self.last_run: Run | None = None
         self.binding = binding_for(model.path, settings.binding, settings.weights)
         self.limits = Limits(oob_tolerance=settings.oob_tolerance)
+        # the runs a report may show record the P-system variables (about 8 % slower)
+        self.recording = Limits(oob_tolerance=settings.oob_tolerance, record_variables=True)
 
     def __call__(self, road: Road, *, seed: int | None = None, **world_options: Any) -> Run:
         """Drive ``road`` once; ``seed`` defaults to ``--enps-seed``."""
@@ -121,7 +123,8 @@ class Driver:
         from pytest_enps.testing import RunContext, remember
 
         seed = self.settings.seed if seed is None else seed
-        run = drive(road, self.model, binding=self.binding, seed=seed, limits=self.limits,
+        limits = self.recording if _may_be_reported() else self.limits
+        run = drive(road, self.model, binding=self.binding, seed=seed, limits=limits,
                     **world_options)  # fmt: skip
         road_json = corpus_json(road)
         test = self.state.current or "road"
@@ -172,6 +175,14 @@ def _short(path: Path) -> str:
         return str(path.resolve().relative_to(Path.cwd().resolve()))
     except ValueError:
         return str(path)
+
+
+def _may_be_reported() -> bool:
+    """Whether a failure of this run could reach the report: outside Hypothesis always, inside
+    only on the final replay of a minimal example (not the hundreds of examples before it)."""
+    from hypothesis.control import current_build_context, currently_in_test_context
+
+    return not currently_in_test_context() or bool(current_build_context().is_final)
 
 
 def _hypothesis_feedback(road: Road, run: Run, replay: str) -> bool | None:

@@ -3,6 +3,7 @@ xdist, with pytest-html extras and JUnit properties; off with ``--enps-report no
 
 from __future__ import annotations
 
+import json
 import re
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -85,6 +86,9 @@ def test_xdist_report_matches_the_serial_one_with_junit_and_html_extras(
     assert "run-m1.json" in page
     assert "IR" in page
     assert "enps drive m1.pep --road" in page
+    (run_file,) = (project.path / "reports" / "cases").glob("*/run-m1.json")
+    variables = json.loads(run_file.read_text())["variables"]  # recorded for the report
+    assert {"lw", "rw"} <= set(variables)
 
     cases = {}
     for case in ET.parse(project.path / "junit.xml").getroot().iter("testcase"):
