@@ -183,7 +183,6 @@ class World:
         self._cos_pitch = math.cos(robot.ir_pitch)
         self._cell = cell
         shapely.prepare(self.polygon)
-        self._build_space()
 
     @cached_property
     def ray_grid(self) -> Grid:
@@ -199,7 +198,11 @@ class World:
         options.setdefault("width", road.width)
         return cls(road.polygon, road.left_border, road.right_border, road.spine_points, **options)
 
-    def _build_space(self) -> None:
+    @cached_property
+    def space(self) -> pymunk.Space:
+        """The pymunk space (borders as sensor segments, obstacles, the robot's body), built on
+        first use: only obstacle contact needs it, and its ~1,000 border shapes cost about
+        half of building a world."""
         space = pymunk.Space()
         for ax, ay, bx, by in _border_coords(self.segments):
             border = pymunk.Segment(space.static_body, (ax, ay), (bx, by), 0.0)
@@ -213,7 +216,7 @@ class World:
         self._robot_body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
         self._robot_shape = pymunk.Circle(self._robot_body, self.robot.body_radius)
         space.add(self._robot_body, self._robot_shape)
-        self.space = space
+        return space
 
     # ---- the robot's start, sensing and the oracle's geometry (one robot) -----------------
     def start_pose(self) -> tuple[float, float, float, float]:
@@ -282,11 +285,12 @@ class World:
 
     def collides(self, x: float, y: float) -> bool:
         """Does the robot's body at (x, y) overlap an obstacle (pymunk shape query)?"""
-        if not self._obstacle_shapes:
+        if not self.obstacles:
             return False
+        space = self.space
         self._robot_body.position = (x, y)
-        self.space.reindex_shapes_for_body(self._robot_body)
-        hits = self.space.shape_query(self._robot_shape)
+        space.reindex_shapes_for_body(self._robot_body)
+        hits = space.shape_query(self._robot_shape)
         return any(hit.shape in self._obstacle_shapes for hit in hits)
 
 
