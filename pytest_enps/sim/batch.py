@@ -30,15 +30,22 @@ from pytest_enps.sim.bindings import Binding
 from pytest_enps.sim.episode import (
     NOISE_BLOCK,
     Limits,
+    Log,
+    Resume,
     finish_run,
     invalid_run,
     make_world,
+    resume,
     start_segment,
 )
 from pytest_enps.sim.run import Run
 from pytest_enps.sim.world import SensorFrames, World, effective_distance
 
-__all__ = ["drive_many"]
+__all__ = ["TAIL", "drive_many"]
+
+TAIL = 8
+"""Episodes still running when the lockstep hands them to the single path: a lockstep step
+costs ~150 µs of numpy calls however few episodes remain, a plain-Python step ~18 µs each."""
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.integer[Any]]
@@ -144,11 +151,15 @@ def drive_many(
     binding: Binding | None = None,
     seeds: int | Sequence[int] = 0,
     limits: Limits | None = None,
+    tail: int = TAIL,
     **world_options: Any,
 ) -> list[Run]:
     """Episodes of ``model`` on every road, in lockstep; ``runs[i]`` equals
     ``drive(roads[i], model, seed=seeds[i], ...)`` float for float (for models that make no
-    random program choices: the batched engine draws those from its own generator)."""
+    random program choices: the batched engine draws those from its own generator).
+
+    Once at most ``tail`` episodes are still running, each finishes on the single path,
+    resumed from the lockstep's state (0: the lockstep runs to the end)."""
     from pytest_enps.psystem import load
     from pytest_enps.psystem.batch import BatchEngine
     from pytest_enps.psystem.model import Model
@@ -178,15 +189,16 @@ def drive_many(
         engine.set(name, value)
     for name in binding.enzymes_to_set(model.enzyme_names):
         engine.set(name, binding.enzyme_value)
-    done = _lockstep(worlds, [seed_list[i] for i in order], engine, binding, limits)
+    done = _lockstep(worlds, [seed_list[i] for i in order], engine, binding, limits, tail)
     for i, run in zip(order, done, strict=True):
         runs[i] = run
     return [r for r in runs if r is not None]
 
 
 def _lockstep(
-    worlds: list[World], seeds: list[int], engine: Any, binding: Binding, limits: Limits
-) -> list[Run]:
+    worlds: list[World], seeds: list[int], engine: Any, binding: Binding, limits: Limits,
+    tail: int,
+) -> list[Run]:  # fmt: skip
     n = len(worlds)
     robot = worlds[0].robot
     if any(w.robot != robot for w in worlds):
@@ -230,6 +242,7 @@ def _lockstep(
     best = prog.copy()
     best_step = np.zeros(n, dtype=np.intp)
     final: dict[int, tuple[str, str, float, float]] = {}
+    tails: dict[int, Log] = {}  # the single path's part of the episodes handed over
     first_rows = np.column_stack([x, y, c, s, lat, np.zeros(n)])
     logs_ep: list[IntArray] = []
     logs_pose: list[tuple[FloatArray, ...]] = []
@@ -324,8 +337,35 @@ def _lockstep(
         if noise is not None and rngs is not None and k % NOISE_BLOCK == 0:
             for e in ep.tolist():
                 noise[e] = rngs[e].standard_normal((NOISE_BLOCK, n_sensors))
+        if 0 < len(ep) <= tail:
+            for j, e in enumerate(ep.tolist()):
+                at = Resume(
+                    float(x[j]), float(y[j]), float(c[j]), float(s[j]), int(seg[j] - lo[j]),
+                    float(prog[j]), float(lat[j]), float(min_clear[j]), float(best[j]),
+                    int(best_step[j]), k, None if noise is None else noise[e].tolist(),
+                    None if rngs is None else rngs[e],
+                )  # fmt: skip
+                single = _single_engine(engine, state[name_rows, e], seeds[e], k)
+                log = tails[e] = Log()
+                outcome, description = resume(worlds[e], single, binding, limits, at, log)
+                final[e] = (outcome, description, at.prog, at.min_clear)
+            break
     return _assemble(worlds, seeds, final, first_rows, logs_ep, logs_pose, logs_read,
-                     logs_wheel, logs_vars if limits.record_variables else None, names)  # fmt: skip
+                     logs_wheel, logs_vars if limits.record_variables else None, names,
+                     tails)  # fmt: skip
+
+
+def _single_engine(batch: Any, column: FloatArray, seed: int, steps: int) -> Any:
+    """A single engine in the state of one batch instance (``column``: values in the model's
+    :attr:`names` order).  Both engines compute in IEEE doubles with the same operations, so
+    it goes on exactly as the batch column would (values the single engine would hold as
+    Python ints are equal floats here)."""
+    from pytest_enps.psystem.engine import Engine
+
+    single = Engine(batch.model, seed=seed, on_error="nan")
+    single.raw[:] = column.tolist()
+    single.steps = steps
+    return single
 
 
 def _keep_where(bad: NDArray[np.bool_], old: tuple[Any, ...], new: tuple[Any, ...]) -> Any:
@@ -414,6 +454,7 @@ def _assemble(
     logs_read: list[FloatArray], logs_wheel: list[tuple[FloatArray, FloatArray]],
     logs_vars: list[FloatArray] | None,
     names: tuple[str, ...],
+    tails: dict[int, Log],
 ) -> list[Run]:  # fmt: skip
     eps = np.concatenate(logs_ep)
     order = np.argsort(eps, kind="stable")
@@ -426,9 +467,19 @@ def _assemble(
     for e, world in enumerate(worlds):
         a, b = bounds[e], bounds[e + 1]
         outcome, description, prog, min_clear = final[e]
-        table = np.vstack([first_rows[e : e + 1], poses[a:b]])
+        table, read, wheel = first_rows[e : e + 1], reads[a:b], wheels[a:b]
+        var = None if variables is None else variables[a:b]
+        if e in tails:
+            log = tails[e]
+            table = np.vstack([table, poses[a:b], np.array(log.trace).reshape(-1, 6)])
+            read = np.vstack([read, np.array(log.readings).reshape(-1, read.shape[1])])
+            wheel = np.vstack([wheel, np.array(log.wheels).reshape(-1, 2)])
+            if var is not None:
+                var = np.vstack([var, np.array(log.variables).reshape(-1, len(names))])
+        else:
+            table = np.vstack([table, poses[a:b]])
         runs.append(finish_run(
-            world, table, reads[a:b], wheels[a:b], outcome, description, prog, min_clear,
-            seeds[e], names, None if variables is None else variables[a:b],
+            world, table, read, wheel, outcome, description, prog, min_clear, seeds[e], names,
+            var,
         ))  # fmt: skip
     return runs

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import importlib
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Protocol
 
@@ -25,11 +25,14 @@ from pytest_enps.sim.world import World
 __all__ = [
     "Controller",
     "Limits",
+    "Log",
+    "Resume",
     "drive",
     "finish_run",
     "invalid_run",
     "make_world",
     "noise_block",
+    "resume",
     "start_segment",
 ]
 
@@ -148,6 +151,66 @@ def drive(
     _prepare(engine, binding)
     rng = np.random.default_rng(seed) if limits.noise else None
 
+    x, y, c, s = world.start_pose()
+    seg = start_segment(world.spine, x, y)
+    seg, prog, lat = track(world.spine, seg, x, y, limits.window or world.track_window)
+    min_clear = world.width / 2 - abs(lat) - robot.body_radius
+    noise = _rows(noise_block(rng, len(robot.sensors)))
+    at = Resume(x, y, c, s, seg, prog, lat, min_clear, prog, 0, 0, noise, rng)
+    log = Log(trace=[(x, y, c, s, lat, 0.0)])
+    outcome, description = resume(world, engine, binding, limits, at, log)
+    names = tuple(getattr(engine, "names", ()))
+    return finish_run(
+        world, np.array(log.trace, dtype=np.float64), log.readings, log.wheels, outcome,
+        description, at.prog, at.min_clear, seed, names,
+        log.variables if limits.record_variables else None,
+    )  # fmt: skip
+
+
+@dataclass(slots=True)
+class Resume:
+    """An episode between two steps: everything the loop carries from one step to the next.
+
+    The batched lockstep hands its last few episodes to the single path in this form
+    (:func:`resume`), so they finish at plain-Python speed with the same floats.
+    """
+
+    x: float
+    y: float
+    c: float
+    s: float
+    seg: int  # spine segment the robot was last located on
+    prog: float
+    lat: float
+    min_clear: float
+    best: float  # best progress so far, and the step it was reached (the "stuck" clock)
+    best_step: int
+    k: int  # steps done
+    noise: list[list[float]] | None  # the current noise block (rows k % NOISE_BLOCK on)
+    rng: np.random.Generator | None  # draws the next blocks
+
+
+@dataclass(slots=True)
+class Log:
+    """Per-step records of an episode: pose rows (x, y, cos, sin, lateral, oob), readings,
+    wheel speeds and (on request) the P-system variables."""
+
+    trace: list[tuple[float, ...]] = field(default_factory=list)
+    readings: list[list[float]] = field(default_factory=list)
+    wheels: list[tuple[float, float]] = field(default_factory=list)
+    variables: list[list[float]] = field(default_factory=list)
+
+
+def resume(
+    world: World, engine: Any, binding: Binding, limits: Limits, at: Resume, log: Log
+) -> tuple[str, str]:
+    """Run the episode on from ``at`` until the oracle ends it; append each step to ``log``.
+
+    Returns the outcome and its description; ``at`` is left at the last step (its ``prog``
+    and ``min_clear`` are the run's).
+    """
+    robot = world.robot
+    dt = robot.time_step
     spine = world.spine
     length = spine.length
     r = robot.body_radius
@@ -158,6 +221,7 @@ def drive(
     max_steps = math.ceil(limits.time_limit(length) / dt - 1e-9)
     stuck_steps = math.ceil(limits.stuck_time / dt - 1e-9)
     has_obstacles = bool(world.obstacles)
+    window = limits.window or world.track_window
 
     raw: Any = getattr(engine, "raw", None)
     fast = isinstance(raw, list) and hasattr(engine, "slot")
@@ -167,21 +231,15 @@ def drive(
         left_slot, right_slot = engine.slot(binding.left), engine.slot(binding.right)
     names = tuple(getattr(engine, "names", ()))
 
-    x, y, c, s = world.start_pose()
-    seg = start_segment(spine, x, y)
-    window = limits.window or world.track_window
-    seg, prog, lat = track(spine, seg, x, y, window)
+    x, y, c, s, seg, prog, lat = at.x, at.y, at.c, at.s, at.seg, at.prog, at.lat
+    min_clear, best, best_step, k, noise, rng = (
+        at.min_clear, at.best, at.best_step, at.k, at.noise, at.rng
+    )  # fmt: skip
     near = world.nearby(x, y)
     seen = world.nearby_one(x, y, near)[1] if near else near
-    trace = [(x, y, c, s, lat, 0.0)]
-    readings_log: list[list[float]] = []
-    wheels_log: list[tuple[float, float]] = []
-    variables_log: list[list[float]] = []
-    min_clear = half_width - abs(lat) - r
-    best, best_step = prog, 0
+    trace, readings_log, wheels_log = log.trace, log.readings, log.wheels
+    variables_log = log.variables
     outcome, description = "FAIL", ""
-    noise = _rows(noise_block(rng, len(robot.sensors)))
-    k = 0
     while True:
         row = None if noise is None else noise[k % NOISE_BLOCK]
         readings = world.sense_one(x, y, c, s, row, seen)
@@ -248,11 +306,9 @@ def drive(
             break
         if noise is not None and k % NOISE_BLOCK == 0:
             noise = _rows(noise_block(rng, len(robot.sensors)))
-
-    return finish_run(
-        world, np.array(trace, dtype=np.float64), readings_log, wheels_log, outcome, description,
-        prog, min_clear, seed, names, variables_log if limits.record_variables else None,
-    )  # fmt: skip
+    at.x, at.y, at.c, at.s, at.seg, at.prog, at.lat = x, y, c, s, seg, prog, lat
+    at.min_clear, at.best, at.best_step, at.k, at.noise = min_clear, best, best_step, k, noise
+    return outcome, description
 
 
 def _rows(block: np.ndarray | None) -> list[list[float]] | None:

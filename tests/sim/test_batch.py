@@ -23,13 +23,32 @@ def _same(a, b) -> None:  # type: ignore[no-untyped-def]
 
 
 @pytest.mark.parametrize("name", ["m1.pep", "m2.pep"])
-def test_lockstep_equals_single_runs(name: str, bend: World, straight: World) -> None:
+@pytest.mark.parametrize("tail", [0, 2, 5])  # lockstep only, the last two, all after step 1
+def test_lockstep_equals_single_runs(name: str, tail: int, bend: World, straight: World) -> None:
     model = load(Path(__file__).parents[2] / "models" / name)
     worlds = [bend, straight, *curved_roads(3, seed=11)]
     seeds = [0, 1, 2, 3, 4]
-    many = drive_many(worlds, model, seeds=seeds)
+    many = drive_many(worlds, model, seeds=seeds, tail=tail)
     for world, seed, run in zip(worlds, seeds, many, strict=True):
         _same(drive(world, model, seed=seed), run)
+
+
+def test_handover_resumes_mid_episode_with_noise_blocks_and_variables(m2: Path) -> None:
+    """Handed over at step 300, past a noise-block boundary (256), recording variables."""
+    model = load(m2)
+    short, long = world_from_spine(straight_spine(0.55)), world_from_spine(straight_spine(1.2))
+    limits = Limits(record_variables=True)
+    lockstep = drive_many([short, long], model, seeds=[3, 4], limits=limits, tail=0)
+    mixed = drive_many([short, long], model, seeds=[3, 4], limits=limits, tail=1)
+    assert 256 < lockstep[0].steps < lockstep[1].steps
+    for world, seed, a, b in zip([short, long], [3, 4], lockstep, mixed, strict=True):
+        single = drive(world, model, seed=seed, limits=limits)
+        for run in (a, b):
+            _same(single, run)
+            assert single.variables is not None
+            assert run.variables is not None
+            for name, values in single.variables.items():
+                assert np.array_equal(values, run.variables[name]), name
 
 
 def test_lockstep_obstacles_tolerance_and_variables(m2: Path) -> None:
@@ -38,7 +57,12 @@ def test_lockstep_obstacles_tolerance_and_variables(m2: Path) -> None:
     worlds = [blocked, dense, world_from_spine(straight_spine(0.3))]
     limits = Limits(oob_tolerance=0.3, record_variables=True, noise=False)
     model = load(m2)
-    many = drive_many(worlds, model, seeds=5, limits=limits)
+    for tail in (0, 3):
+        many = drive_many(worlds, model, seeds=5, limits=limits, tail=tail)
+        _same_as_single(worlds, many, model, limits)
+
+
+def _same_as_single(worlds, many, model, limits) -> None:  # type: ignore[no-untyped-def]
     for world, run in zip(worlds, many, strict=True):
         single = drive(world, model, seed=5, limits=limits)
         _same(single, run)
@@ -61,15 +85,18 @@ def test_invalid_roads_in_a_batch_are_reported_in_place(straight: World, m1: Pat
     st.lists(st.integers(0, 2**16), min_size=1, max_size=3),
     st.floats(0.25, 0.6),
     st.floats(1.0, 3.0),
+    st.integers(0, 3),
 )
 def test_lockstep_equals_single_runs_on_random_bends(
-    seeds: list[int], radius: float, angle: float
+    seeds: list[int], radius: float, angle: float, tail: int
 ) -> None:
     from pytest_enps.sim.shapes import arc_spine
 
     model = load(Path(__file__).parents[2] / "models" / "m2.pep")
     worlds = [world_from_spine(arc_spine(radius + 0.05 * i, angle)) for i in range(len(seeds))]
-    for world, seed, run in zip(worlds, seeds, drive_many(worlds, model, seeds=seeds), strict=True):
+    for world, seed, run in zip(
+        worlds, seeds, drive_many(worlds, model, seeds=seeds, tail=tail), strict=True
+    ):
         _same(drive(world, model, seed=seed), run)
 
 
