@@ -143,12 +143,16 @@ class _Gen:
 
     def rows_of(self, array: str, index: list[int]) -> str:
         """An expression for ``array[index]``: a slice view when the rows are consecutive."""
-        if index == list(range(index[0], index[0] + len(index))):
+        if _consecutive(index):
             return f"{array}[{index[0]}:{index[0] + len(index)}]"
         idx = self.const(np.array(index, dtype=np.intp))
         buf = self.buffer(len(index))
         self.emit(f"np_take({array}, {idx}, 0, {buf})")
         return buf
+
+
+def _consecutive(index: list[int]) -> bool:
+    return index == list(range(index[0], index[0] + len(index)))
 
 
 def generate(model: Model, size: int, mode: str) -> BatchCode:
@@ -188,10 +192,14 @@ def generate(model: Model, size: int, mode: str) -> BatchCode:
                 g.emit(f"np_copyto({acc}, {other}, where={less})")
             least = acc
         enzymes = g.rows_of("S", [slot[p.enzyme] for p in ps])  # type: ignore[index]
-        idx = g.const(np.array([row[id(p)] for p in ps], dtype=np.intp))
-        out = g.buffer(len(ps), np.bool_)
-        g.emit(f"np_greater({enzymes}, {least}, {out})")
-        g.emit(f"A[{idx}] = {out}")
+        rows = [row[id(p)] for p in ps]
+        if _consecutive(rows):  # straight into A's rows
+            g.emit(f"np_greater({enzymes}, {least}, A[{rows[0]}:{rows[-1] + 1}])")
+        else:
+            idx = g.const(np.array(rows, dtype=np.intp))
+            out = g.buffer(len(ps), np.bool_)
+            g.emit(f"np_greater({enzymes}, {least}, {out})")
+            g.emit(f"A[{idx}] = {out}")
     for membrane in model.membranes:
         if membrane.enzymatic or len(membrane.programs) < 2:
             continue
@@ -266,6 +274,10 @@ def generate(model: Model, size: int, mode: str) -> BatchCode:
                 g.emit(f"np_multiply({term}, {g.const(ks)}, {scaled})")
             if len(positions) == len(targets):
                 g.emit(f"np_add({acc}, {scaled}, {acc})")
+            elif acc.startswith("S[") and _consecutive(positions):  # a slice of the view
+                first = targets[positions[0]]
+                part = f"S[{first}:{first + len(positions)}]"
+                g.emit(f"np_add({part}, {scaled}, {part})")
             else:
                 idx = g.const(np.array(positions, dtype=np.intp))
                 part = g.buffer(len(positions))

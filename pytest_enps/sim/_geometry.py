@@ -20,11 +20,9 @@ __all__ = [
     "Segments",
     "Spine",
     "cast",
-    "cast_rows",
     "project",
     "surroundings",
     "track",
-    "track_many",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -153,31 +151,6 @@ def cast(
     t_min = t_min.reshape(t.shape[:-1])
     factor = factor.reshape(t.shape[:-1])
     return t_min, factor
-
-
-def cast_rows(
-    ox: FloatArray, oy: FloatArray, dx: FloatArray, dy: FloatArray, idx: IntArray, segs: Segments
-) -> tuple[FloatArray, FloatArray]:
-    """:func:`cast` for rays (R,) each against its own candidates idx (R, K): the same
-    operations, on (R, K) arrays with the rays repeated once, since numpy broadcasts an
-    (R, 1) operand against (R, K) about 3x slower than it combines two (R, K) arrays."""
-    shape = idx.shape
-    o_x, o_y, d_x, d_y = (np.repeat(a, shape[1]).reshape(shape) for a in (ox, oy, dx, dy))
-    ex = segs.ex[idx]
-    ey = segs.ey[idx]
-    wx = segs.ax[idx] - o_x
-    wy = segs.ay[idx] - o_y
-    with np.errstate(divide="ignore", invalid="ignore"):
-        inv = 1.0 / (d_x * ey - d_y * ex)
-        t = (wx * ey - wy * ex) * inv
-        u = (wx * d_y - wy * d_x) * inv
-    hit = (t >= 0.0) & (u >= 0.0) & (u <= 1.0)  # parallel rays fail, as in cast()
-    t = np.where(hit, t, np.inf)
-    rows = np.arange(shape[0])
-    j = np.argmin(t, axis=1)
-    t_min = t[rows, j]
-    reflection = segs.reflection[0] if segs.uniform else segs.reflection[idx[rows, j]]
-    return t_min, np.where(t_min < np.inf, reflection, 1.0)
 
 
 @dataclass(frozen=True, eq=False)
@@ -325,8 +298,9 @@ class Spine:
 def track(spine: Spine, i: int, x: float, y: float, window: int) -> tuple[int, float, float]:
     """Nearest spine segment to (x, y) among i ± window: (segment, progress m, signed lateral m).
 
-    Pure-Python twin of :func:`track_many`, with the same operations in the same order, over
-    the spine's rows as Python floats (indexing numpy arrays per element is slow).
+    Pure-Python twin of the batch's :func:`._lockstep.track`, with the same operations in the
+    same order, over the spine's rows as Python floats (indexing numpy arrays per element is
+    slow).
     """
     best_j = i
     best_d2 = math.inf
@@ -353,25 +327,3 @@ def track(spine: Spine, i: int, x: float, y: float, window: int) -> tuple[int, f
     lateral = math.copysign(math.sqrt(best_d2), cross)
     cum, seglen = spine.lengths[best_j]
     return best_j, cum + best_u * seglen, lateral
-
-
-def track_many(
-    spine: Spine, i: IntArray, x: FloatArray, y: FloatArray, lo: IntArray, hi: IntArray,
-    window: IntArray,
-) -> tuple[IntArray, FloatArray, FloatArray]:  # fmt: skip
-    """Vectorised :func:`track`: each robot's window i ± window[k], clipped to its [lo, hi]."""
-    widest = int(window.max())
-    offsets = np.arange(-widest, widest + 1)
-    first = np.maximum(lo, i - window)[:, None]
-    last = np.minimum(hi, i + window)[:, None]
-    j = np.minimum(np.maximum(i[:, None] + offsets[None, :], first), last)
-    u, d2 = project(
-        x[:, None], y[:, None], spine.ax[j], spine.ay[j], spine.ex[j], spine.ey[j], spine.ee[j]
-    )
-    k = np.argmin(d2, axis=1)
-    rows = np.arange(len(i))
-    best = j[rows, k]
-    best_u = u[rows, k]
-    cross = spine.ex[best] * (y - spine.ay[best]) - spine.ey[best] * (x - spine.ax[best])
-    lateral = np.copysign(np.sqrt(d2[rows, k]), cross)
-    return best, spine.cum[best] + best_u * spine.seglen[best], lateral

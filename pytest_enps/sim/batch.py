@@ -10,22 +10,15 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from pytest_enps.robot.kinematics import arc_step, check_time_step
-from pytest_enps.sim._geometry import (
-    Grid,
-    Segments,
-    Spine,
-    cast_rows,
-    project,
-    track,
-    track_many,
-)
+from pytest_enps.sim._geometry import track
+from pytest_enps.sim._lockstep import Pack, clearance, sense
+from pytest_enps.sim._lockstep import track as track_all
 from pytest_enps.sim.bindings import Binding
 from pytest_enps.sim.episode import (
     NOISE_BLOCK,
@@ -39,7 +32,7 @@ from pytest_enps.sim.episode import (
     start_segment,
 )
 from pytest_enps.sim.run import Run
-from pytest_enps.sim.world import SensorFrames, World, effective_distance
+from pytest_enps.sim.world import World
 
 __all__ = ["TAIL", "drive_many"]
 
@@ -49,99 +42,6 @@ costs ~150 µs of numpy calls however few episodes remain, a plain-Python step ~
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.integer[Any]]
-
-
-@dataclass(eq=False)
-class _Grids:
-    """Several worlds' sparse grids as one: candidate lists stored flat
-    (``flat[start[row] : start[row] + count[row]]``, global segment indices).
-
-    ``dense`` maps every cell of every world, framed by one empty cell on each side, to its
-    row (a few MB at N = 100): one gather instead of a binary search in all worlds' keys, and
-    a point off its grid is clipped onto the empty frame instead of being tested for it.
-    """
-
-    dense: NDArray[np.int32]
-    flat: IntArray
-    start: IntArray
-    count: IntArray
-    dummy: int
-    params: FloatArray  # per world: x0, y0, h, nx, ny, framed row stride, offset of cell (0, 0)
-
-    @classmethod
-    def build(cls, grids: list[Grid], seg_off: IntArray, segs: Segments) -> _Grids:
-        nx = np.array([g.nx for g in grids], dtype=np.int64)
-        ny = np.array([g.ny for g in grids], dtype=np.int64)
-        sizes = (nx + 2) * (ny + 2)
-        key_off = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
-        # ~10 M entries at N = 100: filled in place, no concatenated temporaries
-        flat = np.zeros(sum(len(g.flat) for g in grids) + 1, dtype=np.intp)
-        keys, counts = [], []
-        at = 0
-        for g, s_off, k_off in zip(grids, seg_off, key_off, strict=False):
-            np.add(g.flat, s_off, out=flat[at : at + len(g.flat)], dtype=np.intp)
-            at += len(g.flat)
-            ix, iy = np.divmod(g.keys, g.ny)
-            keys.append((ix + 1) * (g.ny + 2) + (iy + 1) + k_off)
-            counts.append(g.count[:-1])
-        counts.append(np.zeros(1, dtype=np.intp))  # the empty row
-        count = np.concatenate(counts).astype(np.intp)
-        start = (np.cumsum(count) - count).astype(np.intp)
-        occupied = np.concatenate(keys)
-        dense = np.full(int(sizes.sum()), len(occupied), dtype=np.int32)
-        dense[occupied] = np.arange(len(occupied), dtype=np.int32)
-        params = np.column_stack([
-            [g.x0 for g in grids], [g.y0 for g in grids], [g.h for g in grids], nx, ny,
-            ny + 2, key_off + ny + 3,
-        ]).astype(np.float64)  # fmt: skip
-        return cls(dense, flat, start, count, len(segs.ax) - 1, params)
-
-    def rows(self, p: FloatArray, x: FloatArray, y: FloatArray) -> IntArray:
-        """Global table rows for points (x, y) of episodes whose :attr:`params` rows are ``p``
-        (p[0] … p[6], each broadcast against x, y)."""
-        x0, y0, h, nx, ny, stride, origin = p
-        ix = np.minimum(np.maximum(np.floor((x - x0) / h), -1.0), nx)  # (np.clip is slower)
-        iy = np.minimum(np.maximum(np.floor((y - y0) / h), -1.0), ny)
-        # integers below 2**53, exact in float64
-        result: IntArray = self.dense[(ix * stride + iy + origin).astype(np.intp)]
-        return result
-
-    def candidates(self, rows: IntArray) -> IntArray:
-        """Candidate segments of rows, as wide as the fullest of them, padded with the dummy."""
-        count = self.count[rows]
-        width = max(int(count.max()), 1)
-        column = np.arange(width)
-        pos = np.minimum(self.start[rows][:, None] + column, len(self.flat) - 1)
-        result: IntArray = np.where(column < count[:, None], self.flat[pos], self.dummy)
-        return result
-
-
-@dataclass(eq=False)
-class _Pack:
-    """Every world's segments, grids and spine concatenated, with per-episode offsets."""
-
-    segs: Segments
-    grid: _Grids
-    rays: _Grids  # the worlds' ray grids
-    spine: Spine
-    lo: IntArray
-    hi: IntArray
-
-    @classmethod
-    def build(cls, worlds: Sequence[World]) -> _Pack:
-        seg_off = np.cumsum([0] + [len(w.segments.ax) for w in worlds])
-        segs = Segments(
-            *(np.concatenate([getattr(w.segments, f) for w in worlds])
-              for f in ("ax", "ay", "ex", "ey", "ee", "reflection", "is_border"))
-        )  # fmt: skip
-        grid = _Grids.build([w.grid for w in worlds], seg_off, segs)
-        rays = _Grids.build([w.ray_grid for w in worlds], seg_off, segs)
-        sp_off = np.cumsum([0] + [len(w.spine.ax) for w in worlds])
-        fields = ("ax", "ay", "ex", "ey", "ee", "cum", "seglen")
-        arrays = {f: np.concatenate([getattr(w.spine, f) for w in worlds]) for f in fields}
-        spine = Spine(**arrays, length=0.0)
-        lo, hi = sp_off[:-1].astype(np.intp), (sp_off[1:] - 1).astype(np.intp)
-        return cls(segs, grid, rays, spine, lo, hi)
 
 
 def drive_many(
@@ -189,7 +89,10 @@ def drive_many(
         engine.set(name, value)
     for name in binding.enzymes_to_set(model.enzyme_names):
         engine.set(name, binding.enzyme_value)
-    done = _lockstep(worlds, [seed_list[i] for i in order], engine, binding, limits, tail)
+    # Parallel rays divide by zero (their inf/nan fail the hit tests); one errstate for the
+    # whole run costs less than one per ray cast.
+    with np.errstate(divide="ignore", invalid="ignore"):
+        done = _lockstep(worlds, [seed_list[i] for i in order], engine, binding, limits, tail)
     for i, run in zip(order, done, strict=True):
         runs[i] = run
     return [r for r in runs if r is not None]
@@ -205,7 +108,7 @@ def _lockstep(
         raise ValueError("all worlds of a batch must use the same robot")
     dt = robot.time_step
     check_time_step(robot, dt)
-    pack = _Pack.build(worlds)
+    pack = Pack.build(worlds)
     ir, frames = worlds[0].ir, worlds[0].frames
     n_sensors = len(robot.sensors)
     r = robot.body_radius
@@ -260,14 +163,20 @@ def _lockstep(
     )  # fmt: skip
     lo, hi, win, hw, goal_e, max_steps_e, obstacles_e, half_ray, grid_p, ray_p = consts
     gcell: IntArray = pack.grid.rows(grid_p, x, y)
+    widest = int(windows.max())
+    offsets = np.arange(-widest, widest + 1)[None, :]  # clipped to each robot's own window
+    cos_pitch = math.cos(robot.ir_pitch)
     k = 0
     while len(ep):
         # -- sense ---------------------------------------------------------------------------
-        d_eff = np.full((len(ep), n_sensors), np.inf)
-        near = np.flatnonzero(pack.grid.count[gcell])  # no segment within sight elsewhere
-        if len(near):
-            d_eff[near] = _sense(pack, frames, robot, ray_p[:, near], x[near], y[near],
-                                 c[near], s[near], half_ray[near])  # fmt: skip
+        near = pack.grid.occupied[gcell].nonzero()[0]  # no segment within sight elsewhere
+        if len(near) == len(ep):
+            d_eff = sense(pack, frames, cos_pitch, ray_p, x, y, c, s, half_ray)
+        else:
+            d_eff = np.full((len(ep), n_sensors), np.inf)
+            if len(near):
+                d_eff[near] = sense(pack, frames, cos_pitch, ray_p[:, near], x[near], y[near],
+                                    c[near], s[near], half_ray[near])  # fmt: skip
         rows = None if noise is None else noise[ep, k % NOISE_BLOCK]
         readings = ir.noisy(d_eff, rows)
         values = binding.convert(readings)
@@ -279,31 +188,31 @@ def _lockstep(
         if limits.record_variables:
             logs_vars.append(state[name_rows[:, None], ep[None, :]].T.copy())
         bad = ~(np.isfinite(left) & np.isfinite(right))
-        any_bad = bool(bad.any())
+        any_bad = np.count_nonzero(bad) > 0
         left = np.minimum(np.maximum(left, -vmax), vmax)
         right = np.minimum(np.maximum(right, -vmax), vmax)
         # -- move, locate, judge ---------------------------------------------------------------
         moved = arc_step(x, y, c, s, left, right, dt, robot)
-        located = track_many(pack.spine, seg, moved[0], moved[1], lo, hi, win)
+        first, last = np.maximum(lo, seg - win)[:, None], np.minimum(hi, seg + win)[:, None]
+        located = track_all(pack, seg, moved[0], moved[1], first, last, offsets)
         if any_bad:  # an ERROR robot stays where it was
             moved = _keep_where(bad, (x, y, c, s), moved)
             located = _keep_where(bad, (seg, prog, lat), located)
         x, y, c, s = moved
         seg, prog, lat = located
         gcell = pack.grid.rows(grid_p, x, y)
-        clearance = hw - np.abs(lat) - r
-        clearance = _clearance(pack, gcell, x, y, clearance, r)
+        clear = clearance(pack, gcell, x, y, hw - np.abs(lat) - r, r)
         frac = np.zeros(len(ep))
-        for i in np.nonzero(clearance < 0.0)[0]:
+        for i in (clear < 0.0).nonzero()[0]:
             if not bad[i]:
                 f = worlds[ep[i]].oob_fraction(float(x[i]), float(y[i]))
-                frac[i] = max(f, 1e-12) if pack.grid.count[gcell[i]] > 0 else f
+                frac[i] = max(f, 1e-12) if pack.grid.occupied[gcell[i]] else f
         if any_bad:
-            clearance = np.where(bad, min_clear, clearance)
+            clear = np.where(bad, min_clear, clear)
             wheels = (np.where(bad, np.nan, left), np.where(bad, np.nan, right))
         else:
             wheels = (left, right)
-        min_clear = np.minimum(min_clear, clearance)
+        min_clear = np.minimum(min_clear, clear)
         logs_ep.append(ep)  # columns, stacked once at the end (these arrays are never mutated)
         logs_pose.append((x, y, c, s, lat, frac))
         logs_read.append(readings)
@@ -312,7 +221,7 @@ def _lockstep(
         off = frac > tolerance
         hit = np.zeros(len(ep), dtype=bool)
         if any_obstacles:
-            for i in np.nonzero(obstacles_e & (pack.grid.count[gcell] > 0))[0]:
+            for i in (obstacles_e & pack.grid.occupied[gcell]).nonzero()[0]:
                 hit[i] = worlds[ep[i]].collides(float(x[i]), float(y[i]))
         passed = prog >= goal_e
         improved = prog > best + limits.stuck_distance
@@ -321,8 +230,8 @@ def _lockstep(
         stuck = ~improved & (k - best_step >= stuck_steps)
         late = k >= max_steps_e
         ended = bad | off | hit | passed | stuck | late
-        if ended.any():
-            for j in np.nonzero(ended)[0].tolist():
+        if np.count_nonzero(ended):
+            for j in ended.nonzero()[0].tolist():
                 e = int(ep[j])
                 final[e] = (*_verdict(j, k, bad, off, hit, passed, stuck, late, raw_left,
                                       raw_right, binding, float(prog[j]) / float(length[e]),
@@ -393,54 +302,6 @@ def _verdict(
     if stuck[i]:
         return "FAIL", f"stuck at {p}: no progress for {limits.stuck_time:g} s"
     return "FAIL", f"timeout at {p} after {k * dt:g} s"
-
-
-def _sense(
-    pack: _Pack, frames: SensorFrames, robot: Any, ray_p: FloatArray, x: FloatArray,
-    y: FloatArray, c: FloatArray, s: FloatArray, half_ray: FloatArray,
-) -> FloatArray:  # fmt: skip
-    """Effective distances (M, n_sensors) of every robot's rays (inf for no hit).
-
-    Each ray is cast only at the segments its midpoint's ray-grid cell lists: all it can hit
-    within its reach, beyond which any hit reads as nothing anyway (so a far robot whose
-    ray cell lists a segment it cannot reach still reads nothing).
-    """
-    ox, oy, dx, dy = frames.rays(x[:, None], y[:, None], c[:, None], s[:, None])
-    cells = pack.rays.rows(ray_p, ox + half_ray * dx, oy + half_ray * dy).ravel()
-    d_eff = np.full(ox.shape, np.inf)
-    aim = np.flatnonzero(pack.rays.count[cells] > 0)
-    if len(aim):
-        idx = pack.rays.candidates(cells[aim])
-        rx, ry, rdx, rdy = (a.ravel().take(aim) for a in (ox, oy, dx, dy))
-        t, factor = cast_rows(rx, ry, rdx, rdy, idx, pack.segs)
-        d_eff.ravel()[aim] = effective_distance(t, factor, robot)
-    return d_eff
-
-
-def _clearance(
-    pack: _Pack, gcell: IntArray, x: FloatArray, y: FloatArray, clearance: FloatArray, r: float
-) -> FloatArray:
-    """Clearances, exact (nearest border) for robots whose cell lists segments.
-
-    The candidates are taken as one flat run per robot rather than rows padded to the
-    fullest cell's width: cells list ~20 segments on average but up to ~50.
-    """
-    near = np.flatnonzero(pack.grid.count[gcell])
-    if len(near):
-        grid, segs = pack.grid, pack.segs
-        rows = gcell[near]
-        count = grid.count[rows]
-        first = np.cumsum(count) - count  # each robot's run in the flat list
-        idx = grid.flat[
-            np.arange(first[-1] + count[-1]) + np.repeat(grid.start[rows] - first, count)
-        ]
-        px, py = np.repeat(x[near], count), np.repeat(y[near], count)
-        _, d2 = project(
-            px, py, segs.ax[idx], segs.ay[idx], segs.ex[idx], segs.ey[idx], segs.ee[idx]
-        )
-        nearest = np.minimum.reduceat(np.where(segs.is_border[idx], d2, np.inf), first)
-        clearance[near] = np.sqrt(nearest) - r
-    return clearance
 
 
 def _columns(log: Sequence[tuple[FloatArray, ...]]) -> FloatArray:
