@@ -92,6 +92,8 @@ _NUMPY_FUNCTIONS = """
     radians degrees take copyto logical_or logical_not
 """
 NUMPY_NAMES: dict[str, Any] = {f"np_{name}": getattr(np, name) for name in _NUMPY_FUNCTIONS.split()}
+# The method, not np.take: that one's Python wrapper costs ~1 µs a call, twice the gather.
+NUMPY_NAMES["np_take"] = np.ndarray.take
 _SAFE = re.compile(r"^(?:[SAP]|NA|[bik]\d+|np_\w+|_risky|rng_integers|size)$")
 
 

@@ -66,7 +66,7 @@ class IRResponse:
 
     def _interval(self, distance: FloatArray) -> tuple[FloatArray, NDArray[np.intp]]:
         d = np.minimum(np.maximum(distance, 0.0), self.range)
-        return d, np.searchsorted(self.d, d, side="right") - 1
+        return d, self.d.searchsorted(d, side="right") - 1  # (np.searchsorted: +0.5 µs)
 
     def value(self, distance: FloatArray | float) -> FloatArray:
         """Noise-free readings for *effective* distances (hit distance / reflection factor)."""
@@ -152,7 +152,7 @@ QUANTISER_BINS = np.array([0.0, 0.05, 0.04, 0.03, 0.02, 0.015, 0.01, 0.005, 0.0]
 
 def quantise_distance(reading: FloatArray | float) -> FloatArray:
     """The authors' quantiser: a reading becomes a lookup-table distance bin 0.05…0.005 m, or 0."""
-    index = np.searchsorted(QUANTISER_EDGES, np.asarray(reading, dtype=np.float64), side="left")
+    index = QUANTISER_EDGES.searchsorted(np.asarray(reading, dtype=np.float64), side="left")
     result: FloatArray = QUANTISER_BINS[index]
     return result
 

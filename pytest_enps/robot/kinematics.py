@@ -42,6 +42,7 @@ def twist(left: T, right: T, robot: EPuck = EPUCK) -> tuple[T, T]:
 _SIN = tuple((-1) ** k / math.factorial(2 * k + 1) for k in range(8))
 _COS = tuple((-1) ** k / math.factorial(2 * k + 2) for k in range(8))
 _STACKED = np.array([_SIN, _COS])  # the same coefficients, one series per row
+_COLUMNS = tuple(_STACKED[:, k : k + 1] for k in range(len(_SIN)))  # sliced once: (2, 1) each
 
 
 def _terms(robot: EPuck, dt: float) -> int:
@@ -56,9 +57,10 @@ def _arc_factors(a: T, terms: int = 8) -> tuple[T, T, T, T]:
     """sin(a)/a, (1 − cos a)/a, cos a, sin a for |a| <= 1, to double precision (Horner in a²)."""
     a2 = a * a
     if isinstance(a2, np.ndarray):  # a batch: both series in one pass over a (2, N) array
-        acc = _STACKED[:, terms - 1 : terms] + 0.0 * a2
-        for k in range(terms - 2, -1, -1):
-            acc = acc * a2 + _STACKED[:, k : k + 1]
+        acc = _COLUMNS[terms - 1] + 0.0 * a2
+        for k in range(terms - 2, -1, -1):  # in place: the same operations, no temporaries
+            np.multiply(acc, a2, out=acc)
+            np.add(acc, _COLUMNS[k], out=acc)
         s_over, c_acc = acc
         c_over = a * c_acc
         return s_over, c_over, 1.0 - a * c_over, a * s_over

@@ -153,7 +153,8 @@ def sense(
     """
     ox, oy, dx, dy = frames.rays(x[:, None], y[:, None], c[:, None], s[:, None])
     cells = pack.rays.rows(ray_p, ox + half_ray * dx, oy + half_ray * dy).ravel()
-    d_eff = np.full(ox.size, np.inf)
+    d_eff = np.empty(ox.size)
+    d_eff.fill(np.inf)
     aim = pack.rays.occupied[cells].nonzero()[0]
     if len(aim):
         idx = pack.rays.candidates(cells[aim])
@@ -161,7 +162,7 @@ def sense(
         # The rays (R,) repeated along their candidates: numpy combines two (R, K) arrays ~3x
         # faster than it broadcasts an (R, 1) one against (R, K).
         rays = np.concatenate((ox, oy, dx, dy)).reshape(4, -1).take(aim, axis=1)
-        o_x, o_y, d_x, d_y = np.repeat(rays, shape[1], axis=1).reshape(4, *shape)
+        o_x, o_y, d_x, d_y = rays.repeat(shape[1], axis=1).reshape(4, *shape)
         ex, ey, ax, ay = pack.cast_table.take(idx, axis=1)
         wx = ax - o_x
         wy = ay - o_y
@@ -199,12 +200,13 @@ def clearance(
     else:
         return far
     count = grid.count[rows]
-    first = np.cumsum(count) - count  # each robot's run in the flat list
-    idx = grid.flat[np.arange(first[-1] + count[-1]) + np.repeat(grid.start[rows] - first, count)]
+    first = count.cumsum() - count  # each robot's run in the flat list
+    # (array methods: numpy's function forms add a Python wrapper, ~0.5 µs a call)
+    idx = grid.flat[np.arange(first[-1] + count[-1]) + (grid.start[rows] - first).repeat(count)]
     ax, ay, ex, ey, ee, penalty = pack.near_table.take(idx, axis=1)
     # _geometry.project, on each robot's run
-    wx = np.repeat(px, count) - ax
-    wy = np.repeat(py, count) - ay
+    wx = px.repeat(count) - ax
+    wy = py.repeat(count) - ay
     u = np.minimum(np.maximum((wx * ex + wy * ey) / ee, 0.0), 1.0)
     qx = wx - u * ex
     qy = wy - u * ey

@@ -173,7 +173,8 @@ def _lockstep(
         if len(near) == len(ep):
             d_eff = sense(pack, frames, cos_pitch, ray_p, x, y, c, s, half_ray)
         else:
-            d_eff = np.full((len(ep), n_sensors), np.inf)
+            d_eff = np.empty((len(ep), n_sensors))
+            d_eff.fill(np.inf)
             if len(near):
                 d_eff[near] = sense(pack, frames, cos_pitch, ray_p[:, near], x[near], y[near],
                                     c[near], s[near], half_ray[near])  # fmt: skip
