@@ -248,6 +248,7 @@ def _lockstep(
             for e in ep.tolist():
                 noise[e] = rngs[e].standard_normal((NOISE_BLOCK, n_sensors))
         if 0 < len(ep) <= tail:
+            single = _single_engine(engine)
             for j, e in enumerate(ep.tolist()):
                 at = Resume(
                     float(x[j]), float(y[j]), float(c[j]), float(s[j]), int(seg[j] - lo[j]),
@@ -255,7 +256,11 @@ def _lockstep(
                     int(best_step[j]), k, None if noise is None else noise[e].tolist(),
                     None if rngs is None else rngs[e],
                 )  # fmt: skip
-                single = _single_engine(engine, state[name_rows, e], seeds[e], k)
+                # One engine for all (they run one after another): compiling costs ~15 ms.
+                single.seed = seeds[e]
+                single.reset()
+                single.raw[:] = state[name_rows, e].tolist()
+                single.steps = k
                 log = tails[e] = Log()
                 outcome, description = resume(worlds[e], single, binding, limits, at, log)
                 final[e] = (outcome, description, at.prog, at.min_clear)
@@ -265,17 +270,14 @@ def _lockstep(
                      tails)  # fmt: skip
 
 
-def _single_engine(batch: Any, column: FloatArray, seed: int, steps: int) -> Any:
-    """A single engine in the state of one batch instance (``column``: values in the model's
-    :attr:`names` order).  Both engines compute in IEEE doubles with the same operations, so
-    it goes on exactly as the batch column would (values the single engine would hold as
-    Python ints are equal floats here)."""
+def _single_engine(batch: Any) -> Any:
+    """A single engine for the batch's model, to be loaded with one instance's state (its
+    :attr:`raw` values in the model's names order).  Both engines compute in IEEE doubles with
+    the same operations, so it goes on exactly as the batch column would (values the single
+    engine would hold as Python ints are equal floats here)."""
     from pytest_enps.psystem.engine import Engine
 
-    single = Engine(batch.model, seed=seed, on_error="nan")
-    single.raw[:] = column.tolist()
-    single.steps = steps
-    return single
+    return Engine(batch.model, on_error="nan")
 
 
 def _keep_where(bad: NDArray[np.bool_], old: tuple[Any, ...], new: tuple[Any, ...]) -> Any:
