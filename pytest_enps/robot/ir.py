@@ -55,6 +55,8 @@ class IRResponse:
         self.s_slope = np.append(np.diff(self.s) / np.diff(self.d), 0.0)
         self.range = float(self.d[-1])
         self.no_detection = float(self.v[-1])
+        # rows d, v, v_slope, s, s_slope: one gather per batch of readings instead of six
+        self._table = np.stack([self.d, self.v, self.v_slope, self.s, self.s_slope])
         self._lists: tuple[list[float], ...] = tuple(
             a.tolist() for a in (self.d, self.v, self.s, self.v_slope, self.s_slope)
         )
@@ -77,11 +79,12 @@ class IRResponse:
     def noisy(self, distance: FloatArray, noise: FloatArray | None) -> FloatArray:
         """Readings with Webots' relative noise: value·(1 + sigma(d)·n), n standard normal."""
         d, j = self._interval(distance)
-        value: FloatArray = self.v[j] + (d - self.d[j]) * self.v_slope[j]
+        d_j, v_j, v_slope, s_j, s_slope = self._table.take(j, axis=1)
+        offset = d - d_j
+        value: FloatArray = v_j + offset * v_slope
         if noise is None:
             return value
-        sigma: FloatArray = self.s[j] + (d - self.d[j]) * self.s_slope[j]
-        noisy: FloatArray = value * (1.0 + sigma * noise)
+        noisy: FloatArray = value * (1.0 + (s_j + offset * s_slope) * noise)
         return noisy
 
     def one(self, distance: float, noise: float | None) -> float:

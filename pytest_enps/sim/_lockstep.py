@@ -53,11 +53,11 @@ class Grids:
         sizes = (nx + 2) * (ny + 2)
         key_off = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
         # ~10 M entries at N = 100: filled in place, no concatenated temporaries
-        flat = np.zeros(sum(len(g.flat) for g in grids) + 1, dtype=np.intp)
+        flat = np.zeros(sum(len(g.flat) for g in grids) + 1, dtype=np.int32)
         keys, counts = [], []
         at = 0
         for g, s_off, k_off in zip(grids, seg_off, key_off, strict=False):
-            np.add(g.flat, s_off, out=flat[at : at + len(g.flat)], dtype=np.intp)
+            np.add(g.flat, s_off, out=flat[at : at + len(g.flat)], dtype=np.int32)
             at += len(g.flat)
             ix, iy = np.divmod(g.keys, g.ny)
             keys.append((ix + 1) * (g.ny + 2) + (iy + 1) + k_off)

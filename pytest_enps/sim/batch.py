@@ -128,7 +128,12 @@ def _lockstep(
     name_rows = np.array([engine.slot(nm) for nm in names], dtype=np.intp)
 
     rngs = [np.random.default_rng(s) for s in seeds] if limits.noise else None
-    noise = np.stack([g.standard_normal((NOISE_BLOCK, n_sensors)) for g in rngs]) if rngs else None
+    # (step in block, episode, sensor): a step reads one contiguous slab, not N scattered rows
+    noise = (
+        np.stack([g.standard_normal((NOISE_BLOCK, n_sensors)) for g in rngs], axis=1)
+        if rngs
+        else None
+    )
 
     start = [w.start_pose() for w in worlds]
     x, y, c, s = (np.array([p[i] for p in start]) for i in range(4))
@@ -178,7 +183,7 @@ def _lockstep(
             if len(near):
                 d_eff[near] = sense(pack, frames, cos_pitch, ray_p[:, near], x[near], y[near],
                                     c[near], s[near], half_ray[near])  # fmt: skip
-        rows = None if noise is None else noise[ep, k % NOISE_BLOCK]
+        rows = None if noise is None else noise[k % NOISE_BLOCK].take(ep, axis=0)
         readings = ir.noisy(d_eff, rows)
         values = binding.convert(readings)
         state[in_rows[:, None], ep[None, :]] = values.T
@@ -246,14 +251,14 @@ def _lockstep(
             lo, hi, win, hw, goal_e, max_steps_e, obstacles_e, half_ray, grid_p, ray_p = consts
         if noise is not None and rngs is not None and k % NOISE_BLOCK == 0:
             for e in ep.tolist():
-                noise[e] = rngs[e].standard_normal((NOISE_BLOCK, n_sensors))
+                noise[:, e] = rngs[e].standard_normal((NOISE_BLOCK, n_sensors))
         if 0 < len(ep) <= tail:
             single = _single_engine(engine)
             for j, e in enumerate(ep.tolist()):
                 at = Resume(
                     float(x[j]), float(y[j]), float(c[j]), float(s[j]), int(seg[j] - lo[j]),
                     float(prog[j]), float(lat[j]), float(min_clear[j]), float(best[j]),
-                    int(best_step[j]), k, None if noise is None else noise[e].tolist(),
+                    int(best_step[j]), k, None if noise is None else noise[:, e].tolist(),
                     None if rngs is None else rngs[e],
                 )  # fmt: skip
                 # One engine for all (they run one after another): compiling costs ~15 ms.
