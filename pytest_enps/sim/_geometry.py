@@ -216,8 +216,12 @@ class Grid:
         owners = np.broadcast_to(owner[:, None], keep.shape)[keep]
         pairs = _sorted_unique(cells * (n + 1) + owners)
         cell_of, seg_of = pairs // (n + 1), pairs % (n + 1)
-        keys = _sorted_unique(cell_of)
-        row_of = np.searchsorted(keys, cell_of)
+        # pairs are sorted, so each cell's entries are consecutive: rows count the cell changes
+        # (no second sort, no binary search)
+        new_cell = np.ones(len(cell_of), dtype=bool)
+        np.not_equal(cell_of[1:], cell_of[:-1], out=new_cell[1:])
+        keys = cell_of[new_cell]
+        row_of = np.cumsum(new_cell) - 1
         count = np.append(np.bincount(row_of, minlength=len(keys)), 0).astype(np.intp)
         table = np.full((len(keys) + 1, max(int(count.max()), 1)), segs.dummy, dtype=np.int32)
         first = np.cumsum(count) - count

@@ -172,9 +172,8 @@ class World:
         self.sense_reach = reach + self.ray_reach
         radius = np.maximum(sense, robot.body_radius + 0.01)[: len(self.segments)]
         self.grid = Grid.build(self.segments, radius, cell)
-        # The single path's plain-Python forms: segments, their lists per grid cell (filled
-        # as the robot visits cells) and the sensors' frames.
-        self._rows = rows_of(self.segments)
+        # The single path's plain-Python forms: segment lists per grid cell (filled as the
+        # robot visits cells; the rows themselves are built on first use) and sensor frames.
         self._cell_rows: dict[int, list[Row]] = {}
         self._frame_rows = list(
             zip(*(a.tolist() for a in (self.frames.x, self.frames.y, self.frames.c,
@@ -183,6 +182,12 @@ class World:
         self._cos_pitch = math.cos(robot.ir_pitch)
         self._cell = cell
         shapely.prepare(self.polygon)
+
+    @cached_property
+    def _segment_rows(self) -> list[Row]:
+        """The segments as plain-Python rows, for the single path (built on first use: a
+        batch needs them only for the episodes it hands over)."""
+        return rows_of(self.segments)
 
     @cached_property
     def ray_grid(self) -> Grid:
@@ -248,7 +253,7 @@ class World:
         rows = self._cell_rows.get(row)
         if rows is None:
             segments = self.grid.table[row, : self.grid.count[row]].tolist()
-            rows = self._cell_rows[row] = [self._rows[i] for i in segments]
+            rows = self._cell_rows[row] = [self._segment_rows[i] for i in segments]
         return rows
 
     def sense_one(
