@@ -15,6 +15,7 @@ C library's in the last bit (the int/float distinction PeP keeps is lost: all is
 from __future__ import annotations
 
 import math
+import re
 from typing import Literal
 
 import numpy as np
@@ -30,6 +31,7 @@ __all__ = ["BatchEngine"]
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
 ErrorMode = Literal["raise", "nan"]
+_BUFFER = re.compile(r"^b\d+$")  # the generated step's scratch buffers (see _batchgen)
 
 
 class BatchEngine:
@@ -50,6 +52,7 @@ class BatchEngine:
             raise EnpsInputError(f"on_error must be 'raise' or 'nan', got {on_error!r}")
         self.model = model
         self.size = size
+        self._capacity = size
         self.seed = seed
         self.on_error: ErrorMode = on_error
         self._compile()
@@ -67,14 +70,24 @@ class BatchEngine:
         self._code = generate(self.model, self.size, self.on_error)
         ns = self._code.namespace
         self._programs = self._code.programs
+        # Every (rows, size) array the step uses, at full width: keep() narrows them to views.
+        self._full: dict[str, npt.NDArray[np.generic]] = {
+            name: ns[name] for name in ns if name in ("S", "P", "A", "NA") or _BUFFER.match(name)
+        }
+        self._bind()
+        ns["_risky"] = self._check_risky
+
+    def _bind(self) -> None:
+        ns = self._code.namespace
         self._S: FloatArray = ns["S"]
         self._P: FloatArray = ns["P"]
         self._A: BoolArray = ns["A"]
-        ns["_risky"] = self._check_risky
 
     # -- state ---------------------------------------------------------------------------
     def reset(self) -> None:
-        """All instances back to the initial values, step 0, generator re-seeded."""
+        """All instances back to the initial values, step 0, generator re-seeded (and the
+        batch back to its full size after :meth:`keep`)."""
+        self._narrow(self._capacity)
         self._S[:] = self._initial
         self._rng = np.random.Generator(np.random.PCG64(self.seed))
         self.steps = 0
@@ -85,7 +98,7 @@ class BatchEngine:
         """The live state, shape ``(n_slots, size)``: row :meth:`slot` of a name is its values.
 
         Write inputs into rows and read outputs from rows; keep the array itself (it is
-        bound into the compiled step).
+        bound into the compiled step) until :meth:`keep` or :meth:`reset` replaces it.
         """
         return self._S
 
@@ -117,6 +130,31 @@ class BatchEngine:
             bad = array[~np.isfinite(array)].flat[0]
             raise EnpsInputError(f"value for `{name}` must be finite, got {bad!r}")
         self._S[row] = array
+
+    def keep(self, instances: npt.ArrayLike) -> None:
+        """Go on with only ``instances`` (indices, in the order given), renumbered from 0:
+        later steps compute over those columns only.  The step's arrays are replaced by
+        narrower contiguous ones (nothing is recompiled; views of the wide ones would make
+        every operation strided and slower); :attr:`state` is a new array.  With random
+        choices, a smaller batch draws a different stream from then on."""
+        index = np.asarray(instances, dtype=np.intp).reshape(-1)
+        if len(index) < 1 or index.min() < 0 or index.max() >= self.size:
+            raise EnpsInputError(f"instances to keep must be in 0..{self.size - 1}")
+        moved = self._S.take(index, axis=1)  # C order (self._S[:, index] is F order)
+        self._narrow(len(index))
+        self._code.namespace["S"] = moved
+        self._bind()
+
+    def _narrow(self, size: int) -> None:
+        """Bind the step to ``size`` columns: the compiled full-width arrays themselves, or
+        contiguous copies of their first columns (every column of A holds the same fixed
+        rows; the others are scratch or overwritten)."""
+        ns = self._code.namespace
+        for name, full in self._full.items():
+            ns[name] = full if size == self._capacity else full[:, :size].copy()
+        ns["size"] = size
+        self.size = size
+        self._bind()
 
     # -- running -------------------------------------------------------------------------
     def step(self) -> None:

@@ -181,18 +181,20 @@ def _lockstep(
             d_eff = np.empty((len(ep), n_sensors))
             d_eff.fill(np.inf)
             if len(near):
-                d_eff[near] = sense(pack, frames, cos_pitch, ray_p[:, near], x[near], y[near],
-                                    c[near], s[near], half_ray[near])  # fmt: skip
+                # take(axis=1), not ray_p[:, near]: that result is strided, slowing every use
+                near_p = ray_p.take(near, axis=1)
+                d_eff[near] = sense(pack, frames, cos_pitch, near_p, x[near], y[near], c[near],
+                                    s[near], half_ray[near])  # fmt: skip
         rows = None if noise is None else noise[k % NOISE_BLOCK].take(ep, axis=0)
         readings = ir.noisy(d_eff, rows)
         values = binding.convert(readings)
-        state[in_rows[:, None], ep[None, :]] = values.T
+        state[in_rows] = values.T  # column j is episode ep[j]: the engine keeps running ones
         engine.step()
-        raw_left = left = state[left_row, ep]
-        raw_right = right = state[right_row, ep]
+        raw_left = left = state[left_row]  # views: used before the next step only
+        raw_right = right = state[right_row]
         k += 1
         if limits.record_variables:
-            logs_vars.append(state[name_rows[:, None], ep[None, :]].T.copy())
+            logs_vars.append(state[name_rows].T.copy())
         bad = ~(np.isfinite(left) & np.isfinite(right))
         any_bad = np.count_nonzero(bad) > 0
         left = np.minimum(np.maximum(left, -vmax), vmax)
@@ -244,10 +246,16 @@ def _lockstep(
                                       limits, dt),
                             float(prog[j]), float(min_clear[j]))  # fmt: skip
             keep = ~ended
+            running = keep.nonzero()[0]
+            if len(running):
+                engine.keep(running)
+                state = engine.state
             ep, x, y, c, s, seg, prog, lat, gcell, best, best_step, min_clear = (
                 a[keep] for a in (ep, x, y, c, s, seg, prog, lat, gcell, best, best_step, min_clear)
             )
-            consts = tuple(a[keep] for a in consts[:-2]) + tuple(a[:, keep] for a in consts[-2:])
+            consts = tuple(a[keep] for a in consts[:-2]) + tuple(
+                a.take(running, axis=1) for a in consts[-2:]
+            )
             lo, hi, win, hw, goal_e, max_steps_e, obstacles_e, half_ray, grid_p, ray_p = consts
         if noise is not None and rngs is not None and k % NOISE_BLOCK == 0:
             for e in ep.tolist():
@@ -264,7 +272,7 @@ def _lockstep(
                 # One engine for all (they run one after another): compiling costs ~15 ms.
                 single.seed = seeds[e]
                 single.reset()
-                single.raw[:] = state[name_rows, e].tolist()
+                single.raw[:] = state[name_rows, j].tolist()
                 single.steps = k
                 log = tails[e] = Log()
                 outcome, description = resume(worlds[e], single, binding, limits, at, log)

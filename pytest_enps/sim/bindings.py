@@ -101,7 +101,8 @@ class Binding:
 
     def convert(self, readings: FloatArray) -> FloatArray:
         """Readings (…, 8) → the bound variables' values (…, n_inputs)."""
-        chosen = readings[..., self.sensor_columns]
+        # take, not readings[..., columns]: that result is strided (column-major)
+        chosen = readings.take(self.sensor_columns, axis=-1)
         if self.conversion == "distance":
             return quantise_distance(chosen)
         if self.conversion == "proximity":

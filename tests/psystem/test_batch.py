@@ -128,6 +128,31 @@ def test_inputs_written_per_instance_give_per_instance_results() -> None:
             assert batch.state[batch.slot("right"), i] == engine.get("right")
 
 
+def test_keep_goes_on_with_the_chosen_instances_only() -> None:
+    model = loads(CONTROLLER)
+    batch = BatchEngine(model, 5)
+    singles = [Engine(model) for _ in range(5)]
+    readings = np.array([0.0, 1.0, 2.0, 3.0, 4.0])
+    alive = list(range(5))
+    for step in range(8):
+        if step == 3:
+            batch.keep([4, 1, 3])  # reordered, two dropped
+            alive = [4, 1, 3]
+        batch.set("x", readings[alive])
+        batch.step()
+        for column, i in enumerate(alive):
+            singles[i].set("x", float(readings[i]))
+            singles[i].step()
+            assert batch.state.shape[1] == len(alive)
+            assert batch.get("left")[column] == singles[i].get("left")
+            assert batch.get("right")[column] == singles[i].get("right")
+    with pytest.raises(EnpsInputError, match="instances to keep"):
+        batch.keep([3])
+    batch.reset()
+    assert batch.size == 5
+    assert batch.state.shape == (len(batch.row_names), 5)
+
+
 def test_random_choices_are_independent_per_instance_and_reproducible() -> None:
     model = loads(RANDOM)
     first = BatchEngine(model, 200, seed=7)
