@@ -170,6 +170,12 @@ def _lockstep(
     gcell: IntArray = pack.grid.rows(grid_p, x, y)
     widest = int(windows.max())
     offsets = np.arange(-widest, widest + 1)[None, :]  # clipped to each robot's own window
+    # With one window for all, clipping seg + offsets to the robot's spine is enough.
+    same_window = bool(np.all(windows == widest))
+    spine_lo, spine_hi = lo[:, None], hi[:, None]
+    # lw and rw in adjacent rows (the usual layout): check and clamp both in one pass
+    paired = right_row == left_row + 1
+    stuck_needs_no_progress = stuck_steps < 1  # else best_step == k rules stuck out anyway
     cos_pitch = math.cos(robot.ir_pitch)
     k = 0
     while len(ep):
@@ -185,23 +191,33 @@ def _lockstep(
                 near_p = ray_p.take(near, axis=1)
                 d_eff[near] = sense(pack, frames, cos_pitch, near_p, x[near], y[near], c[near],
                                     s[near], half_ray[near])  # fmt: skip
-        rows = None if noise is None else noise[k % NOISE_BLOCK].take(ep, axis=0)
+        rows = None if noise is None else noise[k % NOISE_BLOCK]  # compacted with ep
         readings = ir.noisy(d_eff, rows)
         values = binding.convert(readings)
         state[in_rows] = values.T  # column j is episode ep[j]: the engine keeps running ones
         engine.step()
-        raw_left = left = state[left_row]  # views: used before the next step only
-        raw_right = right = state[right_row]
         k += 1
         if limits.record_variables:
             logs_vars.append(state[name_rows].T.copy())
-        bad = ~(np.isfinite(left) & np.isfinite(right))
+        if paired:
+            speeds = state[left_row : left_row + 2]  # views: used before the next step only
+            finite = np.isfinite(speeds)
+            bad = ~(finite[0] & finite[1])
+            raw_left, raw_right = speeds
+            left, right = np.minimum(np.maximum(speeds, -vmax), vmax)
+        else:
+            raw_left = left = state[left_row]
+            raw_right = right = state[right_row]
+            bad = ~(np.isfinite(left) & np.isfinite(right))
+            left = np.minimum(np.maximum(left, -vmax), vmax)
+            right = np.minimum(np.maximum(right, -vmax), vmax)
         any_bad = np.count_nonzero(bad) > 0
-        left = np.minimum(np.maximum(left, -vmax), vmax)
-        right = np.minimum(np.maximum(right, -vmax), vmax)
         # -- move, locate, judge ---------------------------------------------------------------
         moved = arc_step(x, y, c, s, left, right, dt, robot)
-        first, last = np.maximum(lo, seg - win)[:, None], np.minimum(hi, seg + win)[:, None]
+        if same_window:
+            first, last = spine_lo, spine_hi
+        else:
+            first, last = np.maximum(lo, seg - win)[:, None], np.minimum(hi, seg + win)[:, None]
         located = track_all(pack, seg, moved[0], moved[1], first, last, offsets)
         if any_bad:  # an ERROR robot stays where it was
             moved = _keep_where(bad, (x, y, c, s), moved)
@@ -227,17 +243,24 @@ def _lockstep(
         logs_wheel.append(wheels)
         # -- the oracle, in the single path's order ---------------------------------------------
         off = frac > tolerance
-        hit = np.zeros(len(ep), dtype=bool)
+        ended = bad | off
+        hit = off  # all False where it matters: off is checked first
         if any_obstacles:
+            hit = np.zeros(len(ep), dtype=bool)
             for i in (obstacles_e & pack.grid.occupied[gcell]).nonzero()[0]:
                 hit[i] = worlds[ep[i]].collides(float(x[i]), float(y[i]))
+            ended |= hit
         passed = prog >= goal_e
         improved = prog > best + limits.stuck_distance
         best = np.where(improved, prog, best)
         best_step = np.where(improved, k, best_step)
-        stuck = ~improved & (k - best_step >= stuck_steps)
+        stuck = best_step <= k - stuck_steps
+        if stuck_needs_no_progress:
+            stuck &= ~improved
         late = k >= max_steps_e
-        ended = bad | off | hit | passed | stuck | late
+        ended |= passed
+        ended |= stuck
+        ended |= late
         if np.count_nonzero(ended):
             for j in ended.nonzero()[0].tolist():
                 e = int(ep[j])
@@ -257,16 +280,19 @@ def _lockstep(
                 a.take(running, axis=1) for a in consts[-2:]
             )
             lo, hi, win, hw, goal_e, max_steps_e, obstacles_e, half_ray, grid_p, ray_p = consts
+            spine_lo, spine_hi = lo[:, None], hi[:, None]
+            if noise is not None:
+                noise = noise.take(running, axis=1)
         if noise is not None and rngs is not None and k % NOISE_BLOCK == 0:
-            for e in ep.tolist():
-                noise[:, e] = rngs[e].standard_normal((NOISE_BLOCK, n_sensors))
+            for j, e in enumerate(ep.tolist()):
+                noise[:, j] = rngs[e].standard_normal((NOISE_BLOCK, n_sensors))
         if 0 < len(ep) <= tail:
             single = _single_engine(engine)
             for j, e in enumerate(ep.tolist()):
                 at = Resume(
                     float(x[j]), float(y[j]), float(c[j]), float(s[j]), int(seg[j] - lo[j]),
                     float(prog[j]), float(lat[j]), float(min_clear[j]), float(best[j]),
-                    int(best_step[j]), k, None if noise is None else noise[:, e].tolist(),
+                    int(best_step[j]), k, None if noise is None else noise[:, j].tolist(),
                     None if rngs is None else rngs[e],
                 )  # fmt: skip
                 # One engine for all (they run one after another): compiling costs ~15 ms.

@@ -113,3 +113,16 @@ def test_lockstep_error_names_the_unclipped_speed(tmp_path: Path, straight: Worl
     assert run.outcome == "ERROR"
     assert run.description == "non-finite speed lw = inf at step 1"
     _same(run, drive(straight, model, binding=binding))
+
+
+def test_lockstep_with_the_motors_swapped(m2: Path, bend: World, straight: World) -> None:
+    """Speeds read from rows that are not in (left, right) order: the general path."""
+    from pytest_enps.sim import Binding
+
+    swapped = Binding(left="rw", right="lw")
+    model = load(m2)
+    worlds = [bend, straight]
+    many = drive_many(worlds, model, binding=swapped, seeds=[1, 2], tail=0)
+    for world, seed, run in zip(worlds, [1, 2], many, strict=True):
+        _same(drive(world, model, binding=swapped, seed=seed), run)
+    assert many[0].outcome == "FAIL"  # steering the wrong way
