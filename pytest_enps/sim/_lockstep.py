@@ -52,8 +52,10 @@ class Grids:
         ny = np.array([g.ny for g in grids], dtype=np.int64)
         sizes = (nx + 2) * (ny + 2)
         key_off = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
-        # ~10 M entries at N = 100: filled in place, no concatenated temporaries
-        flat = np.zeros(sum(len(g.flat) for g in grids) + 1, dtype=np.int32)
+        # ~10 M entries at N = 100: filled in place, no concatenated temporaries; padded at
+        # the end so that a row's candidates, read as wide as the fullest, stay inside
+        pad = max(int(g.count.max()) for g in grids) + 1
+        flat = np.full(sum(len(g.flat) for g in grids) + pad, len(segs.ax) - 1, dtype=np.int32)
         keys, counts = [], []
         at = 0
         for g, s_off, k_off in zip(grids, seg_off, key_off, strict=False):
@@ -74,9 +76,9 @@ class Grids:
         ]).astype(np.float64)  # fmt: skip
         return cls(dense, flat, start, count, count > 0, len(segs.ax) - 1, params)
 
-    def rows(self, p: FloatArray, x: FloatArray, y: FloatArray) -> IntArray:
+    def rows(self, p: FloatArray | Sequence[FloatArray], x: FloatArray, y: FloatArray) -> IntArray:
         """Global table rows for points (x, y) of episodes whose :attr:`params` rows are ``p``
-        (p[0] … p[6], each broadcast against x, y)."""
+        (p[0] … p[6], each broadcast against x, y; an array's rows or a tuple of them)."""
         x0, y0, h, nx, ny, stride, origin = p
         ix = np.minimum(np.maximum(np.floor((x - x0) / h), -1.0), nx)  # (np.clip is slower)
         iy = np.minimum(np.maximum(np.floor((y - y0) / h), -1.0), ny)
@@ -89,7 +91,7 @@ class Grids:
         count = self.count[rows]
         width = max(int(count.max()), 1)
         column = np.arange(width)
-        pos = np.minimum(self.start[rows][:, None] + column, len(self.flat) - 1)
+        pos = self.start[rows][:, None] + column
         result: IntArray = np.where(column < count[:, None], self.flat[pos], self.dummy)
         return result
 

@@ -167,7 +167,8 @@ def _lockstep(
         np.repeat(pack.rays.params.T[:, :, None], n_sensors, axis=2),
     )  # fmt: skip
     lo, hi, win, hw, goal_e, max_steps_e, obstacles_e, half_ray, grid_p, ray_p = consts
-    gcell: IntArray = pack.grid.rows(grid_p, x, y)
+    grid_rows = tuple(grid_p)  # unpacked once per compaction, not per step
+    gcell: IntArray = pack.grid.rows(grid_rows, x, y)
     widest = int(windows.max())
     offsets = np.arange(-widest, widest + 1)[None, :]  # clipped to each robot's own window
     # With one window for all, clipping seg + offsets to the robot's spine is enough.
@@ -224,7 +225,7 @@ def _lockstep(
             located = _keep_where(bad, (seg, prog, lat), located)
         x, y, c, s = moved
         seg, prog, lat = located
-        gcell = pack.grid.rows(grid_p, x, y)
+        gcell = pack.grid.rows(grid_rows, x, y)
         clear = clearance(pack, gcell, x, y, hw - np.abs(lat) - r, r)
         frac = np.zeros(len(ep))
         for i in (clear < 0.0).nonzero()[0]:
@@ -280,7 +281,7 @@ def _lockstep(
                 a.take(running, axis=1) for a in consts[-2:]
             )
             lo, hi, win, hw, goal_e, max_steps_e, obstacles_e, half_ray, grid_p, ray_p = consts
-            spine_lo, spine_hi = lo[:, None], hi[:, None]
+            spine_lo, spine_hi, grid_rows = lo[:, None], hi[:, None], tuple(grid_p)
             if noise is not None:
                 noise = noise.take(running, axis=1)
         if noise is not None and rngs is not None and k % NOISE_BLOCK == 0:
