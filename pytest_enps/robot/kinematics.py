@@ -15,7 +15,7 @@ import numpy as np
 
 from pytest_enps.robot.epuck import EPUCK, EPuck
 
-__all__ = ["MAX_TURN_PER_STEP", "arc_step", "check_time_step", "twist"]
+__all__ = ["MAX_TURN_PER_STEP", "arc_step", "arc_step_many", "check_time_step", "twist"]
 
 T = TypeVar("T", float, np.ndarray)
 
@@ -88,3 +88,37 @@ def arc_step(
     # One Newton step towards unit length (no sqrt: keeps floats and arrays bit-identical).
     k = 1.5 - 0.5 * (c2 * c2 + s2 * s2)
     return x, y, c2 * k, s2 * k
+
+
+def arc_step_many(
+    x: np.ndarray, y: np.ndarray, c: np.ndarray, s: np.ndarray, speeds: np.ndarray, dt: float,
+    robot: EPuck = EPUCK,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+    """:func:`arc_step` for N robots at once, wheel speeds ``speeds`` (2, N) = (left, right).
+
+    The same IEEE operations on every element (so the same floats), in fewer numpy calls:
+    the arc factors, the displacement and the rotation each take one pass over a (2, N) block
+    (a batch step costs numpy's per-call overhead more than arithmetic).
+    """
+    left, right = speeds
+    v = robot.wheel_radius * (left + right) * 0.5
+    omega = robot.wheel_radius * (right - left) / robot.axle_length
+    a = omega * dt
+    a2 = a * a
+    terms = _terms(robot, dt)
+    acc = _COLUMNS[terms - 1] + 0.0 * a2
+    for k in range(terms - 2, -1, -1):
+        np.multiply(acc, a2, out=acc)
+        np.add(acc, _COLUMNS[k], out=acc)
+    np.multiply(acc[1], a, out=acc[1])  # acc = sin(a)/a, (1 − cos a)/a
+    w = np.empty((2, 2, len(a)))  # w[0] = forward, cos a; w[1] = sideways, sin a
+    np.multiply(acc, v * dt, out=w[:, 0])
+    np.multiply(acc[0], a, out=w[1, 1])
+    np.multiply(a, acc[1], out=w[0, 1])
+    np.subtract(1.0, w[0, 1], out=w[0, 1])
+    along = c * w[0] - s * w[1]  # c·forward − s·sideways, c·cos a − s·sin a
+    across = s * w[0] + c * w[1]  # s·forward + c·sideways, s·cos a + c·sin a
+    c2, s2 = along[1], across[1]
+    # One Newton step towards unit length, as in arc_step.
+    k = 1.5 - 0.5 * (c2 * c2 + s2 * s2)
+    return x + along[0], y + across[0], c2 * k, s2 * k

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from pytest_enps.robot.kinematics import arc_step, check_time_step
+from pytest_enps.robot.kinematics import arc_step_many, check_time_step
 from pytest_enps.sim._geometry import track
 from pytest_enps.sim._lockstep import Pack, clearance, sense
 from pytest_enps.sim._lockstep import track as track_all
@@ -174,8 +174,7 @@ def _lockstep(
     # With one window for all, clipping seg + offsets to the robot's spine is enough.
     same_window = bool(np.all(windows == widest))
     spine_lo, spine_hi = lo[:, None], hi[:, None]
-    # lw and rw in adjacent rows (the usual layout): check and clamp both in one pass
-    paired = right_row == left_row + 1
+    speed_rows = np.array([left_row, right_row], dtype=np.intp)  # checked, clamped as a block
     stuck_needs_no_progress = stuck_steps < 1  # else best_step == k rules stuck out anyway
     cos_pitch = math.cos(robot.ir_pitch)
     k = 0
@@ -200,21 +199,15 @@ def _lockstep(
         k += 1
         if limits.record_variables:
             logs_vars.append(state[name_rows].T.copy())
-        if paired:
-            speeds = state[left_row : left_row + 2]  # views: used before the next step only
-            finite = np.isfinite(speeds)
-            bad = ~(finite[0] & finite[1])
-            raw_left, raw_right = speeds
-            left, right = np.minimum(np.maximum(speeds, -vmax), vmax)
-        else:
-            raw_left = left = state[left_row]
-            raw_right = right = state[right_row]
-            bad = ~(np.isfinite(left) & np.isfinite(right))
-            left = np.minimum(np.maximum(left, -vmax), vmax)
-            right = np.minimum(np.maximum(right, -vmax), vmax)
+        raw = state.take(speed_rows, axis=0)
+        finite = np.isfinite(raw)
+        bad = ~(finite[0] & finite[1])
+        raw_left, raw_right = raw
+        speeds = np.minimum(np.maximum(raw, -vmax), vmax)
+        left, right = speeds
         any_bad = np.count_nonzero(bad) > 0
         # -- move, locate, judge ---------------------------------------------------------------
-        moved = arc_step(x, y, c, s, left, right, dt, robot)
+        moved = arc_step_many(x, y, c, s, speeds, dt, robot)
         if same_window:
             first, last = spine_lo, spine_hi
         else:

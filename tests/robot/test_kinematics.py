@@ -8,7 +8,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from pytest_enps.robot import EPUCK, arc_step, twist
-from pytest_enps.robot.kinematics import check_time_step
+from pytest_enps.robot.kinematics import arc_step_many, check_time_step
 
 speeds = st.floats(-6.28, 6.28, allow_nan=False)
 
@@ -53,6 +53,16 @@ def test_floats_and_arrays_give_identical_bits(commands: list[tuple[float, float
         pose = arc_step(*pose, left, right, 0.032)
         poses = arc_step(*poses, np.array([left]), np.array([right]), 0.032)
     assert [float(p[0]) for p in poses] == list(pose)
+
+
+@given(st.lists(st.tuples(speeds, speeds), min_size=1, max_size=6))
+def test_the_batch_arc_gives_the_scalar_bits(robots: list[tuple[float, float]]) -> None:
+    x, y, c, s = 0.3, -0.1, math.cos(0.7), math.sin(0.7)
+    batch = arc_step_many(
+        *(np.full(len(robots), v) for v in (x, y, c, s)), np.array(robots).T, 0.032
+    )
+    for i, (left, right) in enumerate(robots):
+        assert [float(p[i]) for p in batch] == list(arc_step(x, y, c, s, left, right, 0.032))
 
 
 def test_too_long_time_steps_are_refused() -> None:
