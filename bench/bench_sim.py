@@ -1,4 +1,5 @@
-"""Closed-loop simulation speed: one M2 episode, and batched lockstep at N = 100.
+"""Closed-loop simulation speed: one M2 episode, batched lockstep at N = 100, and a search
+worker's batch (the search's SimEvaluator on random AmbieGen roads).
 
 Targets (issue 4): one M2 episode on a 3 m road (~4,700 steps) in <= 0.15 s on one core;
 >= 300,000 robot-steps/s batched at N = 100.  Also times one pymunk segment query per ray
@@ -6,7 +7,12 @@ against the numpy and plain-Python casts.  All times are medians of this process
 seconds (the machine is shared, so wall time is noisier), over --repeat runs each (the 100
 single runs of the batch comparison: once).
 
-    python bench/bench_sim.py [--repeat 5] [--batch 100]
+    python bench/bench_sim.py [--repeat 5] [--batch 100] [--search-batch 50]
+
+Measured on the 2-core bench machine under the CPU lock (branch simperf2, before → after):
+world building 13.6 → 5.4 ms per road; lockstep N = 100 all active 309k → 378k
+robot-steps/s; realistic N = 100 (episodes finishing on their own) 213k → 288k
+robot-steps/s (1.93 → 1.43 s); single episodes unchanged (0.057 s straight 3 m).
 """
 
 from __future__ import annotations
@@ -81,6 +87,28 @@ def batch(size: int, repeat: int) -> None:
           f"{steps / one:,.0f} robot-steps/s ({passed}/{size} PASS)")  # fmt: skip
 
 
+def search_batch(size: int, repeat: int) -> None:
+    """What one search worker does per generation: decode, repair, build and drive ``size``
+    random AmbieGen roads (varied lengths, so the lockstep's tail matters) and score them."""
+    import random
+
+    from pytest_enps.search.evaluation import BatchTask, SimEvaluator, evaluate_batch, sim_seed
+    from pytest_enps.search.genomes import genome_kind
+
+    kind = genome_kind("ambiegen")
+    rng = random.Random(0)
+    items = tuple((i, kind.random(rng), sim_seed(0, i)) for i in range(size))
+    evaluator = SimEvaluator.for_model(MODELS / "m2.pep")
+    task = BatchTask("ambiegen", "epuck", True, evaluator, items)
+    evaluate_batch(BatchTask("ambiegen", "epuck", True, evaluator, items[:2]))  # loads the model
+    results = evaluate_batch(task)
+    steps = sum(r.episode.steps for r in results if r.episode is not None)
+    seconds = median_time(lambda: evaluate_batch(task), repeat)
+    print(f"search worker batch, {size} random AmbieGen roads on M2 (evaluate_batch): median "
+          f"{seconds:.2f} s = {size / seconds:.1f} episodes/s ({steps:,} robot-steps, "
+          f"{steps / seconds:,.0f} robot-steps/s with decoding and world building)")  # fmt: skip
+
+
 def ray_casting(repeat: int) -> None:
     world = world_from_spine(straight_spine(1.0))
     x, y, c, s = 0.5, 0.054, 1.0, 0.0
@@ -119,9 +147,11 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--batch", type=int, default=100)
+    parser.add_argument("--search-batch", type=int, default=50)
     args = parser.parse_args()
     single(args.repeat)
     batch(args.batch, args.repeat)  # a median of 2 was too noisy on a shared machine
+    search_batch(args.search_batch, max(1, args.repeat // 2 + 1))
     ray_casting(args.repeat)
 
 

@@ -354,7 +354,9 @@ def _assemble(
     tails: dict[int, Log],
 ) -> list[Run]:  # fmt: skip
     eps = np.concatenate(logs_ep)
-    order = np.argsort(eps, kind="stable")
+    # Episode numbers as 16-bit integers: numpy's stable sort is then a radix sort, O(rows).
+    small = eps.astype(np.uint16) if len(worlds) <= 1 << 16 else eps
+    order = np.argsort(small, kind="stable")
     bounds = np.searchsorted(eps[order], np.arange(len(worlds) + 1))
     poses = _columns(logs_pose)[order]
     reads = np.concatenate(logs_read)[order]
