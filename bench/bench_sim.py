@@ -9,10 +9,12 @@ single runs of the batch comparison: once).
 
     python bench/bench_sim.py [--repeat 5] [--batch 100] [--search-batch 50]
 
-Measured on the 2-core bench machine under the CPU lock (branch simperf2, before → after):
-world building 13.6 → 5.4 ms per road; lockstep N = 100 all active 309k → 378k
-robot-steps/s; realistic N = 100 (episodes finishing on their own) 213k → 288k
-robot-steps/s (1.93 → 1.43 s); single episodes unchanged (0.057 s straight 3 m).
+Measured on the 2-core bench machine under the CPU lock (branch simperf2, before → after,
+``--repeat 5``): world building 13.6 → 5.5 ms per road; lockstep N = 100 all active 309k →
+375k robot-steps/s; realistic N = 100 (episodes finishing on their own) 213k → 288k
+robot-steps/s (1.93 → 1.43 s; the target of 300k is not reached); search worker batch of
+50 AmbieGen roads 3.94 → 2.21 s (12.7 → 22.6 episodes/s); single episodes unchanged
+(0.057 s on the straight 3 m road).
 """
 
 from __future__ import annotations
