@@ -1,8 +1,10 @@
 """Vectorised 2D geometry for the world: segment tables, a cell grid prefilter, ray casting,
 point-to-segment distances and spine tracking.
 
-Every kernel is written once in elementwise numpy arithmetic and is called with one robot's
-arrays or a whole batch's, so single and batched episodes compute the same floats.
+The kernels are elementwise numpy arithmetic; the single path runs plain-Python twins of them
+(:mod:`._scalar`, :func:`track`) and the batched lockstep its own few-call versions
+(:mod:`._lockstep`), all with the same operations in the same order, so single and batched
+episodes compute the same floats.
 """
 
 from __future__ import annotations

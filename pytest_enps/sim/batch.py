@@ -1,9 +1,13 @@
 """Batched lockstep: N episodes (different roads, one model) advanced together.
 
 One :class:`~pytest_enps.psystem.batch.BatchEngine` steps every P system at once; sensing,
-motion, spine tracking and the oracle run as array operations over the episodes still running.
-Each episode finishes on its own.  The kernels are the single path's (:mod:`.episode`), so a
-batched episode gives the same floats, steps and verdict as :func:`~.episode.drive`.
+motion, spine tracking and the oracle run as array operations over the episodes still running
+(:mod:`._lockstep`, :func:`~pytest_enps.robot.kinematics.arc_step_many`).  Each episode
+finishes on its own and is dropped from every array and from the engine (:meth:`keep`); the
+last :data:`TAIL` are resumed on the single path (:func:`.episode.resume`), where a step
+costs ~18 µs per robot instead of a lockstep step's ~120 µs of numpy calls.  Every kernel
+performs the single path's operations in its order, so a batched episode gives the same
+floats, steps and verdict as :func:`~.episode.drive`.
 """
 
 from __future__ import annotations
@@ -38,7 +42,8 @@ __all__ = ["TAIL", "drive_many"]
 
 TAIL = 8
 """Episodes still running when the lockstep hands them to the single path: a lockstep step
-costs ~150 µs of numpy calls however few episodes remain, a plain-Python step ~18 µs each."""
+costs ~120 µs of numpy calls however few episodes remain (+ ~1.3 µs per episode), a
+plain-Python step ~16-18 µs each; 8-12 measured best on bench_sim's batches."""
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.integer[Any]]
