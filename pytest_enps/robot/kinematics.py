@@ -15,7 +15,7 @@ import numpy as np
 
 from pytest_enps.robot.epuck import EPUCK, EPuck
 
-__all__ = ["MAX_TURN_PER_STEP", "arc_step", "check_time_step", "twist"]
+__all__ = ["MAX_TURN_PER_STEP", "arc_step", "arc_step_many", "check_time_step", "twist"]
 
 T = TypeVar("T", float, np.ndarray)
 
@@ -42,6 +42,7 @@ def twist(left: T, right: T, robot: EPuck = EPUCK) -> tuple[T, T]:
 _SIN = tuple((-1) ** k / math.factorial(2 * k + 1) for k in range(8))
 _COS = tuple((-1) ** k / math.factorial(2 * k + 2) for k in range(8))
 _STACKED = np.array([_SIN, _COS])  # the same coefficients, one series per row
+_COLUMNS = tuple(_STACKED[:, k : k + 1] for k in range(len(_SIN)))  # sliced once: (2, 1) each
 
 
 def _terms(robot: EPuck, dt: float) -> int:
@@ -56,9 +57,10 @@ def _arc_factors(a: T, terms: int = 8) -> tuple[T, T, T, T]:
     """sin(a)/a, (1 − cos a)/a, cos a, sin a for |a| <= 1, to double precision (Horner in a²)."""
     a2 = a * a
     if isinstance(a2, np.ndarray):  # a batch: both series in one pass over a (2, N) array
-        acc = _STACKED[:, terms - 1 : terms] + 0.0 * a2
-        for k in range(terms - 2, -1, -1):
-            acc = acc * a2 + _STACKED[:, k : k + 1]
+        acc = _COLUMNS[terms - 1] + 0.0 * a2
+        for k in range(terms - 2, -1, -1):  # in place: the same operations, no temporaries
+            np.multiply(acc, a2, out=acc)
+            np.add(acc, _COLUMNS[k], out=acc)
         s_over, c_acc = acc
         c_over = a * c_acc
         return s_over, c_over, 1.0 - a * c_over, a * s_over
@@ -86,3 +88,37 @@ def arc_step(
     # One Newton step towards unit length (no sqrt: keeps floats and arrays bit-identical).
     k = 1.5 - 0.5 * (c2 * c2 + s2 * s2)
     return x, y, c2 * k, s2 * k
+
+
+def arc_step_many(
+    x: np.ndarray, y: np.ndarray, c: np.ndarray, s: np.ndarray, speeds: np.ndarray, dt: float,
+    robot: EPuck = EPUCK,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+    """:func:`arc_step` for N robots at once, wheel speeds ``speeds`` (2, N) = (left, right).
+
+    The same IEEE operations on every element (so the same floats), in fewer numpy calls:
+    the arc factors, the displacement and the rotation each take one pass over a (2, N) block
+    (a batch step costs numpy's per-call overhead more than arithmetic).
+    """
+    left, right = speeds
+    v = robot.wheel_radius * (left + right) * 0.5
+    omega = robot.wheel_radius * (right - left) / robot.axle_length
+    a = omega * dt
+    a2 = a * a
+    terms = _terms(robot, dt)
+    acc = _COLUMNS[terms - 1] + 0.0 * a2
+    for k in range(terms - 2, -1, -1):
+        np.multiply(acc, a2, out=acc)
+        np.add(acc, _COLUMNS[k], out=acc)
+    np.multiply(acc[1], a, out=acc[1])  # acc = sin(a)/a, (1 − cos a)/a
+    w = np.empty((2, 2, len(a)))  # w[0] = forward, cos a; w[1] = sideways, sin a
+    np.multiply(acc, v * dt, out=w[:, 0])
+    np.multiply(acc[0], a, out=w[1, 1])
+    np.multiply(a, acc[1], out=w[0, 1])
+    np.subtract(1.0, w[0, 1], out=w[0, 1])
+    along = c * w[0] - s * w[1]  # c·forward − s·sideways, c·cos a − s·sin a
+    across = s * w[0] + c * w[1]  # s·forward + c·sideways, s·cos a + c·sin a
+    c2, s2 = along[1], across[1]
+    # One Newton step towards unit length, as in arc_step.
+    k = 1.5 - 0.5 * (c2 * c2 + s2 * s2)
+    return x + along[0], y + across[0], c2 * k, s2 * k

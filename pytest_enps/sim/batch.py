@@ -1,140 +1,52 @@
 """Batched lockstep: N episodes (different roads, one model) advanced together.
 
 One :class:`~pytest_enps.psystem.batch.BatchEngine` steps every P system at once; sensing,
-motion, spine tracking and the oracle run as array operations over the episodes still running.
-Each episode finishes on its own.  The kernels are the single path's (:mod:`.episode`), so a
-batched episode gives the same floats, steps and verdict as :func:`~.episode.drive`.
+motion, spine tracking and the oracle run as array operations over the episodes still running
+(:mod:`._lockstep`, :func:`~pytest_enps.robot.kinematics.arc_step_many`).  Each episode
+finishes on its own and is dropped from every array and from the engine (:meth:`keep`); the
+last :data:`TAIL` are resumed on the single path (:func:`.episode.resume`), where a step
+costs ~18 µs per robot instead of a lockstep step's ~120 µs of numpy calls.  Every kernel
+performs the single path's operations in its order, so a batched episode gives the same
+floats, steps and verdict as :func:`~.episode.drive`.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from pytest_enps.robot.kinematics import arc_step, check_time_step
-from pytest_enps.sim._geometry import (
-    Grid,
-    Segments,
-    Spine,
-    cast_rows,
-    project,
-    track,
-    track_many,
-)
+from pytest_enps.robot.kinematics import arc_step_many, check_time_step
+from pytest_enps.sim._geometry import track
+from pytest_enps.sim._lockstep import Pack, clearance, sense
+from pytest_enps.sim._lockstep import track as track_all
 from pytest_enps.sim.bindings import Binding
 from pytest_enps.sim.episode import (
     NOISE_BLOCK,
     Limits,
+    Log,
+    Resume,
     finish_run,
     invalid_run,
     make_world,
+    resume,
     start_segment,
 )
 from pytest_enps.sim.run import Run
-from pytest_enps.sim.world import SensorFrames, World, effective_distance
+from pytest_enps.sim.world import World
 
-__all__ = ["drive_many"]
+__all__ = ["TAIL", "drive_many"]
+
+TAIL = 8
+"""Episodes still running when the lockstep hands them to the single path: a lockstep step
+costs ~120 µs of numpy calls however few episodes remain (+ ~1.3 µs per episode), a
+plain-Python step ~16-18 µs each; 8-12 measured best on bench_sim's batches."""
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.integer[Any]]
-
-
-@dataclass(eq=False)
-class _Grids:
-    """Several worlds' sparse grids as one: candidate lists stored flat
-    (``flat[start[row] : start[row] + count[row]]``, global segment indices).
-
-    ``dense`` maps every cell of every world, framed by one empty cell on each side, to its
-    row (a few MB at N = 100): one gather instead of a binary search in all worlds' keys, and
-    a point off its grid is clipped onto the empty frame instead of being tested for it.
-    """
-
-    dense: NDArray[np.int32]
-    flat: IntArray
-    start: IntArray
-    count: IntArray
-    dummy: int
-    params: FloatArray  # per world: x0, y0, h, nx, ny, framed row stride, offset of cell (0, 0)
-
-    @classmethod
-    def build(cls, grids: list[Grid], seg_off: IntArray, segs: Segments) -> _Grids:
-        nx = np.array([g.nx for g in grids], dtype=np.int64)
-        ny = np.array([g.ny for g in grids], dtype=np.int64)
-        sizes = (nx + 2) * (ny + 2)
-        key_off = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
-        # ~10 M entries at N = 100: filled in place, no concatenated temporaries
-        flat = np.zeros(sum(len(g.flat) for g in grids) + 1, dtype=np.intp)
-        keys, counts = [], []
-        at = 0
-        for g, s_off, k_off in zip(grids, seg_off, key_off, strict=False):
-            np.add(g.flat, s_off, out=flat[at : at + len(g.flat)], dtype=np.intp)
-            at += len(g.flat)
-            ix, iy = np.divmod(g.keys, g.ny)
-            keys.append((ix + 1) * (g.ny + 2) + (iy + 1) + k_off)
-            counts.append(g.count[:-1])
-        counts.append(np.zeros(1, dtype=np.intp))  # the empty row
-        count = np.concatenate(counts).astype(np.intp)
-        start = (np.cumsum(count) - count).astype(np.intp)
-        occupied = np.concatenate(keys)
-        dense = np.full(int(sizes.sum()), len(occupied), dtype=np.int32)
-        dense[occupied] = np.arange(len(occupied), dtype=np.int32)
-        params = np.column_stack([
-            [g.x0 for g in grids], [g.y0 for g in grids], [g.h for g in grids], nx, ny,
-            ny + 2, key_off + ny + 3,
-        ]).astype(np.float64)  # fmt: skip
-        return cls(dense, flat, start, count, len(segs.ax) - 1, params)
-
-    def rows(self, p: FloatArray, x: FloatArray, y: FloatArray) -> IntArray:
-        """Global table rows for points (x, y) of episodes whose :attr:`params` rows are ``p``
-        (p[0] … p[6], each broadcast against x, y)."""
-        x0, y0, h, nx, ny, stride, origin = p
-        ix = np.minimum(np.maximum(np.floor((x - x0) / h), -1.0), nx)  # (np.clip is slower)
-        iy = np.minimum(np.maximum(np.floor((y - y0) / h), -1.0), ny)
-        # integers below 2**53, exact in float64
-        result: IntArray = self.dense[(ix * stride + iy + origin).astype(np.intp)]
-        return result
-
-    def candidates(self, rows: IntArray) -> IntArray:
-        """Candidate segments of rows, as wide as the fullest of them, padded with the dummy."""
-        count = self.count[rows]
-        width = max(int(count.max()), 1)
-        column = np.arange(width)
-        pos = np.minimum(self.start[rows][:, None] + column, len(self.flat) - 1)
-        result: IntArray = np.where(column < count[:, None], self.flat[pos], self.dummy)
-        return result
-
-
-@dataclass(eq=False)
-class _Pack:
-    """Every world's segments, grids and spine concatenated, with per-episode offsets."""
-
-    segs: Segments
-    grid: _Grids
-    rays: _Grids  # the worlds' ray grids
-    spine: Spine
-    lo: IntArray
-    hi: IntArray
-
-    @classmethod
-    def build(cls, worlds: Sequence[World]) -> _Pack:
-        seg_off = np.cumsum([0] + [len(w.segments.ax) for w in worlds])
-        segs = Segments(
-            *(np.concatenate([getattr(w.segments, f) for w in worlds])
-              for f in ("ax", "ay", "ex", "ey", "ee", "reflection", "is_border"))
-        )  # fmt: skip
-        grid = _Grids.build([w.grid for w in worlds], seg_off, segs)
-        rays = _Grids.build([w.ray_grid for w in worlds], seg_off, segs)
-        sp_off = np.cumsum([0] + [len(w.spine.ax) for w in worlds])
-        fields = ("ax", "ay", "ex", "ey", "ee", "cum", "seglen")
-        arrays = {f: np.concatenate([getattr(w.spine, f) for w in worlds]) for f in fields}
-        spine = Spine(**arrays, length=0.0)
-        lo, hi = sp_off[:-1].astype(np.intp), (sp_off[1:] - 1).astype(np.intp)
-        return cls(segs, grid, rays, spine, lo, hi)
 
 
 def drive_many(
@@ -144,11 +56,15 @@ def drive_many(
     binding: Binding | None = None,
     seeds: int | Sequence[int] = 0,
     limits: Limits | None = None,
+    tail: int = TAIL,
     **world_options: Any,
 ) -> list[Run]:
     """Episodes of ``model`` on every road, in lockstep; ``runs[i]`` equals
     ``drive(roads[i], model, seed=seeds[i], ...)`` float for float (for models that make no
-    random program choices: the batched engine draws those from its own generator)."""
+    random program choices: the batched engine draws those from its own generator).
+
+    Once at most ``tail`` episodes are still running, each finishes on the single path,
+    resumed from the lockstep's state (0: the lockstep runs to the end)."""
     from pytest_enps.psystem import load
     from pytest_enps.psystem.batch import BatchEngine
     from pytest_enps.psystem.model import Model
@@ -178,22 +94,26 @@ def drive_many(
         engine.set(name, value)
     for name in binding.enzymes_to_set(model.enzyme_names):
         engine.set(name, binding.enzyme_value)
-    done = _lockstep(worlds, [seed_list[i] for i in order], engine, binding, limits)
+    # Parallel rays divide by zero (their inf/nan fail the hit tests); one errstate for the
+    # whole run costs less than one per ray cast.
+    with np.errstate(divide="ignore", invalid="ignore"):
+        done = _lockstep(worlds, [seed_list[i] for i in order], engine, binding, limits, tail)
     for i, run in zip(order, done, strict=True):
         runs[i] = run
     return [r for r in runs if r is not None]
 
 
 def _lockstep(
-    worlds: list[World], seeds: list[int], engine: Any, binding: Binding, limits: Limits
-) -> list[Run]:
+    worlds: list[World], seeds: list[int], engine: Any, binding: Binding, limits: Limits,
+    tail: int,
+) -> list[Run]:  # fmt: skip
     n = len(worlds)
     robot = worlds[0].robot
     if any(w.robot != robot for w in worlds):
         raise ValueError("all worlds of a batch must use the same robot")
     dt = robot.time_step
     check_time_step(robot, dt)
-    pack = _Pack.build(worlds)
+    pack = Pack.build(worlds)
     ir, frames = worlds[0].ir, worlds[0].frames
     n_sensors = len(robot.sensors)
     r = robot.body_radius
@@ -213,7 +133,12 @@ def _lockstep(
     name_rows = np.array([engine.slot(nm) for nm in names], dtype=np.intp)
 
     rngs = [np.random.default_rng(s) for s in seeds] if limits.noise else None
-    noise = np.stack([g.standard_normal((NOISE_BLOCK, n_sensors)) for g in rngs]) if rngs else None
+    # (step in block, episode, sensor): a step reads one contiguous slab, not N scattered rows
+    noise = (
+        np.stack([g.standard_normal((NOISE_BLOCK, n_sensors)) for g in rngs], axis=1)
+        if rngs
+        else None
+    )
 
     start = [w.start_pose() for w in worlds]
     x, y, c, s = (np.array([p[i] for p in start]) for i in range(4))
@@ -230,6 +155,7 @@ def _lockstep(
     best = prog.copy()
     best_step = np.zeros(n, dtype=np.intp)
     final: dict[int, tuple[str, str, float, float]] = {}
+    tails: dict[int, Log] = {}  # the single path's part of the episodes handed over
     first_rows = np.column_stack([x, y, c, s, lat, np.zeros(n)])
     logs_ep: list[IntArray] = []
     logs_pose: list[tuple[FloatArray, ...]] = []
@@ -246,86 +172,150 @@ def _lockstep(
         np.repeat(pack.rays.params.T[:, :, None], n_sensors, axis=2),
     )  # fmt: skip
     lo, hi, win, hw, goal_e, max_steps_e, obstacles_e, half_ray, grid_p, ray_p = consts
-    gcell: IntArray = pack.grid.rows(grid_p, x, y)
+    grid_rows = tuple(grid_p)  # unpacked once per compaction, not per step
+    gcell: IntArray = pack.grid.rows(grid_rows, x, y)
+    widest = int(windows.max())
+    offsets = np.arange(-widest, widest + 1)[None, :]  # clipped to each robot's own window
+    # With one window for all, clipping seg + offsets to the robot's spine is enough.
+    same_window = bool(np.all(windows == widest))
+    spine_lo, spine_hi = lo[:, None], hi[:, None]
+    speed_rows = np.array([left_row, right_row], dtype=np.intp)  # checked, clamped as a block
+    stuck_needs_no_progress = stuck_steps < 1  # else best_step == k rules stuck out anyway
+    cos_pitch = math.cos(robot.ir_pitch)
     k = 0
     while len(ep):
         # -- sense ---------------------------------------------------------------------------
-        d_eff = np.full((len(ep), n_sensors), np.inf)
-        near = np.flatnonzero(pack.grid.count[gcell])  # no segment within sight elsewhere
-        if len(near):
-            d_eff[near] = _sense(pack, frames, robot, ray_p[:, near], x[near], y[near],
-                                 c[near], s[near], half_ray[near])  # fmt: skip
-        rows = None if noise is None else noise[ep, k % NOISE_BLOCK]
+        near = pack.grid.occupied[gcell].nonzero()[0]  # no segment within sight elsewhere
+        if len(near) == len(ep):
+            d_eff = sense(pack, frames, cos_pitch, ray_p, x, y, c, s, half_ray)
+        else:
+            d_eff = np.empty((len(ep), n_sensors))
+            d_eff.fill(np.inf)
+            if len(near):
+                # take(axis=1), not ray_p[:, near]: that result is strided, slowing every use
+                near_p = ray_p.take(near, axis=1)
+                d_eff[near] = sense(pack, frames, cos_pitch, near_p, x[near], y[near], c[near],
+                                    s[near], half_ray[near])  # fmt: skip
+        rows = None if noise is None else noise[k % NOISE_BLOCK]  # compacted with ep
         readings = ir.noisy(d_eff, rows)
         values = binding.convert(readings)
-        state[in_rows[:, None], ep[None, :]] = values.T
+        state[in_rows] = values.T  # column j is episode ep[j]: the engine keeps running ones
         engine.step()
-        raw_left = left = state[left_row, ep]
-        raw_right = right = state[right_row, ep]
         k += 1
         if limits.record_variables:
-            logs_vars.append(state[name_rows[:, None], ep[None, :]].T.copy())
-        bad = ~(np.isfinite(left) & np.isfinite(right))
-        any_bad = bool(bad.any())
-        left = np.minimum(np.maximum(left, -vmax), vmax)
-        right = np.minimum(np.maximum(right, -vmax), vmax)
+            logs_vars.append(state[name_rows].T.copy())
+        raw = state.take(speed_rows, axis=0)
+        finite = np.isfinite(raw)
+        bad = ~(finite[0] & finite[1])
+        raw_left, raw_right = raw
+        speeds = np.minimum(np.maximum(raw, -vmax), vmax)
+        left, right = speeds
+        any_bad = np.count_nonzero(bad) > 0
         # -- move, locate, judge ---------------------------------------------------------------
-        moved = arc_step(x, y, c, s, left, right, dt, robot)
-        located = track_many(pack.spine, seg, moved[0], moved[1], lo, hi, win)
+        moved = arc_step_many(x, y, c, s, speeds, dt, robot)
+        if same_window:
+            first, last = spine_lo, spine_hi
+        else:
+            first, last = np.maximum(lo, seg - win)[:, None], np.minimum(hi, seg + win)[:, None]
+        located = track_all(pack, seg, moved[0], moved[1], first, last, offsets)
         if any_bad:  # an ERROR robot stays where it was
             moved = _keep_where(bad, (x, y, c, s), moved)
             located = _keep_where(bad, (seg, prog, lat), located)
         x, y, c, s = moved
         seg, prog, lat = located
-        gcell = pack.grid.rows(grid_p, x, y)
-        clearance = hw - np.abs(lat) - r
-        clearance = _clearance(pack, gcell, x, y, clearance, r)
+        gcell = pack.grid.rows(grid_rows, x, y)
+        clear = clearance(pack, gcell, x, y, hw - np.abs(lat) - r, r)
         frac = np.zeros(len(ep))
-        for i in np.nonzero(clearance < 0.0)[0]:
+        for i in (clear < 0.0).nonzero()[0]:
             if not bad[i]:
                 f = worlds[ep[i]].oob_fraction(float(x[i]), float(y[i]))
-                frac[i] = max(f, 1e-12) if pack.grid.count[gcell[i]] > 0 else f
+                frac[i] = max(f, 1e-12) if pack.grid.occupied[gcell[i]] else f
         if any_bad:
-            clearance = np.where(bad, min_clear, clearance)
+            clear = np.where(bad, min_clear, clear)
             wheels = (np.where(bad, np.nan, left), np.where(bad, np.nan, right))
         else:
             wheels = (left, right)
-        min_clear = np.minimum(min_clear, clearance)
+        min_clear = np.minimum(min_clear, clear)
         logs_ep.append(ep)  # columns, stacked once at the end (these arrays are never mutated)
         logs_pose.append((x, y, c, s, lat, frac))
         logs_read.append(readings)
         logs_wheel.append(wheels)
         # -- the oracle, in the single path's order ---------------------------------------------
         off = frac > tolerance
-        hit = np.zeros(len(ep), dtype=bool)
+        ended = bad | off
+        hit = off  # all False where it matters: off is checked first
         if any_obstacles:
-            for i in np.nonzero(obstacles_e & (pack.grid.count[gcell] > 0))[0]:
+            hit = np.zeros(len(ep), dtype=bool)
+            for i in (obstacles_e & pack.grid.occupied[gcell]).nonzero()[0]:
                 hit[i] = worlds[ep[i]].collides(float(x[i]), float(y[i]))
+            ended |= hit
         passed = prog >= goal_e
         improved = prog > best + limits.stuck_distance
         best = np.where(improved, prog, best)
         best_step = np.where(improved, k, best_step)
-        stuck = ~improved & (k - best_step >= stuck_steps)
+        stuck = best_step <= k - stuck_steps
+        if stuck_needs_no_progress:
+            stuck &= ~improved
         late = k >= max_steps_e
-        ended = bad | off | hit | passed | stuck | late
-        if ended.any():
-            for j in np.nonzero(ended)[0].tolist():
+        ended |= passed
+        ended |= stuck
+        ended |= late
+        if np.count_nonzero(ended):
+            for j in ended.nonzero()[0].tolist():
                 e = int(ep[j])
                 final[e] = (*_verdict(j, k, bad, off, hit, passed, stuck, late, raw_left,
                                       raw_right, binding, float(prog[j]) / float(length[e]),
                                       limits, dt),
                             float(prog[j]), float(min_clear[j]))  # fmt: skip
             keep = ~ended
+            running = keep.nonzero()[0]
+            if len(running):
+                engine.keep(running)
+                state = engine.state
             ep, x, y, c, s, seg, prog, lat, gcell, best, best_step, min_clear = (
                 a[keep] for a in (ep, x, y, c, s, seg, prog, lat, gcell, best, best_step, min_clear)
             )
-            consts = tuple(a[keep] for a in consts[:-2]) + tuple(a[:, keep] for a in consts[-2:])
+            consts = tuple(a[keep] for a in consts[:-2]) + tuple(
+                a.take(running, axis=1) for a in consts[-2:]
+            )
             lo, hi, win, hw, goal_e, max_steps_e, obstacles_e, half_ray, grid_p, ray_p = consts
+            spine_lo, spine_hi, grid_rows = lo[:, None], hi[:, None], tuple(grid_p)
+            if noise is not None:
+                noise = noise.take(running, axis=1)
         if noise is not None and rngs is not None and k % NOISE_BLOCK == 0:
-            for e in ep.tolist():
-                noise[e] = rngs[e].standard_normal((NOISE_BLOCK, n_sensors))
+            for j, e in enumerate(ep.tolist()):
+                noise[:, j] = rngs[e].standard_normal((NOISE_BLOCK, n_sensors))
+        if 0 < len(ep) <= tail:
+            single = _single_engine(engine)
+            for j, e in enumerate(ep.tolist()):
+                at = Resume(
+                    float(x[j]), float(y[j]), float(c[j]), float(s[j]), int(seg[j] - lo[j]),
+                    float(prog[j]), float(lat[j]), float(min_clear[j]), float(best[j]),
+                    int(best_step[j]), k, None if noise is None else noise[:, j].tolist(),
+                    None if rngs is None else rngs[e],
+                )  # fmt: skip
+                # One engine for all (they run one after another): compiling costs ~15 ms.
+                single.seed = seeds[e]
+                single.reset()
+                single.raw[:] = state[name_rows, j].tolist()
+                single.steps = k
+                log = tails[e] = Log()
+                outcome, description = resume(worlds[e], single, binding, limits, at, log)
+                final[e] = (outcome, description, at.prog, at.min_clear)
+            break
     return _assemble(worlds, seeds, final, first_rows, logs_ep, logs_pose, logs_read,
-                     logs_wheel, logs_vars if limits.record_variables else None, names)  # fmt: skip
+                     logs_wheel, logs_vars if limits.record_variables else None, names,
+                     tails)  # fmt: skip
+
+
+def _single_engine(batch: Any) -> Any:
+    """A single engine for the batch's model, to be loaded with one instance's state (its
+    :attr:`raw` values in the model's names order).  Both engines compute in IEEE doubles with
+    the same operations, so it goes on exactly as the batch column would (values the single
+    engine would hold as Python ints are equal floats here)."""
+    from pytest_enps.psystem.engine import Engine
+
+    return Engine(batch.model, on_error="nan")
 
 
 def _keep_where(bad: NDArray[np.bool_], old: tuple[Any, ...], new: tuple[Any, ...]) -> Any:
@@ -355,54 +345,6 @@ def _verdict(
     return "FAIL", f"timeout at {p} after {k * dt:g} s"
 
 
-def _sense(
-    pack: _Pack, frames: SensorFrames, robot: Any, ray_p: FloatArray, x: FloatArray,
-    y: FloatArray, c: FloatArray, s: FloatArray, half_ray: FloatArray,
-) -> FloatArray:  # fmt: skip
-    """Effective distances (M, n_sensors) of every robot's rays (inf for no hit).
-
-    Each ray is cast only at the segments its midpoint's ray-grid cell lists: all it can hit
-    within its reach, beyond which any hit reads as nothing anyway (so a far robot whose
-    ray cell lists a segment it cannot reach still reads nothing).
-    """
-    ox, oy, dx, dy = frames.rays(x[:, None], y[:, None], c[:, None], s[:, None])
-    cells = pack.rays.rows(ray_p, ox + half_ray * dx, oy + half_ray * dy).ravel()
-    d_eff = np.full(ox.shape, np.inf)
-    aim = np.flatnonzero(pack.rays.count[cells] > 0)
-    if len(aim):
-        idx = pack.rays.candidates(cells[aim])
-        rx, ry, rdx, rdy = (a.ravel().take(aim) for a in (ox, oy, dx, dy))
-        t, factor = cast_rows(rx, ry, rdx, rdy, idx, pack.segs)
-        d_eff.ravel()[aim] = effective_distance(t, factor, robot)
-    return d_eff
-
-
-def _clearance(
-    pack: _Pack, gcell: IntArray, x: FloatArray, y: FloatArray, clearance: FloatArray, r: float
-) -> FloatArray:
-    """Clearances, exact (nearest border) for robots whose cell lists segments.
-
-    The candidates are taken as one flat run per robot rather than rows padded to the
-    fullest cell's width: cells list ~20 segments on average but up to ~50.
-    """
-    near = np.flatnonzero(pack.grid.count[gcell])
-    if len(near):
-        grid, segs = pack.grid, pack.segs
-        rows = gcell[near]
-        count = grid.count[rows]
-        first = np.cumsum(count) - count  # each robot's run in the flat list
-        idx = grid.flat[
-            np.arange(first[-1] + count[-1]) + np.repeat(grid.start[rows] - first, count)
-        ]
-        px, py = np.repeat(x[near], count), np.repeat(y[near], count)
-        _, d2 = project(
-            px, py, segs.ax[idx], segs.ay[idx], segs.ex[idx], segs.ey[idx], segs.ee[idx]
-        )
-        nearest = np.minimum.reduceat(np.where(segs.is_border[idx], d2, np.inf), first)
-        clearance[near] = np.sqrt(nearest) - r
-    return clearance
-
-
 def _columns(log: Sequence[tuple[FloatArray, ...]]) -> FloatArray:
     """Per-step tuples of column arrays → one (total rows, n columns) table."""
     return np.column_stack([np.concatenate(column) for column in zip(*log, strict=True)])
@@ -414,9 +356,12 @@ def _assemble(
     logs_read: list[FloatArray], logs_wheel: list[tuple[FloatArray, FloatArray]],
     logs_vars: list[FloatArray] | None,
     names: tuple[str, ...],
+    tails: dict[int, Log],
 ) -> list[Run]:  # fmt: skip
     eps = np.concatenate(logs_ep)
-    order = np.argsort(eps, kind="stable")
+    # Episode numbers as 16-bit integers: numpy's stable sort is then a radix sort, O(rows).
+    small = eps.astype(np.uint16) if len(worlds) <= 1 << 16 else eps
+    order = np.argsort(small, kind="stable")
     bounds = np.searchsorted(eps[order], np.arange(len(worlds) + 1))
     poses = _columns(logs_pose)[order]
     reads = np.concatenate(logs_read)[order]
@@ -426,9 +371,19 @@ def _assemble(
     for e, world in enumerate(worlds):
         a, b = bounds[e], bounds[e + 1]
         outcome, description, prog, min_clear = final[e]
-        table = np.vstack([first_rows[e : e + 1], poses[a:b]])
+        table, read, wheel = first_rows[e : e + 1], reads[a:b], wheels[a:b]
+        var = None if variables is None else variables[a:b]
+        if e in tails:
+            log = tails[e]
+            table = np.vstack([table, poses[a:b], np.array(log.trace).reshape(-1, 6)])
+            read = np.vstack([read, np.array(log.readings).reshape(-1, read.shape[1])])
+            wheel = np.vstack([wheel, np.array(log.wheels).reshape(-1, 2)])
+            if var is not None:
+                var = np.vstack([var, np.array(log.variables).reshape(-1, len(names))])
+        else:
+            table = np.vstack([table, poses[a:b]])
         runs.append(finish_run(
-            world, table, reads[a:b], wheels[a:b], outcome, description, prog, min_clear,
-            seeds[e], names, None if variables is None else variables[a:b],
+            world, table, read, wheel, outcome, description, prog, min_clear, seeds[e], names,
+            var,
         ))  # fmt: skip
     return runs

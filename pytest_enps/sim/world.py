@@ -172,9 +172,8 @@ class World:
         self.sense_reach = reach + self.ray_reach
         radius = np.maximum(sense, robot.body_radius + 0.01)[: len(self.segments)]
         self.grid = Grid.build(self.segments, radius, cell)
-        # The single path's plain-Python forms: segments, their lists per grid cell (filled
-        # as the robot visits cells) and the sensors' frames.
-        self._rows = rows_of(self.segments)
+        # The single path's plain-Python forms: segment lists per grid cell (filled as the
+        # robot visits cells; the rows themselves are built on first use) and sensor frames.
         self._cell_rows: dict[int, list[Row]] = {}
         self._frame_rows = list(
             zip(*(a.tolist() for a in (self.frames.x, self.frames.y, self.frames.c,
@@ -183,7 +182,12 @@ class World:
         self._cos_pitch = math.cos(robot.ir_pitch)
         self._cell = cell
         shapely.prepare(self.polygon)
-        self._build_space()
+
+    @cached_property
+    def _segment_rows(self) -> list[Row]:
+        """The segments as plain-Python rows, for the single path (built on first use: a
+        batch needs them only for the episodes it hands over)."""
+        return rows_of(self.segments)
 
     @cached_property
     def ray_grid(self) -> Grid:
@@ -199,7 +203,11 @@ class World:
         options.setdefault("width", road.width)
         return cls(road.polygon, road.left_border, road.right_border, road.spine_points, **options)
 
-    def _build_space(self) -> None:
+    @cached_property
+    def space(self) -> pymunk.Space:
+        """The pymunk space (borders as sensor segments, obstacles, the robot's body), built on
+        first use: only obstacle contact needs it, and its ~1,000 border shapes cost about
+        half of building a world."""
         space = pymunk.Space()
         for ax, ay, bx, by in _border_coords(self.segments):
             border = pymunk.Segment(space.static_body, (ax, ay), (bx, by), 0.0)
@@ -213,7 +221,7 @@ class World:
         self._robot_body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
         self._robot_shape = pymunk.Circle(self._robot_body, self.robot.body_radius)
         space.add(self._robot_body, self._robot_shape)
-        self.space = space
+        return space
 
     # ---- the robot's start, sensing and the oracle's geometry (one robot) -----------------
     def start_pose(self) -> tuple[float, float, float, float]:
@@ -245,7 +253,7 @@ class World:
         rows = self._cell_rows.get(row)
         if rows is None:
             segments = self.grid.table[row, : self.grid.count[row]].tolist()
-            rows = self._cell_rows[row] = [self._rows[i] for i in segments]
+            rows = self._cell_rows[row] = [self._segment_rows[i] for i in segments]
         return rows
 
     def sense_one(
@@ -282,11 +290,12 @@ class World:
 
     def collides(self, x: float, y: float) -> bool:
         """Does the robot's body at (x, y) overlap an obstacle (pymunk shape query)?"""
-        if not self._obstacle_shapes:
+        if not self.obstacles:
             return False
+        space = self.space
         self._robot_body.position = (x, y)
-        self.space.reindex_shapes_for_body(self._robot_body)
-        hits = self.space.shape_query(self._robot_shape)
+        space.reindex_shapes_for_body(self._robot_body)
+        hits = space.shape_query(self._robot_shape)
         return any(hit.shape in self._obstacle_shapes for hit in hits)
 
 
