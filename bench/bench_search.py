@@ -95,14 +95,16 @@ def scaling(args: argparse.Namespace) -> dict[str, Any]:
 def compare(args: argparse.Namespace) -> dict[str, Any]:
     """NSGA-II vs random search at equal budget, per model, over ``--seeds`` seeds."""
     rows: dict[str, Any] = {}
-    models = tuple(SYNTHETIC) if args.synthetic else ("m1.pep", "m2.pep")
+    models = tuple(SYNTHETIC) if args.synthetic else tuple(args.models)
     for model in models:
         for algorithm in ("nsga2", "random"):
             per_seed = []
             for seed in range(args.seeds):
+                # Equal budget in evaluations: NSGA-II drops children identical to their parent,
+                # so at equal generations it would run fewer episodes than random search.
                 config = SearchConfig(
                     algorithm=algorithm, population=args.population,
-                    generations=args.generations, seed=seed,
+                    budget_evals=args.population * args.generations, seed=seed,
                 )  # fmt: skip
                 seconds, s = _campaign(model, config, "process", None)
                 per_seed.append({
@@ -111,6 +113,7 @@ def compare(args: argparse.Namespace) -> dict[str, Any]:
                     "final_hypervolume": s["final_hypervolume"],
                     "evaluations_to_first_failure": s["evaluations_to_first_failure"],
                     "time_to_first_failure": s["timing"]["time_to_first_failure_seconds"],
+                    "evaluations": s["evaluations"],
                     "seconds": seconds,
                 })  # fmt: skip
             rows[f"{model} {algorithm}"] = per_seed
@@ -165,6 +168,8 @@ def main() -> int:
     parser.add_argument("--population", type=int, default=None)
     parser.add_argument("--generations", type=int, default=None)
     parser.add_argument("--synthetic", action="store_true", help="compare: synthetic controllers")
+    parser.add_argument("--models", nargs="+", default=["m1.pep", "m2.pep"],
+                        help="compare: models/ files to compare on")  # fmt: skip
     parser.add_argument("--json", metavar="OUT.json", help="also write the results here")
     args = parser.parse_args()
     results: dict[str, Any] = {}

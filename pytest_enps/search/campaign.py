@@ -8,6 +8,9 @@ with ``mutation_rate``, children identical to their parent are dropped (not re-r
 initial population, so 100 × 75 is 7,500 evaluations.  Random search draws ``population`` fresh
 genomes per generation with the same budgets, seeds and outputs.
 
+Novelty is a road's distance to its neighbours in the archive of every road run so far; the
+survivors' novelty is re-scored each generation before selection (:func:`_refresh_novelty`).
+
 Determinism: one ``random.Random(seed)`` drives every choice (DEAP's tournament, which reads the
 global ``random`` module, borrows that stream's state and hands it back); simulator seeds come
 from test numbers; novelty is computed per generation in test order.  The checkpoint holds the
@@ -58,7 +61,7 @@ __all__ = [
 ]
 
 ALGORITHMS = ("nsga2", "random")
-CHECKPOINT_VERSION = 1
+CHECKPOINT_VERSION = 2
 
 
 class RoadFitness(base.Fitness):  # type: ignore[misc]
@@ -71,10 +74,13 @@ class RoadFitness(base.Fitness):  # type: ignore[misc]
 class Individual(list):  # type: ignore[type-arg]
     """A genome's genes plus its fitness and the number of the test that evaluated it."""
 
-    def __init__(self, genes: Sequence[Any] = (), test_id: int = 0) -> None:
+    def __init__(
+        self, genes: Sequence[Any] = (), test_id: int = 0, descriptor: tuple[float, ...] = ()
+    ) -> None:
         super().__init__(genes)
         self.fitness = RoadFitness()
         self.test_id = test_id
+        self.descriptor = descriptor  # () for an invalid road
 
 
 @dataclass(frozen=True)
@@ -171,23 +177,27 @@ def _fresh_state(config: SearchConfig, evaluator: Evaluator) -> dict[str, Any]:
     }
 
 
-def _individuals(saved: list[tuple[Genes, tuple[float, float], int, float]]) -> list[Individual]:
+_Saved = tuple[Genes, tuple[float, float], int, float, tuple[float, ...]]
+
+
+def _individuals(saved: list[_Saved]) -> list[Individual]:
     population = []
-    for genes, values, test_id, crowding in saved:
-        individual = Individual(genes, test_id)
+    for genes, values, test_id, crowding, descriptor in saved:
+        individual = Individual(genes, test_id, descriptor)
         individual.fitness.values = values
         individual.fitness.crowding_dist = crowding
         population.append(individual)
     return population
 
 
-def _saved(population: list[Individual]) -> list[tuple[Genes, tuple[float, float], int, float]]:
+def _saved(population: list[Individual]) -> list[_Saved]:
     return [
         (
             list(ind),
             tuple(ind.fitness.values),
             ind.test_id,
             getattr(ind.fitness, "crowding_dist", 0.0),
+            ind.descriptor,
         )
         for ind in population
     ]
@@ -309,7 +319,7 @@ def _run_generation(
     archive.extend([r.descriptor for r in valid])
     children = []
     for result in results:
-        individual = Individual(result.genes, result.test_id)
+        individual = Individual(result.genes, result.test_id, result.descriptor)
         score = novelty.get(result.test_id)
         values = INVALID_FITNESS if score is None else (result.badness, score)
         individual.fitness.values = values
@@ -332,6 +342,7 @@ def _run_generation(
         document["generation"] = state["generation"]
         write_json(test_path(out, result.test_id), document, indent=None)
     if config.algorithm == "nsga2":
+        _refresh_novelty(population, archive)
         pool = population + children
         population = tools.selNSGA2(pool, min(config.population, len(pool)))
     state["population"] = _saved(population)
@@ -349,6 +360,22 @@ def _run_generation(
     state["best_badness"].append(max((p[0] for p in points), default=INVALID_FITNESS[0]))
     state["stats"].append(_stats_row(state))
     return results
+
+
+def _refresh_novelty(population: list[Individual], archive: Archive) -> None:
+    """Re-score the survivors' novelty against the archive as it is now.
+
+    A road's novelty at birth only falls as the archive fills, so without this the first
+    generation's roads (born into an empty archive) keep the best novelty for ever, hold most
+    of the population's first front and starve the search of room to climb badness.  AmbieGen
+    likewise measures novelty against the current population.  The test files and the
+    hypervolume keep each road's novelty at birth.
+    """
+    alive = [ind for ind in population if ind.descriptor]
+    for individual, score in zip(
+        alive, archive.novelty_of_members([ind.descriptor for ind in alive]), strict=True
+    ):
+        individual.fitness.values = (individual.fitness.values[0], score)
 
 
 def distinct_failures(records: Sequence[dict[str, Any]]) -> list[int]:

@@ -22,18 +22,29 @@ import numpy as np
 from pytest_enps.errors import EnpsFileNotFoundError
 from pytest_enps.roads import Road, preset_named
 from pytest_enps.search.genomes import Genes, genome_kind
-from pytest_enps.search.objectives import badness, descriptor
+from pytest_enps.search.objectives import badness, descriptor, lack_of_clearance
 
 __all__ = [
+    "DEPTH_HORIZON",
     "BatchTask",
     "Episode",
     "Evaluation",
     "Evaluator",
     "SimEvaluator",
     "SyntheticEvaluator",
+    "episode_badness",
     "evaluate_batch",
     "sim_seed",
 ]
+
+#: Seconds a failing episode is simulated past the verdict to measure how far off the road it
+#: goes.  On 40 random roads M1's depth after 3 s ranges over 0–0.43 of the footprint and is a
+#: property of the road (correlation 0.97 across simulator seeds); after 5 s (0–0.83, 0.90) and
+#: 10 s (0–1, 0.76) it is noisier and saturates at the whole footprint, which leaves the search
+#: nothing to climb among the deepest failures.
+DEPTH_HORIZON = 3.0
+#: The probe's OOB tolerance: keep driving until (almost) the whole footprint is off the road.
+_PROBE_TOLERANCE = 0.999
 
 
 def sim_seed(campaign_seed: int, test_id: int) -> int:
@@ -57,6 +68,20 @@ class Episode:
     std_steering: float
     steps: int
     sim_time: float
+    depth: float = 0.0  # OOB fraction reached: max_oob, or its maximum over the depth probe
+    mean_lack: float | None = None  # time-averaged lack of clearance (objectives.lack_of_clearance)
+
+
+def episode_badness(episode: Episode) -> float:
+    """The :func:`~.objectives.badness` of an episode, with its depth and mean lack."""
+    return badness(
+        episode.outcome,
+        episode.progress,
+        max(episode.depth, episode.max_oob),
+        episode.min_clearance,
+        episode.free_clearance,
+        episode.mean_lack,
+    )
 
 
 class Evaluator(Protocol):
@@ -77,6 +102,12 @@ class SimEvaluator:
 
     Carries the model's path and content hash, not the model: each worker loads it once and
     checks it is the same file the campaign started with.
+
+    A run that fails by leaving the road is driven again, ``depth_horizon`` simulated seconds
+    past its verdict and with the whole footprint allowed off the road, only to measure how far
+    off it goes (:attr:`Episode.depth`); its verdict and every other metric are the first
+    run's.  Episodes do not depend on the rest of their lockstep batch, so the re-run repeats
+    the first run exactly up to the verdict.  ``depth_horizon=0`` skips the probe.
     """
 
     model_path: str
@@ -85,6 +116,7 @@ class SimEvaluator:
     oob_tolerance: float = 0.0
     noise: bool = True
     weights_path: str | None = None
+    depth_horizon: float = DEPTH_HORIZON
 
     @classmethod
     def for_model(
@@ -139,21 +171,26 @@ class SimEvaluator:
         from pytest_enps.robot.epuck import EPUCK as ROBOT
         from pytest_enps.sim import Binding, Limits, read_binding
         from pytest_enps.sim.batch import drive_many
+        from pytest_enps.sim.episode import make_world
 
         if not roads:
             return []
+        # Worlds built once (a sixth of a short episode's cost) serve the verdict and the probe;
+        # an invalid road goes in as it is, for drive_many to report.
+        worlds = [w if not isinstance(w := make_world(road), str) else road for road in roads]
         binding = read_binding(self.binding_path) if self.binding_path else Binding()
         if self.weights_path:
             binding = binding.with_weights(self.weights_path)
         limits = Limits(oob_tolerance=self.oob_tolerance, noise=self.noise)
-        runs = drive_many(
-            list(roads), self._model(), binding=binding, seeds=list(seeds), limits=limits
-        )
+        model = self._model()
+        runs = drive_many(worlds, model, binding=binding, seeds=list(seeds), limits=limits)
+        depths = self._depths(worlds, seeds, runs, model, binding)
         episodes = []
-        for run in runs:
+        for run, depth in zip(runs, depths, strict=True):
             theta = np.unwrap(run.poses[:, 2]) if run.steps else np.zeros(1)
             omega = np.diff(theta) / run.time_step if run.steps else np.zeros(1)
             lateral = np.abs(run.lateral) if len(run.lateral) else np.zeros(1)
+            free = float(run.road_width / 2 - ROBOT.body_radius)
             episodes.append(
                 Episode(
                     outcome=run.outcome,
@@ -161,15 +198,71 @@ class SimEvaluator:
                     progress=float(run.progress),
                     max_oob=float(run.max_oob),
                     min_clearance=float(run.min_clearance),
-                    free_clearance=float(run.road_width / 2 - ROBOT.body_radius),
+                    free_clearance=free,
                     max_lateral=float(run.max_lateral),
                     mean_lateral=float(np.mean(lateral)),
                     std_steering=float(np.std(omega)) if len(omega) else 0.0,
                     steps=int(run.steps),
                     sim_time=float(run.sim_time),
+                    depth=depth,
+                    mean_lack=lack_of_clearance(
+                        run.lateral, float(run.road_width) / 2, ROBOT.body_radius
+                    ),
                 )
             )
         return episodes
+
+    def _depths(
+        self, worlds: Sequence[Any], seeds: Sequence[int], runs: Sequence[Any], model: Any,
+        binding: Any,
+    ) -> list[float]:  # fmt: skip
+        """Per run, the largest OOB fraction within ``depth_horizon`` after its verdict (its
+        own ``max_oob`` if it did not leave the road or there is no probe)."""
+        from pytest_enps.sim import Limits
+        from pytest_enps.sim.batch import drive_many
+
+        depths = [float(run.max_oob) for run in runs]
+        left = [
+            i for i, run in enumerate(runs)
+            if run.outcome == "FAIL" and run.steps and float(run.oob[-1]) > self.oob_tolerance
+        ]  # fmt: skip
+        if self.depth_horizon <= 0 or not left:
+            return depths
+        dt = float(runs[left[0]].time_step)
+        horizon = math.ceil(self.depth_horizon / dt - 1e-9)
+        # Probed in groups of similar verdict times, each with one time limit long enough for
+        # its latest verdict (a robot back on the road drives on to that limit); each depth is
+        # read in its own window, so how runs are grouped cannot change it.
+        for group in _by_verdict_time([int(runs[i].steps) for i in left], horizon):
+            chosen = [left[g] for g in group]
+            until = (max(int(runs[i].steps) for i in chosen) + horizon + 1) * dt
+            probe = Limits(
+                oob_tolerance=_PROBE_TOLERANCE, noise=self.noise, min_time_limit=until,
+                seconds_per_metre=0.0,
+            )  # fmt: skip
+            again = drive_many(
+                [worlds[i] for i in chosen], model, binding=binding,
+                seeds=[seeds[i] for i in chosen], limits=probe,
+            )  # fmt: skip
+            for i, run in zip(chosen, again, strict=True):
+                verdict = int(runs[i].steps)
+                window = run.oob[verdict : verdict + horizon + 1]
+                depths[i] = float(max(depths[i], float(np.max(window)) if len(window) else 0.0))
+        return depths
+
+
+def _by_verdict_time(steps: Sequence[int], horizon: int) -> list[list[int]]:
+    """Indices of ``steps`` grouped by value: a group spans at most a quarter more steps than
+    its earliest verdict plus the horizon, so few probe runs drive far past their window."""
+    order = sorted(range(len(steps)), key=lambda i: (steps[i], i))
+    groups: list[list[int]] = []
+    limit = -1.0
+    for index in order:
+        if steps[index] > limit:
+            groups.append([])
+            limit = 1.25 * steps[index] + horizon
+        groups[-1].append(index)
+    return groups
 
 
 @dataclass(frozen=True)
@@ -232,6 +325,7 @@ class SyntheticEvaluator:
                     float(worst) / 100.0,
                     len(points),
                     length / 0.02,
+                    depth=float(oob),
                 )
             )
         return episodes
@@ -297,6 +391,8 @@ def _document(
             {
                 "progress": episode.progress,
                 "max_oob": episode.max_oob,
+                "depth": episode.depth,
+                "mean_lack": episode.mean_lack,
                 "min_clearance": episode.min_clearance,
                 "max_lateral": episode.max_lateral,
                 "steps": episode.steps,
@@ -342,10 +438,7 @@ def evaluate_batch(task: BatchTask) -> list[Evaluation]:
             score = badness("INVALID", 0.0, 0.0, 0.0, 0.0)
         else:
             outcome, description = episode.outcome, episode.description
-            score = badness(
-                outcome, episode.progress, episode.max_oob, episode.min_clearance,
-                episode.free_clearance,
-            )  # fmt: skip
+            score = episode_badness(episode)
         results.append(
             Evaluation(
                 test_id=test_id,

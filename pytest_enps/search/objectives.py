@@ -1,13 +1,21 @@
 """The two objectives (badness, novelty), the archive novelty is measured against, and the
 indicators reported per generation (Pareto front, 2-D hypervolume).
 
-Both objectives are maximised.  *Badness* ranks runs on one continuous scale: a passing run
-scores how little clearance it kept (``[0, 1)``), a failing run scores ``1`` plus the mean of the
-OOB fraction it reached and the fraction of the road it did not reach, so the search is pulled
-towards failing and, among failures, towards the worst and earliest.  Lost progress is weighted
-equally rather than used as a tie-break only: with the project's default oracle (tolerance 0, the
-episode ends at the first touch of a border) the OOB fraction at the end is always tiny, and a
-tie-break of weight 1e-3 would leave failing runs almost indistinguishable.
+Both objectives are maximised.  *Badness* ranks runs on one continuous scale, ``pass < 1 ≤
+fail``:
+
+- a passing run scores its lack of clearance, ``[0, 1)``: the mean of the lack at its worst
+  moment (``1 − min clearance / free clearance``) and of the lack averaged over the run.  The
+  worst moment alone saturates: a wall-following controller such as the paper's M2 holds the
+  same ~6 mm from a border on every curved road, so the minimum barely moves (0.876–0.898 over
+  40 random roads) while the time-averaged lack ranges over 0.45–0.75 and is a property of the
+  road (the same on other simulator seeds);
+- a failing run scores ``1 + 0.8 · depth + 0.2 · lost progress``, in ``[1, 2]``.  *Depth* is the
+  OOB fraction reached: with the default oracle (tolerance 0, the episode ends at the first touch
+  of a border) the fraction at the verdict is always ~0, so the evaluator may keep simulating a
+  failing episode for a fixed horizon after the verdict purely to measure how far off the road
+  it goes (:attr:`.SimEvaluator.depth_horizon`; the verdict is unchanged).  Lost progress (how
+  early it failed) breaks ties between equally deep failures.
 
 *Novelty* is the mean distance of a road's heading profile to its nearest neighbours in the
 archive of every road run so far (AmbieGen uses 5 neighbours, sbst.md §4.1).
@@ -26,6 +34,7 @@ from numpy.typing import NDArray
 from pytest_enps.roads import Road
 
 __all__ = [
+    "DEPTH_WEIGHT",
     "DESCRIPTOR_POINTS",
     "DISTINCT_DISTANCE",
     "INVALID_FITNESS",
@@ -36,6 +45,7 @@ __all__ = [
     "descriptor_distance",
     "failure_kind",
     "hypervolume_2d",
+    "lack_of_clearance",
     "nondominated",
     "run_badness",
 ]
@@ -50,34 +60,61 @@ NEIGHBOURS = 5
 DISTINCT_DISTANCE = 0.1
 #: The fitness of an invalid road that was not repaired: dominated by every road that ran.
 INVALID_FITNESS = (-1.0, 0.0)
+#: Share of a failing run's badness given to its depth; the rest goes to its lost progress.
+DEPTH_WEIGHT = 0.8
 
 
 def badness(
-    outcome: str, progress: float, max_oob: float, min_clearance: float, free_clearance: float
+    outcome: str,
+    progress: float,
+    max_oob: float,
+    min_clearance: float,
+    free_clearance: float,
+    mean_lack: float | None = None,
 ) -> float:
-    """How bad a run was: ``[0, 1)`` for a pass (1 − kept clearance / free clearance),
-    ``[1, 2]`` for a failure (1 + mean of OOB fraction reached and progress lost), ``1`` for
-    an ERROR (the controller could not finish) and ``−1`` for an INVALID road (never ran)."""
+    """How bad a run was: ``[0, 1)`` for a pass (lack of clearance: ``1 − min clearance /
+    free clearance``, averaged with ``mean_lack`` when given), ``[1, 2]`` for a failure
+    (``1 + 0.8 · OOB fraction reached + 0.2 · progress lost``; pass the depth measured after the
+    verdict as ``max_oob`` when there is one), ``1`` for an ERROR (the controller could not
+    finish) and ``−1`` for an INVALID road (never ran)."""
     if outcome == "INVALID":
         return INVALID_FITNESS[0]
     if outcome == "ERROR":
         return 1.0
     if outcome == "FAIL":
-        oob = min(max(max_oob, 0.0), 1.0)
+        depth = min(max(max_oob, 0.0), 1.0)
         lost = 1.0 - min(max(progress, 0.0), 1.0)
-        return float(1.0 + (oob + lost) / 2)
+        return float(1.0 + DEPTH_WEIGHT * depth + (1.0 - DEPTH_WEIGHT) * lost)
     if free_clearance <= 0:
         return 0.0
-    return float(min(max(1.0 - min_clearance / free_clearance, 0.0), 1.0 - 1e-9))
+    lack = min(max(1.0 - min_clearance / free_clearance, 0.0), 1.0)
+    if mean_lack is not None:
+        lack = (lack + min(max(mean_lack, 0.0), 1.0)) / 2
+    return float(min(lack, 1.0 - 1e-9))
+
+
+def lack_of_clearance(lateral: Any, half_width: float, body_radius: float) -> float:
+    """Time-averaged lack of clearance of a trace of lateral offsets (one per pose), in
+    ``[0, 1]``: ``1 − clearance / free clearance`` per pose, clearance measured from the spine
+    offset (``half width − |offset| − body radius``, clipped to ``[0, free]``)."""
+    free = half_width - body_radius
+    offsets = np.abs(np.asarray(lateral, dtype=np.float64))
+    if free <= 0 or len(offsets) == 0:
+        return 0.0
+    clearance = np.clip(half_width - offsets - body_radius, 0.0, free)
+    return float(np.round(np.mean(1.0 - clearance / free), 12))
 
 
 def run_badness(run: Any) -> float:
     """:func:`badness` of a :class:`~pytest_enps.sim.Run` (its free clearance is half the road
-    width less the robot's body radius)."""
+    width less the robot's body radius).  A single run has no depth probe: a failure's depth is
+    its OOB fraction at the verdict, so failures rank mostly by how early they happened."""
     from pytest_enps.robot.epuck import EPUCK as ROBOT
 
-    free = float(run.road_width) / 2 - ROBOT.body_radius
-    return badness(run.outcome, run.progress, run.max_oob, run.min_clearance, free)
+    half = float(run.road_width) / 2
+    free = half - ROBOT.body_radius
+    lack = lack_of_clearance(run.lateral, half, ROBOT.body_radius)
+    return badness(run.outcome, run.progress, run.max_oob, run.min_clearance, free, lack)
 
 
 def failure_kind(description: str) -> str:
@@ -154,6 +191,22 @@ class Archive:
                 continue
             k = min(self.neighbours, len(finite))
             result.append(float(np.round(np.partition(finite, k - 1)[:k].mean(), 12)))
+        return result
+
+    def novelty_of_members(self, members: Sequence[Sequence[float]]) -> list[float]:
+        """Novelty of descriptors already in the archive, against the whole archive less one
+        copy of themselves: what a road's novelty is now, rather than when it was run."""
+        if not members:
+            return []
+        pool = np.asarray(self.descriptors, dtype=np.float64)
+        result: list[float] = []
+        for member in np.asarray(members, dtype=np.float64):
+            row = np.sort(_angle_gap(member[None, :] - pool).mean(axis=1))[1:]  # drop itself
+            if len(row) == 0:
+                result.append(1.0)
+                continue
+            k = min(self.neighbours, len(row))
+            result.append(float(np.round(row[:k].mean(), 12)))
         return result
 
     def extend(self, batch: Sequence[Sequence[float]]) -> None:

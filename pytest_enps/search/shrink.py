@@ -17,13 +17,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Iterator, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 from pytest_enps.errors import EnpsInputError
 from pytest_enps.roads import AmbieGenGenome, KappaGenome, Road
-from pytest_enps.search.evaluation import Episode, Evaluator
+from pytest_enps.search.evaluation import Episode, Evaluator, SimEvaluator
 from pytest_enps.search.genomes import AMBIEGEN, KAPPA, Genes
 from pytest_enps.search.objectives import failure_kind
 
@@ -237,6 +237,8 @@ def minimise(
     genome, genes = _genome_of(road)
     if not road.validity.valid:
         raise EnpsInputError(f"the road is invalid ({road.validity.reason}); nothing to minimise")
+    if isinstance(evaluator, SimEvaluator):  # only the verdict matters here: no depth probe
+        evaluator = replace(evaluator, depth_horizon=0.0)
     (episode,) = evaluator.run([road], [seed])
     if episode.outcome not in ("FAIL", "ERROR"):
         raise EnpsInputError(f"the road does not fail ({episode.outcome}: {episode.description})")
