@@ -12,6 +12,7 @@ from pytest_enps.search.objectives import (
     DESCRIPTOR_POINTS,
     descriptor_distance,
     failure_kind,
+    lack_of_clearance,
     nondominated,
 )
 
@@ -86,3 +87,34 @@ def test_novelty_against_archive_and_batch() -> None:
     assert novelty[1] > novelty[2]
     archive.extend([a, b])
     assert archive.novelty([c]) == [pytest.approx((0.1 + 0.9) / 2)]
+
+
+def test_badness_weights_depth_over_progress_and_averages_the_lack_of_clearance() -> None:
+    shallow_early = badness("FAIL", 0.05, 0.1, -0.001, 0.058)
+    deep_late = badness("FAIL", 0.9, 0.5, -0.001, 0.058)
+    assert 1 < shallow_early < deep_late < 2
+    assert badness("FAIL", 0.0, 1.0, -0.001, 0.058) == pytest.approx(2.0)
+    assert badness("FAIL", 1.0, 0.0, -0.001, 0.058) == pytest.approx(1.0)
+    # same worst moment, more of the run near a border: worse, and still a pass
+    hugging = badness("PASS", 1.0, 0.0, 0.006, 0.058, mean_lack=0.75)
+    centred = badness("PASS", 1.0, 0.0, 0.006, 0.058, mean_lack=0.45)
+    assert centred < hugging < 1
+    assert badness("PASS", 1.0, 0.0, -0.001, 0.058, mean_lack=1.0) < 1
+
+
+def test_lack_of_clearance_is_a_time_average_from_the_spine_offset() -> None:
+    half, radius = 0.095, 0.037
+    assert lack_of_clearance([0.0, 0.0], half, radius) == 0.0
+    assert lack_of_clearance([0.058, -0.058], half, radius) == pytest.approx(1.0)
+    assert lack_of_clearance([0.0, 0.029], half, radius) == pytest.approx(0.25)
+    assert lack_of_clearance([0.2], half, radius) == pytest.approx(1.0)  # off the road: capped
+    assert lack_of_clearance([], half, radius) == 0.0
+
+
+def test_novelty_of_members_leaves_out_one_copy_of_itself() -> None:
+    a, b, c = (0.0,) * 4, (1.0,) * 4, (0.1,) * 4
+    archive = Archive([a, b, c], neighbours=1)
+    assert archive.novelty_of_members([a, b]) == [pytest.approx(0.1), pytest.approx(0.9)]
+    twice = Archive([a, a, b], neighbours=1)
+    assert twice.novelty_of_members([a]) == [0.0]  # a duplicate is not novel
+    assert Archive([a]).novelty_of_members([a]) == [1.0]
