@@ -1,7 +1,7 @@
 """Search benchmarks and experiments (issue 5's targets), reproducible from one command each.
 
     python bench/bench_search.py paper   [--repeats 3]            # 100 × 75 NSGA-II on m2.pep
-    python bench/bench_search.py scaling [--repeats 3]            # LocalCluster: 1 vs 2 workers
+    python bench/bench_search.py scaling [--repeats 3] [--ab]     # LocalCluster: 1 vs 2 workers
     python bench/bench_search.py compare [--seeds 5]              # NSGA-II vs random, M1 and M2
     python bench/bench_search.py compare --synthetic              # same, synthetic controllers
     python bench/bench_search.py                                  # all three, small sizes
@@ -78,18 +78,47 @@ def paper(args: argparse.Namespace) -> dict[str, Any]:
     return result
 
 
+def _contiguous(items: list[Any], costs: list[float], parts: int) -> list[list[Any]]:
+    """The split before batches were balanced: contiguous chunks of nearly equal size."""
+    parts = max(1, min(parts, len(items)))
+    size, extra = divmod(len(items), parts)
+    chunks, start = [], 0
+    for index in range(parts):
+        end = start + size + (1 if index < extra else 0)
+        chunks.append(items[start:end])
+        start = end
+    return chunks
+
+
 def scaling(args: argparse.Namespace) -> dict[str, Any]:
-    """Same campaign on a LocalCluster of 1 and of 2 workers (batches = workers)."""
+    """Same campaign on a LocalCluster of 1 and of 2 workers (one batch per worker); with
+    ``--ab`` also with the old contiguous split, runs interleaved (the campaigns are the same
+    whichever the split: only wall times differ)."""
+    from pytest_enps.search import campaign
+
+    balanced = campaign._balanced
+    splits: dict[str, Any] = {"balanced": balanced}
+    if args.ab:
+        splits["contiguous"] = _contiguous
     config = SearchConfig(population=args.population, generations=args.generations, seed=0)
-    medians = {}
-    for workers in (1, 2):
-        times = [_campaign("m2.pep", config, "dask", workers)[0] for _ in range(args.repeats)]
-        medians[workers] = statistics.median(times)
-        print(f"  LocalCluster {workers} worker(s): median {medians[workers]:.1f} s {times}")
-    speedup = medians[1] / medians[2]
-    print(f"LocalCluster speed-up 2 vs 1 workers: {speedup:.2f}×")
-    return {"population": args.population, "generations": args.generations,
-            "median_seconds": medians, "speedup": speedup}  # fmt: skip
+    times: dict[tuple[str, int], list[float]] = {(s, w): [] for s in splits for w in (1, 2)}
+    try:
+        for _ in range(args.repeats):
+            for (split, workers), runs in times.items():
+                campaign._balanced = splits[split]
+                runs.append(_campaign("m2.pep", config, "dask", workers)[0])
+                print(f"  {split} split, {workers} worker(s): {runs[-1]:.1f} s", flush=True)
+    finally:
+        campaign._balanced = balanced
+    medians = {key: statistics.median(runs) for key, runs in times.items()}
+    result: dict[str, Any] = {"population": args.population, "generations": args.generations}
+    for split in splits:
+        one, two = medians[(split, 1)], medians[(split, 2)]
+        print(f"{split} split: LocalCluster 1 worker {one:.1f} s, 2 workers {two:.1f} s "
+              f"(medians of {args.repeats}): speed-up {one / two:.2f}×")  # fmt: skip
+        result[split] = {"median_seconds": {1: one, 2: two}, "speedup": one / two,
+                         "runs_seconds": {1: times[(split, 1)], 2: times[(split, 2)]}}  # fmt: skip
+    return result
 
 
 def compare(args: argparse.Namespace) -> dict[str, Any]:
@@ -168,6 +197,7 @@ def main() -> int:
     parser.add_argument("--population", type=int, default=None)
     parser.add_argument("--generations", type=int, default=None)
     parser.add_argument("--synthetic", action="store_true", help="compare: synthetic controllers")
+    parser.add_argument("--ab", action="store_true", help="scaling: also the old contiguous split")
     parser.add_argument("--models", nargs="+", default=["m1.pep", "m2.pep"],
                         help="compare: models/ files to compare on")  # fmt: skip
     parser.add_argument("--json", metavar="OUT.json", help="also write the results here")
