@@ -4,6 +4,7 @@
     python bench/bench_search.py scaling [--repeats 3] [--ab]     # LocalCluster: 1 vs 2 workers
     python bench/bench_search.py compare [--seeds 5]              # NSGA-II vs random, M1 and M2
     python bench/bench_search.py compare --synthetic              # same, synthetic controllers
+    python bench/bench_search.py objective [--roads 40]           # what varies across roads
     python bench/bench_search.py                                  # all three, small sizes
 
 Sizes are options (``--population``, ``--generations``); every campaign is seeded, so re-running
@@ -162,6 +163,73 @@ def compare(args: argparse.Namespace) -> dict[str, Any]:
     return rows
 
 
+def objective(args: argparse.Namespace) -> dict[str, Any]:
+    """What varies across roads: per model, the candidate badness terms on ``--roads`` random
+    valid roads, their range and their correlation between two sets of simulator seeds (a
+    term the search can climb is spread out and a property of the road, not of the noise)."""
+    import random
+    from dataclasses import replace
+
+    import numpy as np
+
+    from pytest_enps.roads import preset_named
+    from pytest_enps.search.genomes import AMBIEGEN
+
+    rng, preset, roads = random.Random(7), preset_named("epuck"), []
+    while len(roads) < args.roads:
+        genes = AMBIEGEN.random(rng)
+        road = AMBIEGEN.decode(genes, preset)
+        road = road if road.validity.valid else AMBIEGEN.repair(genes, preset)
+        if road.validity.valid:
+            roads.append(road)
+    result: dict[str, Any] = {}
+    for model in args.models:
+        evaluator = SimEvaluator.for_model(MODELS / model)
+        terms: dict[str, list[list[float]]] = {}
+        for base in (0, 1000):
+            seeds = [base + i for i in range(len(roads))]
+            for horizon in (0.0, 3.0, 5.0, 10.0):
+                episodes = replace(evaluator, depth_horizon=horizon).run(roads, seeds)
+                if horizon == 0.0:
+                    columns = {
+                        "lack of min clearance": [
+                            1 - e.min_clearance / e.free_clearance if e.outcome == "PASS" else None
+                            for e in episodes
+                        ],
+                        "mean lack of clearance": [
+                            e.mean_lack if e.outcome == "PASS" else None for e in episodes
+                        ],
+                        "progress at the verdict": [e.progress for e in episodes],
+                        "OOB fraction at the verdict": [
+                            e.max_oob if e.outcome == "FAIL" else None for e in episodes
+                        ],
+                    }
+                else:
+                    columns = {
+                        f"depth after {horizon:g} s": [
+                            e.depth if e.outcome == "FAIL" else None for e in episodes
+                        ]
+                    }
+                for name, values in columns.items():
+                    terms.setdefault(name, []).append(values)
+        print(f"{model} on {len(roads)} random roads (seed sets 0… and 1000…):")
+        rows = {}
+        for name, (first, second) in terms.items():
+            pairs = [(a, b) for a, b in zip(first, second, strict=True) if None not in (a, b)]
+            if len(pairs) < 3:
+                print(f"  {name:28} (only {len(pairs)} runs)")
+                continue
+            a, b = (np.array(column, dtype=float) for column in zip(*pairs, strict=True))
+            spread = a.std() > 0 and b.std() > 0
+            corr = float(np.corrcoef(a, b)[0, 1]) if spread else float("nan")
+            rows[name] = {"runs": len(a), "min": float(a.min()), "max": float(a.max()),
+                          "sd": float(a.std()), "seed_correlation": corr}  # fmt: skip
+            print(f"  {name:28} {len(a):3d} runs  {a.min():.3f}–{a.max():.3f}  sd {a.std():.3f}"
+                  f"  seed correlation {corr:.2f}")  # fmt: skip
+        result[model] = rows
+    return result
+
+
 def _mean(values: list[Any]) -> float | None:
     present = [v for v in values if v is not None]
     return statistics.mean(present) if present else None
@@ -190,7 +258,8 @@ def _table(rows: dict[str, Any]) -> str:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("what", nargs="?", choices=("paper", "scaling", "compare", "all"),
+    parser.add_argument("what", nargs="?",
+                        choices=("paper", "scaling", "compare", "objective", "all"),
                         default="all")  # fmt: skip
     parser.add_argument("--repeats", type=int, default=None)
     parser.add_argument("--seeds", type=int, default=5)
@@ -200,6 +269,7 @@ def main() -> int:
     parser.add_argument("--ab", action="store_true", help="scaling: also the old contiguous split")
     parser.add_argument("--models", nargs="+", default=["m1.pep", "m2.pep"],
                         help="compare: models/ files to compare on")  # fmt: skip
+    parser.add_argument("--roads", type=int, default=40, help="objective: random roads")
     parser.add_argument("--json", metavar="OUT.json", help="also write the results here")
     args = parser.parse_args()
     results: dict[str, Any] = {}
@@ -217,6 +287,8 @@ def main() -> int:
             ns.seeds = min(args.seeds, 2)
         print(f"== {what}: population {ns.population} × {ns.generations} generations", flush=True)
         results[what] = {"function": globals()[what](ns)}
+    if args.what == "objective":
+        results["objective"] = objective(args)
     if args.json:
         Path(args.json).write_text(json.dumps(results, indent=2) + "\n", encoding="utf-8")
     return 0
