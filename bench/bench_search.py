@@ -1,7 +1,7 @@
 """Search benchmarks and experiments (issue 5's targets), reproducible from one command each.
 
     python bench/bench_search.py paper   [--repeats 3]            # 100 × 75 NSGA-II on m2.pep
-    python bench/bench_search.py scaling [--repeats 3] [--ab]     # LocalCluster: 1 vs 2 workers
+    python bench/bench_search.py scaling [--repeats 3]            # LocalCluster: 1 vs 2 workers
     python bench/bench_search.py compare [--seeds 5]              # NSGA-II vs random, M1 and M2
     python bench/bench_search.py compare --synthetic              # same, synthetic controllers
     python bench/bench_search.py objective [--roads 40]           # what varies across roads
@@ -79,47 +79,62 @@ def paper(args: argparse.Namespace) -> dict[str, Any]:
     return result
 
 
-def _contiguous(items: list[Any], costs: list[float], parts: int) -> list[list[Any]]:
-    """The split before batches were balanced: contiguous chunks of nearly equal size."""
-    parts = max(1, min(parts, len(items)))
-    size, extra = divmod(len(items), parts)
-    chunks, start = [], 0
-    for index in range(parts):
-        end = start + size + (1 if index < extra else 0)
-        chunks.append(items[start:end])
-        start = end
-    return chunks
+def _timed_batch(task: Any) -> tuple[Any, float]:
+    """``evaluate_batch`` plus the CPU seconds the worker spent on it."""
+    from pytest_enps.search import evaluate_batch
+
+    started = time.process_time()
+    return evaluate_batch(task), time.process_time() - started
+
+
+class _CPUTimed:
+    """An executor that also records each batch's worker CPU time, so a run on a busy machine
+    still shows what an idle one would take: per generation, the slowest batch's CPU time."""
+
+    def __init__(self, inner: Any) -> None:
+        self.inner = inner
+        self.batches: list[list[float]] = []
+        self.workers, self.label = inner.workers, inner.label
+
+    def map(self, fn: Any, batches: Any) -> list[Any]:
+        out = self.inner.map(_timed_batch, batches)
+        self.batches.append([seconds for _, seconds in out])
+        return [results for results, _ in out]
+
+    def close(self) -> None:
+        self.inner.close()
 
 
 def scaling(args: argparse.Namespace) -> dict[str, Any]:
-    """Same campaign on a LocalCluster of 1 and of 2 workers (one batch per worker); with
-    ``--ab`` also with the old contiguous split, runs interleaved (the campaigns are the same
-    whichever the split: only wall times differ)."""
-    from pytest_enps.search import campaign
-
-    balanced = campaign._balanced
-    splits: dict[str, Any] = {"balanced": balanced}
-    if args.ab:
-        splits["contiguous"] = _contiguous
+    """Same campaign on a LocalCluster of 1 and of 2 workers (one lockstep batch per worker):
+    wall times, and the workers' CPU time (total, and the critical path: the slowest batch of
+    each generation, summed), which the other load on a shared machine does not inflate."""
     config = SearchConfig(population=args.population, generations=args.generations, seed=0)
-    times: dict[tuple[str, int], list[float]] = {(s, w): [] for s in splits for w in (1, 2)}
-    try:
-        for _ in range(args.repeats):
-            for (split, workers), runs in times.items():
-                campaign._balanced = splits[split]
-                runs.append(_campaign("m2.pep", config, "dask", workers)[0])
-                print(f"  {split} split, {workers} worker(s): {runs[-1]:.1f} s", flush=True)
-    finally:
-        campaign._balanced = balanced
-    medians = {key: statistics.median(runs) for key, runs in times.items()}
-    result: dict[str, Any] = {"population": args.population, "generations": args.generations}
-    for split in splits:
-        one, two = medians[(split, 1)], medians[(split, 2)]
-        print(f"{split} split: LocalCluster 1 worker {one:.1f} s, 2 workers {two:.1f} s "
-              f"(medians of {args.repeats}): speed-up {one / two:.2f}×")  # fmt: skip
-        result[split] = {"median_seconds": {1: one, 2: two}, "speedup": one / two,
-                         "runs_seconds": {1: times[(split, 1)], 2: times[(split, 2)]}}  # fmt: skip
-    return result
+    evaluator = SimEvaluator.for_model(MODELS / "m2.pep")
+    runs: dict[int, list[tuple[float, float, float]]] = {1: [], 2: []}
+    for _ in range(args.repeats):
+        for workers in (1, 2):  # interleaved, so a change in the other load hits both
+            executor = _CPUTimed(make_executor("dask", workers))
+            try:
+                with tempfile.TemporaryDirectory() as out:
+                    start = time.perf_counter()
+                    search(config, evaluator, out, executor=executor)
+                    wall = time.perf_counter() - start
+            finally:
+                executor.close()
+            total = sum(sum(batch) for batch in executor.batches)
+            critical = sum(max(batch) for batch in executor.batches)
+            runs[workers].append((wall, total, critical))
+            print(f"  {workers} worker(s): wall {wall:.1f} s, worker CPU {total:.1f} s, "
+                  f"critical path {critical:.1f} s", flush=True)  # fmt: skip
+    medians = {w: [statistics.median(r[i] for r in runs[w]) for i in range(3)] for w in runs}
+    speedup = medians[1][0] / medians[2][0]
+    bound = medians[1][2] / medians[2][2]
+    print(f"LocalCluster 2 vs 1 workers (medians of {args.repeats}): wall {medians[1][0]:.1f} → "
+          f"{medians[2][0]:.1f} s, speed-up {speedup:.2f}×; critical-path CPU "
+          f"{medians[1][2]:.1f} → {medians[2][2]:.1f} s, {bound:.2f}×")  # fmt: skip
+    return {"population": args.population, "generations": args.generations,
+            "runs": runs, "medians": medians, "speedup": speedup, "cpu_bound": bound}  # fmt: skip
 
 
 def compare(args: argparse.Namespace) -> dict[str, Any]:
@@ -266,7 +281,6 @@ def main() -> int:
     parser.add_argument("--population", type=int, default=None)
     parser.add_argument("--generations", type=int, default=None)
     parser.add_argument("--synthetic", action="store_true", help="compare: synthetic controllers")
-    parser.add_argument("--ab", action="store_true", help="scaling: also the old contiguous split")
     parser.add_argument("--models", nargs="+", default=["m1.pep", "m2.pep"],
                         help="compare: models/ files to compare on")  # fmt: skip
     parser.add_argument("--roads", type=int, default=40, help="objective: random roads")

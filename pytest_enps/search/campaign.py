@@ -31,7 +31,6 @@ from typing import Any
 from deap import base, tools
 
 from pytest_enps.errors import EnpsInputError
-from pytest_enps.roads import preset_named
 from pytest_enps.search.evaluation import BatchTask, Evaluation, Evaluator, evaluate_batch, sim_seed
 from pytest_enps.search.executors import Executor, SerialExecutor
 from pytest_enps.search.genomes import Genes, genome_kind
@@ -221,25 +220,21 @@ def _children(
     return [child for child, parent in zip(genes, parents, strict=True) if child != list(parent)]
 
 
-def _balanced(items: list[Any], costs: list[float], parts: int) -> list[list[Any]]:
-    """At most ``parts`` lockstep batches of nearly equal expected cost (greedy: longest first
-    into the cheapest batch), each in test order.
+def _split(items: list[Any], parts: int) -> list[list[Any]]:
+    """Contiguous, nearly equal chunks (one lockstep batch per worker).
 
-    A lockstep batch lasts as long as its longest episode and costs about its episodes' total
-    simulated time, which grows with road length; contiguous chunks of equal size left one
-    worker idle while the other finished a batch of long roads.  Results do not depend on the
-    split (each episode is independent of its batch), only the wall time does.
+    Balancing the chunks by expected episode cost (road length) was tried and measured: it
+    does not shorten a generation, because a lockstep batch costs about as much as its
+    longest episode's steps whatever else it holds (docs/results.md, dask scaling).
     """
     parts = max(1, min(parts, len(items)))
-    if parts == 1:
-        return [list(items)]
-    bins: list[list[int]] = [[] for _ in range(parts)]
-    loads = [0.0] * parts
-    for index in sorted(range(len(items)), key=lambda i: (-costs[i], i)):
-        cheapest = min(range(parts), key=lambda b: (loads[b], b))
-        bins[cheapest].append(index)
-        loads[cheapest] += costs[index]
-    return [[items[i] for i in sorted(chosen)] for chosen in bins if chosen]
+    size, extra = divmod(len(items), parts)
+    chunks, start = [], 0
+    for index in range(parts):
+        end = start + size + (1 if index < extra else 0)
+        chunks.append(items[start:end])
+        start = end
+    return chunks
 
 
 def _remaining(config: SearchConfig, state: dict[str, Any]) -> int | None:
@@ -311,18 +306,15 @@ def _run_generation(
         (first + offset, genes, sim_seed(config.seed, first + offset))
         for offset, genes in enumerate(candidates)
     ]
-    preset = preset_named(config.preset)
-    costs = [kind.length_estimate(genes, preset) for genes in candidates]
     tasks = [
         BatchTask(config.genome, config.preset, config.repair, evaluator, tuple(chunk))
-        for chunk in _balanced(items, costs, executor.workers)
+        for chunk in _split(items, executor.workers)
     ]
     varied = time.perf_counter()
-    by_id = {r.test_id: r for batch in executor.map(evaluate_batch, tasks) for r in batch}
+    results = [evaluation for batch in executor.map(evaluate_batch, tasks) for evaluation in batch]
     executed = time.perf_counter()
-    if sorted(by_id) != [item[0] for item in items]:
-        raise RuntimeError("executor returned incomplete evaluations")
-    results = [by_id[item[0]] for item in items]
+    if [r.test_id for r in results] != [item[0] for item in items]:
+        raise RuntimeError("executor returned evaluations out of order or incomplete")
 
     archive = Archive(state["archive"])
     valid = [r for r in results if r.valid]

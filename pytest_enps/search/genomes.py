@@ -13,8 +13,6 @@ from dataclasses import dataclass
 from random import Random
 from typing import Any, Protocol
 
-import numpy as np
-
 from pytest_enps.errors import EnpsInputError
 from pytest_enps.roads import EPUCK, AmbieGenGenome, KappaGenome, Preset, Road
 
@@ -43,15 +41,6 @@ class GenomeKind(Protocol):
     def decode(self, genes: Genes, preset: Preset = EPUCK) -> Road: ...
     def repair(self, genes: Genes, preset: Preset = EPUCK) -> Road: ...
     def genes_of(self, road: Road) -> Genes: ...
-    def length_estimate(self, genes: Genes, preset: Preset = EPUCK) -> float: ...
-
-
-def _polyline_length(points: Any, preset: Preset) -> float:
-    """Length in metres of a genome's decoded control polygon (AmbieGen units): within ~2 % of
-    the road's spline length and ~20× cheaper than decoding, so the search can balance its
-    batches by expected episode cost before shipping them."""
-    steps = np.diff(np.asarray(points, dtype=np.float64), axis=0)
-    return float(np.sum(np.hypot(steps[:, 0], steps[:, 1]))) * preset.scale if len(steps) else 0.0
 
 
 def _one_point(a: Genes, b: Genes, rng: Random) -> tuple[Genes, Genes]:
@@ -140,10 +129,6 @@ class AmbieGenKind:
             raise EnpsInputError("road has no AmbieGen genome")
         return [[int(s[0]), float(s[1]), float(s[2])] for s in genome.as_lists()]
 
-    def length_estimate(self, genes: Genes, preset: Preset = EPUCK) -> float:
-        points, _ = AmbieGenGenome.from_lists(genes).unit_points(preset.map_size / preset.scale)
-        return _polyline_length(points, preset)
-
 
 @dataclass(frozen=True)
 class KappaKind:
@@ -193,10 +178,6 @@ class KappaKind:
         if not isinstance(genome, KappaGenome):
             raise EnpsInputError("road has no κ genome")
         return [float(kappa) for kappa in genome.kappas]
-
-    def length_estimate(self, genes: Genes, preset: Preset = EPUCK) -> float:
-        points, _ = KappaGenome.of(genes).unit_points(preset.map_size / preset.scale)
-        return _polyline_length(points, preset)
 
 
 AMBIEGEN = AmbieGenKind()

@@ -160,16 +160,3 @@ def test_survivors_novelty_is_rescored_against_the_grown_archive(tmp_path: Path,
     now = {ind.test_id: ind.fitness.values[1] for ind in result.population if ind.descriptor}
     assert all(now[i] <= born[i] + 1e-12 for i in now)  # the archive only grows
     assert any(now[i] < born[i] for i in now)
-
-
-def test_batches_are_balanced_by_expected_cost_and_keep_test_order() -> None:
-    from pytest_enps.search.campaign import _balanced
-
-    items = list(range(8))
-    costs = [5.0, 5.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]  # contiguous halves would cost 12 and 4
-    parts = _balanced(items, costs, 2)
-    assert sorted(i for part in parts for i in part) == items
-    assert all(part == sorted(part) for part in parts)
-    assert [sum(costs[i] for i in part) for part in parts] == [8.0, 8.0]
-    assert _balanced(items, costs, 1) == [items]
-    assert len(_balanced(items[:1], costs[:1], 4)) == 1
