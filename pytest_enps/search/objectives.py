@@ -8,8 +8,8 @@ fail``:
   moment (``1 − min clearance / free clearance``) and of the lack averaged over the run.  The
   worst moment alone saturates: a wall-following controller such as the paper's M2 holds the
   same ~6 mm from a border on every curved road, so the minimum barely moves (0.876–0.898 over
-  40 random roads) while the time-averaged lack ranges over 0.45–0.75 and is a property of the
-  road (the same on other simulator seeds);
+  30 random roads) while the time-averaged lack ranges over ~0.45–0.75 and is a property of
+  the road (correlation 0.98 across simulator seeds; ``bench_search.py objective``);
 - a failing run scores ``1 + 0.8 · depth + 0.2 · lost progress``, in ``[1, 2]``.  *Depth* is the
   OOB fraction reached: with the default oracle (tolerance 0, the episode ends at the first touch
   of a border) the fraction at the verdict is always ~0, so the evaluator may keep simulating a
