@@ -75,12 +75,17 @@ class Individual(list):  # type: ignore[type-arg]
     """A genome's genes plus its fitness and the number of the test that evaluated it."""
 
     def __init__(
-        self, genes: Sequence[Any] = (), test_id: int = 0, descriptor: tuple[float, ...] = ()
+        self,
+        genes: Sequence[Any] = (),
+        test_id: int = 0,
+        descriptor: tuple[float, ...] = (),
+        nearest: tuple[float, ...] = (),
     ) -> None:
         super().__init__(genes)
         self.fitness = RoadFitness()
         self.test_id = test_id
         self.descriptor = descriptor  # () for an invalid road
+        self.nearest = nearest  # its smallest distances to the archive, kept current
 
 
 @dataclass(frozen=True)
@@ -177,13 +182,13 @@ def _fresh_state(config: SearchConfig, evaluator: Evaluator) -> dict[str, Any]:
     }
 
 
-_Saved = tuple[Genes, tuple[float, float], int, float, tuple[float, ...]]
+_Saved = tuple[Genes, tuple[float, float], int, float, tuple[float, ...], tuple[float, ...]]
 
 
 def _individuals(saved: list[_Saved]) -> list[Individual]:
     population = []
-    for genes, values, test_id, crowding, descriptor in saved:
-        individual = Individual(genes, test_id, descriptor)
+    for genes, values, test_id, crowding, descriptor, nearest in saved:
+        individual = Individual(genes, test_id, descriptor, nearest)
         individual.fitness.values = values
         individual.fitness.crowding_dist = crowding
         population.append(individual)
@@ -198,6 +203,7 @@ def _saved(population: list[Individual]) -> list[_Saved]:
             ind.test_id,
             getattr(ind.fitness, "crowding_dist", 0.0),
             ind.descriptor,
+            ind.nearest,
         )
         for ind in population
     ]
@@ -318,13 +324,16 @@ def _run_generation(
 
     archive = Archive(state["archive"])
     valid = [r for r in results if r.valid]
-    novelty = dict(
-        zip((r.test_id for r in valid), archive.novelty([r.descriptor for r in valid]), strict=True)
-    )
-    archive.extend([r.descriptor for r in valid])
+    batch = [r.descriptor for r in valid]
+    scores, nearest = archive.novelty_and_nearest(batch)
+    novelty = dict(zip((r.test_id for r in valid), scores, strict=True))
+    nearest_of = dict(zip((r.test_id for r in valid), nearest, strict=True))
+    archive.extend(batch)
     children = []
     for result in results:
-        individual = Individual(result.genes, result.test_id, result.descriptor)
+        individual = Individual(
+            result.genes, result.test_id, result.descriptor, nearest_of.get(result.test_id, ())
+        )
         score = novelty.get(result.test_id)
         values = INVALID_FITNESS if score is None else (result.badness, score)
         individual.fitness.values = values
@@ -347,7 +356,7 @@ def _run_generation(
         document["generation"] = state["generation"]
         write_json(test_path(out, result.test_id), document, indent=None)
     if config.algorithm == "nsga2":
-        _refresh_novelty(population, archive)
+        _refresh_novelty(population, archive, batch)
         pool = population + children
         population = tools.selNSGA2(pool, min(config.population, len(pool)))
     state["population"] = _saved(population)
@@ -367,20 +376,29 @@ def _run_generation(
     return results
 
 
-def _refresh_novelty(population: list[Individual], archive: Archive) -> None:
+def _refresh_novelty(
+    population: list[Individual], archive: Archive, batch: list[tuple[float, ...]]
+) -> None:
     """Re-score the survivors' novelty against the archive as it is now.
 
     A road's novelty at birth only falls as the archive fills, so without this the first
     generation's roads (born into an empty archive) keep the best novelty for ever, hold most
     of the population's first front and starve the search of room to climb badness.  AmbieGen
     likewise measures novelty against the current population.  The test files and the
-    hypervolume keep each road's novelty at birth.
+    hypervolume keep each road's novelty at birth.  Each survivor keeps its smallest distances
+    and merges in this generation's ``batch`` only (what :meth:`.Archive.novelty_of_members`
+    would find in the whole archive, without its cost growing with the archive).
     """
     alive = [ind for ind in population if ind.descriptor]
-    for individual, score in zip(
-        alive, archive.novelty_of_members([ind.descriptor for ind in alive]), strict=True
-    ):
-        individual.fitness.values = (individual.fitness.values[0], score)
+    updated = archive.update_nearest(
+        [ind.descriptor for ind in alive], [ind.nearest for ind in alive], batch
+    )
+    for individual, nearest in zip(alive, updated, strict=True):
+        individual.nearest = nearest
+        individual.fitness.values = (
+            individual.fitness.values[0],
+            archive.novelty_of_nearest(nearest),
+        )
 
 
 def distinct_failures(records: Sequence[dict[str, Any]]) -> list[int]:

@@ -175,8 +175,15 @@ class Archive:
     def novelty(self, batch: Sequence[Sequence[float]]) -> list[float]:
         """Novelty of each descriptor of ``batch`` against the archive and the rest of the
         batch (a whole generation at once, so it does not depend on how work was split)."""
+        return self.novelty_and_nearest(batch)[0]
+
+    def novelty_and_nearest(
+        self, batch: Sequence[Sequence[float]]
+    ) -> tuple[list[float], list[tuple[float, ...]]]:
+        """:meth:`novelty`, and each descriptor's ``neighbours`` smallest distances (sorted),
+        which :meth:`update_nearest` keeps current as the archive grows."""
         if not batch:
-            return []
+            return [], []
         new = np.asarray(batch, dtype=np.float64)
         pool = np.asarray(list(self.descriptors) + [tuple(b) for b in batch], dtype=np.float64)
         distances = _angle_gap(new[:, None, :] - pool[None, :, :]).mean(axis=2)
@@ -184,14 +191,44 @@ class Archive:
         for index in range(len(new)):
             distances[index, offset + index] = np.inf  # not its own neighbour
         result: list[float] = []
+        nearest: list[tuple[float, ...]] = []
         for row in distances:
             finite = row[np.isfinite(row)]
             if len(finite) == 0:
                 result.append(1.0)
+                nearest.append(())
                 continue
             k = min(self.neighbours, len(finite))
             result.append(float(np.round(np.partition(finite, k - 1)[:k].mean(), 12)))
-        return result
+            nearest.append(tuple(float(d) for d in np.sort(finite)[:k]))
+        return result, nearest
+
+    def update_nearest(
+        self,
+        members: Sequence[Sequence[float]],
+        nearest: Sequence[Sequence[float]],
+        batch: Sequence[Sequence[float]],
+    ) -> list[tuple[float, ...]]:
+        """Each member's smallest distances, now that ``batch`` joins the archive: the same
+        values :meth:`novelty_of_members` finds in the whole archive, in O(members × batch)."""
+        if not members:
+            return []
+        if not batch:
+            return [tuple(n) for n in nearest]
+        new = np.asarray(batch, dtype=np.float64)
+        updated = []
+        for member, old in zip(np.asarray(members, dtype=np.float64), nearest, strict=True):
+            row = _angle_gap(member[None, :] - new).mean(axis=1)
+            merged = np.sort(np.concatenate([np.asarray(old, dtype=np.float64), row]))
+            updated.append(tuple(float(d) for d in merged[: self.neighbours]))
+        return updated
+
+    @staticmethod
+    def novelty_of_nearest(nearest: Sequence[float]) -> float:
+        """The novelty a list of smallest distances stands for (1 with no neighbour yet)."""
+        if len(nearest) == 0:
+            return 1.0
+        return float(np.round(np.mean(np.asarray(nearest, dtype=np.float64)), 12))
 
     def novelty_of_members(self, members: Sequence[Sequence[float]]) -> list[float]:
         """Novelty of descriptors already in the archive, against the whole archive less one

@@ -160,3 +160,12 @@ def test_survivors_novelty_is_rescored_against_the_grown_archive(tmp_path: Path,
     now = {ind.test_id: ind.fitness.values[1] for ind in result.population if ind.descriptor}
     assert all(now[i] <= born[i] + 1e-12 for i in now)  # the archive only grows
     assert any(now[i] < born[i] for i in now)
+    # kept current incrementally, they are what the whole final archive gives
+    from pytest_enps.search.objectives import Archive
+    from pytest_enps.search.outputs import load_checkpoint
+
+    state = load_checkpoint(tmp_path)
+    assert state is not None
+    alive = [ind for ind in result.population if ind.descriptor]
+    full = Archive(state["archive"]).novelty_of_members([ind.descriptor for ind in alive])
+    assert [ind.fitness.values[1] for ind in alive] == pytest.approx(full, abs=1e-9)
