@@ -175,8 +175,8 @@ class SimEvaluator:
 
         if not roads:
             return []
-        # Worlds built once (a sixth of a short episode's cost) serve the verdict and the probe;
-        # an invalid road goes in as it is, for drive_many to report.
+        # Worlds built once (~16 ms a road, over half of a short M1 episode) serve the verdict and
+        # the probe; an invalid road goes in as it is, for drive_many to report.
         worlds = [w if not isinstance(w := make_world(road), str) else road for road in roads]
         binding = read_binding(self.binding_path) if self.binding_path else Binding()
         if self.weights_path:
