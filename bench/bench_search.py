@@ -4,6 +4,7 @@
     python bench/bench_search.py scaling [--repeats 3]            # LocalCluster: 1 vs 2 workers
     python bench/bench_search.py compare [--seeds 5]              # NSGA-II vs random, M1 and M2
     python bench/bench_search.py compare --synthetic              # same, synthetic controllers
+    python bench/bench_search.py objective [--roads 40]           # what varies across roads
     python bench/bench_search.py                                  # all three, small sizes
 
 Sizes are options (``--population``, ``--generations``); every campaign is seeded, so re-running
@@ -78,31 +79,77 @@ def paper(args: argparse.Namespace) -> dict[str, Any]:
     return result
 
 
+def _timed_batch(task: Any) -> tuple[Any, float]:
+    """``evaluate_batch`` plus the CPU seconds the worker spent on it."""
+    from pytest_enps.search import evaluate_batch
+
+    started = time.process_time()
+    return evaluate_batch(task), time.process_time() - started
+
+
+class _CPUTimed:
+    """An executor that also records each batch's worker CPU time, so a run on a busy machine
+    still shows what an idle one would take: per generation, the slowest batch's CPU time."""
+
+    def __init__(self, inner: Any) -> None:
+        self.inner = inner
+        self.batches: list[list[float]] = []
+        self.workers, self.label = inner.workers, inner.label
+
+    def map(self, fn: Any, batches: Any) -> list[Any]:
+        out = self.inner.map(_timed_batch, batches)
+        self.batches.append([seconds for _, seconds in out])
+        return [results for results, _ in out]
+
+    def close(self) -> None:
+        self.inner.close()
+
+
 def scaling(args: argparse.Namespace) -> dict[str, Any]:
-    """Same campaign on a LocalCluster of 1 and of 2 workers (batches = workers)."""
+    """Same campaign on a LocalCluster of 1 and of 2 workers (one lockstep batch per worker):
+    wall times, and the workers' CPU time (total, and the critical path: the slowest batch of
+    each generation, summed), which the other load on a shared machine does not inflate."""
     config = SearchConfig(population=args.population, generations=args.generations, seed=0)
-    medians = {}
-    for workers in (1, 2):
-        times = [_campaign("m2.pep", config, "dask", workers)[0] for _ in range(args.repeats)]
-        medians[workers] = statistics.median(times)
-        print(f"  LocalCluster {workers} worker(s): median {medians[workers]:.1f} s {times}")
-    speedup = medians[1] / medians[2]
-    print(f"LocalCluster speed-up 2 vs 1 workers: {speedup:.2f}×")
+    evaluator = SimEvaluator.for_model(MODELS / "m2.pep")
+    runs: dict[int, list[tuple[float, float, float]]] = {1: [], 2: []}
+    for _ in range(args.repeats):
+        for workers in (1, 2):  # interleaved, so a change in the other load hits both
+            executor = _CPUTimed(make_executor("dask", workers))
+            try:
+                with tempfile.TemporaryDirectory() as out:
+                    start = time.perf_counter()
+                    search(config, evaluator, out, executor=executor)
+                    wall = time.perf_counter() - start
+            finally:
+                executor.close()
+            total = sum(sum(batch) for batch in executor.batches)
+            critical = sum(max(batch) for batch in executor.batches)
+            runs[workers].append((wall, total, critical))
+            print(f"  {workers} worker(s): wall {wall:.1f} s, worker CPU {total:.1f} s, "
+                  f"critical path {critical:.1f} s", flush=True)  # fmt: skip
+    medians = {w: [statistics.median(r[i] for r in runs[w]) for i in range(3)] for w in runs}
+    speedup = medians[1][0] / medians[2][0]
+    bound = medians[1][2] / medians[2][2]
+    print(f"LocalCluster 2 vs 1 workers (medians of {args.repeats}): wall {medians[1][0]:.1f} → "
+          f"{medians[2][0]:.1f} s, speed-up {speedup:.2f}×; critical-path CPU "
+          f"{medians[1][2]:.1f} → {medians[2][2]:.1f} s, {bound:.2f}×")  # fmt: skip
     return {"population": args.population, "generations": args.generations,
-            "median_seconds": medians, "speedup": speedup}  # fmt: skip
+            "runs": runs, "medians": medians, "speedup": speedup, "cpu_bound": bound}  # fmt: skip
 
 
 def compare(args: argparse.Namespace) -> dict[str, Any]:
     """NSGA-II vs random search at equal budget, per model, over ``--seeds`` seeds."""
     rows: dict[str, Any] = {}
-    models = tuple(SYNTHETIC) if args.synthetic else ("m1.pep", "m2.pep")
+    models = tuple(SYNTHETIC) if args.synthetic else tuple(args.models)
     for model in models:
         for algorithm in ("nsga2", "random"):
             per_seed = []
             for seed in range(args.seeds):
+                # Equal budget in evaluations: NSGA-II drops children identical to their parent,
+                # so at equal generations it would run fewer episodes than random search.
                 config = SearchConfig(
                     algorithm=algorithm, population=args.population,
-                    generations=args.generations, seed=seed,
+                    budget_evals=args.population * args.generations, seed=seed,
                 )  # fmt: skip
                 seconds, s = _campaign(model, config, "process", None)
                 per_seed.append({
@@ -111,6 +158,7 @@ def compare(args: argparse.Namespace) -> dict[str, Any]:
                     "final_hypervolume": s["final_hypervolume"],
                     "evaluations_to_first_failure": s["evaluations_to_first_failure"],
                     "time_to_first_failure": s["timing"]["time_to_first_failure_seconds"],
+                    "evaluations": s["evaluations"],
                     "seconds": seconds,
                 })  # fmt: skip
             rows[f"{model} {algorithm}"] = per_seed
@@ -128,6 +176,73 @@ def compare(args: argparse.Namespace) -> dict[str, Any]:
             f"on final hypervolume {wins['final_hypervolume']}/{n}"
         )
     return rows
+
+
+def objective(args: argparse.Namespace) -> dict[str, Any]:
+    """What varies across roads: per model, the candidate badness terms on ``--roads`` random
+    valid roads, their range and their correlation between two sets of simulator seeds (a
+    term the search can climb is spread out and a property of the road, not of the noise)."""
+    import random
+    from dataclasses import replace
+
+    import numpy as np
+
+    from pytest_enps.roads import preset_named
+    from pytest_enps.search.genomes import AMBIEGEN
+
+    rng, preset, roads = random.Random(7), preset_named("epuck"), []
+    while len(roads) < args.roads:
+        genes = AMBIEGEN.random(rng)
+        road = AMBIEGEN.decode(genes, preset)
+        road = road if road.validity.valid else AMBIEGEN.repair(genes, preset)
+        if road.validity.valid:
+            roads.append(road)
+    result: dict[str, Any] = {}
+    for model in args.models:
+        evaluator = SimEvaluator.for_model(MODELS / model)
+        terms: dict[str, list[list[float]]] = {}
+        for base in (0, 1000):
+            seeds = [base + i for i in range(len(roads))]
+            for horizon in (0.0, 3.0, 5.0, 10.0):
+                episodes = replace(evaluator, depth_horizon=horizon).run(roads, seeds)
+                if horizon == 0.0:
+                    columns = {
+                        "lack of min clearance": [
+                            1 - e.min_clearance / e.free_clearance if e.outcome == "PASS" else None
+                            for e in episodes
+                        ],
+                        "mean lack of clearance": [
+                            e.mean_lack if e.outcome == "PASS" else None for e in episodes
+                        ],
+                        "progress at the verdict": [e.progress for e in episodes],
+                        "OOB fraction at the verdict": [
+                            e.max_oob if e.outcome == "FAIL" else None for e in episodes
+                        ],
+                    }
+                else:
+                    columns = {
+                        f"depth after {horizon:g} s": [
+                            e.depth if e.outcome == "FAIL" else None for e in episodes
+                        ]
+                    }
+                for name, values in columns.items():
+                    terms.setdefault(name, []).append(values)
+        print(f"{model} on {len(roads)} random roads (seed sets 0… and 1000…):")
+        rows = {}
+        for name, (first, second) in terms.items():
+            pairs = [(a, b) for a, b in zip(first, second, strict=True) if None not in (a, b)]
+            if len(pairs) < 3:
+                print(f"  {name:28} (only {len(pairs)} runs)")
+                continue
+            a, b = (np.array(column, dtype=float) for column in zip(*pairs, strict=True))
+            spread = a.std() > 0 and b.std() > 0
+            corr = float(np.corrcoef(a, b)[0, 1]) if spread else float("nan")
+            rows[name] = {"runs": len(a), "min": float(a.min()), "max": float(a.max()),
+                          "sd": float(a.std()), "seed_correlation": corr}  # fmt: skip
+            print(f"  {name:28} {len(a):3d} runs  {a.min():.3f}–{a.max():.3f}  sd {a.std():.3f}"
+                  f"  seed correlation {corr:.2f}")  # fmt: skip
+        result[model] = rows
+    return result
 
 
 def _mean(values: list[Any]) -> float | None:
@@ -158,13 +273,17 @@ def _table(rows: dict[str, Any]) -> str:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("what", nargs="?", choices=("paper", "scaling", "compare", "all"),
+    parser.add_argument("what", nargs="?",
+                        choices=("paper", "scaling", "compare", "objective", "all"),
                         default="all")  # fmt: skip
     parser.add_argument("--repeats", type=int, default=None)
     parser.add_argument("--seeds", type=int, default=5)
     parser.add_argument("--population", type=int, default=None)
     parser.add_argument("--generations", type=int, default=None)
     parser.add_argument("--synthetic", action="store_true", help="compare: synthetic controllers")
+    parser.add_argument("--models", nargs="+", default=["m1.pep", "m2.pep"],
+                        help="compare: models/ files to compare on")  # fmt: skip
+    parser.add_argument("--roads", type=int, default=40, help="objective: random roads")
     parser.add_argument("--json", metavar="OUT.json", help="also write the results here")
     args = parser.parse_args()
     results: dict[str, Any] = {}
@@ -182,6 +301,8 @@ def main() -> int:
             ns.seeds = min(args.seeds, 2)
         print(f"== {what}: population {ns.population} × {ns.generations} generations", flush=True)
         results[what] = {"function": globals()[what](ns)}
+    if args.what == "objective":
+        results["objective"] = objective(args)
     if args.json:
         Path(args.json).write_text(json.dumps(results, indent=2) + "\n", encoding="utf-8")
     return 0

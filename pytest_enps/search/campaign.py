@@ -8,6 +8,9 @@ with ``mutation_rate``, children identical to their parent are dropped (not re-r
 initial population, so 100 × 75 is 7,500 evaluations.  Random search draws ``population`` fresh
 genomes per generation with the same budgets, seeds and outputs.
 
+Novelty is a road's distance to its neighbours in the archive of every road run so far; the
+survivors' novelty is re-scored each generation before selection (:func:`_refresh_novelty`).
+
 Determinism: one ``random.Random(seed)`` drives every choice (DEAP's tournament, which reads the
 global ``random`` module, borrows that stream's state and hands it back); simulator seeds come
 from test numbers; novelty is computed per generation in test order.  The checkpoint holds the
@@ -58,7 +61,7 @@ __all__ = [
 ]
 
 ALGORITHMS = ("nsga2", "random")
-CHECKPOINT_VERSION = 1
+CHECKPOINT_VERSION = 2
 
 
 class RoadFitness(base.Fitness):  # type: ignore[misc]
@@ -71,10 +74,18 @@ class RoadFitness(base.Fitness):  # type: ignore[misc]
 class Individual(list):  # type: ignore[type-arg]
     """A genome's genes plus its fitness and the number of the test that evaluated it."""
 
-    def __init__(self, genes: Sequence[Any] = (), test_id: int = 0) -> None:
+    def __init__(
+        self,
+        genes: Sequence[Any] = (),
+        test_id: int = 0,
+        descriptor: tuple[float, ...] = (),
+        nearest: tuple[float, ...] = (),
+    ) -> None:
         super().__init__(genes)
         self.fitness = RoadFitness()
         self.test_id = test_id
+        self.descriptor = descriptor  # () for an invalid road
+        self.nearest = nearest  # its smallest distances to the archive, kept current
 
 
 @dataclass(frozen=True)
@@ -171,23 +182,28 @@ def _fresh_state(config: SearchConfig, evaluator: Evaluator) -> dict[str, Any]:
     }
 
 
-def _individuals(saved: list[tuple[Genes, tuple[float, float], int, float]]) -> list[Individual]:
+_Saved = tuple[Genes, tuple[float, float], int, float, tuple[float, ...], tuple[float, ...]]
+
+
+def _individuals(saved: list[_Saved]) -> list[Individual]:
     population = []
-    for genes, values, test_id, crowding in saved:
-        individual = Individual(genes, test_id)
+    for genes, values, test_id, crowding, descriptor, nearest in saved:
+        individual = Individual(genes, test_id, descriptor, nearest)
         individual.fitness.values = values
         individual.fitness.crowding_dist = crowding
         population.append(individual)
     return population
 
 
-def _saved(population: list[Individual]) -> list[tuple[Genes, tuple[float, float], int, float]]:
+def _saved(population: list[Individual]) -> list[_Saved]:
     return [
         (
             list(ind),
             tuple(ind.fitness.values),
             ind.test_id,
             getattr(ind.fitness, "crowding_dist", 0.0),
+            ind.descriptor,
+            ind.nearest,
         )
         for ind in population
     ]
@@ -211,7 +227,12 @@ def _children(
 
 
 def _split(items: list[Any], parts: int) -> list[list[Any]]:
-    """Contiguous, nearly equal chunks (one lockstep batch per worker)."""
+    """Contiguous, nearly equal chunks (one lockstep batch per worker).
+
+    Balancing the chunks by expected episode cost (road length) was tried and measured: it
+    does not shorten a generation, because a lockstep batch costs about as much as its
+    longest episode's steps whatever else it holds (docs/results.md, dask scaling).
+    """
     parts = max(1, min(parts, len(items)))
     size, extra = divmod(len(items), parts)
     chunks, start = [], 0
@@ -303,13 +324,16 @@ def _run_generation(
 
     archive = Archive(state["archive"])
     valid = [r for r in results if r.valid]
-    novelty = dict(
-        zip((r.test_id for r in valid), archive.novelty([r.descriptor for r in valid]), strict=True)
-    )
-    archive.extend([r.descriptor for r in valid])
+    batch = [r.descriptor for r in valid]
+    scores, nearest = archive.novelty_and_nearest(batch)
+    novelty = dict(zip((r.test_id for r in valid), scores, strict=True))
+    nearest_of = dict(zip((r.test_id for r in valid), nearest, strict=True))
+    archive.extend(batch)
     children = []
     for result in results:
-        individual = Individual(result.genes, result.test_id)
+        individual = Individual(
+            result.genes, result.test_id, result.descriptor, nearest_of.get(result.test_id, ())
+        )
         score = novelty.get(result.test_id)
         values = INVALID_FITNESS if score is None else (result.badness, score)
         individual.fitness.values = values
@@ -332,6 +356,7 @@ def _run_generation(
         document["generation"] = state["generation"]
         write_json(test_path(out, result.test_id), document, indent=None)
     if config.algorithm == "nsga2":
+        _refresh_novelty(population, archive, batch)
         pool = population + children
         population = tools.selNSGA2(pool, min(config.population, len(pool)))
     state["population"] = _saved(population)
@@ -349,6 +374,31 @@ def _run_generation(
     state["best_badness"].append(max((p[0] for p in points), default=INVALID_FITNESS[0]))
     state["stats"].append(_stats_row(state))
     return results
+
+
+def _refresh_novelty(
+    population: list[Individual], archive: Archive, batch: list[tuple[float, ...]]
+) -> None:
+    """Re-score the survivors' novelty against the archive as it is now.
+
+    A road's novelty at birth only falls as the archive fills, so without this the first
+    generation's roads (born into an empty archive) keep the best novelty for ever, hold most
+    of the population's first front and starve the search of room to climb badness.  AmbieGen
+    likewise measures novelty against the current population.  The test files and the
+    hypervolume keep each road's novelty at birth.  Each survivor keeps its smallest distances
+    and merges in this generation's ``batch`` only (what :meth:`.Archive.novelty_of_members`
+    would find in the whole archive, without its cost growing with the archive).
+    """
+    alive = [ind for ind in population if ind.descriptor]
+    updated = archive.update_nearest(
+        [ind.descriptor for ind in alive], [ind.nearest for ind in alive], batch
+    )
+    for individual, nearest in zip(alive, updated, strict=True):
+        individual.nearest = nearest
+        individual.fitness.values = (
+            individual.fitness.values[0],
+            archive.novelty_of_nearest(nearest),
+        )
 
 
 def distinct_failures(records: Sequence[dict[str, Any]]) -> list[int]:

@@ -151,3 +151,21 @@ def test_the_global_random_stream_is_left_alone(tmp_path: Path, small, synthetic
     before = random.getstate()
     search(small, synthetic, tmp_path)
     assert random.getstate() == before
+
+
+def test_survivors_novelty_is_rescored_against_the_grown_archive(tmp_path: Path, synthetic) -> None:  # type: ignore[no-untyped-def]
+    config = SearchConfig(population=12, generations=5, seed=2)
+    result = search(config, synthetic, tmp_path)
+    born = {t["id"]: t["novelty"] for t in _tests(tmp_path).values()}
+    now = {ind.test_id: ind.fitness.values[1] for ind in result.population if ind.descriptor}
+    assert all(now[i] <= born[i] + 1e-12 for i in now)  # the archive only grows
+    assert any(now[i] < born[i] for i in now)
+    # kept current incrementally, they are what the whole final archive gives
+    from pytest_enps.search.objectives import Archive
+    from pytest_enps.search.outputs import load_checkpoint
+
+    state = load_checkpoint(tmp_path)
+    assert state is not None
+    alive = [ind for ind in result.population if ind.descriptor]
+    full = Archive(state["archive"]).novelty_of_members([ind.descriptor for ind in alive])
+    assert [ind.fitness.values[1] for ind in alive] == pytest.approx(full, abs=1e-9)
