@@ -178,7 +178,8 @@ class _CorpusWriter:
             return
         for path, road_json in getattr(report, "enps_roads", []):
             write_corpus_file(Path(path), road_json)
-            self.written.append((report.nodeid, path))
+            if (report.nodeid, path) not in self.written:
+                self.written.append((report.nodeid, path))
 
     def pytest_terminal_summary(self, terminalreporter: Any) -> None:
         if not self.written:

@@ -155,6 +155,8 @@ def hunt(
         message = _breaks(prop, run) or "the property fails"
         record = drive.last_record
         assert record is not None
+        if any(item[3].corpus_file == record.corpus_file for item in found):
+            continue  # two failing roads shrank to one minimal road: report it once
         drive.state.shrinks[record] = (corpus_json(road), list(trail))  # the report's history
         found.append((run_badness(run), run, f"{message}\n(minimised in {len(trail)} steps, "
                                            f"{runs} runs: {', '.join(trail) or 'already minimal'})",
@@ -164,7 +166,8 @@ def hunt(
     drive.keep([item[3] for item in kept], [item[1] for item in kept])  # corpus + report
     lines = [
         f"search ({algorithm}, {evaluations} evaluations, seed {settings.seed}) found "
-        f"{len(found)} road(s) breaking the property; minimal counterexamples, most severe first:"
+        f"{len(broken)} road(s) breaking the property; {len(found)} distinct minimal "
+        "counterexample(s), most severe first:"
     ]
     for number, (_, _run, message, record) in enumerate(found, start=1):
         lines.append(f"\n{number}. {message}\n   road file: {record.corpus_file}")
