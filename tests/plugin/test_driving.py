@@ -4,21 +4,13 @@
 from __future__ import annotations
 
 import shlex
-from pathlib import Path
 
 import pytest
 
 from pytest_enps.cli import main
 
 pytest_plugins = ["pytester"]
-MODELS = Path(__file__).parents[2] / "models"
 
-# Few examples keep these runs short; "explicit" runs only @example inputs (the corpus).
-CONFTEST = """
-from hypothesis import Phase, settings
-settings.register_profile("few", max_examples=8, derandomize=True, database=None, deadline=None)
-settings.register_profile("explicit", phases=[Phase.explicit], database=None)
-"""
 
 PROPERTY = """
 from hypothesis import given
@@ -36,14 +28,6 @@ def test_straight_clearance(drive):
     assert run.passed and run.max_lateral < 0.05     # a property on Run fields
     assert_min_clearance(run, 0.001)
 """
-
-
-@pytest.fixture
-def project(pytester: pytest.Pytester) -> pytest.Pytester:
-    for name in ("m1.pep", "m2.pep"):
-        (pytester.path / name).write_text((MODELS / name).read_text())
-    pytester.makeconftest(CONFTEST)
-    return pytester
 
 
 def _replay(result: pytest.RunResult) -> list[str]:
@@ -74,9 +58,7 @@ def test_model_file_m1_fails_with_a_minimal_road_that_replays(
     again.stdout.fnmatch_lines([f"FAILED m1.pep::corpus[[]{road_file.stem}[]]*"])
 
 
-def test_model_file_m2_keeps_the_lane_in_every_part_of_the_suite(
-    project: pytest.Pytester,
-) -> None:
+def test_model_file_m2_keeps_the_lane_in_every_part_of_the_suite(project: pytest.Pytester) -> None:
     result = project.runpytest(
         "m2.pep", "--hypothesis-profile", "few", "--enps-search-budget", "20",
         "--enps-workers", "1", "-v",

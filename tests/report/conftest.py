@@ -1,31 +1,21 @@
 """Shared inputs: a few roads driven by both paper models, and two tiny search campaigns of M1
 (NSGA-II with one minimised counterexample, and random search).
 
-The plugin tests run pytest in-process (pytester), which unloads the modules an inner run
-imported first; extension modules cannot be loaded twice, so what inner runs need is imported
-here, in the outer process (as in ``tests/plugin/conftest.py``)."""
+The plugin tests run pytest in-process (pytester): :mod:`tests.inprocess` pre-imports what the
+inner runs need and restores the Hypothesis profile after each."""
 
 from __future__ import annotations
 
-from collections.abc import Iterator
 from pathlib import Path
 
-import matplotlib.backends.backend_agg
-import matplotlib.backends.backend_svg  # noqa: F401
-import numpy.fft  # noqa: F401
 import pytest
-import scipy.interpolate
-import scipy.spatial  # noqa: F401
-from hypothesis import settings
 
-import pytest_enps.report
-import pytest_enps.sim.batch
-import pytest_enps.strategies  # noqa: F401
 from pytest_enps.roads import Road
 from pytest_enps.search import SearchConfig, SimEvaluator, search
 from pytest_enps.search.executors import SerialExecutor
 from pytest_enps.sim import Run, drive
 from pytest_enps.sim.shapes import curved_roads
+from tests.inprocess import project, restore_hypothesis_profile  # noqa: F401
 
 MODELS = Path(__file__).parents[2] / "models"
 
@@ -56,11 +46,3 @@ def campaigns(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
         search(config, evaluator, out, executor=SerialExecutor())
         folders[algorithm] = out
     return folders
-
-
-@pytest.fixture(autouse=True)
-def _restore_hypothesis_profile() -> Iterator[None]:
-    """In-process runs load Hypothesis profiles globally: put the outer one back after each."""
-    outer = settings._current_profile  # type: ignore[attr-defined]
-    yield
-    settings.load_profile(outer)

@@ -11,12 +11,7 @@ from pathlib import Path
 import pytest
 
 pytest_plugins = ["pytester"]
-MODELS = Path(__file__).parents[2] / "models"
 
-CONFTEST = """
-from hypothesis import settings
-settings.register_profile("few", max_examples=8, derandomize=True, database=None, deadline=None)
-"""
 
 LANE = """
 from pytest_enps.sim.shapes import curved_roads
@@ -40,14 +35,6 @@ from pytest_enps.testing import assert_keeps_lane
 def test_any_road(drive, road):
     assert_keeps_lane(drive(road))
 """
-
-
-@pytest.fixture
-def project(pytester: pytest.Pytester) -> pytest.Pytester:
-    for name in ("m1.pep", "m2.pep"):
-        (pytester.path / name).write_text((MODELS / name).read_text())
-    pytester.makeconftest(CONFTEST)
-    return pytester
 
 
 def _cells(index: str) -> dict[str, list[str]]:
