@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from pytest_enps.cli._backend import add_backend_options, backend_of
 from pytest_enps.errors import EnpsInputError
 
 __all__ = ["register"]
@@ -33,10 +34,7 @@ def register(subparsers: Any) -> None:
         "--roads", type=int, default=12, help="diverse roads to pick (plus a straight one)"
     )
     parser.add_argument("--oob-tolerance", type=float, default=0.0, metavar="T")
-    parser.add_argument("--backend", choices=("serial", "process", "dask"), default=None)
-    where = parser.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=int, default=None, metavar="N")
-    where.add_argument("--scheduler", metavar="ADDR", help="dask scheduler, e.g. tcp://host:8786")
+    add_backend_options(parser)
     parser.set_defaults(handler=run)
 
 
@@ -74,9 +72,6 @@ def run(args: argparse.Namespace) -> int:
         write_summary,
     )
 
-    backend = (
-        "dask" if args.scheduler else (args.backend or ("dask" if args.workers else "process"))
-    )
     config = ExperimentConfig(
         models=model_labels(args.models),
         out=Path(args.out),
@@ -85,7 +80,7 @@ def run(args: argparse.Namespace) -> int:
         population=args.population,
         generations=args.generations,
         roads=args.roads,
-        backend=backend,
+        backend=backend_of(args),
         workers=args.workers,
         scheduler=args.scheduler,
         oob_tolerance=args.oob_tolerance,

@@ -13,6 +13,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from pytest_enps.cli._backend import add_backend_options, backend_of
+
 __all__ = ["register"]
 
 
@@ -48,20 +50,9 @@ def register(subparsers: Any) -> None:
     )
     parser.add_argument("--binding", metavar="B.toml")
     parser.add_argument("--oob-tolerance", type=float, default=0.0, metavar="T")
-    parser.add_argument("--backend", choices=("serial", "process", "dask"), default=None)
-    where = parser.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=int, default=None, metavar="N")
-    where.add_argument("--scheduler", metavar="ADDR", help="dask scheduler, e.g. tcp://host:8786")
+    add_backend_options(parser)
     parser.add_argument("--resume", action="store_true", help="continue from DIR/checkpoint.pkl")
     parser.set_defaults(handler=run)
-
-
-def _backend(args: argparse.Namespace) -> str:
-    if args.scheduler:
-        return "dask"
-    if args.backend:
-        return str(args.backend)
-    return "dask" if args.workers else "process"
 
 
 def run(args: argparse.Namespace) -> int:
@@ -81,7 +72,7 @@ def run(args: argparse.Namespace) -> int:
         minimise=args.minimise,
     )
     evaluator = SimEvaluator.for_model(args.model, args.binding, oob_tolerance=args.oob_tolerance)
-    executor = make_executor(_backend(args), args.workers, args.scheduler)
+    executor = make_executor(backend_of(args), args.workers, args.scheduler)
     progress = _progress_bar(config)
     try:
         result = search(

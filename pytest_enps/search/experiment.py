@@ -14,7 +14,6 @@ Everything is seeded: the same seed and preset give the same roads, runs and pas
 from __future__ import annotations
 
 import json
-import math
 import statistics
 import time
 from collections.abc import Callable, Mapping, Sequence
@@ -190,17 +189,17 @@ def pass_rates(picks: Sequence[Pick], runs: Mapping[str, Sequence[Run]]) -> dict
 
 
 def _candidates(label: str, out: Path) -> list[Pick]:
+    """The valid roads of one campaign's test files, with the features they were judged by
+    (the files carry them; a file without them gets them computed)."""
     from pytest_enps.search.shrink import road_of_document
 
     picks: list[Pick] = []
     for path in sorted(out.glob("test.*.json")):
         document = json.loads(path.read_text(encoding="utf-8"))
-        if document.get("is_valid") is False or document.get("test_outcome") == "INVALID":
+        if not document.get("is_valid", False):
             continue
         road = road_of_document(document)
-        if not validate(road).valid:
-            continue
-        features = road.features()
+        features = document.get("features") or road.features()
         picks.append(
             Pick(
                 label="",
@@ -292,15 +291,5 @@ def write_summary(result: ExperimentResult, out: Path) -> Path:
     }
     out.mkdir(parents=True, exist_ok=True)
     path = out / "experiment.json"
-    write_json(path, _finite(document))
+    write_json(path, document)  # every number here is finite: counts, features, lengths
     return path
-
-
-def _finite(value: Any) -> Any:
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, dict):
-        return {k: _finite(v) for k, v in value.items()}
-    if isinstance(value, list):
-        return [_finite(v) for v in value]
-    return value
