@@ -147,5 +147,11 @@ def test_search_as_a_test_reports_minimal_counterexamples_most_severe_first(
     assert progress == sorted(progress)  # most severe (least progress) first
     written = sorted((project.path / "enps-corpus").glob("test_no_road_breaks_it--m1--*.json"))
     assert 1 <= len(written) <= 2
-    files = [line.split("road file: ")[1] for line in result.stdout.lines if "road file: " in line]
+    # Only the failure's own lines: under CI=true pytest repeats the whole message untruncated
+    # in the short test summary.
+    files = [
+        line.split("road file: ")[1]
+        for line in result.stdout.lines
+        if line.startswith("E ") and "road file: " in line
+    ]
     assert len(files) == len(set(files)) == len(written)  # one entry per distinct minimal road
