@@ -1,4 +1,8 @@
-"""Batched lockstep: N episodes (different roads, one model) advanced together.
+"""Batched runs: N episodes (different roads, one model), each equal to its single run.
+
+Episodes the compiled loop covers (:mod:`._compiled`: no obstacles, a model of arithmetic
+without random program choices, which includes the paper's) run there, one after another,
+at ~1 µs a step.  The others advance together in the numpy lockstep described here.
 
 One :class:`~pytest_enps.psystem.batch.BatchEngine` steps every P system at once; sensing,
 motion, spine tracking and the oracle run as array operations over the episodes still running
@@ -57,14 +61,18 @@ def drive_many(
     seeds: int | Sequence[int] = 0,
     limits: Limits | None = None,
     tail: int = TAIL,
+    compiled: bool | None = None,
     **world_options: Any,
 ) -> list[Run]:
     """Episodes of ``model`` on every road, in lockstep; ``runs[i]`` equals
     ``drive(roads[i], model, seed=seeds[i], ...)`` float for float (for models that make no
     random program choices: the batched engine draws those from its own generator).
 
-    Once at most ``tail`` episodes are still running, each finishes on the single path,
-    resumed from the lockstep's state (0: the lockstep runs to the end)."""
+    Episodes the compiled loop covers (:func:`._compiled.covers`: no obstacles, a model of
+    arithmetic without random choices, numba installed) run there, one after another, unless
+    ``compiled=False``; the others in the numpy lockstep.  Once at most ``tail`` lockstep
+    episodes are still running, each finishes on the single path, resumed from the lockstep's
+    state (0: the lockstep runs to the end)."""
     from pytest_enps.psystem import load
     from pytest_enps.psystem.batch import BatchEngine
     from pytest_enps.psystem.model import Model
@@ -89,6 +97,10 @@ def drive_many(
     if not isinstance(model, Model):
         model = load(model)
     binding.check(model.variable_names, model.enzyme_names, str(model.path))
+    if compiled is not False:
+        worlds, order = _compiled_first(worlds, order, model, binding, seed_list, limits, runs)
+        if not worlds:
+            return [r for r in runs if r is not None]
     engine = BatchEngine(model, len(worlds), seed=seed_list[order[0]], on_error="nan")
     for name, value in binding.constants.items():
         engine.set(name, value)
@@ -101,6 +113,29 @@ def drive_many(
     for i, run in zip(order, done, strict=True):
         runs[i] = run
     return [r for r in runs if r is not None]
+
+
+def _compiled_first(
+    worlds: list[World], order: list[int], model: Any, binding: Binding, seeds: list[int],
+    limits: Limits, runs: list[Run | None],
+) -> tuple[list[World], list[int]]:  # fmt: skip
+    """Run the episodes the compiled loop covers into ``runs``; return the others."""
+    from pytest_enps.sim import _compiled
+
+    flat = _compiled.plan(model)
+    if flat is None:
+        return worlds, order
+    chosen = [j for j, w in enumerate(worlds) if _compiled.covers(w, binding)]
+    if not chosen:
+        return worlds, order
+    done = _compiled.drive_compiled(
+        [worlds[j] for j in chosen], model, flat, binding, [seeds[order[j]] for j in chosen],
+        limits,
+    )  # fmt: skip
+    for j, run in zip(chosen, done, strict=True):
+        runs[order[j]] = run
+    rest = sorted(set(range(len(worlds))) - set(chosen))
+    return [worlds[j] for j in rest], [order[j] for j in rest]
 
 
 def _lockstep(

@@ -1,0 +1,240 @@
+"""Whole episodes in one compiled loop: the single path's operations, in its order, in machine
+code (numba), so a batch costs what its robot-steps cost.
+
+Why: the numpy lockstep pays ~120 µs of per-call overhead per step however few episodes are
+still running, so a batch costs its *longest* episode times that, and halving a batch (two
+workers) barely halves its time.  Here each episode runs to its verdict inside one compiled
+function (~1 µs a step), sensing, the P system (:func:`..psystem._flat.enps_step`), motion,
+tracking and the oracle included.  The loop returns to Python only for what numba cannot do:
+the footprint's area outside the road polygon (shapely), asked only on steps where the body
+touches a border, and the next block of sensor noise (numpy's generator, so the draws are the
+single path's).
+
+Every operation is the single path's (:func:`.episode.resume`, :mod:`._scalar`,
+:func:`._geometry.track`, :func:`..robot.kinematics.arc_step`, :class:`..robot.ir.IRResponse`)
+in its order, with no fast-math, so a compiled episode gives the same floats, steps and
+verdict as :func:`.episode.drive` (tested).  :func:`covers` says which episodes it can run:
+worlds without obstacles (pymunk contact) and models :func:`..psystem._flat.flatten` covers.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pytest_enps.psystem._flat import Flat, flatten
+from pytest_enps.psystem.model import Model
+from pytest_enps.robot import ir as ir_module
+from pytest_enps.robot.kinematics import _COS, _SIN, _terms, check_time_step
+from pytest_enps.sim._geometry import track
+from pytest_enps.sim.bindings import Binding
+from pytest_enps.sim.episode import (
+    NOISE_BLOCK,
+    Limits,
+    _percent,
+    _prepare,
+    finish_run,
+    start_segment,
+)
+from pytest_enps.sim.run import Run
+from pytest_enps.sim.world import World
+
+__all__ = ["available", "covers", "drive_compiled"]
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+
+# What the kernel returns.
+PASS, OFF, STUCK, TIMEOUT, ERROR, NEED_OOB, NEED_NOISE = range(1, 8)
+# fst: the float state between calls; ist: the integer one.
+X, Y, C, S, PROG, LAT, MIN_CLEAR, BEST, PENDING_CLEAR, RAW_LEFT, RAW_RIGHT, FRAC_IN = range(12)
+SEG, BEST_STEP, K, PENDING, PENDING_NEAR, NOISE_BASE, N_SEEN, STARTED = range(8)
+# params (floats) and iparams (ints)
+(P_R, P_VMAX, P_HALF_WIDTH, P_TOL, P_GOAL, P_STUCK_DIST, P_DT, P_SENSE_REACH, P_RAY_REACH,
+ P_COS_PITCH, P_WHEEL_R, P_AXLE, P_IR_RANGE, P_FAR_VALUE, P_FAR_SIGMA) = range(15)  # fmt: skip
+(I_MAX_STEPS, I_STUCK_STEPS, I_WINDOW, I_TERMS, I_NOISE, I_RECORD, I_CONVERSION, I_LEFT,
+ I_RIGHT) = range(9)  # fmt: skip
+_CONVERSIONS = {"raw": 0, "distance": 1, "proximity": 2}
+NOISE_CHUNK = 8 * NOISE_BLOCK  # rows drawn at a time: the same stream as block by block
+
+
+def available() -> bool:
+    """Is numba importable (and not switched off with ``ENPS_COMPILED=0``)?"""
+    if os.environ.get("ENPS_COMPILED", "1") == "0":
+        return False
+    try:
+        import numba  # noqa: F401
+    except ImportError:  # pragma: no cover - numba is a dependency
+        return False
+    return True
+
+
+def covers(world: World, binding: Binding) -> bool:
+    """Can the compiled loop run an episode in ``world`` with ``binding``?"""
+    return not world.obstacles and binding.conversion in _CONVERSIONS
+
+
+def _kernel() -> Any:
+    from pytest_enps.sim._kernel import episode
+
+    return episode
+
+
+class _Tables:
+    """One world's arrays in the layout the kernel reads."""
+
+    def __init__(self, world: World) -> None:
+        segs = world.segments
+        bx, by = segs.ax + segs.ex, segs.ay + segs.ey
+        self.segs = np.ascontiguousarray(np.stack([
+            segs.ax, segs.ay, segs.ex, segs.ey, segs.ee, segs.reflection,
+            segs.is_border.astype(np.float64),
+            np.minimum(segs.ax, bx), np.maximum(segs.ax, bx),
+            np.minimum(segs.ay, by), np.maximum(segs.ay, by),
+        ]))  # fmt: skip
+        grid = world.grid
+        self.grid_f = np.array([grid.x0, grid.y0, grid.h, grid.nx, grid.ny], dtype=np.float64)
+        self.keys = np.ascontiguousarray(grid.keys, dtype=np.int64)
+        self.table = np.ascontiguousarray(grid.table, dtype=np.int64)
+        self.count = np.ascontiguousarray(grid.count, dtype=np.int64)
+        sp = world.spine
+        self.spine = np.ascontiguousarray(
+            np.stack([sp.ax, sp.ay, sp.ex, sp.ey, sp.ee, sp.cum, sp.seglen])
+        )
+
+
+def drive_compiled(
+    worlds: Sequence[World], model: Model, flat: Flat, binding: Binding, seeds: Sequence[int],
+    limits: Limits,
+) -> list[Run]:  # fmt: skip
+    """One compiled episode per world (all :func:`covers`-ed), equal to :func:`.episode.drive`."""
+    from pytest_enps.psystem.engine import Engine
+
+    episode = _kernel()
+    engine = Engine(model, seed=0, on_error="nan")
+    _prepare(engine, binding)  # constants and enzymes, checked as the single path does
+    start_values = np.array(engine.raw, dtype=np.float64)
+    names = tuple(engine.names)
+    in_slots = np.array([engine.slot(n) for n in binding.input_names], dtype=np.int64)
+    columns = np.array([int(i) for i in binding.sensor_columns], dtype=np.int64)
+    runs = []
+    for world, seed in zip(worlds, seeds, strict=True):
+        runs.append(_one(episode, world, flat, binding, limits, seed, start_values, names,
+                         in_slots, columns))  # fmt: skip
+    return runs
+
+
+def _one(
+    episode: Any, world: World, flat: Flat, binding: Binding, limits: Limits, seed: int,
+    start_values: FloatArray, names: tuple[str, ...], in_slots: IntArray, columns: IntArray,
+) -> Run:  # fmt: skip
+    robot = world.robot
+    dt = robot.time_step
+    check_time_step(robot, dt)
+    response = world.ir
+    length = world.spine.length
+    r = robot.body_radius
+    max_steps = math.ceil(limits.time_limit(length) / dt - 1e-9)
+    stuck_steps = math.ceil(limits.stuck_time / dt - 1e-9)
+    window = limits.window or world.track_window
+    n_sensors = len(robot.sensors)
+    tables = _Tables(world)
+    frames = np.ascontiguousarray(
+        np.stack([world.frames.x, world.frames.y, world.frames.c, world.frames.s])
+    )
+    ir_table = np.ascontiguousarray(
+        np.stack([response.d, response.v, response.s, response.v_slope, response.s_slope])
+    )
+    params = np.array([
+        r, robot.max_wheel_speed, world.width / 2, limits.oob_tolerance, length - 2.0 * r,
+        limits.stuck_distance, dt, world.sense_reach, world.ray_reach, math.cos(robot.ir_pitch),
+        robot.wheel_radius, robot.axle_length, response.range, response._far_value,
+        response._far_sigma,
+    ], dtype=np.float64)  # fmt: skip
+    iparams = np.array([
+        max_steps, stuck_steps, window, _terms(robot, dt), int(limits.noise),
+        int(limits.record_variables), _CONVERSIONS[binding.conversion],
+        names.index(binding.left), names.index(binding.right),
+    ], dtype=np.int64)  # fmt: skip
+    series = (np.array(_SIN), np.array(_COS), ir_module.QUANTISER_EDGES,
+              ir_module.QUANTISER_BINS)  # fmt: skip
+
+    x, y, c, s = world.start_pose()
+    seg = start_segment(world.spine, x, y)
+    seg, prog, lat = track(world.spine, seg, x, y, window)
+    fst = np.zeros(12)
+    fst[[X, Y, C, S, PROG, LAT, BEST]] = x, y, c, s, prog, lat, prog
+    fst[MIN_CLEAR] = world.width / 2 - abs(lat) - r
+    ist = np.zeros(8, dtype=np.int64)
+    ist[SEG] = seg
+    v = start_values.copy()
+    work = (np.zeros(max(flat.programs, 1)), np.zeros(max(flat.programs, 1), dtype=np.bool_),
+            np.zeros(flat.stack + 1))  # fmt: skip
+    seen = np.zeros(max(tables.table.shape[1], 1), dtype=np.int64)
+    trace = np.empty((max_steps + 1, 6))
+    trace[0] = (x, y, c, s, lat, 0.0)
+    reads = np.empty((max_steps, n_sensors))
+    wheels = np.empty((max_steps, 2))
+    variables = np.empty((max_steps if limits.record_variables else 0, len(names)))
+    rng = np.random.default_rng(seed) if limits.noise else None
+    noise = _draw(rng, max_steps, 0, n_sensors)
+    while True:
+        status = episode(
+            v, flat.ints, flat.layout, flat.consts, flat.shares, *work, tables.segs,
+            tables.grid_f, tables.keys, tables.table, tables.count, tables.spine, frames,
+            ir_table, *series, columns, in_slots, params, iparams, fst, ist, seen, noise,
+            trace, reads, wheels, variables,
+        )  # fmt: skip
+        if status == NEED_NOISE:
+            ist[NOISE_BASE] = ist[K]
+            noise = _draw(rng, max_steps, int(ist[K]), n_sensors)
+        elif status == NEED_OOB:
+            fst[FRAC_IN] = world.oob_fraction(float(fst[X]), float(fst[Y]))
+        else:
+            break
+    k = int(ist[K])
+    prog = float(fst[PROG])
+    outcome, description = _verdict(status, k, fst, prog, length, binding, limits, dt)
+    return finish_run(
+        world, trace[: k + 1], reads[:k], wheels[:k], outcome, description, prog,
+        float(fst[MIN_CLEAR]), seed, names, variables[:k] if limits.record_variables else None,
+    )  # fmt: skip
+
+
+def _draw(rng: np.random.Generator | None, max_steps: int, k: int, sensors: int) -> FloatArray:
+    """Noise rows for steps k, k + 1, …: the generator's next values, as the single path
+    draws them block by block (a longer draw is the same stream)."""
+    if rng is None:
+        return np.zeros((0, sensors))
+    rows = min(NOISE_CHUNK, max(max_steps - k, 1))
+    rows = -(-rows // NOISE_BLOCK) * NOISE_BLOCK  # whole blocks, as the single path draws
+    return rng.standard_normal((rows, sensors))
+
+
+def _verdict(
+    status: int, k: int, fst: FloatArray, prog: float, length: float, binding: Binding,
+    limits: Limits, dt: float,
+) -> tuple[str, str]:  # fmt: skip
+    """The single path's outcome and description for the kernel's verdict."""
+    where = _percent(prog, length)
+    if status == PASS:
+        return "PASS", "reached the end of the road"
+    if status == OFF:
+        return "FAIL", f"drove off the road at {where}"
+    if status == STUCK:
+        return "FAIL", f"stuck at {where}: no progress for {limits.stuck_time:g} s"
+    if status == TIMEOUT:
+        return "FAIL", f"timeout at {where} after {k * dt:g} s"
+    left, right = float(fst[RAW_LEFT]), float(fst[RAW_RIGHT])
+    name, value = (binding.left, left) if not math.isfinite(left) else (binding.right, right)
+    return "ERROR", f"non-finite speed {name} = {value} at step {k}"
+
+
+def plan(model: Model) -> Flat | None:
+    """The model's tables if the compiled loop can run it (and numba is there), else None."""
+    return flatten(model) if available() else None

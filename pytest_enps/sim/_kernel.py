@@ -1,0 +1,327 @@
+"""The compiled episode loop (numba, cached on disk): :func:`episode` and its helpers.
+
+Each helper is the compiled twin of a single-path function and performs its IEEE operations
+in the same order (no fast-math, so LLVM neither reorders nor fuses them): ``_sense`` of
+:meth:`.world.World.sense_one` with :func:`._scalar.cast_one` and
+:meth:`..robot.ir.IRResponse.many`, ``_surroundings`` of :func:`._scalar.surroundings_one`,
+``_track`` of :func:`._geometry.track`, ``_arc_step`` of :func:`..robot.kinematics.arc_step`,
+``_row`` of :meth:`._geometry.Grid.row`.  State, tables and index constants are described in
+:mod:`._compiled`, which calls this.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pytest_enps.psystem._flat import enps_step, jit
+
+__all__ = ["episode"]
+
+# Keep in step with pytest_enps.sim._compiled.
+_PASS, _OFF, _STUCK, _TIMEOUT, _ERROR, _NEED_OOB, _NEED_NOISE = 1, 2, 3, 4, 5, 6, 7
+
+F = NDArray[np.float64]
+I = NDArray[np.int64]  # noqa: E741
+B = NDArray[np.bool_]
+
+
+@jit
+def _row(gf: F, keys: I, x: float, y: float) -> int:  # pragma: no cover - compiled
+    """Grid row of (x, y); ``len(keys)`` (the empty row) off the grid or where nothing is."""
+    fx = np.floor((x - gf[0]) / gf[2])
+    fy = np.floor((y - gf[1]) / gf[2])
+    empty = len(keys)
+    if 0.0 <= fx < gf[3] and 0.0 <= fy < gf[4]:
+        key = np.int64(fx) * np.int64(gf[4]) + np.int64(fy)
+        at = np.searchsorted(keys, key)
+        if at < empty and keys[at] == key:
+            return int(at)
+    return empty
+
+
+@jit
+def _surroundings(
+    segs: F, table: I, count: I, row: int, px: float, py: float, reach: float, seen: I
+) -> tuple[float, int]:  # pragma: no cover - compiled
+    """Distance to the nearest border among the row's segments; the ones within ``reach``
+    are written to ``seen`` (in the row's order), their number returned second."""
+    reach2 = reach * reach
+    nearest = math.inf
+    n_seen = 0
+    for q in range(count[row]):
+        i = table[row, q]
+        ax = segs[0, i]
+        ay = segs[1, i]
+        ex = segs[2, i]
+        ey = segs[3, i]
+        wx = px - ax
+        wy = py - ay
+        u = (wx * ex + wy * ey) / segs[4, i]
+        if u < 0.0:
+            u = 0.0
+        elif u > 1.0:
+            u = 1.0
+        qx = wx - u * ex
+        qy = wy - u * ey
+        d2 = qx * qx + qy * qy
+        if segs[6, i] != 0.0 and d2 < nearest:
+            nearest = d2
+        if d2 <= reach2:
+            seen[n_seen] = i
+            n_seen += 1
+    return math.sqrt(nearest), n_seen
+
+
+@jit
+def _sense(
+    segs: F, seen: I, n_seen: int, frames: F, ir_table: F, params: F, x: float, y: float,
+    c: float, s: float, noise: F, k_row: int, has_noise: bool, out: F,
+) -> None:  # fmt: skip  # pragma: no cover - compiled
+    """The readings of every sensor into ``out`` (noise row ``k_row`` when ``has_noise``)."""
+    n = frames.shape[1]
+    top = params[12]
+    if n_seen == 0:  # IRResponse.far
+        for m in range(n):
+            if has_noise:
+                out[m] = params[13] * (1.0 + params[14] * noise[k_row, m])
+            else:
+                out[m] = params[13]
+        return
+    reach = params[8]
+    cos_pitch = params[9]
+    margin = 1e-6
+    dd = ir_table[0]
+    for m in range(n):
+        fx = frames[0, m]
+        fy = frames[1, m]
+        fc = frames[2, m]
+        fs = frames[3, m]
+        ox = x + (c * fx - s * fy)
+        oy = y + (s * fx + c * fy)
+        dx = c * fc - s * fs
+        dy = s * fc + c * fs
+        tx = ox + reach * dx
+        ty = oy + reach * dy
+        if ox < tx:
+            x_lo, x_hi = ox, tx
+        else:
+            x_lo, x_hi = tx, ox
+        if oy < ty:
+            y_lo, y_hi = oy, ty
+        else:
+            y_lo, y_hi = ty, oy
+        x_lo -= margin
+        x_hi += margin
+        y_lo -= margin
+        y_hi += margin
+        best = math.inf
+        factor = 1.0
+        for q in range(n_seen):
+            i = seen[q]
+            if segs[7, i] > x_hi or segs[8, i] < x_lo or segs[9, i] > y_hi or segs[10, i] < y_lo:
+                continue
+            ex = segs[2, i]
+            ey = segs[3, i]
+            den = dx * ey - dy * ex
+            if den == 0.0:
+                continue
+            inv = 1.0 / den
+            wx = segs[0, i] - ox
+            wy = segs[1, i] - oy
+            t = (wx * ey - wy * ex) * inv
+            if not t >= 0.0 or not t < best:
+                continue
+            u = (wx * dy - wy * dx) * inv
+            if u >= 0.0 and u <= 1.0:
+                best = t
+                factor = segs[5, i]
+        distance = best / (factor * cos_pitch)
+        d = distance if distance < top else top  # IRResponse.many
+        if d < 0.0:
+            d = 0.0
+        j = np.searchsorted(dd, d, side="right") - 1
+        value = ir_table[1, j] + (d - dd[j]) * ir_table[3, j]
+        if has_noise:
+            sigma = ir_table[2, j] + (d - dd[j]) * ir_table[4, j]
+            value = value * (1.0 + sigma * noise[k_row, m])
+        out[m] = value
+
+
+@jit
+def _track(
+    spine: F, i: int, x: float, y: float, window: int
+) -> tuple[int, float, float]:  # pragma: no cover - compiled
+    best_j = i
+    best_d2 = math.inf
+    best_u = 0.0
+    lo = max(i - window, 0)
+    hi = min(i + window, spine.shape[1] - 1)
+    for j in range(lo, hi + 1):
+        ax = spine[0, j]
+        ay = spine[1, j]
+        ex = spine[2, j]
+        ey = spine[3, j]
+        wx = x - ax
+        wy = y - ay
+        u = (wx * ex + wy * ey) / spine[4, j]
+        if u < 0.0:
+            u = 0.0
+        elif u > 1.0:
+            u = 1.0
+        qx = wx - u * ex
+        qy = wy - u * ey
+        d2 = qx * qx + qy * qy
+        if d2 < best_d2:
+            best_j, best_d2, best_u = j, d2, u
+    cross = spine[2, best_j] * (y - spine[1, best_j]) - spine[3, best_j] * (x - spine[0, best_j])
+    lateral = math.copysign(math.sqrt(best_d2), cross)
+    return best_j, spine[5, best_j] + best_u * spine[6, best_j], lateral
+
+
+@jit
+def _arc_step(
+    x: float, y: float, c: float, s: float, left: float, right: float, params: F, terms: int,
+    sin_c: F, cos_c: F,
+) -> tuple[float, float, float, float]:  # fmt: skip  # pragma: no cover - compiled
+    dt = params[6]
+    v = params[10] * (left + right) * 0.5
+    omega = params[10] * (right - left) / params[11]
+    a = omega * dt
+    a2 = a * a
+    s_over = sin_c[terms - 1] + 0.0 * a2
+    c_acc = cos_c[terms - 1] + 0.0 * a2
+    for q in range(terms - 2, -1, -1):
+        s_over = s_over * a2 + sin_c[q]
+        c_acc = c_acc * a2 + cos_c[q]
+    c_over = a * c_acc
+    cos_a = 1.0 - a * c_over
+    sin_a = a * s_over
+    forward = v * dt * s_over
+    sideways = v * dt * c_over
+    x = x + (c * forward - s * sideways)
+    y = y + (s * forward + c * sideways)
+    c2 = c * cos_a - s * sin_a
+    s2 = s * cos_a + c * sin_a
+    k = 1.5 - 0.5 * (c2 * c2 + s2 * s2)
+    return x, y, c2 * k, s2 * k
+
+
+@jit
+def _convert(reading: float, conversion: int, edges: F, bins: F) -> float:  # pragma: no cover
+    if conversion == 0:
+        return reading
+    d = float(bins[np.searchsorted(edges, reading, side="left")])
+    if conversion == 1:
+        return d
+    return 0.06 - d if d > 0.0 else 0.0
+
+
+@jit
+def episode(
+    v: F, ints: I, layout: I, consts: F, shares: F, produced: F, active: B, stack: F, segs: F,
+    grid_f: F, keys: I, table: I, count: I, spine: F, frames: F, ir_table: F, sin_c: F,
+    cos_c: F, edges: F, bins: F, columns: I, in_slots: I, params: F, iparams: I, fst: F,
+    ist: I, seen: I, noise: F, trace: F, reads: F, wheels: F, variables: F,
+) -> int:  # fmt: skip  # pragma: no cover - compiled
+    """Run the episode on from the state in ``fst``/``ist`` until a verdict, or until it needs
+    Python (the OOB fraction of this step's pose, or more noise rows); returns why it stopped."""
+    x, y, c, s = fst[0], fst[1], fst[2], fst[3]
+    prog, lat, min_clear, best = fst[4], fst[5], fst[6], fst[7]
+    seg, best_step, k = ist[0], ist[1], ist[2]
+    r, vmax, half_width, tolerance, goal = params[0], params[1], params[2], params[3], params[4]
+    max_steps, stuck_steps, window, terms = iparams[0], iparams[1], iparams[2], iparams[3]
+    has_noise, record, conversion = iparams[4] != 0, iparams[5] != 0, iparams[6]
+    left_slot, right_slot = iparams[7], iparams[8]
+    n_seen = ist[6]
+    if ist[7] == 0:  # the first call: what the robot sees from its start
+        row = _row(grid_f, keys, x, y)
+        n_seen = 0
+        if count[row] > 0:
+            _, n_seen = _surroundings(segs, table, count, row, x, y, params[7], seen)
+        ist[7] = 1
+    resuming = ist[3] != 0
+    status = 0
+    while True:
+        if resuming:  # this step's pose touched a border: Python gave its OOB fraction
+            resuming = False
+            ist[3] = 0
+            clearance = fst[8]
+            frac = fst[11]
+            if ist[4] != 0 and not frac > 1e-12:  # max(frac, 1e-12) near a border
+                frac = 1e-12
+        else:
+            if has_noise and k - ist[5] >= noise.shape[0]:
+                status = _NEED_NOISE
+                break
+            out = reads[k]
+            _sense(segs, seen, n_seen, frames, ir_table, params, x, y, c, s, noise, k - ist[5],
+                   has_noise, out)  # fmt: skip
+            for q in range(len(in_slots)):
+                v[in_slots[q]] = _convert(out[columns[q]], conversion, edges, bins)
+            enps_step(v, ints, layout, consts, shares, produced, active, stack)
+            k += 1
+            if record:
+                variables[k - 1] = v
+            left = v[left_slot]
+            right = v[right_slot]
+            if not (math.isfinite(left) and math.isfinite(right)):
+                wheels[k - 1, 0] = math.nan
+                wheels[k - 1, 1] = math.nan
+                trace[k, 0], trace[k, 1], trace[k, 2], trace[k, 3] = x, y, c, s
+                trace[k, 4], trace[k, 5] = lat, 0.0
+                fst[9], fst[10] = left, right
+                status = _ERROR
+                break
+            if -vmax > left:  # min(max(left, -vmax), vmax), as Python's min and max pick
+                left = -vmax
+            if vmax < left:
+                left = vmax
+            if -vmax > right:
+                right = -vmax
+            if vmax < right:
+                right = vmax
+            wheels[k - 1, 0] = left
+            wheels[k - 1, 1] = right
+            x, y, c, s = _arc_step(x, y, c, s, left, right, params, terms, sin_c, cos_c)
+            seg, prog, lat = _track(spine, seg, x, y, window)
+            row = _row(grid_f, keys, x, y)
+            near = count[row] > 0
+            if near:
+                border, n_seen = _surroundings(segs, table, count, row, x, y, params[7], seen)
+                clearance = border - r
+            else:
+                clearance = half_width - abs(lat) - r
+                n_seen = 0
+            if clearance < 0.0:
+                fst[8] = clearance
+                ist[3] = 1
+                ist[4] = 1 if near else 0
+                status = _NEED_OOB
+                break
+            frac = 0.0
+        trace[k, 0], trace[k, 1], trace[k, 2], trace[k, 3] = x, y, c, s
+        trace[k, 4], trace[k, 5] = lat, frac
+        if clearance < min_clear:
+            min_clear = clearance
+        if frac > tolerance:
+            status = _OFF
+            break
+        if prog >= goal:
+            status = _PASS
+            break
+        if prog > best + params[5]:
+            best = prog
+            best_step = k
+        elif k - best_step >= stuck_steps:
+            status = _STUCK
+            break
+        if k >= max_steps:
+            status = _TIMEOUT
+            break
+    fst[0], fst[1], fst[2], fst[3] = x, y, c, s
+    fst[4], fst[5], fst[6], fst[7] = prog, lat, min_clear, best
+    ist[0], ist[1], ist[2], ist[6] = seg, best_step, k, n_seen
+    return status
