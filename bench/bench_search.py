@@ -106,9 +106,10 @@ class _CPUTimed:
 
 
 def scaling(args: argparse.Namespace) -> dict[str, Any]:
-    """Same campaign on a LocalCluster of 1 and of 2 workers (one lockstep batch per worker):
-    wall times, and the workers' CPU time (total, and the critical path: the slowest batch of
-    each generation, summed), which the other load on a shared machine does not inflate."""
+    """Same campaign on a LocalCluster of 1 and of 2 workers (a generation cut into
+    ``CHUNKS_PER_WORKER`` batches per worker): wall times, and the workers' CPU time in total
+    and per worker (the total over the workers, or the slowest batch of a generation when that
+    is longer, summed over generations): what an idle machine's wall time would approach."""
     config = SearchConfig(population=args.population, generations=args.generations, seed=0)
     evaluator = SimEvaluator.for_model(MODELS / "m2.pep")
     runs: dict[int, list[tuple[float, float, float]]] = {1: [], 2: []}
@@ -123,15 +124,15 @@ def scaling(args: argparse.Namespace) -> dict[str, Any]:
             finally:
                 executor.close()
             total = sum(sum(batch) for batch in executor.batches)
-            critical = sum(max(batch) for batch in executor.batches)
-            runs[workers].append((wall, total, critical))
+            per_worker = sum(max(max(b), sum(b) / workers) for b in executor.batches)
+            runs[workers].append((wall, total, per_worker))
             print(f"  {workers} worker(s): wall {wall:.1f} s, worker CPU {total:.1f} s, "
-                  f"critical path {critical:.1f} s", flush=True)  # fmt: skip
+                  f"per worker {per_worker:.1f} s", flush=True)  # fmt: skip
     medians = {w: [statistics.median(r[i] for r in runs[w]) for i in range(3)] for w in runs}
     speedup = medians[1][0] / medians[2][0]
     bound = medians[1][2] / medians[2][2]
     print(f"LocalCluster 2 vs 1 workers (medians of {args.repeats}): wall {medians[1][0]:.1f} → "
-          f"{medians[2][0]:.1f} s, speed-up {speedup:.2f}×; critical-path CPU "
+          f"{medians[2][0]:.1f} s, speed-up {speedup:.2f}×; CPU per worker "
           f"{medians[1][2]:.1f} → {medians[2][2]:.1f} s, {bound:.2f}×")  # fmt: skip
     return {"population": args.population, "generations": args.generations,
             "runs": runs, "medians": medians, "speedup": speedup, "cpu_bound": bound}  # fmt: skip
@@ -287,7 +288,9 @@ def main() -> int:
     parser.add_argument("--json", metavar="OUT.json", help="also write the results here")
     args = parser.parse_args()
     results: dict[str, Any] = {}
-    sizes = {"paper": (100, 75, 3), "scaling": (40, 5, 3), "compare": (20, 10, 1)}
+    # scaling: the paper's population over 10 generations (1,000 episodes, ~15 s on one
+    # worker), long enough that starting the workers is not what is measured
+    sizes = {"paper": (100, 75, 3), "scaling": (100, 10, 3), "compare": (20, 10, 1)}
     quick = {"paper": (20, 5, 1), "scaling": (20, 3, 1), "compare": (12, 4, 1)}
     for what in ("paper", "scaling", "compare"):
         if args.what not in (what, "all"):

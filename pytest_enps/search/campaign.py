@@ -226,13 +226,15 @@ def _children(
     return [child for child, parent in zip(genes, parents, strict=True) if child != list(parent)]
 
 
-def _split(items: list[Any], parts: int) -> list[list[Any]]:
-    """Contiguous, nearly equal chunks (one lockstep batch per worker).
+CHUNKS_PER_WORKER = 4
+"""A generation is cut into this many batches per worker: an episode's cost is its own steps
+(the compiled loop), so several smaller batches let a worker that drew short roads take the
+next batch while the other finishes, instead of both waiting for the longer half."""
 
-    Balancing the chunks by expected episode cost (road length) was tried and measured: it
-    does not shorten a generation, because a lockstep batch costs about as much as its
-    longest episode's steps whatever else it holds (docs/results.md, dask scaling).
-    """
+
+def _split(items: list[Any], parts: int) -> list[list[Any]]:
+    """Contiguous, nearly equal chunks, in order (how a generation is cut cannot change an
+    evaluation: each one's randomness is fixed by its test number)."""
     parts = max(1, min(parts, len(items)))
     size, extra = divmod(len(items), parts)
     chunks, start = [], 0
@@ -314,7 +316,7 @@ def _run_generation(
     ]
     tasks = [
         BatchTask(config.genome, config.preset, config.repair, evaluator, tuple(chunk))
-        for chunk in _split(items, executor.workers)
+        for chunk in _split(items, executor.workers * CHUNKS_PER_WORKER)
     ]
     varied = time.perf_counter()
     results = [evaluation for batch in executor.map(evaluate_batch, tasks) for evaluation in batch]

@@ -37,7 +37,6 @@ from pytest_enps.sim.episode import (
     NOISE_BLOCK,
     Limits,
     _percent,
-    _prepare,
     finish_run,
     start_segment,
 )
@@ -113,20 +112,30 @@ def drive_compiled(
     limits: Limits,
 ) -> list[Run]:  # fmt: skip
     """One compiled episode per world (all :func:`covers`-ed), equal to :func:`.episode.drive`."""
-    from pytest_enps.psystem.engine import Engine
-
     episode = _kernel()
-    engine = Engine(model, seed=0, on_error="nan")
-    _prepare(engine, binding)  # constants and enzymes, checked as the single path does
-    start_values = np.array(engine.raw, dtype=np.float64)
-    names = tuple(engine.names)
-    in_slots = np.array([engine.slot(n) for n in binding.input_names], dtype=np.int64)
+    names = model.names
+    start_values = _start_values(model, binding)
+    in_slots = np.array([names.index(n) for n in binding.input_names], dtype=np.int64)
     columns = np.array([int(i) for i in binding.sensor_columns], dtype=np.int64)
     runs = []
     for world, seed in zip(worlds, seeds, strict=True):
         runs.append(_one(episode, world, flat, binding, limits, seed, start_values, names,
                          in_slots, columns))  # fmt: skip
     return runs
+
+
+def _start_values(model: Model, binding: Binding) -> FloatArray:
+    """The state before step 0: the model's initial values, then the binding's constants and
+    enzyme values, checked as :func:`.episode._prepare` sets them on an engine (which costs
+    ~17 ms to build, per batch)."""
+    from pytest_enps.psystem.engine import check_value
+
+    values = dict(model.initial_values)
+    for name, value in binding.constants.items():
+        values[name] = check_value(model, name, value)
+    for name in binding.enzymes_to_set(model.enzyme_names):
+        values[name] = check_value(model, name, binding.enzyme_value)
+    return np.array([values[name] for name in model.names], dtype=np.float64)
 
 
 def _one(

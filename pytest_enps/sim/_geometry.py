@@ -205,18 +205,8 @@ class Grid:
         pee = np.maximum(pex * pex + pey * pey, 1e-300)
         reach = radius[owner] + h * math.sqrt(0.5)
         span = math.ceil(float(np.max(reach)) / h) + 1
-        offsets = np.arange(-span, span + 1)
-        off_x, off_y = (a.ravel() for a in np.meshgrid(offsets, offsets, indexing="ij"))
-        cx = np.floor((pax - x0) / h).astype(np.intp)[:, None] + off_x[None, :]
-        cy = np.floor((pay - y0) / h).astype(np.intp)[:, None] + off_y[None, :]
-        _, d2 = project(
-            x0 + (cx + 0.5) * h, y0 + (cy + 0.5) * h,
-            pax[:, None], pay[:, None], pex[:, None], pey[:, None], pee[:, None],
-        )  # fmt: skip
-        keep = d2 <= (reach * reach)[:, None]
-        cells = (cx * ny + cy)[keep].astype(np.int64)
-        owners = np.broadcast_to(owner[:, None], keep.shape)[keep]
-        pairs = _sorted_unique(cells * (n + 1) + owners)
+        pairs = _sorted_unique(_cell_pairs(pax, pay, pex, pey, pee, reach, owner, x0, y0, h,
+                                           ny, n, span))  # fmt: skip
         cell_of, seg_of = pairs // (n + 1), pairs % (n + 1)
         # pairs are sorted, so each cell's entries are consecutive: rows count the cell changes
         # (no second sort, no binary search)
@@ -238,6 +228,23 @@ class Grid:
         if 0 <= ix < self.nx and 0 <= iy < self.ny:
             return self.rows.get(ix * self.ny + iy, len(self.keys))
         return len(self.keys)
+
+
+def _cell_pairs(
+    pax: FloatArray, pay: FloatArray, pex: FloatArray, pey: FloatArray, pee: FloatArray,
+    reach: FloatArray, owner: IntArray, x0: float, y0: float, h: float, ny: int, n: int,
+    span: int,
+) -> NDArray[np.int64]:  # fmt: skip
+    """``cell·(n + 1) + segment`` for every cell within reach of a segment piece: every cell of
+    the (2·span + 1)² window around each piece's start whose centre is within the piece's reach
+    (:func:`project`).  A compiled loop: the vectorised form's (pieces × window) temporaries
+    cost most of building a world."""
+    from pytest_enps.sim._kernel import grid_pairs
+
+    out = np.empty(len(pax) * (2 * span + 1) ** 2, dtype=np.int64)
+    count = grid_pairs(pax, pay, pex, pey, pee, reach, owner.astype(np.int64), x0, y0, h,
+                       int(ny), int(n), int(span), out)  # fmt: skip
+    return out[:count]
 
 
 def _sorted_unique(values: NDArray[np.int64]) -> NDArray[np.int64]:

@@ -325,3 +325,37 @@ def episode(
     fst[4], fst[5], fst[6], fst[7] = prog, lat, min_clear, best
     ist[0], ist[1], ist[2], ist[6] = seg, best_step, k, n_seen
     return status
+
+
+@jit
+def grid_pairs(
+    pax: F, pay: F, pex: F, pey: F, pee: F, reach: F, owner: I, x0: float, y0: float, h: float,
+    ny: int, n: int, span: int, out: I,
+) -> int:  # fmt: skip  # pragma: no cover - compiled
+    """:meth:`._geometry.Grid.build`'s cell test for every segment piece: each cell of the
+    (2·span + 1)² window around the piece's start whose centre lies within the piece's reach
+    gives the pair ``cell·(n + 1) + owner`` (written to ``out``; their number is returned).
+    The same operations as the vectorised form, so the same cells."""
+    m = 0
+    for p in range(len(pax)):
+        cx0 = np.int64(np.floor((pax[p] - x0) / h))
+        cy0 = np.int64(np.floor((pay[p] - y0) / h))
+        r2 = reach[p] * reach[p]
+        ax, ay, ex, ey, ee = pax[p], pay[p], pex[p], pey[p], pee[p]
+        for dx in range(-span, span + 1):
+            cx = cx0 + dx
+            wx = (x0 + (cx + 0.5) * h) - ax
+            for dy in range(-span, span + 1):
+                cy = cy0 + dy
+                wy = (y0 + (cy + 0.5) * h) - ay
+                u = (wx * ex + wy * ey) / ee
+                if u < 0.0:
+                    u = 0.0
+                elif u > 1.0:
+                    u = 1.0
+                qx = wx - u * ex
+                qy = wy - u * ey
+                if qx * qx + qy * qy <= r2:
+                    out[m] = (cx * ny + cy) * (n + 1) + owner[p]
+                    m += 1
+    return m
