@@ -2,8 +2,9 @@
 ``tests/report`` (their conftests import it).
 
 pytester unloads the modules an inner run imported first, and NumPy/SciPy/matplotlib extension
-modules cannot be loaded twice in one process, so everything the inner runs need is imported
-here, once, in the outer process.  Inner runs also load Hypothesis profiles globally; the
+modules cannot be loaded twice in one process (nor numba's lazily imported typing registries,
+which it loads with the first compiled function), so everything the inner runs need is
+imported here, once, in the outer process, and one compiled episode is run.  Inner runs also load Hypothesis profiles globally; the
 autouse fixture puts the outer one back after each test.
 """
 
@@ -25,10 +26,13 @@ import pytest_enps.roads
 import pytest_enps.sim
 import pytest_enps.sim.batch
 import pytest_enps.strategies  # noqa: F401
+from pytest_enps.sim.shapes import straight_spine, world_from_spine
 
 __all__ = ["PROFILES", "project", "restore_hypothesis_profile"]
 
 MODELS = Path(__file__).parents[1] / "models"
+
+pytest_enps.sim.drive(world_from_spine(straight_spine(0.1)), MODELS / "m2.pep")
 
 # Few examples keep inner runs short; "explicit" runs only @example inputs (the corpus).
 PROFILES = """

@@ -43,7 +43,7 @@ from pytest_enps.sim.episode import (
 from pytest_enps.sim.run import Run
 from pytest_enps.sim.world import World
 
-__all__ = ["available", "covers", "drive_compiled"]
+__all__ = ["available", "covers", "drive_compiled", "drive_one", "plan"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -107,11 +107,30 @@ class _Tables:
         )
 
 
+def drive_one(
+    world: World, controller: Any, binding: Binding, seed: int, limits: Limits
+) -> Run | None:
+    """:func:`.episode.drive` of a model or ``.pep`` path in the compiled loop, or None when it
+    does not cover them."""
+    if not covers(world, binding):
+        return None
+    model = controller
+    if not isinstance(model, Model):
+        from pytest_enps.psystem import load
+
+        model = load(controller)
+    flat = plan(model)
+    if flat is None:
+        return None
+    return drive_compiled([world], model, flat, binding, [seed], limits)[0]
+
+
 def drive_compiled(
     worlds: Sequence[World], model: Model, flat: Flat, binding: Binding, seeds: Sequence[int],
     limits: Limits,
 ) -> list[Run]:  # fmt: skip
     """One compiled episode per world (all :func:`covers`-ed), equal to :func:`.episode.drive`."""
+    binding.check(model.variable_names, model.enzyme_names, str(model.path))
     episode = _kernel()
     names = model.names
     start_values = _start_values(model, binding)

@@ -40,7 +40,7 @@ def test_lockstep_equals_single_runs(
     seeds = [0, 1, 2, 3, 4]
     many = drive_many(worlds, model, seeds=seeds, tail=tail, compiled=compiled)
     for world, seed, run in zip(worlds, seeds, many, strict=True):
-        _same(drive(world, model, seed=seed), run)
+        _same(drive(world, model, seed=seed, compiled=False), run)
 
 
 def test_handover_resumes_mid_episode_with_noise_blocks_and_variables(
@@ -56,7 +56,7 @@ def test_handover_resumes_mid_episode_with_noise_blocks_and_variables(
     mixed = drive_many([short, long], model, seeds=[3, 4], limits=limits, tail=1, compiled=compiled)
     assert 256 < lockstep[0].steps < lockstep[1].steps
     for world, seed, a, b in zip([short, long], [3, 4], lockstep, mixed, strict=True):
-        single = drive(world, model, seed=seed, limits=limits)
+        single = drive(world, model, seed=seed, limits=limits, compiled=False)
         for run in (a, b):
             _same(single, run)
             assert single.variables is not None
@@ -78,7 +78,7 @@ def test_lockstep_obstacles_tolerance_and_variables(m2: Path, compiled: bool) ->
 
 def _same_as_single(worlds, many, model, limits) -> None:  # type: ignore[no-untyped-def]
     for world, run in zip(worlds, many, strict=True):
-        single = drive(world, model, seed=5, limits=limits)
+        single = drive(world, model, seed=5, limits=limits, compiled=False)
         _same(single, run)
         assert single.variables is not None
         assert run.variables is not None
@@ -93,7 +93,7 @@ def test_invalid_roads_in_a_batch_are_reported_in_place(
     loop = Road.from_points([(1, 1), (2, 1), (2, 1.5), (1.5, 0.5)])
     runs = drive_many([loop, straight], m1, seeds=[0, 1], compiled=compiled)
     assert [run.outcome for run in runs] == ["INVALID", "PASS"]
-    _same(runs[1], drive(straight, m1, seed=1))
+    _same(runs[1], drive(straight, m1, seed=1, compiled=False))
 
 
 @settings(max_examples=5, deadline=None)
@@ -116,7 +116,7 @@ def test_lockstep_equals_single_runs_on_random_bends(
         drive_many(worlds, model, seeds=seeds, tail=tail, compiled=compiled),
         strict=True,
     ):
-        _same(drive(world, model, seed=seed), run)
+        _same(drive(world, model, seed=seed, compiled=False), run)
 
 
 def test_lockstep_error_names_the_unclipped_speed(
@@ -133,7 +133,7 @@ def test_lockstep_error_names_the_unclipped_speed(
     (run,) = drive_many([straight], model, binding=binding, compiled=compiled)
     assert run.outcome == "ERROR"
     assert run.description == "non-finite speed lw = inf at step 1"
-    _same(run, drive(straight, model, binding=binding))
+    _same(run, drive(straight, model, binding=binding, compiled=False))
 
 
 def test_lockstep_with_the_motors_swapped(
@@ -147,5 +147,5 @@ def test_lockstep_with_the_motors_swapped(
     worlds = [bend, straight]
     many = drive_many(worlds, model, binding=swapped, seeds=[1, 2], tail=0, compiled=compiled)
     for world, seed, run in zip(worlds, [1, 2], many, strict=True):
-        _same(drive(world, model, binding=swapped, seed=seed), run)
+        _same(drive(world, model, binding=swapped, seed=seed, compiled=False), run)
     assert many[0].outcome == "FAIL"  # steering the wrong way

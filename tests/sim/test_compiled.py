@@ -122,14 +122,14 @@ def test_long_episodes_draw_noise_as_the_single_path(m2: Path) -> None:
     world = world_from_spine(straight_spine(2.0))
     (run,) = drive_many([world], load(m2), seeds=[9])
     assert run.steps > _compiled.NOISE_CHUNK
-    _same(run, drive(world, m2, seed=9))
+    _same(run, drive(world, m2, seed=9, compiled=False))
 
 
 def test_off_road_steps_resume_with_the_oob_fraction(m1: Path, bend: World) -> None:
     """With half the body allowed off, every step touching a border goes back to shapely."""
     limits = Limits(oob_tolerance=0.5, record_variables=True)
     (run,) = drive_many([bend], load(m1), seeds=[4], limits=limits)
-    single = drive(bend, m1, seed=4, limits=limits)
+    single = drive(bend, m1, seed=4, limits=limits, compiled=False)
     _same(run, single)
     assert np.count_nonzero(run.oob) > 10  # many resumes
     assert run.variables is not None
@@ -147,11 +147,11 @@ def test_stuck_and_timeout_verdicts(tmp_path: Path, straight: World) -> None:
     binding = Binding(sensors=(("s1", "ps7"),), constants={})
     stuck = drive_many([straight], still, binding=binding, seeds=[1])[0]
     assert stuck.description.startswith("stuck at ")
-    _same(stuck, drive(straight, still, binding=binding, seed=1))
+    _same(stuck, drive(straight, still, binding=binding, seed=1, compiled=False))
     limits = Limits(stuck_time=1e6, min_time_limit=5.0, seconds_per_metre=1.0)
     late = drive_many([straight], still, binding=binding, seeds=[1], limits=limits)[0]
     assert late.description.endswith(" after 5.024 s")
-    _same(late, drive(straight, still, binding=binding, seed=1, limits=limits))
+    _same(late, drive(straight, still, binding=binding, seed=1, limits=limits, compiled=False))
 
 
 @pytest.mark.parametrize("conversion", ["raw", "proximity"])
@@ -166,7 +166,10 @@ def test_other_conversions(conversion: str, tmp_path: Path, bend: World) -> None
                       constants={})  # fmt: skip
     assert _compiled.plan(load(model)) is not None
     runs = drive_many([bend], model, binding=binding, seeds=[2], limits=Limits(noise=False))
-    _same(runs[0], drive(bend, model, binding=binding, seed=2, limits=Limits(noise=False)))
+    _same(
+        runs[0],
+        drive(bend, model, binding=binding, seed=2, limits=Limits(noise=False), compiled=False),
+    )
 
 
 def test_the_compiled_loop_can_be_switched_off(monkeypatch: pytest.MonkeyPatch) -> None:

@@ -12,6 +12,15 @@ from pytest_enps.sim.shapes import straight_spine, world_from_spine
 from tests.sim.conftest import Constant
 
 
+@pytest.fixture(autouse=True, params=["compiled", "python"])
+def single_path(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch) -> str:
+    """Every episode test runs on both single paths: the compiled loop ``drive`` uses for a
+    model, and its plain-Python reference loop (the compiled one switched off)."""
+    if request.param == "python":
+        monkeypatch.setenv("ENPS_COMPILED", "0")
+    return str(request.param)
+
+
 def test_both_models_pass_a_straight_road(straight: World, m1: Path, m2: Path) -> None:
     for model in (m1, m2):
         run = drive(straight, model, seed=3)
