@@ -1,5 +1,6 @@
-"""Closed-loop simulation speed: one M2 episode, batched lockstep at N = 100, and a search
-worker's batch (the search's SimEvaluator on random AmbieGen roads).
+"""Closed-loop simulation speed: one M2 episode, batches at N = 100, and a search worker's
+batch (the search's SimEvaluator on random AmbieGen roads), each on the compiled loop (the
+default) and on the Python/numpy paths it replaced, in the same run.
 
 Targets (issue 4): one M2 episode on a 3 m road (~4,700 steps) in <= 0.15 s on one core;
 >= 300,000 robot-steps/s batched at N = 100.  Also times one pymunk segment query per ray
@@ -9,12 +10,7 @@ single runs of the batch comparison: once).
 
     python bench/bench_sim.py [--repeat 5] [--batch 100] [--search-batch 50]
 
-Measured on the 2-core bench machine under the CPU lock (branch simperf2, before → after,
-``--repeat 5``): world building 13.6 → 5.5 ms per road; lockstep N = 100 all active 309k →
-375k robot-steps/s; realistic N = 100 (episodes finishing on their own) 213k → 288k
-robot-steps/s (1.93 → 1.43 s; the target of 300k is not reached); search worker batch of
-50 AmbieGen roads 3.94 → 2.21 s (12.7 → 22.6 episodes/s); single episodes unchanged
-(0.057 s on the straight 3 m road).
+The figures, with the command, are in docs/results.md.
 """
 
 from __future__ import annotations
@@ -56,9 +52,15 @@ def single(repeat: int) -> None:
     for name, world in cases:
         assert isinstance(world, World)
         run = drive(world, model, seed=0)
-        seconds = median_time(lambda w=world: drive(w, model, seed=0), repeat)
-        print(f"single M2 episode, {name}: {run} in {run.steps} steps, median {seconds:.3f} s "
-              f"({run.steps / seconds:,.0f} steps/s)")  # fmt: skip
+        times = {}
+        for path, compiled in (("compiled", None), ("python", False)):
+            times[path] = median_time(
+                lambda w=world, c=compiled: drive(w, model, seed=0, compiled=c), repeat
+            )
+        print(f"single M2 episode, {name}: {run} in {run.steps} steps, median "
+              f"{times['compiled']:.4f} s compiled ({run.steps / times['compiled']:,.0f} "
+              f"steps/s), {times['python']:.3f} s plain Python "
+              f"({times['python'] / times['compiled']:.0f}x)")  # fmt: skip
 
 
 def batch(size: int, repeat: int) -> None:
@@ -67,31 +69,39 @@ def batch(size: int, repeat: int) -> None:
     start = time.process_time()
     worlds = [make_world(road) for road in roads]
     build = time.process_time() - start
+    print(f"world building: {build / size * 1e3:.1f} ms per road")
     seeds = list(range(size))
     runs = drive_many(worlds, model, seeds=seeds)
     steps = sum(run.steps for run in runs)
-    lock = median_time(lambda: drive_many(worlds, model, seeds=seeds), repeat)
-    pairs = list(zip(worlds, seeds, strict=True))
-    one = median_time(lambda: [drive(w, model, seed=s) for w, s in pairs], 1)
     passed = sum(r.passed for r in runs)
     # Full occupancy: every episode cut at 2,000 steps (time limit 64 s), so all N stay active;
     # a 1-step batch gives the fixed cost of packing the worlds and compiling the engine.
     cut, one_step = (Limits(seconds_per_metre=0.0, min_time_limit=t) for t in (64.0, 0.032))
-    full = median_time(lambda: drive_many(worlds, model, seeds=seeds, limits=cut), repeat)
-    setup = median_time(lambda: drive_many(worlds, model, seeds=seeds, limits=one_step), repeat)
     cut_steps = sum(run.steps for run in drive_many(worlds, model, seeds=seeds, limits=cut))
-    print(f"world building: {build / size * 1e3:.1f} ms per road")
-    print(f"batched lockstep N = {size}, all active (2,000 steps): {cut_steps / full:,.0f} "
-          f"robot-steps/s; {(cut_steps - size) / (full - setup):,.0f} without the "
-          f"{setup * 1e3:.0f} ms set-up")  # fmt: skip
-    print(f"batched lockstep N = {size}: {steps:,} robot-steps in median {lock:.2f} s = "
-          f"{steps / lock:,.0f} robot-steps/s; {size} single runs: {one:.2f} s = "
-          f"{steps / one:,.0f} robot-steps/s ({passed}/{size} PASS)")  # fmt: skip
+    for label, compiled in (("compiled loop", True), ("numpy lockstep", False)):
+
+        def timed(limits: Limits | None, c: bool = compiled) -> float:
+            return median_time(
+                lambda: drive_many(worlds, model, seeds=seeds, limits=limits, compiled=c), repeat
+            )
+
+        full, setup, real = timed(cut), timed(one_step), timed(None)
+        print(f"batch N = {size}, {label}, all active (2,000 steps): {cut_steps / full:,.0f} "
+              f"robot-steps/s; {(cut_steps - size) / (full - setup):,.0f} without the "
+              f"{setup * 1e3:.0f} ms set-up")  # fmt: skip
+        print(f"batch N = {size}, {label}, realistic (each to its verdict): {steps:,} "
+              f"robot-steps in median {real:.3f} s = {steps / real:,.0f} robot-steps/s "
+              f"({passed}/{size} PASS)")  # fmt: skip
+    pairs = list(zip(worlds, seeds, strict=True))
+    one = median_time(lambda: [drive(w, model, seed=s, compiled=False) for w, s in pairs], 1)
+    print(f"{size} plain-Python single runs: {one:.2f} s = {steps / one:,.0f} robot-steps/s")
 
 
 def search_batch(size: int, repeat: int) -> None:
     """What one search worker does per generation: decode, repair, build and drive ``size``
-    random AmbieGen roads (varied lengths, so the lockstep's tail matters) and score them."""
+    random AmbieGen roads (varied lengths) and score them; compiled, then with the compiled
+    loop switched off (``ENPS_COMPILED=0``: the numpy lockstep)."""
+    import os
     import random
 
     from pytest_enps.search.evaluation import BatchTask, SimEvaluator, evaluate_batch, sim_seed
@@ -105,10 +115,16 @@ def search_batch(size: int, repeat: int) -> None:
     evaluate_batch(BatchTask("ambiegen", "epuck", True, evaluator, items[:2]))  # loads the model
     results = evaluate_batch(task)
     steps = sum(r.episode.steps for r in results if r.episode is not None)
-    seconds = median_time(lambda: evaluate_batch(task), repeat)
-    print(f"search worker batch, {size} random AmbieGen roads on M2 (evaluate_batch): median "
-          f"{seconds:.2f} s = {size / seconds:.1f} episodes/s ({steps:,} robot-steps, "
-          f"{steps / seconds:,.0f} robot-steps/s with decoding and world building)")  # fmt: skip
+    for label, switch in (("compiled loop", "1"), ("numpy lockstep", "0")):
+        os.environ["ENPS_COMPILED"] = switch
+        try:
+            seconds = median_time(lambda: evaluate_batch(task), repeat)
+        finally:
+            os.environ.pop("ENPS_COMPILED")
+        print(f"search worker batch, {size} random AmbieGen roads on M2 (evaluate_batch), "
+              f"{label}: median {seconds:.2f} s = {size / seconds:.1f} episodes/s "
+              f"({steps:,} robot-steps, {steps / seconds:,.0f} robot-steps/s with decoding "
+              f"and world building)")  # fmt: skip
 
 
 def ray_casting(repeat: int) -> None:
