@@ -4,8 +4,8 @@
 pytester unloads the modules an inner run imported first, and NumPy/SciPy/matplotlib extension
 modules cannot be loaded twice in one process (nor numba's lazily imported typing registries,
 which it loads with the first compiled function), so everything the inner runs need is
-imported here, once, in the outer process, and one compiled episode is run.  Inner runs also load Hypothesis profiles globally; the
-autouse fixture puts the outer one back after each test.
+imported here, once, in the outer process, and one compiled episode is run.  Inner runs also
+load Hypothesis profiles globally; the autouse fixture puts the outer one back after each test.
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ import pytest_enps.report
 import pytest_enps.roads
 import pytest_enps.sim
 import pytest_enps.sim.batch
-import pytest_enps.strategies  # noqa: F401
+import pytest_enps.strategies
 from pytest_enps.sim.shapes import straight_spine, world_from_spine
 
 __all__ = ["PROFILES", "project", "restore_hypothesis_profile"]

@@ -60,11 +60,12 @@ class IRResponse:
         self._lists: tuple[list[float], ...] = tuple(
             a.tolist() for a in (self.d, self.v, self.s, self.v_slope, self.s_slope)
         )
-        # one(inf, n)'s value and sigma, the same floats computed once
+        # one(inf, n)'s value and sigma, the same floats computed once: what a sensor reads
+        # when its ray hits nothing
         dd, vv, ss, vs, sg = self._lists
         j = bisect_right(dd, self.range) - 1
-        self._far_value = vv[j] + (self.range - dd[j]) * vs[j]
-        self._far_sigma = ss[j] + (self.range - dd[j]) * sg[j]
+        self.no_hit_value = vv[j] + (self.range - dd[j]) * vs[j]
+        self.no_hit_sigma = ss[j] + (self.range - dd[j]) * sg[j]
 
     def _interval(self, distance: FloatArray) -> tuple[FloatArray, NDArray[np.intp]]:
         d = np.minimum(np.maximum(distance, 0.0), self.range)
@@ -116,8 +117,8 @@ class IRResponse:
     def far(self, noise: list[float] | None, sensors: int) -> list[float]:
         """:meth:`many` for rays that hit nothing: every reading is the saturated one."""
         if noise is None:
-            return [self._far_value] * sensors
-        value, sigma = self._far_value, self._far_sigma
+            return [self.no_hit_value] * sensors
+        value, sigma = self.no_hit_value, self.no_hit_sigma
         return [value * (1.0 + sigma * n) for n in noise]
 
 

@@ -15,7 +15,16 @@ import numpy as np
 
 from pytest_enps.robot.epuck import EPUCK, EPuck
 
-__all__ = ["MAX_TURN_PER_STEP", "arc_step", "arc_step_many", "check_time_step", "twist"]
+__all__ = [
+    "COS_SERIES",
+    "MAX_TURN_PER_STEP",
+    "SIN_SERIES",
+    "arc_step",
+    "arc_step_many",
+    "check_time_step",
+    "series_terms",
+    "twist",
+]
 
 T = TypeVar("T", float, np.ndarray)
 
@@ -39,13 +48,13 @@ def twist(left: T, right: T, robot: EPuck = EPUCK) -> tuple[T, T]:
 
 # Taylor coefficients in a²: sin(a)/a = Σ (−1)^k a^2k/(2k+1)!,
 # (1 − cos a)/a = a·Σ (−1)^k a^2k/(2k+2)!
-_SIN = tuple((-1) ** k / math.factorial(2 * k + 1) for k in range(8))
-_COS = tuple((-1) ** k / math.factorial(2 * k + 2) for k in range(8))
-_STACKED = np.array([_SIN, _COS])  # the same coefficients, one series per row
-_COLUMNS = tuple(_STACKED[:, k : k + 1] for k in range(len(_SIN)))  # sliced once: (2, 1) each
+SIN_SERIES = tuple((-1) ** k / math.factorial(2 * k + 1) for k in range(8))
+COS_SERIES = tuple((-1) ** k / math.factorial(2 * k + 2) for k in range(8))
+_STACKED = np.array([SIN_SERIES, COS_SERIES])  # the same coefficients, one series per row
+_COLUMNS = tuple(_STACKED[:, k : k + 1] for k in range(len(SIN_SERIES)))  # sliced once: (2, 1) each
 
 
-def _terms(robot: EPuck, dt: float) -> int:
+def series_terms(robot: EPuck, dt: float) -> int:
     """Series terms needed for the largest turn per step: 6 suffice up to 0.25 rad (next term
     < 1e-19), 8 up to 1 rad (< 1e-17).  Not cached: hashing the robot (its eight sensors)
     costs more than these three multiplications."""
@@ -64,11 +73,11 @@ def _arc_factors(a: T, terms: int = 8) -> tuple[T, T, T, T]:
         s_over, c_acc = acc
         c_over = a * c_acc
         return s_over, c_over, 1.0 - a * c_over, a * s_over
-    s_over = _SIN[terms - 1] + 0.0 * a2
-    c_acc = _COS[terms - 1] + 0.0 * a2
+    s_over = SIN_SERIES[terms - 1] + 0.0 * a2
+    c_acc = COS_SERIES[terms - 1] + 0.0 * a2
     for k in range(terms - 2, -1, -1):
-        s_over = s_over * a2 + _SIN[k]
-        c_acc = c_acc * a2 + _COS[k]
+        s_over = s_over * a2 + SIN_SERIES[k]
+        c_acc = c_acc * a2 + COS_SERIES[k]
     c_over = a * c_acc
     return s_over, c_over, 1.0 - a * c_over, a * s_over
 
@@ -78,7 +87,7 @@ def arc_step(
 ) -> tuple[T, T, T, T]:
     """Advance pose (x, y, heading cos c, heading sin s) by ``dt`` at wheel speeds left/right."""
     v, omega = twist(left, right, robot)
-    s_over, c_over, cos_a, sin_a = _arc_factors(omega * dt, _terms(robot, dt))
+    s_over, c_over, cos_a, sin_a = _arc_factors(omega * dt, series_terms(robot, dt))
     forward = v * dt * s_over
     sideways = v * dt * c_over
     x = x + (c * forward - s * sideways)
@@ -105,7 +114,7 @@ def arc_step_many(
     omega = robot.wheel_radius * (right - left) / robot.axle_length
     a = omega * dt
     a2 = a * a
-    terms = _terms(robot, dt)
+    terms = series_terms(robot, dt)
     acc = _COLUMNS[terms - 1] + 0.0 * a2
     for k in range(terms - 2, -1, -1):
         np.multiply(acc, a2, out=acc)

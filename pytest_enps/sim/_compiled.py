@@ -30,14 +30,14 @@ from numpy.typing import NDArray
 from pytest_enps.psystem._flat import Flat, flatten
 from pytest_enps.psystem.model import Model
 from pytest_enps.robot import ir as ir_module
-from pytest_enps.robot.kinematics import _COS, _SIN, _terms, check_time_step
+from pytest_enps.robot.kinematics import COS_SERIES, SIN_SERIES, check_time_step, series_terms
 from pytest_enps.sim._geometry import track
 from pytest_enps.sim.bindings import Binding
 from pytest_enps.sim.episode import (
     NOISE_BLOCK,
     Limits,
-    _percent,
     finish_run,
+    percent_along,
     start_segment,
 )
 from pytest_enps.sim.run import Run
@@ -181,15 +181,15 @@ def _one(
     params = np.array([
         r, robot.max_wheel_speed, world.width / 2, limits.oob_tolerance, length - 2.0 * r,
         limits.stuck_distance, dt, world.sense_reach, world.ray_reach, math.cos(robot.ir_pitch),
-        robot.wheel_radius, robot.axle_length, response.range, response._far_value,
-        response._far_sigma,
+        robot.wheel_radius, robot.axle_length, response.range, response.no_hit_value,
+        response.no_hit_sigma,
     ], dtype=np.float64)  # fmt: skip
     iparams = np.array([
-        max_steps, stuck_steps, window, _terms(robot, dt), int(limits.noise),
+        max_steps, stuck_steps, window, series_terms(robot, dt), int(limits.noise),
         int(limits.record_variables), _CONVERSIONS[binding.conversion],
         names.index(binding.left), names.index(binding.right),
     ], dtype=np.int64)  # fmt: skip
-    series = (np.array(_SIN), np.array(_COS), ir_module.QUANTISER_EDGES,
+    series = (np.array(SIN_SERIES), np.array(COS_SERIES), ir_module.QUANTISER_EDGES,
               ir_module.QUANTISER_BINS)  # fmt: skip
 
     x, y, c, s = world.start_pose()
@@ -249,7 +249,7 @@ def _verdict(
     limits: Limits, dt: float,
 ) -> tuple[str, str]:  # fmt: skip
     """The single path's outcome and description for the kernel's verdict."""
-    where = _percent(prog, length)
+    where = percent_along(prog, length)
     if status == PASS:
         return "PASS", "reached the end of the road"
     if status == OFF:

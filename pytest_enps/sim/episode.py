@@ -297,10 +297,10 @@ def resume(
         trace.append((x, y, c, s, lat, frac))
         min_clear = min(min_clear, clearance)
         if frac > tolerance:
-            description = f"drove off the road at {_percent(prog, length)}"
+            description = f"drove off the road at {percent_along(prog, length)}"
             break
         if has_obstacles and not all(row[6] for row in near) and world.collides(x, y):
-            description = f"collision with an obstacle at {_percent(prog, length)}"
+            description = f"collision with an obstacle at {percent_along(prog, length)}"
             break
         if prog >= goal:
             outcome, description = "PASS", "reached the end of the road"
@@ -309,11 +309,11 @@ def resume(
             best, best_step = prog, k
         elif k - best_step >= stuck_steps:
             description = (
-                f"stuck at {_percent(prog, length)}: no progress for {limits.stuck_time:g} s"
+                f"stuck at {percent_along(prog, length)}: no progress for {limits.stuck_time:g} s"
             )
             break
         if k >= max_steps:
-            description = f"timeout at {_percent(prog, length)} after {k * dt:g} s"
+            description = f"timeout at {percent_along(prog, length)} after {k * dt:g} s"
             break
         if noise is not None and k % NOISE_BLOCK == 0:
             noise = _rows(noise_block(rng, len(robot.sensors)))
@@ -372,7 +372,7 @@ def finish_run(
     )
 
 
-def _percent(progress: float, length: float) -> str:
+def percent_along(progress: float, length: float) -> str:
     return f"{100.0 * min(max(progress / length, 0.0), 1.0):.0f} %"
 
 
