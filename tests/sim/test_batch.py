@@ -29,12 +29,14 @@ def _same(a, b) -> None:  # type: ignore[no-untyped-def]
 
 
 @pytest.mark.parametrize("name", ["m1.pep", "m2.pep"])
-@pytest.mark.parametrize("tail", [0, 2, 5])  # lockstep only, the last two, all after step 1
-def test_lockstep_equals_single_runs(
+@pytest.mark.parametrize(
+    ("compiled", "tail"),
+    [(True, 0), (False, 0), (False, 2), (False, 5)],  # lockstep: alone, the last two handed
+    ids=["compiled", "lockstep", "lockstep-tail-2", "lockstep-tail-5"],  # over, all at step 1
+)
+def test_batches_equal_single_runs(
     name: str, tail: int, bend: World, straight: World, compiled: bool
 ) -> None:
-    if compiled and tail:
-        pytest.skip("the compiled loop has no hand-over")
     model = load(Path(__file__).parents[2] / "models" / name)
     worlds = [bend, straight, *curved_roads(3, seed=11)]
     seeds = [0, 1, 2, 3, 4]
