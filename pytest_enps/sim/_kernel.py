@@ -29,6 +29,23 @@ B = NDArray[np.bool_]
 
 
 @jit
+def _project(
+    wx: float, wy: float, ex: float, ey: float, ee: float
+) -> tuple[float, float]:  # pragma: no cover
+    """For a point at (wx, wy) from a segment's start, the segment's direction (ex, ey) and
+    |e|²: the clamped parameter of the nearest point and the squared distance to it
+    (:func:`._geometry.project`)."""
+    u = (wx * ex + wy * ey) / ee
+    if u < 0.0:
+        u = 0.0
+    elif u > 1.0:
+        u = 1.0
+    qx = wx - u * ex
+    qy = wy - u * ey
+    return u, qx * qx + qy * qy
+
+
+@jit
 def _row(gf: F, keys: I, x: float, y: float) -> int:  # pragma: no cover - compiled
     """Grid row of (x, y); ``len(keys)`` (the empty row) off the grid or where nothing is."""
     fx = np.floor((x - gf[0]) / gf[2])
@@ -53,20 +70,7 @@ def _surroundings(
     n_seen = 0
     for q in range(count[row]):
         i = table[row, q]
-        ax = segs[0, i]
-        ay = segs[1, i]
-        ex = segs[2, i]
-        ey = segs[3, i]
-        wx = px - ax
-        wy = py - ay
-        u = (wx * ex + wy * ey) / segs[4, i]
-        if u < 0.0:
-            u = 0.0
-        elif u > 1.0:
-            u = 1.0
-        qx = wx - u * ex
-        qy = wy - u * ey
-        d2 = qx * qx + qy * qy
+        _, d2 = _project(px - segs[0, i], py - segs[1, i], segs[2, i], segs[3, i], segs[4, i])
         if segs[6, i] != 0.0 and d2 < nearest:
             nearest = d2
         if d2 <= reach2:
@@ -160,20 +164,7 @@ def _track(
     lo = max(i - window, 0)
     hi = min(i + window, spine.shape[1] - 1)
     for j in range(lo, hi + 1):
-        ax = spine[0, j]
-        ay = spine[1, j]
-        ex = spine[2, j]
-        ey = spine[3, j]
-        wx = x - ax
-        wy = y - ay
-        u = (wx * ex + wy * ey) / spine[4, j]
-        if u < 0.0:
-            u = 0.0
-        elif u > 1.0:
-            u = 1.0
-        qx = wx - u * ex
-        qy = wy - u * ey
-        d2 = qx * qx + qy * qy
+        u, d2 = _project(x - spine[0, j], y - spine[1, j], spine[2, j], spine[3, j], spine[4, j])
         if d2 < best_d2:
             best_j, best_d2, best_u = j, d2, u
     cross = spine[2, best_j] * (y - spine[1, best_j]) - spine[3, best_j] * (x - spine[0, best_j])
@@ -348,14 +339,7 @@ def grid_pairs(
             for dy in range(-span, span + 1):
                 cy = cy0 + dy
                 wy = (y0 + (cy + 0.5) * h) - ay
-                u = (wx * ex + wy * ey) / ee
-                if u < 0.0:
-                    u = 0.0
-                elif u > 1.0:
-                    u = 1.0
-                qx = wx - u * ex
-                qy = wy - u * ey
-                if qx * qx + qy * qy <= r2:
+                if _project(wx, wy, ex, ey, ee)[1] <= r2:
                     out[m] = (cx * ny + cy) * (n + 1) + owner[p]
                     m += 1
     return m
