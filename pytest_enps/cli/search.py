@@ -36,6 +36,14 @@ def register(subparsers: Any) -> None:
     parser.add_argument("--mutation-rate", type=float, default=0.4)
     parser.add_argument("--crossover-rate", type=float, default=1.0)
     parser.add_argument(
+        "--duplicate-threshold",
+        type=float,
+        default=0.2,
+        metavar="D",
+        help="AmbieGen's duplicate elimination: children whose state novelty to the population "
+        "or to each other is below D are bred again (0: only equal genes)",
+    )
+    parser.add_argument(
         "--invalid",
         choices=("repair", "dominate"),
         default="repair",
@@ -67,6 +75,7 @@ def run(args: argparse.Namespace) -> int:
         seed=args.seed,
         mutation_rate=args.mutation_rate,
         crossover_rate=args.crossover_rate,
+        duplicate_threshold=args.duplicate_threshold,
         genome=args.genome,
         repair=args.invalid == "repair",
         minimise=args.minimise,

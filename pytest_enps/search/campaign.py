@@ -33,7 +33,7 @@ from deap import base, tools
 from pytest_enps.errors import EnpsInputError
 from pytest_enps.search.evaluation import BatchTask, Evaluation, Evaluator, evaluate_batch, sim_seed
 from pytest_enps.search.executors import Executor, SerialExecutor
-from pytest_enps.search.genomes import Genes, genome_kind
+from pytest_enps.search.genomes import Genes, GenomeKind, genome_kind
 from pytest_enps.search.objectives import (
     DISTINCT_DISTANCE,
     INVALID_FITNESS,
@@ -61,7 +61,7 @@ __all__ = [
 ]
 
 ALGORITHMS = ("nsga2", "random")
-CHECKPOINT_VERSION = 2
+CHECKPOINT_VERSION = 3
 
 
 class RoadFitness(base.Fitness):  # type: ignore[misc]
@@ -91,8 +91,10 @@ class Individual(list):  # type: ignore[type-arg]
 @dataclass(frozen=True)
 class SearchConfig:
     """A campaign's settings; defaults are AmbieGen's paper configuration (100 × 75, mutation
-    0.4, crossover 1.0).  ``generations`` counts generation 0; ``None`` means 75 unless another
-    budget is given.  Budgets combine: the campaign stops at the first one reached."""
+    0.4, crossover 1.0, children whose state novelty to the population or to each other is
+    below ``duplicate_threshold`` = 0.2 dropped and bred again).  ``generations`` counts
+    generation 0; ``None`` means 75 unless another budget is given.  Budgets combine: the
+    campaign stops at the first one reached."""
 
     algorithm: str = "nsga2"
     population: int = 100
@@ -106,6 +108,7 @@ class SearchConfig:
     preset: str = "epuck"
     repair: bool = True
     minimise: int = 0
+    duplicate_threshold: float = 0.2
 
     def __post_init__(self) -> None:
         if self.algorithm not in ALGORITHMS:
@@ -124,6 +127,10 @@ class SearchConfig:
                 raise EnpsInputError(f"{name.replace('_', '-')} must be in [0, 1]")
         if self.minimise < 0:
             raise EnpsInputError("minimise must be ≥ 0")
+        if not 0.0 <= self.duplicate_threshold < 1.0:
+            raise EnpsInputError(
+                f"duplicate threshold must be in [0, 1), got {self.duplicate_threshold}"
+            )
         genome_kind(self.genome)
 
     @property
@@ -209,11 +216,35 @@ def _saved(population: list[Individual]) -> list[_Saved]:
     ]
 
 
+MAX_BREEDING_ROUNDS = 100
+"""As pymoo's mating: variation is repeated until a generation has ``population`` children that
+duplicate nobody, or this many rounds have passed (then it has fewer)."""
+
+
 def _children(
     population: list[Individual], config: SearchConfig, rng: random.Random
 ) -> list[Genes]:
-    """NSGA-II's variation: DCD tournament, paired crossover, mutation; unchanged children out."""
+    """NSGA-II's variation (DCD tournament, paired crossover, mutation) with AmbieGen's
+    duplicate elimination: a child too close to a member of the population, or to a child
+    already kept, is dropped, and variation runs again for the missing ones."""
     kind = genome_kind(config.genome)
+    seen = kind.duplicate_index([list(ind) for ind in population], config.duplicate_threshold)
+    kept: list[Genes] = []
+    for _ in range(MAX_BREEDING_ROUNDS):
+        for child in _variation(population, config, rng, kind):
+            if len(kept) == len(population):
+                break
+            if not seen.duplicates(child):
+                kept.append(child)
+                seen.add(child)
+        if len(kept) == len(population):
+            break
+    return kept
+
+
+def _variation(
+    population: list[Individual], config: SearchConfig, rng: random.Random, kind: GenomeKind
+) -> list[Genes]:
     with _deap_random(rng):
         parents = tools.selTournamentDCD(population, len(population))
     genes = [list(parent) for parent in parents]
@@ -223,7 +254,7 @@ def _children(
     for i in range(len(genes)):
         if rng.random() < config.mutation_rate:
             genes[i] = kind.mutate(genes[i], rng)
-    return [child for child, parent in zip(genes, parents, strict=True) if child != list(parent)]
+    return genes
 
 
 CHUNKS_PER_WORKER = 4

@@ -9,9 +9,13 @@ passes in, so a campaign's random stream is one object that can be checkpointed.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from random import Random
 from typing import Any, Protocol
+
+import numpy as np
+from numpy.typing import NDArray
 
 from pytest_enps.errors import EnpsInputError
 from pytest_enps.roads import EPUCK, AmbieGenGenome, KappaGenome, Preset, Road
@@ -21,9 +25,13 @@ __all__ = [
     "GENOME_KINDS",
     "KAPPA",
     "AmbieGenKind",
+    "DuplicateIndex",
+    "ExactIndex",
     "GenomeKind",
     "KappaKind",
+    "StateIndex",
     "genome_kind",
+    "state_novelty",
 ]
 
 Genes = list[Any]
@@ -41,6 +49,14 @@ class GenomeKind(Protocol):
     def decode(self, genes: Genes, preset: Preset = EPUCK) -> Road: ...
     def repair(self, genes: Genes, preset: Preset = EPUCK) -> Road: ...
     def genes_of(self, road: Road) -> Genes: ...
+    def duplicate_index(self, genes: Sequence[Genes], threshold: float) -> DuplicateIndex: ...
+
+
+class DuplicateIndex(Protocol):
+    """Genomes seen so far, asked whether a new one duplicates any of them."""
+
+    def duplicates(self, genes: Genes) -> bool: ...
+    def add(self, genes: Genes) -> None: ...
 
 
 def _one_point(a: Genes, b: Genes, rng: Random) -> tuple[Genes, Genes]:
@@ -61,6 +77,90 @@ def _exchange(genes: Genes, rng: Random) -> Genes:
         i, j = rng.sample(range(len(genes)), 2)
         genes[i], genes[j] = genes[j], genes[i]
     return genes
+
+
+def state_novelty(a: Genes, b: Genes, length_tolerance: float = 5.0,
+                  angle_tolerance: float = 5.0) -> float:  # fmt: skip
+    """AmbieGen's novelty of two state lists (sbst.md §4.1): ``1 − |I| / (|A| + |B| − |I|)``
+    where position i is shared when both states have the same type and, for a straight, lengths
+    within ``length_tolerance``, for a turn angles within ``angle_tolerance``."""
+    shared = 0
+    for (move_a, length_a, angle_a), (move_b, length_b, angle_b) in zip(a, b, strict=False):
+        if int(move_a) != int(move_b):
+            continue
+        if int(move_a) == 0:
+            shared += abs(length_a - length_b) <= length_tolerance
+        else:
+            shared += abs(angle_a - angle_b) <= angle_tolerance
+    union = len(a) + len(b) - shared
+    return 1.0 - shared / union if union else 0.0
+
+
+class StateIndex:
+    """State lists as padded arrays, so one new list is compared with all of them at once
+    (a generation asks ~100 children against ~200 lists, often several rounds): the same
+    novelty as :func:`state_novelty`, ~100x faster than pair by pair."""
+
+    def __init__(self, genes: Sequence[Genes], threshold: float, tolerance: float = 5.0) -> None:
+        self.threshold = threshold
+        self.tolerance = tolerance
+        self.width = max((len(g) for g in genes), default=1) or 1
+        self.lists: list[Genes] = []
+        self.rows = np.full((max(len(genes), 16), 3, self.width), np.nan)
+        self.lengths = np.zeros(len(self.rows), dtype=np.int64)
+        for g in genes:
+            self.add(g)
+
+    def _row(self, genes: Genes) -> NDArray[np.float64]:
+        row = np.full((3, self.width), np.nan)
+        if genes:
+            row[:, : len(genes)] = np.array(genes, dtype=np.float64).T[:, : self.width]
+        return row
+
+    def add(self, genes: Genes) -> None:
+        n = len(self.lists)
+        if len(genes) > self.width:  # widen every row
+            pad = np.full((len(self.rows), 3, len(genes) - self.width), np.nan)
+            self.rows = np.concatenate([self.rows, pad], axis=2)
+            self.width = len(genes)
+        if n == len(self.rows):
+            self.rows = np.concatenate([self.rows, np.full_like(self.rows, np.nan)])
+            self.lengths = np.concatenate([self.lengths, np.zeros_like(self.lengths)])
+        self.rows[n] = self._row(genes)
+        self.lengths[n] = len(genes)
+        self.lists.append(genes)
+
+    def duplicates(self, genes: Genes) -> bool:
+        n = len(self.lists)
+        if n == 0:
+            return False
+        if any(genes == other for other in self.lists):
+            return True
+        if self.threshold <= 0.0 or not genes:
+            return False
+        child = self._row(genes[: self.width])
+        rows = self.rows[:n]
+        same_type = rows[:, 0] == child[0]  # nan (padding) never matches
+        straight = child[0] == 0
+        value = np.where(straight, rows[:, 1], rows[:, 2])
+        mine = np.where(straight, child[1], child[2])
+        shared = np.count_nonzero(same_type & (np.abs(value - mine) <= self.tolerance), axis=1)
+        union = self.lengths[:n] + len(genes) - shared
+        novelty = np.where(union > 0, 1.0 - shared / np.maximum(union, 1), 0.0)
+        return bool(np.any(novelty < self.threshold))
+
+
+class ExactIndex:
+    """Equal genes only."""
+
+    def __init__(self, genes: Sequence[Genes]) -> None:
+        self.seen = {repr(g) for g in genes}
+
+    def duplicates(self, genes: Genes) -> bool:
+        return repr(genes) in self.seen
+
+    def add(self, genes: Genes) -> None:
+        self.seen.add(repr(genes))
 
 
 @dataclass(frozen=True)
@@ -129,6 +229,11 @@ class AmbieGenKind:
             raise EnpsInputError("road has no AmbieGen genome")
         return [[int(s[0]), float(s[1]), float(s[2])] for s in genome.as_lists()]
 
+    def duplicate_index(self, genes: Sequence[Genes], threshold: float) -> DuplicateIndex:
+        """AmbieGen's duplicate elimination: state novelty below ``threshold`` (0: only equal
+        genes are duplicates)."""
+        return StateIndex(genes, threshold)
+
 
 @dataclass(frozen=True)
 class KappaKind:
@@ -178,6 +283,10 @@ class KappaKind:
         if not isinstance(genome, KappaGenome):
             raise EnpsInputError("road has no κ genome")
         return [float(kappa) for kappa in genome.kappas]
+
+    def duplicate_index(self, genes: Sequence[Genes], threshold: float) -> DuplicateIndex:
+        """Equal curvature lists only: frenetic has no near-duplicate rule."""
+        return ExactIndex(genes)
 
 
 AMBIEGEN = AmbieGenKind()

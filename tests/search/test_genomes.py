@@ -4,9 +4,13 @@ import pickle
 import random
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from pytest_enps.errors import EnpsInputError
 from pytest_enps.search import AMBIEGEN, KAPPA, Individual, SearchConfig, genome_kind
+from pytest_enps.search.campaign import _children
+from pytest_enps.search.genomes import StateIndex, state_novelty
 
 
 @pytest.mark.parametrize("kind", [AMBIEGEN, KAPPA])
@@ -83,6 +87,7 @@ def test_individuals_pickle_by_reference() -> None:
         ({"genome": "bezier"}, "unknown genome"),
         ({"budget_evals": 0}, "budget-evals"),
         ({"mutation_rate": 1.5}, "mutation-rate"),
+        ({"duplicate_threshold": 1.0}, "duplicate threshold"),
     ],
 )
 def test_bad_settings_are_one_line_errors(options: dict[str, object], message: str) -> None:
@@ -95,3 +100,59 @@ def test_genome_kind_lookup() -> None:
     assert genome_kind("kappa") is KAPPA
     with pytest.raises(EnpsInputError):
         genome_kind("nope")
+
+
+_STATES = st.lists(
+    st.one_of(
+        st.tuples(st.just(0), st.integers(5, 30).map(float), st.just(0.0)),
+        st.tuples(st.sampled_from([1, 2]), st.just(0.0), st.integers(10, 80).map(float)),
+    ).map(list),
+    max_size=8,
+)
+
+
+def test_state_novelty_by_hand() -> None:
+    a = [[0, 10.0, 0.0], [1, 0.0, 40.0], [2, 0.0, 30.0]]
+    b = [[0, 14.0, 0.0], [1, 0.0, 46.0], [2, 0.0, 30.0], [0, 5.0, 0.0]]
+    # shared: position 0 (|Δlength| 4 <= 5) and 2 (same angle); position 1 is 6° apart
+    assert state_novelty(a, b) == 1 - 2 / (3 + 4 - 2)
+    assert state_novelty(a, a) == 0.0
+    assert state_novelty([], []) == 0.0
+
+
+@settings(max_examples=200, deadline=None)
+@given(_STATES, st.lists(_STATES, max_size=6), st.sampled_from([0.0, 0.1, 0.2, 0.5]))
+def test_the_index_finds_exactly_the_pairwise_duplicates(
+    child: list[list[float]], others: list[list[list[float]]], threshold: float
+) -> None:
+    index = StateIndex(others[:3], threshold)
+    for other in others[3:]:
+        index.add(other)  # rows added later, some wider than the first ones
+    expected = any(child == o or state_novelty(child, o) < threshold for o in others)
+    assert index.duplicates(child) == expected
+
+
+def test_a_generation_has_no_duplicates_of_its_parents_or_of_each_other() -> None:
+    rng = random.Random(4)
+    bases = [AMBIEGEN.random(rng) for _ in range(4)]  # a converged population: 4 roads, 5 each
+    population = []
+    for i in range(20):
+        individual = Individual([list(state) for state in bases[i % 4]], test_id=i)
+        individual.fitness.values = (rng.random(), rng.random())
+        individual.fitness.crowding_dist = rng.random()
+        population.append(individual)
+    config = SearchConfig(population=20)
+    children = _children(population, config, random.Random(1))
+    assert 0 < len(children) <= 20
+    parents = [list(p) for p in population]
+    for i, child in enumerate(children):
+        for other in parents + children[:i]:
+            assert state_novelty(child, other) >= 0.2
+    assert _children(population, config, random.Random(1)) == children  # seeded
+    # with the threshold at 0 only equal genes go: near-duplicates stay
+    loose = _children(population, SearchConfig(population=20, duplicate_threshold=0.0),
+                      random.Random(1))  # fmt: skip
+    near = [c for i, c in enumerate(loose) if any(
+        state_novelty(c, o) < 0.2 for o in parents + loose[:i])]  # fmt: skip
+    assert near
+    assert all(c not in parents for c in loose)
