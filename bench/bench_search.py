@@ -4,6 +4,7 @@
     python bench/bench_search.py scaling [--repeats 3]            # LocalCluster: 1 vs 2 workers
     python bench/bench_search.py compare [--seeds 5]              # NSGA-II vs random, M1 and M2
     python bench/bench_search.py compare --synthetic              # same, synthetic controllers
+    python bench/bench_search.py compare --duplicate-threshold 0  # without near-duplicate removal
     python bench/bench_search.py objective [--roads 40]           # what varies across roads
     python bench/bench_search.py                                  # all three, small sizes
 
@@ -151,6 +152,7 @@ def compare(args: argparse.Namespace) -> dict[str, Any]:
                 config = SearchConfig(
                     algorithm=algorithm, population=args.population,
                     budget_evals=args.population * args.generations, seed=seed,
+                    duplicate_threshold=args.duplicate_threshold,
                 )  # fmt: skip
                 seconds, s = _campaign(model, config, "process", None)
                 per_seed.append({
@@ -282,6 +284,8 @@ def main() -> int:
     parser.add_argument("--population", type=int, default=None)
     parser.add_argument("--generations", type=int, default=None)
     parser.add_argument("--synthetic", action="store_true", help="compare: synthetic controllers")
+    parser.add_argument("--duplicate-threshold", type=float, default=0.2,
+                        help="compare: duplicate elimination (0: equal genes only)")  # fmt: skip
     parser.add_argument("--models", nargs="+", default=["m1.pep", "m2.pep"],
                         help="compare: models/ files to compare on")  # fmt: skip
     parser.add_argument("--roads", type=int, default=40, help="objective: random roads")
