@@ -56,9 +56,29 @@ def _campaign(
         with tempfile.TemporaryDirectory() as out:
             start = time.perf_counter()
             summary = search(config, evaluator, out, executor=executor).summary
-            return time.perf_counter() - start, summary
+            seconds = time.perf_counter() - start
+            if config.genome == "ambiegen" and model not in SYNTHETIC:
+                summary["common_hypervolume"] = _common_hypervolume(Path(out), config.preset)
+            return seconds, summary
     finally:
         executor.close()
+
+
+def _common_hypervolume(out: Path, preset_name: str) -> float:
+    """The final hypervolume with every test's novelty measured on one basis at the end (its
+    distance to its nearest neighbours among all the campaign's other tests) instead of at its
+    birth: birth novelty favours whatever ran first into an empty archive."""
+    from pytest_enps.roads import preset_named
+    from pytest_enps.search.genomes import AMBIEGEN
+    from pytest_enps.search.objectives import Archive, descriptor, hypervolume_2d
+
+    preset = preset_named(preset_name)
+    tests = [json.loads(path.read_text()) for path in sorted(out.glob("test.*.json"))]
+    valid = [t for t in tests if t["is_valid"]]
+    novelty = Archive([]).novelty(
+        [descriptor(AMBIEGEN.decode(t["genome"]["genes"], preset)) for t in valid]
+    )
+    return hypervolume_2d([(t["badness"], n) for t, n in zip(valid, novelty, strict=True)])
 
 
 def paper(args: argparse.Namespace) -> dict[str, Any]:
@@ -159,6 +179,7 @@ def compare(args: argparse.Namespace) -> dict[str, Any]:
                     "seed": seed, "failures": s["failures"],
                     "distinct_failures": s["distinct_failures"], "best_badness": s["best_badness"],
                     "final_hypervolume": s["final_hypervolume"],
+                    "common_hypervolume": s.get("common_hypervolume"),
                     "evaluations_to_first_failure": s["evaluations_to_first_failure"],
                     "time_to_first_failure": s["timing"]["time_to_first_failure_seconds"],
                     "evaluations": s["evaluations"],
@@ -255,6 +276,8 @@ def _mean(values: list[Any]) -> float | None:
 
 def _line(per_seed: list[dict[str, Any]]) -> str:
     keys = ("failures", "distinct_failures", "best_badness", "final_hypervolume")
+    if per_seed and per_seed[0].get("common_hypervolume") is not None:
+        keys += ("common_hypervolume",)
     return ", ".join(f"{k} {_mean([r[k] for r in per_seed]):.4g}" for k in keys)
 
 
