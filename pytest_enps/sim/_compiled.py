@@ -32,6 +32,29 @@ from pytest_enps.psystem.model import Model
 from pytest_enps.robot import ir as ir_module
 from pytest_enps.robot.kinematics import COS_SERIES, SIN_SERIES, check_time_step, series_terms
 from pytest_enps.sim._geometry import track
+from pytest_enps.sim._kernel import (
+    BEST,
+    FRAC_IN,
+    LAT,
+    MIN_CLEAR,
+    NEED_NOISE,
+    NEED_OOB,
+    NOISE_BASE,
+    OFF,
+    PASS,
+    PROG,
+    RAW_LEFT,
+    RAW_RIGHT,
+    SEG,
+    STUCK,
+    TIMEOUT,
+    C,
+    K,
+    S,
+    X,
+    Y,
+    episode,
+)  # fmt: skip
 from pytest_enps.sim.bindings import Binding
 from pytest_enps.sim.episode import (
     NOISE_BLOCK,
@@ -48,40 +71,18 @@ __all__ = ["available", "covers", "drive_compiled", "drive_one", "plan"]
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
-# What the kernel returns.
-PASS, OFF, STUCK, TIMEOUT, ERROR, NEED_OOB, NEED_NOISE = range(1, 8)
-# fst: the float state between calls; ist: the integer one.
-X, Y, C, S, PROG, LAT, MIN_CLEAR, BEST, PENDING_CLEAR, RAW_LEFT, RAW_RIGHT, FRAC_IN = range(12)
-SEG, BEST_STEP, K, PENDING, PENDING_NEAR, NOISE_BASE, N_SEEN, STARTED = range(8)
-# params (floats) and iparams (ints)
-(P_R, P_VMAX, P_HALF_WIDTH, P_TOL, P_GOAL, P_STUCK_DIST, P_DT, P_SENSE_REACH, P_RAY_REACH,
- P_COS_PITCH, P_WHEEL_R, P_AXLE, P_IR_RANGE, P_FAR_VALUE, P_FAR_SIGMA) = range(15)  # fmt: skip
-(I_MAX_STEPS, I_STUCK_STEPS, I_WINDOW, I_TERMS, I_NOISE, I_RECORD, I_CONVERSION, I_LEFT,
- I_RIGHT) = range(9)  # fmt: skip
 _CONVERSIONS = {"raw": 0, "distance": 1, "proximity": 2}
 NOISE_CHUNK = 8 * NOISE_BLOCK  # rows drawn at a time: the same stream as block by block
 
 
 def available() -> bool:
-    """Is numba importable (and not switched off with ``ENPS_COMPILED=0``)?"""
-    if os.environ.get("ENPS_COMPILED", "1") == "0":
-        return False
-    try:
-        import numba  # noqa: F401
-    except ImportError:  # pragma: no cover - numba is a dependency
-        return False
-    return True
+    """Is the compiled loop switched on (not ``ENPS_COMPILED=0``)?"""
+    return os.environ.get("ENPS_COMPILED", "1") != "0"
 
 
 def covers(world: World, binding: Binding) -> bool:
     """Can the compiled loop run an episode in ``world`` with ``binding``?"""
     return not world.obstacles and binding.conversion in _CONVERSIONS
-
-
-def _kernel() -> Any:
-    from pytest_enps.sim._kernel import episode
-
-    return episode
 
 
 class _Tables:
@@ -131,15 +132,14 @@ def drive_compiled(
 ) -> list[Run]:  # fmt: skip
     """One compiled episode per world (all :func:`covers`-ed), equal to :func:`.episode.drive`."""
     binding.check(model.variable_names, model.enzyme_names, str(model.path))
-    episode = _kernel()
     names = model.names
     start_values = _start_values(model, binding)
     in_slots = np.array([names.index(n) for n in binding.input_names], dtype=np.int64)
     columns = np.array([int(i) for i in binding.sensor_columns], dtype=np.int64)
     runs = []
     for world, seed in zip(worlds, seeds, strict=True):
-        runs.append(_one(episode, world, flat, binding, limits, seed, start_values, names,
-                         in_slots, columns))  # fmt: skip
+        runs.append(_one(world, flat, binding, limits, seed, start_values, names, in_slots,
+                         columns))  # fmt: skip
     return runs
 
 
@@ -158,7 +158,7 @@ def _start_values(model: Model, binding: Binding) -> FloatArray:
 
 
 def _one(
-    episode: Any, world: World, flat: Flat, binding: Binding, limits: Limits, seed: int,
+    world: World, flat: Flat, binding: Binding, limits: Limits, seed: int,
     start_values: FloatArray, names: tuple[str, ...], in_slots: IntArray, columns: IntArray,
 ) -> Run:  # fmt: skip
     robot = world.robot
@@ -264,5 +264,5 @@ def _verdict(
 
 
 def plan(model: Model) -> Flat | None:
-    """The model's tables if the compiled loop can run it (and numba is there), else None."""
+    """The model's tables if the compiled loop can run it (and is switched on), else None."""
     return flatten(model) if available() else None

@@ -5,8 +5,8 @@ in the same order (no fast-math, so LLVM neither reorders nor fuses them): ``_se
 :meth:`.world.World.sense_one` with :func:`._scalar.cast_one` and
 :meth:`..robot.ir.IRResponse.many`, ``_surroundings`` of :func:`._scalar.surroundings_one`,
 ``_track`` of :func:`._geometry.track`, ``_arc_step`` of :func:`..robot.kinematics.arc_step`,
-``_row`` of :meth:`._geometry.Grid.row`.  State, tables and index constants are described in
-:mod:`._compiled`, which calls this.
+``_row`` of :meth:`._geometry.Grid.row`.  The rows of the state and constant arrays are
+named below; :mod:`._compiled` fills them and calls :func:`episode`.
 """
 
 from __future__ import annotations
@@ -20,8 +20,17 @@ from pytest_enps.psystem._flat import enps_step, jit
 
 __all__ = ["episode"]
 
-# Keep in step with pytest_enps.sim._compiled.
-_PASS, _OFF, _STUCK, _TIMEOUT, _ERROR, _NEED_OOB, _NEED_NOISE = 1, 2, 3, 4, 5, 6, 7
+# What :func:`episode` returns.
+PASS, OFF, STUCK, TIMEOUT, ERROR, NEED_OOB, NEED_NOISE = range(1, 8)
+# Rows of ``fst``, the float state kept between calls, and of ``ist``, the integer one.
+X, Y, C, S, PROG, LAT, MIN_CLEAR, BEST, PENDING_CLEAR, RAW_LEFT, RAW_RIGHT, FRAC_IN = range(12)
+SEG, BEST_STEP, K, PENDING, PENDING_NEAR, NOISE_BASE, N_SEEN, STARTED = range(8)
+# Rows of ``params`` (floats) and ``iparams`` (ints), the episode's constants.
+(P_R, P_VMAX, P_HALF_WIDTH, P_TOL, P_GOAL, P_STUCK_DIST, P_DT, P_SENSE_REACH, P_RAY_REACH,
+ P_COS_PITCH, P_WHEEL_R, P_AXLE, P_IR_RANGE, P_NO_HIT_VALUE,
+ P_NO_HIT_SIGMA) = range(15)  # fmt: skip
+(I_MAX_STEPS, I_STUCK_STEPS, I_WINDOW, I_TERMS, I_NOISE, I_RECORD, I_CONVERSION, I_LEFT,
+ I_RIGHT) = range(9)  # fmt: skip
 
 F = NDArray[np.float64]
 I = NDArray[np.int64]  # noqa: E741
@@ -86,16 +95,16 @@ def _sense(
 ) -> None:  # fmt: skip  # pragma: no cover - compiled
     """The readings of every sensor into ``out`` (noise row ``k_row`` when ``has_noise``)."""
     n = frames.shape[1]
-    top = params[12]
+    top = params[P_IR_RANGE]
     if n_seen == 0:  # IRResponse.far
         for m in range(n):
             if has_noise:
-                out[m] = params[13] * (1.0 + params[14] * noise[k_row, m])
+                out[m] = params[P_NO_HIT_VALUE] * (1.0 + params[P_NO_HIT_SIGMA] * noise[k_row, m])
             else:
-                out[m] = params[13]
+                out[m] = params[P_NO_HIT_VALUE]
         return
-    reach = params[8]
-    cos_pitch = params[9]
+    reach = params[P_RAY_REACH]
+    cos_pitch = params[P_COS_PITCH]
     margin = 1e-6
     dd = ir_table[0]
     for m in range(n):
@@ -177,9 +186,9 @@ def _arc_step(
     x: float, y: float, c: float, s: float, left: float, right: float, params: F, terms: int,
     sin_c: F, cos_c: F,
 ) -> tuple[float, float, float, float]:  # fmt: skip  # pragma: no cover - compiled
-    dt = params[6]
-    v = params[10] * (left + right) * 0.5
-    omega = params[10] * (right - left) / params[11]
+    dt = params[P_DT]
+    v = params[P_WHEEL_R] * (left + right) * 0.5
+    omega = params[P_WHEEL_R] * (right - left) / params[P_AXLE]
     a = omega * dt
     a2 = a * a
     s_over = sin_c[terms - 1] + 0.0 * a2
@@ -219,36 +228,38 @@ def episode(
 ) -> int:  # fmt: skip  # pragma: no cover - compiled
     """Run the episode on from the state in ``fst``/``ist`` until a verdict, or until it needs
     Python (the OOB fraction of this step's pose, or more noise rows); returns why it stopped."""
-    x, y, c, s = fst[0], fst[1], fst[2], fst[3]
-    prog, lat, min_clear, best = fst[4], fst[5], fst[6], fst[7]
-    seg, best_step, k = ist[0], ist[1], ist[2]
-    r, vmax, half_width, tolerance, goal = params[0], params[1], params[2], params[3], params[4]
-    max_steps, stuck_steps, window, terms = iparams[0], iparams[1], iparams[2], iparams[3]
-    has_noise, record, conversion = iparams[4] != 0, iparams[5] != 0, iparams[6]
-    left_slot, right_slot = iparams[7], iparams[8]
-    n_seen = ist[6]
-    if ist[7] == 0:  # the first call: what the robot sees from its start
+    x, y, c, s = fst[X], fst[Y], fst[C], fst[S]
+    prog, lat, min_clear, best = fst[PROG], fst[LAT], fst[MIN_CLEAR], fst[BEST]
+    seg, best_step, k, n_seen = ist[SEG], ist[BEST_STEP], ist[K], ist[N_SEEN]
+    r, vmax, half_width = params[P_R], params[P_VMAX], params[P_HALF_WIDTH]
+    tolerance, goal, reach = params[P_TOL], params[P_GOAL], params[P_SENSE_REACH]
+    max_steps, stuck_steps = iparams[I_MAX_STEPS], iparams[I_STUCK_STEPS]
+    window, terms, conversion = iparams[I_WINDOW], iparams[I_TERMS], iparams[I_CONVERSION]
+    has_noise, record = iparams[I_NOISE] != 0, iparams[I_RECORD] != 0
+    left_slot, right_slot = iparams[I_LEFT], iparams[I_RIGHT]
+    if ist[STARTED] == 0:  # the first call: what the robot sees from its start
         row = _row(grid_f, keys, x, y)
         n_seen = 0
         if count[row] > 0:
-            _, n_seen = _surroundings(segs, table, count, row, x, y, params[7], seen)
-        ist[7] = 1
-    resuming = ist[3] != 0
+            _, n_seen = _surroundings(segs, table, count, row, x, y, reach, seen)
+        ist[STARTED] = 1
+    resuming = ist[PENDING] != 0
     status = 0
     while True:
         if resuming:  # this step's pose touched a border: Python gave its OOB fraction
             resuming = False
-            ist[3] = 0
-            clearance = fst[8]
-            frac = fst[11]
-            if ist[4] != 0 and not frac > 1e-12:  # max(frac, 1e-12) near a border
+            ist[PENDING] = 0
+            clearance = fst[PENDING_CLEAR]
+            frac = fst[FRAC_IN]
+            if ist[PENDING_NEAR] != 0 and not frac > 1e-12:  # max(frac, 1e-12) near a border
                 frac = 1e-12
         else:
-            if has_noise and k - ist[5] >= noise.shape[0]:
-                status = _NEED_NOISE
+            if has_noise and k - ist[NOISE_BASE] >= noise.shape[0]:
+                status = NEED_NOISE
                 break
             out = reads[k]
-            _sense(segs, seen, n_seen, frames, ir_table, params, x, y, c, s, noise, k - ist[5],
+            row_k = k - ist[NOISE_BASE]
+            _sense(segs, seen, n_seen, frames, ir_table, params, x, y, c, s, noise, row_k,
                    has_noise, out)  # fmt: skip
             for q in range(len(in_slots)):
                 v[in_slots[q]] = _convert(out[columns[q]], conversion, edges, bins)
@@ -263,8 +274,8 @@ def episode(
                 wheels[k - 1, 1] = math.nan
                 trace[k, 0], trace[k, 1], trace[k, 2], trace[k, 3] = x, y, c, s
                 trace[k, 4], trace[k, 5] = lat, 0.0
-                fst[9], fst[10] = left, right
-                status = _ERROR
+                fst[RAW_LEFT], fst[RAW_RIGHT] = left, right
+                status = ERROR
                 break
             if -vmax > left:  # min(max(left, -vmax), vmax), as Python's min and max pick
                 left = -vmax
@@ -281,16 +292,16 @@ def episode(
             row = _row(grid_f, keys, x, y)
             near = count[row] > 0
             if near:
-                border, n_seen = _surroundings(segs, table, count, row, x, y, params[7], seen)
+                border, n_seen = _surroundings(segs, table, count, row, x, y, reach, seen)
                 clearance = border - r
             else:
                 clearance = half_width - abs(lat) - r
                 n_seen = 0
             if clearance < 0.0:
-                fst[8] = clearance
-                ist[3] = 1
-                ist[4] = 1 if near else 0
-                status = _NEED_OOB
+                fst[PENDING_CLEAR] = clearance
+                ist[PENDING] = 1
+                ist[PENDING_NEAR] = 1 if near else 0
+                status = NEED_OOB
                 break
             frac = 0.0
         trace[k, 0], trace[k, 1], trace[k, 2], trace[k, 3] = x, y, c, s
@@ -298,23 +309,23 @@ def episode(
         if clearance < min_clear:
             min_clear = clearance
         if frac > tolerance:
-            status = _OFF
+            status = OFF
             break
         if prog >= goal:
-            status = _PASS
+            status = PASS
             break
-        if prog > best + params[5]:
+        if prog > best + params[P_STUCK_DIST]:
             best = prog
             best_step = k
         elif k - best_step >= stuck_steps:
-            status = _STUCK
+            status = STUCK
             break
         if k >= max_steps:
-            status = _TIMEOUT
+            status = TIMEOUT
             break
-    fst[0], fst[1], fst[2], fst[3] = x, y, c, s
-    fst[4], fst[5], fst[6], fst[7] = prog, lat, min_clear, best
-    ist[0], ist[1], ist[2], ist[6] = seg, best_step, k, n_seen
+    fst[X], fst[Y], fst[C], fst[S] = x, y, c, s
+    fst[PROG], fst[LAT], fst[MIN_CLEAR], fst[BEST] = prog, lat, min_clear, best
+    ist[SEG], ist[BEST_STEP], ist[K], ist[N_SEEN] = seg, best_step, k, n_seen
     return status
 
 
