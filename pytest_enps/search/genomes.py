@@ -134,10 +134,8 @@ class StateIndex:
         n = len(self.lists)
         if n == 0:
             return False
-        if any(genes == other for other in self.lists):
-            return True
-        if self.threshold <= 0.0 or not genes:
-            return False
+        if self.threshold <= 0.0:  # equal genes only (above 0, novelty 0 covers them)
+            return any(genes == other for other in self.lists)
         child = self._row(genes[: self.width])
         rows = self.rows[:n]
         same_type = rows[:, 0] == child[0]  # nan (padding) never matches
