@@ -5,6 +5,7 @@
     python bench/bench_search.py compare [--seeds 5]              # NSGA-II vs random, M1 and M2
     python bench/bench_search.py compare --synthetic              # same, synthetic controllers
     python bench/bench_search.py compare --duplicate-threshold 0  # without near-duplicate removal
+    python bench/bench_search.py compare --immigrants 0           # AmbieGen's plain NSGA-II
     python bench/bench_search.py objective [--roads 40]           # what varies across roads
     python bench/bench_search.py                                  # all three, small sizes
 
@@ -166,13 +167,13 @@ def compare(args: argparse.Namespace) -> dict[str, Any]:
     for model in models:
         for algorithm in ("nsga2", "random"):
             per_seed = []
-            for seed in range(args.seeds):
+            for seed in range(args.first_seed, args.first_seed + args.seeds):
                 # Equal budget in evaluations: NSGA-II drops children identical to their parent,
                 # so at equal generations it would run fewer episodes than random search.
                 config = SearchConfig(
                     algorithm=algorithm, population=args.population,
                     budget_evals=args.population * args.generations, seed=seed,
-                    duplicate_threshold=args.duplicate_threshold,
+                    duplicate_threshold=args.duplicate_threshold, immigrants=args.immigrants,
                 )  # fmt: skip
                 seconds, s = _campaign(model, config, "process", None)
                 per_seed.append({
@@ -306,6 +307,10 @@ def main() -> int:
     parser.add_argument("--seeds", type=int, default=5)
     parser.add_argument("--population", type=int, default=None)
     parser.add_argument("--generations", type=int, default=None)
+    parser.add_argument("--first-seed", type=int, default=0,
+                        help="compare: seeds first-seed .. first-seed + seeds - 1")  # fmt: skip
+    parser.add_argument("--immigrants", type=float, default=0.5,
+                        help="compare: NSGA-II's share of random immigrants")  # fmt: skip
     parser.add_argument("--synthetic", action="store_true", help="compare: synthetic controllers")
     parser.add_argument("--duplicate-threshold", type=float, default=0.2,
                         help="compare: duplicate elimination (0: equal genes only)")  # fmt: skip

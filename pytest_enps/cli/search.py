@@ -44,6 +44,14 @@ def register(subparsers: Any) -> None:
         "or to each other is below D are bred again (0: only equal genes)",
     )
     parser.add_argument(
+        "--immigrants",
+        type=float,
+        default=0.5,
+        metavar="F",
+        help="share of each NSGA-II generation's children that are fresh random roads "
+        "(0: AmbieGen's plain NSGA-II)",
+    )
+    parser.add_argument(
         "--invalid",
         choices=("repair", "dominate"),
         default="repair",
@@ -76,6 +84,7 @@ def run(args: argparse.Namespace) -> int:
         mutation_rate=args.mutation_rate,
         crossover_rate=args.crossover_rate,
         duplicate_threshold=args.duplicate_threshold,
+        immigrants=args.immigrants,
         genome=args.genome,
         repair=args.invalid == "repair",
         minimise=args.minimise,

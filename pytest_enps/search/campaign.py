@@ -3,13 +3,25 @@ per-generation checkpoints and the output files.
 
 NSGA-II follows DEAP's own loop (``examples/ga/nsga2.py``) with AmbieGen's settings (sbst.md
 §4.2): ``selTournamentDCD`` picks parents, pairs cross with ``crossover_rate``, each child mutates
-with ``mutation_rate``, children identical to their parent are dropped (not re-run), and
-``selNSGA2`` keeps the best ``population`` of parents and children.  Generation 0 is the random
-initial population, so 100 × 75 is 7,500 evaluations.  Random search draws ``population`` fresh
-genomes per generation with the same budgets, seeds and outputs.
+with ``mutation_rate``, children that duplicate the population or each other are bred again
+(AmbieGen's duplicate elimination), and ``selNSGA2`` keeps the best ``population`` of parents
+and children.  Generation 0 is the random initial population, so 100 × 75 is 7,500 evaluations.
+Random search draws ``population`` fresh genomes per generation with the same budgets, seeds
+and outputs.
 
 Novelty is a road's distance to its neighbours in the archive of every road run so far; the
 survivors' novelty is re-scored each generation before selection (:func:`_refresh_novelty`).
+
+*Random immigrants* (Grefenstette 1992): by default half of each NSGA-II generation's children
+are fresh random genomes instead of variations (``SearchConfig.immigrants``).  Novelty is a
+moving target (every road run lowers its neighbours' novelty), and variation alone only ever
+explores around the survivors: AmbieGen's plain NSGA-II (``immigrants=0``) finds worse roads
+than random search but its roads cluster, so on a controller that never fails (M2, whose
+badness spans 0.82-0.85) its hypervolume merely ties random search's.  With immigrants the
+selection still climbs badness from the bred half while the other half keeps probing the
+whole genome space, and where the survivors cluster a fresh road is new: on both paper models
+it beats random search on best badness and on hypervolume (``docs/results.md``,
+``bench/bench_search.py compare``).
 
 Determinism: one ``random.Random(seed)`` drives every choice (DEAP's tournament, which reads the
 global ``random`` module, borrows that stream's state and hands it back); simulator seeds come
@@ -61,7 +73,7 @@ __all__ = [
 ]
 
 ALGORITHMS = ("nsga2", "random")
-CHECKPOINT_VERSION = 3
+CHECKPOINT_VERSION = 4
 
 
 class RoadFitness(base.Fitness):  # type: ignore[misc]
@@ -92,7 +104,9 @@ class Individual(list):  # type: ignore[type-arg]
 class SearchConfig:
     """A campaign's settings; defaults are AmbieGen's paper configuration (100 × 75, mutation
     0.4, crossover 1.0, children whose state novelty to the population or to each other is
-    below ``duplicate_threshold`` = 0.2 dropped and bred again).  ``generations`` counts
+    below ``duplicate_threshold`` = 0.2 dropped and bred again), plus ``immigrants``: the share
+    of each NSGA-II generation's children that are fresh random genomes (0 is AmbieGen's plain
+    NSGA-II; the module docstring says why the default is 0.5).  ``generations`` counts
     generation 0; ``None`` means 75 unless another budget is given.  Budgets combine: the
     campaign stops at the first one reached."""
 
@@ -109,6 +123,7 @@ class SearchConfig:
     repair: bool = True
     minimise: int = 0
     duplicate_threshold: float = 0.2
+    immigrants: float = 0.5
 
     def __post_init__(self) -> None:
         if self.algorithm not in ALGORITHMS:
@@ -131,6 +146,8 @@ class SearchConfig:
             raise EnpsInputError(
                 f"duplicate threshold must be in [0, 1), got {self.duplicate_threshold}"
             )
+        if not 0.0 <= self.immigrants < 1.0:
+            raise EnpsInputError(f"immigrants must be in [0, 1), got {self.immigrants}")
         genome_kind(self.genome)
 
     @property
@@ -217,27 +234,40 @@ def _saved(population: list[Individual]) -> list[_Saved]:
 
 
 MAX_BREEDING_ROUNDS = 100
-"""As pymoo's mating: variation is repeated until a generation has ``population`` children that
-duplicate nobody, or this many rounds have passed (then it has fewer)."""
+"""As pymoo's mating: variation (and the drawing of immigrants) is repeated until a generation
+has ``population`` children that duplicate nobody, or this many rounds have passed (then it has
+fewer)."""
 
 
 def _children(
     population: list[Individual], config: SearchConfig, rng: random.Random
 ) -> list[Genes]:
-    """NSGA-II's variation (DCD tournament, paired crossover, mutation) with AmbieGen's
-    duplicate elimination: a child too close to a member of the population, or to a child
-    already kept, is dropped, and variation runs again for the missing ones."""
+    """One generation's children: NSGA-II's variation (DCD tournament, paired crossover,
+    mutation) for all but :attr:`SearchConfig.immigrants` of them, then that share of fresh
+    random genomes.  AmbieGen's duplicate elimination applies to both: a child too close to a
+    member of the population, or to a child already kept, is dropped and drawn again."""
     kind = genome_kind(config.genome)
     seen = kind.duplicate_index([list(ind) for ind in population], config.duplicate_threshold)
+    wanted = len(population)
+    bred = wanted - round(config.immigrants * wanted)
     kept: list[Genes] = []
+
+    def keep(child: Genes) -> None:
+        if not seen.duplicates(child):
+            kept.append(child)
+            seen.add(child)
+
     for _ in range(MAX_BREEDING_ROUNDS):
         for child in _variation(population, config, rng, kind):
-            if len(kept) == len(population):
+            if len(kept) == bred:
                 break
-            if not seen.duplicates(child):
-                kept.append(child)
-                seen.add(child)
-        if len(kept) == len(population):
+            keep(child)
+        if len(kept) == bred:
+            break
+    for _ in range(MAX_BREEDING_ROUNDS):
+        for _ in range(wanted - len(kept)):
+            keep(kind.random(rng))
+        if len(kept) == wanted:
             break
     return kept
 

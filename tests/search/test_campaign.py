@@ -137,11 +137,15 @@ def test_kappa_genome_plugs_in(tmp_path: Path, synthetic) -> None:  # type: igno
 def test_nsga2_beats_random_on_the_synthetic_controller(tmp_path: Path) -> None:
     # Nothing fails: the search must climb towards the sharpest turns, random search only samples.
     hard = SyntheticEvaluator(threshold_deg=88.0, window=0.3)
-    scores = {}
+    means = {}
     for algorithm in ("nsga2", "random"):
-        config = SearchConfig(algorithm=algorithm, population=16, generations=8, seed=0)
-        scores[algorithm] = search(config, hard, tmp_path / algorithm).summary["best_badness"]
-    assert scores["nsga2"] > scores["random"]
+        best = []
+        for seed in range(5):  # one seed at this tiny budget is a coin toss
+            config = SearchConfig(algorithm=algorithm, population=16, generations=8, seed=seed)
+            summary = search(config, hard, tmp_path / f"{algorithm}-{seed}").summary
+            best.append(summary["best_badness"])
+        means[algorithm] = sum(best) / len(best)
+    assert means["nsga2"] > means["random"]
 
 
 def test_the_global_random_stream_is_left_alone(tmp_path: Path, small, synthetic) -> None:  # type: ignore[no-untyped-def]

@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 from pytest_enps.errors import EnpsInputError
 from pytest_enps.search import AMBIEGEN, KAPPA, Individual, SearchConfig, genome_kind
 from pytest_enps.search.campaign import _children
-from pytest_enps.search.genomes import StateIndex, state_novelty
+from pytest_enps.search.genomes import AmbieGenKind, Genes, StateIndex, state_novelty
 
 
 @pytest.mark.parametrize("kind", [AMBIEGEN, KAPPA])
@@ -88,6 +88,8 @@ def test_individuals_pickle_by_reference() -> None:
         ({"budget_evals": 0}, "budget-evals"),
         ({"mutation_rate": 1.5}, "mutation-rate"),
         ({"duplicate_threshold": 1.0}, "duplicate threshold"),
+        ({"immigrants": 1.0}, "immigrants"),
+        ({"immigrants": -0.1}, "immigrants"),
     ],
 )
 def test_bad_settings_are_one_line_errors(options: dict[str, object], message: str) -> None:
@@ -132,8 +134,7 @@ def test_the_index_finds_exactly_the_pairwise_duplicates(
     assert index.duplicates(child) == expected
 
 
-def test_a_generation_has_no_duplicates_of_its_parents_or_of_each_other() -> None:
-    rng = random.Random(4)
+def _converged_population(rng: random.Random) -> list[Individual]:
     bases = [AMBIEGEN.random(rng) for _ in range(4)]  # a converged population: 4 roads, 5 each
     population = []
     for i in range(20):
@@ -141,6 +142,33 @@ def test_a_generation_has_no_duplicates_of_its_parents_or_of_each_other() -> Non
         individual.fitness.values = (rng.random(), rng.random())
         individual.fitness.crowding_dist = rng.random()
         population.append(individual)
+    return population
+
+
+@pytest.mark.parametrize(("share", "immigrants"), [(0.0, 0), (0.25, 5), (0.5, 10), (0.9, 18)])
+def test_a_share_of_the_children_are_random_immigrants(
+    monkeypatch: pytest.MonkeyPatch, share: float, immigrants: int
+) -> None:
+    population = _converged_population(random.Random(4))
+    drawn: list[Genes] = []
+    draw = AmbieGenKind.random
+
+    def spy(self: AmbieGenKind, rng: random.Random) -> Genes:
+        genes = draw(self, rng)
+        drawn.append([list(state) for state in genes])
+        return genes
+
+    monkeypatch.setattr(AmbieGenKind, "random", spy)
+    children = _children(population, SearchConfig(population=20, immigrants=share),
+                         random.Random(1))  # fmt: skip
+    assert len(children) == 20
+    # bred first, then the immigrants: fresh draws of the genome's sampler, none of them bred
+    assert children[20 - immigrants :] == drawn[:immigrants]
+    assert not any(child in drawn for child in children[: 20 - immigrants])
+
+
+def test_a_generation_has_no_duplicates_of_its_parents_or_of_each_other() -> None:
+    population = _converged_population(random.Random(4))
     config = SearchConfig(population=20)
     children = _children(population, config, random.Random(1))
     assert 0 < len(children) <= 20
