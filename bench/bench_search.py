@@ -35,6 +35,7 @@ from pytest_enps.search import (
     make_executor,
     search,
 )
+from pytest_enps.search.objectives import hypervolume_2d
 
 MODELS = ROOT / "models"
 
@@ -185,22 +186,46 @@ def compare(args: argparse.Namespace) -> dict[str, Any]:
                     "time_to_first_failure": s["timing"]["time_to_first_failure_seconds"],
                     "evaluations": s["evaluations"],
                     "seconds": seconds,
+                    "front": [[r["badness"], r["novelty"]] for r in s["pareto_front"]],
                 })  # fmt: skip
             rows[f"{model} {algorithm}"] = per_seed
             print(f"  {model} {algorithm}: " + _line(per_seed), flush=True)
+        campaigns = rows[f"{model} nsga2"] + rows[f"{model} random"]
+        for campaign, value in zip(campaigns, _normalised_hypervolumes(campaigns), strict=True):
+            campaign["normalised_hypervolume"] = value
     print(_table(rows))
     for model in models:
         nsga2, rand = rows[f"{model} nsga2"], rows[f"{model} random"]
         wins = {
             key: sum(a[key] > b[key] for a, b in zip(nsga2, rand, strict=True))
-            for key in ("best_badness", "final_hypervolume")
+            for key in ("best_badness", "final_hypervolume", "normalised_hypervolume")
         }
         n = len(nsga2)
         print(
             f"{model}: NSGA-II strictly better on best badness {wins['best_badness']}/{n} seeds, "
-            f"on final hypervolume {wins['final_hypervolume']}/{n}"
+            f"on final hypervolume {wins['final_hypervolume']}/{n}, "
+            f"on normalised hypervolume {wins['normalised_hypervolume']}/{n}"
         )
     return rows
+
+
+def _normalised_hypervolumes(campaigns: list[dict[str, Any]]) -> list[float]:
+    """Each campaign's final front's hypervolume with both objectives scaled to [0, 1] by the
+    ideal and nadir points of the union of all the fronts compared, and the reference point
+    10 % beyond the nadir: the usual way to compare algorithms' fronts.  The campaigns' own
+    hypervolume (reference (0, 0), unscaled) is an area in badness × novelty units: on a
+    controller that never fails badness only spans ~0.72-0.86, so that area is almost all
+    the generation-0 rectangle both algorithms share, and what the search adds hardly shows."""
+    points = [point for campaign in campaigns for point in campaign["front"]]
+    low = [min(point[i] for point in points) for i in (0, 1)]
+    span = [max(point[i] for point in points) - low[i] or 1.0 for i in (0, 1)]
+    return [
+        hypervolume_2d(
+            [((b - low[0]) / span[0], (n - low[1]) / span[1]) for b, n in campaign["front"]],
+            reference=(-0.1, -0.1),
+        )
+        for campaign in campaigns
+    ]
 
 
 def objective(args: argparse.Namespace) -> dict[str, Any]:
@@ -277,6 +302,8 @@ def _mean(values: list[Any]) -> float | None:
 
 def _line(per_seed: list[dict[str, Any]]) -> str:
     keys = ("failures", "distinct_failures", "best_badness", "final_hypervolume")
+    if per_seed and "normalised_hypervolume" in per_seed[0]:
+        keys += ("normalised_hypervolume",)
     if per_seed and per_seed[0].get("common_hypervolume") is not None:
         keys += ("common_hypervolume",)
     return ", ".join(f"{k} {_mean([r[k] for r in per_seed]):.4g}" for k in keys)
@@ -284,14 +311,15 @@ def _line(per_seed: list[dict[str, Any]]) -> str:
 
 def _table(rows: dict[str, Any]) -> str:
     head = (
-        "| model, algorithm | failures | distinct | best badness | final HV | "
-        "evals to 1st failure | s to 1st failure |\n" + "| --- " * 7 + "|"
+        "| model, algorithm | failures | distinct | best badness | final HV | normalised HV | "
+        "evals to 1st failure | s to 1st failure |\n" + "| --- " * 8 + "|"
     )
     lines = [head]
     for name, per_seed in rows.items():
         cells = []
         for key in ("failures", "distinct_failures", "best_badness", "final_hypervolume",
-                    "evaluations_to_first_failure", "time_to_first_failure"):  # fmt: skip
+                    "normalised_hypervolume", "evaluations_to_first_failure",
+                    "time_to_first_failure"):  # fmt: skip
             mean = _mean([r[key] for r in per_seed])
             cells.append("–" if mean is None else f"{mean:.4g}")
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
@@ -335,7 +363,7 @@ def main() -> int:
         if args.what == "all":
             ns.seeds = min(args.seeds, 2)
         print(f"== {what}: population {ns.population} × {ns.generations} generations", flush=True)
-        results[what] = {"function": globals()[what](ns)}
+        results[what] = globals()[what](ns)
     if args.what == "objective":
         results["objective"] = objective(args)
     if args.json:
