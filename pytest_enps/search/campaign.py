@@ -43,7 +43,14 @@ from typing import Any
 from deap import base, tools
 
 from pytest_enps.errors import EnpsInputError
-from pytest_enps.search.evaluation import BatchTask, Evaluation, Evaluator, evaluate_batch, sim_seed
+from pytest_enps.search.evaluation import (
+    BatchTask,
+    Evaluation,
+    Evaluator,
+    SimEvaluator,
+    evaluate_batch,
+    sim_seed,
+)
 from pytest_enps.search.executors import Executor, SerialExecutor
 from pytest_enps.search.genomes import Genes, GenomeKind, genome_kind
 from pytest_enps.search.objectives import (
@@ -55,6 +62,9 @@ from pytest_enps.search.objectives import (
     nondominated,
 )
 from pytest_enps.search.outputs import (
+    CHECKPOINT,
+    COUNTEREXAMPLES,
+    STATS,
     SUMMARY,
     load_checkpoint,
     save_checkpoint,
@@ -479,6 +489,49 @@ def distinct_failures(records: Sequence[dict[str, Any]]) -> list[int]:
     return [record["test_id"] for record in kept]
 
 
+def _evaluator_settings(evaluator: Evaluator) -> dict[str, Any]:
+    """How a :class:`SimEvaluator` judged (model hash, binding, weights, OOB tolerance, noise):
+    what a report needs to drive a campaign's roads again to the same verdicts."""
+    if not isinstance(evaluator, SimEvaluator):
+        return {}
+    return {
+        "model_path": evaluator.model_path,
+        "content_sha256": evaluator.content_sha256,
+        "binding_path": evaluator.binding_path,
+        "weights_path": evaluator.weights_path,
+        "oob_tolerance": evaluator.oob_tolerance,
+        "noise": evaluator.noise,
+    }
+
+
+def _campaign_files(out: Path) -> list[str]:
+    """The files of a campaign already in ``out`` (a fresh campaign there would mix its
+    tests with theirs: summaries, plots and reports read every ``test.*.json``)."""
+    names = [SUMMARY, STATS, CHECKPOINT, COUNTEREXAMPLES]
+    found = [name for name in names if (out / name).exists()]
+    tests = sum(1 for _ in out.glob("test.*.json"))
+    return found + ([f"{tests} test.*.json files"] if tests else [])
+
+
+def _check_out(out: Path, resume: bool) -> None:
+    if out.exists() and not out.is_dir():
+        raise EnpsInputError(f"{out}: not a folder")
+    if not out.is_dir():
+        return
+    found = _campaign_files(out)
+    if not found:
+        return
+    if not resume:
+        raise EnpsInputError(
+            f"{out}: holds another campaign ({', '.join(found)}); "
+            "resume it (--resume) or choose an empty folder"
+        )
+    if not (out / CHECKPOINT).is_file():
+        raise EnpsInputError(
+            f"{out}: holds a campaign ({', '.join(found)}) but no {CHECKPOINT} to resume from"
+        )
+
+
 def _summary(config: SearchConfig, state: dict[str, Any], evaluator: Evaluator) -> dict[str, Any]:
     records = state["records"]
     failures = [r for r in records if r["outcome"] == "FAIL"]
@@ -489,6 +542,7 @@ def _summary(config: SearchConfig, state: dict[str, Any], evaluator: Evaluator) 
         "algorithm": config.algorithm,
         "evaluator": evaluator.label,
         "config": asdict(config),
+        "evaluator_settings": _evaluator_settings(evaluator),
         "generations": state["generation"],
         "evaluations": len(records),
         "valid": len(valid),
@@ -537,7 +591,11 @@ def search(
     kill a campaign mid-way).
     """
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    _check_out(out, resume)  # before any work: a used folder would mix two campaigns' tests
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise EnpsInputError(f"{out}: cannot create the folder ({error.strerror})") from None
     executor = executor or SerialExecutor()
     state = load_checkpoint(out) if resume else None
     if state is None:

@@ -20,6 +20,8 @@ from typing import Any
 
 __all__ = [
     "CHECKPOINT",
+    "COUNTEREXAMPLES",
+    "STATS",
     "STATS_COLUMNS",
     "SUMMARY",
     "load_checkpoint",
@@ -32,6 +34,8 @@ __all__ = [
 CHECKPOINT = "checkpoint.pkl"
 SUMMARY = "summary.json"
 STATS = "generation_stats.csv"
+#: The minimised failures' folder (``min.NNNN.json``).
+COUNTEREXAMPLES = "counterexamples"
 #: ``TestGenerationStatistic.as_csv`` of the SBST pipeline (sbst.md §3.4).
 STATS_COLUMNS = (
     "test_generated",
