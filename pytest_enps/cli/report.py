@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from pytest_enps.errors import EnpsFileNotFoundError
+from pytest_enps.errors import EnpsError, EnpsFileNotFoundError, EnpsInputError
 
 __all__ = ["register"]
 
@@ -31,11 +31,18 @@ def register(subparsers: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from pytest_enps.report import write_search_report
+    from pytest_enps.report.files import check_folder, os_error_line
 
+    check_folder(args.out)  # before any work: a file there would lose the report at the end
     for model in args.model:
         if not model.is_file():
             raise EnpsFileNotFoundError(str(model))
     models = {model.name: model for model in args.model}
-    index = write_search_report(args.out, args.runs, models=models)
+    try:  # the campaigns and models are checked before anything is written
+        index = write_search_report(args.out, args.runs, models=models)
+    except EnpsError:
+        raise
+    except OSError as error:
+        raise EnpsInputError(os_error_line(error, args.out)) from None
     print(f"wrote {index}")
     return 0

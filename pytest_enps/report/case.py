@@ -9,13 +9,16 @@ name: the road as project JSON, SBST JSON and Webots ``.wbt``, each run's JSON a
 from __future__ import annotations
 
 import math
+import os
 import re
-from collections.abc import Mapping, Sequence
+import shutil
+from collections.abc import Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from pytest_enps.report.colours import model_colours
-from pytest_enps.report.files import atomic_write
+from pytest_enps.report.files import atomic_write, swap_folder
 from pytest_enps.report.page import badge, esc, page, section, table
 from pytest_enps.report.roadplot import road_axes, road_figure
 from pytest_enps.report.series import series_figure
@@ -24,7 +27,7 @@ from pytest_enps.roads import Road
 from pytest_enps.roads.formats import road_text
 from pytest_enps.sim.run import Run
 
-__all__ = ["CASES", "Case", "Shrink", "case_slug", "write_case"]
+__all__ = ["CASES", "Case", "Shrink", "case_folder", "case_slug", "write_case"]
 
 CASES = "cases"
 
@@ -112,9 +115,29 @@ def road_files(folder: Path, road: Road) -> list[tuple[str, str]]:
     return files
 
 
-def write_case(out: Path, case: Case, *, index: str = "../index.html") -> Path:
-    """Write ``out/cases/<slug>.html`` and its files in ``out/cases/<slug>/``; the page's path."""
-    folder = out / CASES / case.slug
+@contextmanager
+def case_folder(out: Path) -> Iterator[Path]:
+    """A fresh folder for a report's pages; when the block succeeds it becomes ``out/cases``
+    (replacing the earlier report's, whose pages would otherwise linger beside the new ones)."""
+    staging = out / f".{CASES}.{os.getpid()}.tmp"
+    shutil.rmtree(staging, ignore_errors=True)
+    staging.mkdir(parents=True)
+    try:
+        yield staging
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+    if any(staging.iterdir()):
+        swap_folder(staging, out / CASES)
+    else:  # no page: no folder
+        staging.rmdir()
+        shutil.rmtree(out / CASES, ignore_errors=True)
+
+
+def write_case(cases: Path, case: Case, *, index: str = "../index.html") -> str:
+    """Write ``<slug>.html`` into ``cases`` (a :func:`case_folder`) and its files into
+    ``<slug>/``; the page's link from the index (``cases/<slug>.html``)."""
+    folder = cases / case.slug
     colours = case.colour_map()
     files = road_files(folder, case.road)
     for label, run in case.runs.items():
@@ -160,4 +183,5 @@ def write_case(out: Path, case: Case, *, index: str = "../index.html") -> Path:
     parts.append(section("Files", f'<p class="files">{links}</p>'))
     title = f"{case.title}: {case.status}"
     text = page(title, "\n".join(parts), crumbs=[(index, "report")])
-    return atomic_write(out / CASES / f"{case.slug}.html", text)
+    atomic_write(cases / f"{case.slug}.html", text)
+    return f"{CASES}/{case.slug}.html"

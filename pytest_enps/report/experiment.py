@@ -3,19 +3,20 @@ model's trajectory), the pass rate of each model, a page per road and the search
 
 from __future__ import annotations
 
+import shlex
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 from pytest_enps.errors import EnpsInputError
-from pytest_enps.report.case import CASES, Case, case_slug, write_case
+from pytest_enps.report.case import CASES, Case, case_folder, case_slug, write_case
 from pytest_enps.report.colours import model_colours
 from pytest_enps.report.files import atomic_write
 from pytest_enps.report.metadata import meta_table, models_table
 from pytest_enps.report.metaline import generated_line, split_meta
 from pytest_enps.report.page import badge, esc, page, section, table
 from pytest_enps.report.roadplot import road_axes
-from pytest_enps.report.search import counterexample_cases, search_section
+from pytest_enps.report.search import campaign_times, counterexample_cases, search_section
 from pytest_enps.report.searchdata import load_search_run
 from pytest_enps.report.svg import new_figure, styled, svg_text
 from pytest_enps.roads import Road
@@ -74,6 +75,7 @@ def write_experiment_report(
     models: Mapping[str, Path],
     meta: Mapping[str, Any],
     searches: Mapping[str, Path] | None = None,
+    oob_tolerance: float = 0.0,
 ) -> Path:
     """Write ``out/index.html`` (grid, pass rates, metadata, search section), a page per road
     in ``out/cases/`` with its files; returns the index's path.
@@ -81,22 +83,36 @@ def write_experiment_report(
     ``roads``: (label, road) in display order; ``runs``: model label → one run per road, same
     order; ``models``: model label → ``.pep`` path; ``meta``: seed, preset, budget, command
     line… (a ``duration`` goes on the generated line); ``searches``: model label → ``enps
-    search`` output folder."""
+    search`` output folder; ``oob_tolerance``: the runs' (for the replay commands)."""
     out = Path(out)
     _check(roads, runs)
+    campaigns = {label: load_search_run(folder) for label, folder in (searches or {}).items()}
+    counterexamples = [  # read (and driven) before anything is written
+        case for label, campaign in campaigns.items()
+        for case in counterexample_cases(campaign, models.get(label))
+    ]  # fmt: skip
     colours = model_colours(runs)
     cells = []
-    for number, (label, road) in enumerate(roads):
-        road_runs = {model: model_runs[number] for model, model_runs in runs.items()}
-        slug = case_slug(f"road-{number + 1:02d}", label)
-        replay = [
-            f"enps drive {models[m]} --road {out / CASES / slug / 'road.json'} --seed {r.seed}"
-            for m, r in road_runs.items() if m in models
-        ]  # fmt: skip
-        case = Case(slug=slug, title=f"road {number + 1}: {label}", road=road, runs=road_runs,
-                    replay=replay, colours=colours)  # fmt: skip
-        link = write_case(out, case).relative_to(out).as_posix()
-        cells.append(_cell(number, label, road, road_runs, colours, link))
+    items = []
+    tolerance = ["--oob-tolerance", f"{oob_tolerance:g}"] if oob_tolerance else []
+    with case_folder(out) as pages:
+        for number, (label, road) in enumerate(roads):
+            road_runs = {model: model_runs[number] for model, model_runs in runs.items()}
+            slug = case_slug(f"road-{number:02d}", label)
+            road_file = out / CASES / slug / "road.json"
+            replay = [
+                shlex.join(["enps", "drive", str(models[m]), "--road", str(road_file),
+                            "--seed", str(r.seed), *tolerance])
+                for m, r in road_runs.items() if m in models
+            ]  # fmt: skip
+            case = Case(slug=slug, title=label, road=road, runs=road_runs, replay=replay,
+                        colours=colours)  # fmt: skip
+            link = write_case(pages, case)
+            cells.append(_cell(number, label, road, road_runs, colours, link))
+        for case in counterexamples:
+            link = write_case(pages, case)
+            items.append(f'<li><a href="{esc(link)}">{esc(case.title)}</a> '
+                         f"{badge(case.status)}</li>")  # fmt: skip
     stable, volatile = split_meta(meta)
     parts = [
         section("Roads and trajectories", f'<div class="grid">{"".join(cells)}</div>',
@@ -105,16 +121,10 @@ def write_experiment_report(
         section("Pass rate per model", _pass_rates(runs)),
         section("Run", models_table(models), meta_table(stable)),
     ]  # fmt: skip
-    if searches:
-        campaigns = {label: load_search_run(folder) for label, folder in searches.items()}
+    if campaigns:
         parts.append(search_section(list(campaigns.values())))
-        items = []
-        for label, campaign in campaigns.items():
-            for case in counterexample_cases(campaign, models.get(label)):
-                link = write_case(out, case).relative_to(out).as_posix()
-                items.append(f'<li><a href="{esc(link)}">{esc(case.title)}</a> '
-                             f"{badge(case.status)}</li>")  # fmt: skip
-        if items:
-            parts.append(section("Minimal counterexamples", "<ul>" + "\n".join(items) + "</ul>"))
-    text = page("The paper's experiment", "\n".join(parts), generated=generated_line(volatile))
+    if items:
+        parts.append(section("Minimal counterexamples", "<ul>" + "\n".join(items) + "</ul>"))
+    line = generated_line({**volatile, **campaign_times(list(campaigns.values()))})
+    text = page("The paper's experiment", "\n".join(parts), generated=line)
     return atomic_write(out / "index.html", text)

@@ -3,13 +3,16 @@ evaluations, distinct failures, and a page per minimised counterexample."""
 
 from __future__ import annotations
 
+import hashlib
 import json
+import shlex
 import time
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from pytest_enps.report.case import Case, Shrink, case_slug, write_case
+from pytest_enps.errors import EnpsError, EnpsInputError
+from pytest_enps.report.case import Case, Shrink, case_folder, case_slug, write_case
 from pytest_enps.report.files import atomic_write
 from pytest_enps.report.metadata import meta_table, models_table
 from pytest_enps.report.metaline import generated_line
@@ -19,7 +22,12 @@ from pytest_enps.report.searchplots import failures_figure, pareto_figure, progr
 from pytest_enps.report.svg import svg_text
 from pytest_enps.roads import Road
 
-__all__ = ["counterexample_cases", "search_section", "write_search_report"]
+__all__ = [
+    "campaign_times",
+    "counterexample_cases",
+    "search_section",
+    "write_search_report",
+]
 
 
 def _or_dash(value: Any) -> str:
@@ -30,22 +38,33 @@ def _summary_table(runs: Sequence[SearchRun]) -> str:
     rows = []
     for run in runs:
         s = run.summary
-        timing = s.get("timing", {})
         hv = s.get("final_hypervolume")
+        best = s.get("best_badness")
         rows.append([
             esc(run.label), str(s.get("evaluations", "")), str(s.get("failures", "")),
             str(s.get("distinct_failures", "")), str(s.get("errors", "")),
-            str(s.get("invalid", "")), f"{s.get('best_badness', float('nan')):.4f}",
-            f"{hv:.4f}" if isinstance(hv, float) else "–",
+            str(s.get("invalid", "")), "–" if best is None else f"{best:.4f}",
+            "–" if hv is None else f"{hv:.4f}",
             _or_dash(s.get("evaluations_to_first_failure")),
-            f"{timing.get('elapsed_seconds', float('nan')):.1f}",
-            str(s.get("config", {}).get("seed", "")),
+            str((s.get("config") or {}).get("seed", "")),
         ])  # fmt: skip
+    # no wall-clock column: two reports of one campaign differ only in their generated line,
+    # where campaign_times puts the durations
     return table(
         ["campaign", "tests", "failures", "distinct", "errors", "invalid", "best badness",
-         "hypervolume", "tests to 1st failure", "time (s)", "seed"],
-        rows, numeric=tuple(range(1, 11)),
+         "hypervolume", "tests to 1st failure", "seed"],
+        rows, numeric=tuple(range(1, 10)),
     )  # fmt: skip
+
+
+def campaign_times(runs: Sequence[SearchRun]) -> dict[str, str]:
+    """Each campaign's wall-clock time, for the generated line (it varies from run to run)."""
+    times = {}
+    for run in runs:
+        elapsed = (run.summary.get("timing") or {}).get("elapsed_seconds")
+        if isinstance(elapsed, int | float):
+            times[f"search {run.label}"] = f"{elapsed:.1f} s"
+    return times
 
 
 def _distinct_table(run: SearchRun, limit: int = 30) -> str:
@@ -87,29 +106,60 @@ def search_section(runs: Sequence[SearchRun], key: str = "search") -> str:
     return section("Search", *parts, anchor=key)
 
 
-def counterexample_cases(run: SearchRun, model: Path | None) -> list[Case]:
-    """A page per minimised counterexample; with the model, each is driven again (with its
-    seed, recording P-system variables) to show the trajectory."""
+def _road(path: Path, document: Any) -> Road:
+    """The road of a test or counterexample document; errors name the file."""
     from pytest_enps.search.shrink import road_of_document
 
+    if not isinstance(document, dict):
+        raise EnpsInputError(f"{path}: not a road document (a JSON object)")
+    try:
+        return road_of_document(document)
+    except EnpsError as error:
+        raise EnpsInputError(f"{path}: {str(error).splitlines()[0]}") from None
+    except (ValueError, TypeError, KeyError) as error:  # genes of the wrong shape or type
+        raise EnpsInputError(f"{path}: not a road ({error})") from None
+
+
+def replay_command(model: Path, road: Path, seed: int, settings: Mapping[str, Any]) -> str:
+    """``enps drive`` with the campaign's binding, weights, tolerance and noise: the same
+    verdict the campaign (and the page) gave."""
+    words = ["enps", "drive", str(model), "--road", str(road), "--seed", str(seed)]
+    if settings.get("binding_path"):
+        words += ["--binding", str(settings["binding_path"])]
+    if settings.get("weights_path"):
+        words += ["--weights", str(settings["weights_path"])]
+    if settings.get("oob_tolerance"):
+        words += ["--oob-tolerance", f"{settings['oob_tolerance']:g}"]
+    if settings.get("noise") is False:
+        words.append("--no-noise")
+    return shlex.join(words)
+
+
+def counterexample_cases(run: SearchRun, model: Path | None) -> list[Case]:
+    """A page per minimised counterexample; with the model, each is driven again (with its
+    seed and the campaign's binding, weights, OOB tolerance and noise, recording P-system
+    variables) to show the trajectory."""
     by_id = {int(t["id"]): t for t in run.tests}
+    settings = run.evaluator_settings
     cases = []
     for entry in run.summary.get("counterexamples", []):
         test_id = int(entry["test_id"])
         path = run.folder / "counterexamples" / f"min.{test_id:04d}.json"
         if not path.is_file():
             continue
-        document: dict[str, Any] = json.loads(path.read_text(encoding="utf-8"))
-        minimal = road_of_document(document)
-        original = road_of_document(by_id[test_id]) if test_id in by_id else None
+        document = json.loads(path.read_text(encoding="utf-8"))
+        minimal = _road(path, document)
+        test_file = run.folder / f"test.{test_id:04d}.json"
+        original = _road(test_file, by_id[test_id]) if test_id in by_id else None
         seed = int(entry.get("seed", document.get("sim_seed", 0)))
         runs = {}
         label = Path(run.model).stem
         replay = []
         if model is not None:
-            runs[label] = _drive(minimal, model, seed)
-            replay.append(f"enps drive {model} --road {path} --seed {seed}")
-        notes = [f"{entry.get('failure', '')}: {entry.get('description', '')}, "
+            runs[label] = _drive(minimal, model, seed, settings)
+            replay.append(replay_command(model, path, seed, settings))
+        verdict = str(entry.get("failure", "FAIL")).split(":")[0]
+        notes = [f"the campaign's verdict: {verdict}, {entry.get('description', '')}; "
                  f"minimised in {entry.get('runs', '?')} runs from test {test_id}"]  # fmt: skip
         if model is None:
             notes.append("Pass --model to `enps report` to drive it again and plot the run.")
@@ -118,15 +168,43 @@ def counterexample_cases(run: SearchRun, model: Path | None) -> list[Case]:
             title=f"{run.label}: counterexample from test {test_id}",
             road=minimal, runs=runs, notes=notes, replay=replay,
             shrink=Shrink(original, tuple(entry.get("trail", []))) if original else None,
-            verdict=None if runs else str(entry.get("failure", "FAIL")).split(":")[0],
+            verdict=None if runs else verdict,
         ))  # fmt: skip
     return cases
 
 
-def _drive(road: Road, model: Path, seed: int) -> Any:
-    from pytest_enps.sim import Limits, drive
+def _drive(road: Road, model: Path, seed: int, settings: Mapping[str, Any]) -> Any:
+    from pytest_enps.sim import Binding, Limits, drive, read_binding
 
-    return drive(road, model, seed=seed, limits=Limits(record_variables=True))
+    binding = read_binding(settings["binding_path"]) if settings.get("binding_path") else None
+    if settings.get("weights_path"):
+        binding = (binding or Binding()).with_weights(settings["weights_path"])
+    limits = Limits(
+        oob_tolerance=float(settings.get("oob_tolerance", 0.0)),
+        noise=bool(settings.get("noise", True)),
+        record_variables=True,
+    )
+    return drive(road, model, binding=binding, seed=seed, limits=limits)
+
+
+def match_models(runs: Sequence[SearchRun], models: Mapping[str, Path]) -> dict[str, Path]:
+    """``--model`` files by the campaign they belong to (file name, and content when the
+    summary records its hash); a model that fits no campaign is refused, not ignored."""
+    matched = {}
+    for name, path in models.items():
+        mine = [run for run in runs if run.model == name]
+        if not mine:
+            known = ", ".join(sorted({run.model for run in runs}))
+            raise EnpsInputError(f"{path}: no campaign was run with {name} (they used {known})")
+        digest = hashlib.sha256(path.read_bytes()).hexdigest()
+        for run in mine:
+            recorded = run.evaluator_settings.get("content_sha256")
+            if recorded is not None and recorded != digest:
+                raise EnpsInputError(
+                    f"{path}: not the model {run.folder} was searched with (its content changed)"
+                )
+        matched[name] = path
+    return matched
 
 
 def write_search_report(
@@ -140,19 +218,26 @@ def write_search_report(
     file name (``m1.pep``) to its path, to drive its counterexamples again."""
     started = time.monotonic()
     runs = [load_search_run(folder) for folder in folders]
-    known = dict(models or {})
+    known = match_models(runs, models or {})
     parts = [section_models(known), search_section(runs)]
     items = []
-    for run in runs:
-        for case in counterexample_cases(run, known.get(run.model)):
-            link = write_case(out, case).relative_to(out).as_posix()
-            items.append(f'<li><a href="{esc(link)}">{esc(case.title)}</a> {badge(case.status)}'
-                         f" {esc(case.notes[0] if case.notes else '')}</li>")  # fmt: skip
+    # every page's road read (and driven) before anything is written: a damaged file fails
+    # the report without leaving a half-made folder
+    cases = [case for run in runs for case in counterexample_cases(run, known.get(run.model))]
+    with case_folder(out) as pages:
+        for case in cases:
+            link = write_case(pages, case)
+            note = esc(case.notes[0] if case.notes else "")
+            items.append(f'<li><a href="{esc(link)}">{esc(case.title)}</a> '
+                         f"{badge(case.status)} {note}</li>")  # fmt: skip
     if items:
         parts.append(section("Minimal counterexamples", "<ul>" + "\n".join(items) + "</ul>"))
     meta = {"campaigns": ", ".join(str(f) for f in folders)}
     parts.insert(0, section("Run", meta_table(meta)))
-    line = generated_line(duration=time.monotonic() - started) if generated is None else generated
+    if generated is None:
+        line = generated_line(campaign_times(runs), duration=time.monotonic() - started)
+    else:
+        line = generated
     text = page("pytest-enps search report", "\n".join(p for p in parts if p), generated=line)
     return atomic_write(out / "index.html", text)
 

@@ -1,9 +1,14 @@
-"""An ``enps search`` output folder read back: summary, per-generation statistics, tests."""
+"""An ``enps search`` output folder read back: summary, per-generation statistics, tests.
+
+Every field a report reads is checked here, naming the file and the key, so a damaged or
+hand-edited folder is one line of error rather than a traceback from deep in a plot.
+"""
 
 from __future__ import annotations
 
 import csv
 import json
+import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -37,6 +42,13 @@ class SearchRun:
         """``nsga2 on m1.pep (folder)``: unique enough to tell campaigns apart in a legend."""
         return f"{self.algorithm} on {self.model} ({self.name or self.folder.name})"
 
+    @property
+    def evaluator_settings(self) -> dict[str, Any]:
+        """How the campaign's evaluator judged (OOB tolerance, binding…); empty for campaigns
+        written before the summary recorded it, or by other evaluators."""
+        settings = self.summary.get("evaluator_settings")
+        return settings if isinstance(settings, dict) else {}
+
     def failure_ids(self) -> list[int]:
         return [int(t["id"]) for t in self.tests if t.get("test_outcome") == "FAIL"]
 
@@ -50,6 +62,76 @@ def _json(path: Path) -> Any:
         ) from None
 
 
+def _is_count(value: Any) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool) and value >= 0
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
+
+
+# the summary's keys by type; each may be absent (older or smaller campaigns) or null
+_COUNTS = ("evaluations", "failures", "distinct_failures", "errors", "invalid")
+_NUMBERS = ("best_badness", "final_hypervolume")
+_NUMBER_LISTS = ("hypervolume", "best_badness_per_generation")
+
+
+def _check_summary(path: Path, summary: Any) -> dict[str, Any]:
+    if not isinstance(summary, dict) or "evaluations" not in summary:
+        raise EnpsInputError(f"{path}: not an `enps search` summary")
+
+    def bad(key: str, expected: str) -> EnpsInputError:
+        return EnpsInputError(f"{path}: {key!r} should be {expected}, got {summary[key]!r}")
+
+    for key in _COUNTS:
+        if summary.get(key) is not None and not _is_count(summary[key]):
+            raise bad(key, "a count")
+    if summary["evaluations"] == 0:
+        raise EnpsInputError(f"{path}: the campaign evaluated no test; nothing to report")
+    for key in _NUMBERS:
+        if summary.get(key) is not None and not _is_number(summary[key]):
+            raise bad(key, "a finite number")
+    for key in _NUMBER_LISTS:
+        value = summary.get(key)
+        if value is not None and not (
+            isinstance(value, list) and all(v is None or _is_number(v) for v in value)
+        ):
+            raise bad(key, "a list of numbers")
+    ids = summary.get("distinct_failure_tests")
+    if ids is not None and not (isinstance(ids, list) and all(map(_is_count, ids))):
+        raise bad("distinct_failure_tests", "a list of test ids")
+    front = summary.get("pareto_front")
+    if front is not None and not (
+        isinstance(front, list)
+        and all(isinstance(p, dict) and _is_number(p.get("badness"))
+                and _is_number(p.get("novelty")) for p in front)
+    ):  # fmt: skip
+        raise bad("pareto_front", "a list of {test_id, badness, novelty, outcome}")
+    entries = summary.get("counterexamples")
+    if entries is not None and not (
+        isinstance(entries, list)
+        and all(isinstance(e, dict) and _is_count(e.get("test_id")) for e in entries)
+    ):
+        raise bad("counterexamples", "a list of entries with a test_id")
+    for key in ("config", "timing", "evaluator_settings"):
+        if summary.get(key) is not None and not isinstance(summary[key], dict):
+            raise bad(key, "an object")
+    return summary
+
+
+def _check_test(path: Path, document: Any) -> dict[str, Any]:
+    if not isinstance(document, dict) or "id" not in document:
+        raise EnpsInputError(f"{path}: not an SBST test document (no 'id')")
+    checks = (("id", _is_count, "a test id"), ("badness", _is_number, "a finite number"),
+              ("novelty", _is_number, "a finite number"),
+              ("features", lambda v: isinstance(v, dict), "an object"),
+              ("test_outcome", lambda v: isinstance(v, str), "a string"))  # fmt: skip
+    for key, check, expected in checks:
+        if key in document and document[key] is not None and not check(document[key]):
+            raise EnpsInputError(f"{path}: {key!r} should be {expected}, got {document[key]!r}")
+    return document
+
+
 def load_search_run(folder: str | Path, name: str | None = None) -> SearchRun:
     """Read ``folder``; an :class:`EnpsInputError` naming the file when it is no search output."""
     folder = Path(folder)
@@ -58,19 +140,17 @@ def load_search_run(folder: str | Path, name: str | None = None) -> SearchRun:
         raise EnpsInputError(f"{folder}: no such folder (expected an `enps search --out` folder)")
     if not summary_path.is_file():
         raise EnpsInputError(f"{folder}: no summary.json: not an `enps search --out` folder")
-    summary = _json(summary_path)
-    if not isinstance(summary, dict) or "evaluations" not in summary:
-        raise EnpsInputError(f"{summary_path}: not an `enps search` summary")
+    summary = _check_summary(summary_path, _json(summary_path))
     stats: list[dict[str, str]] = []
     stats_path = folder / "generation_stats.csv"
     if stats_path.is_file():
         with stats_path.open(encoding="utf-8", newline="") as handle:
             stats = list(csv.DictReader(handle))
-    tests = []
-    for path in sorted(folder.glob("test.*.json")):
-        document = _json(path)
-        if not isinstance(document, dict) or "id" not in document:
-            raise EnpsInputError(f"{path}: not an SBST test document (no 'id')")
-        tests.append(document)
+    tests = [_check_test(path, _json(path)) for path in sorted(folder.glob("test.*.json"))]
+    if len(tests) != summary["evaluations"]:
+        raise EnpsInputError(
+            f"{folder}: summary.json counts {summary['evaluations']} evaluations but the folder "
+            f"holds {len(tests)} test.*.json files (another campaign's files mixed in?)"
+        )
     tests.sort(key=lambda t: int(t["id"]))
     return SearchRun(folder, summary, stats, tests, name)

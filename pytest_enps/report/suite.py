@@ -7,7 +7,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from pytest_enps.report.case import Case, write_case
+from pytest_enps.report.case import Case, case_folder, write_case
 from pytest_enps.report.files import atomic_write
 from pytest_enps.report.metadata import meta_table, models_table
 from pytest_enps.report.page import badge, esc, page, section, table
@@ -45,6 +45,23 @@ def results_table(results: Sequence[TestResult], links: Mapping[int, str]) -> st
     return table(["test", *models], rows)
 
 
+_WORST_FIRST = ("ERROR", "FAIL", "INVALID", "PASS")
+
+
+def _counts(results: Sequence[TestResult]) -> str:
+    """``3 PASS, 1 FAIL``: one status per cell of the table (a test on a model), the worst of
+    its roads, so a test failing on two roads counts once."""
+    cells: dict[tuple[str, str], str] = {}
+    rank = _WORST_FIRST.index
+    for result in results:
+        key = (result.test, result.model)
+        known = cells.get(key)
+        if known is None or rank(result.status) < rank(known):
+            cells[key] = result.status
+    counts = {s: list(cells.values()).count(s) for s in ("PASS", "FAIL", "ERROR", "INVALID")}
+    return ", ".join(f"{n} {s}" for s, n in counts.items() if n) or "no lane-keeping test ran"
+
+
 def write_test_report(
     out: Path,
     results: Sequence[TestResult],
@@ -57,15 +74,11 @@ def write_test_report(
 ) -> Path:
     """Write ``out/index.html`` and the failure pages; returns the index's path."""
     links = {}
-    for number, result in enumerate(results):
-        if result.case is not None:
-            path = write_case(out, result.case)
-            links[number] = path.relative_to(out).as_posix()
-    counts: dict[str, int] = {}
-    for result in results:
-        counts[result.status] = counts.get(result.status, 0) + 1
-    summary = ", ".join(f"{counts[s]} {s}" for s in ("PASS", "FAIL", "ERROR", "INVALID")
-                        if s in counts) or "no lane-keeping test ran"  # fmt: skip
+    with case_folder(out) as cases:
+        for number, result in enumerate(results):
+            if result.case is not None:
+                links[number] = write_case(cases, result.case)
+    summary = _counts(results)
     failures = [
         f'<li><a href="{esc(links[n])}">{esc(r.test)} on {esc(r.model)}</a>: '
         f"{badge(r.status)} {esc(r.detail)}</li>"
