@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from pytest_enps.cli._backend import add_backend_options, backend_of
-from pytest_enps.errors import EnpsInputError
+from pytest_enps.errors import EnpsError, EnpsInputError
 
 __all__ = ["register"]
 
@@ -64,13 +64,7 @@ def _command(args: argparse.Namespace) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    from pytest_enps.report import write_experiment_report
-    from pytest_enps.search.experiment import (
-        CURVED_TURNING_DEG,
-        ExperimentConfig,
-        run_experiment,
-        write_summary,
-    )
+    from pytest_enps.search.experiment import ExperimentConfig
 
     config = ExperimentConfig(
         models=model_labels(args.models),
@@ -85,10 +79,25 @@ def run(args: argparse.Namespace) -> int:
         scheduler=args.scheduler,
         oob_tolerance=args.oob_tolerance,
     )
+    try:
+        return _run(args, config)
+    except EnpsError:
+        raise
+    except OSError as error:  # a folder that went away or filled up while the work ran
+        from pytest_enps.report.files import os_error_line
+
+        raise EnpsInputError(os_error_line(error, config.out)) from None
+
+
+def _run(args: argparse.Namespace, config: Any) -> int:
+    from pytest_enps.report import write_experiment_report
+    from pytest_enps.search.experiment import CURVED_TURNING_DEG, run_experiment, write_summary
+
     result = run_experiment(config, log=lambda line: print(line, file=sys.stderr))
     write_summary(result, config.out)
     rates = result.meta["pass_rates"]
     meta = {k: v for k, v in result.meta.items() if k != "pass_rates"}  # the page has its table
+    meta["duration"] = result.timing["elapsed_seconds"]  # on the generated line
     meta[f"curved roads passed (≥ {CURVED_TURNING_DEG:g}° turning)"] = ", ".join(
         f"{label} {row['curved_passed']}/{row['curved_roads']}" for label, row in rates.items()
     )
@@ -103,6 +112,7 @@ def run(args: argparse.Namespace) -> int:
         models=dict(config.models),
         meta=meta,
         searches=result.searches,
+        oob_tolerance=config.oob_tolerance,
     )
     for label, row in rates.items():
         print(

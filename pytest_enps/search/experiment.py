@@ -9,11 +9,15 @@ in one batched lockstep run per model.  A straight road of the chosen roads' med
 added first as the control on which both models pass.
 
 Everything is seeded: the same seed and preset give the same roads, runs and pass rates.
+The output folder belongs to the experiment: a new run into the folder of an earlier one
+replaces that run's files (campaigns, pages, ``experiment.json``, ``index.html``); a folder
+holding anything else is refused before any work.
 """
 
 from __future__ import annotations
 
 import json
+import shutil
 import statistics
 import time
 from collections.abc import Callable, Mapping, Sequence
@@ -30,10 +34,12 @@ from pytest_enps.sim import Limits, Run
 
 __all__ = [
     "CURVED_TURNING_DEG",
+    "OWNED",
     "PRESETS",
     "ExperimentConfig",
     "ExperimentResult",
     "Pick",
+    "earlier_files",
     "pass_rates",
     "run_experiment",
     "select_diverse",
@@ -89,10 +95,19 @@ class ExperimentConfig:
             raise EnpsInputError("the experiment needs at least one model")
         if self.roads < 1:
             raise EnpsInputError(f"--roads must be at least 1, got {self.roads}")
+        for name in ("population", "generations"):
+            value = getattr(self, name)
+            if value is not None and value < 1:
+                raise EnpsInputError(f"--{name} must be at least 1, got {value}")
+        if not 0.0 <= self.oob_tolerance <= 1.0:
+            raise EnpsInputError(
+                f"--oob-tolerance must be a fraction between 0 and 1, got {self.oob_tolerance:g}"
+            )
         for path in self.models.values():
             if not Path(path).is_file():
                 raise EnpsFileNotFoundError(str(path))
         self.search_config()  # a bad population or generation count fails before any work
+        earlier_files(Path(self.out))  # a file, or a folder of other things, fails here too
 
     def search_config(self) -> SearchConfig:
         population, generations = self.budget
@@ -102,7 +117,10 @@ class ExperimentConfig:
     def budget(self) -> tuple[int, int]:
         """(population, generations) of each model's campaign."""
         population, generations = PRESETS[self.preset]
-        return self.population or population, self.generations or generations
+        return (
+            population if self.population is None else self.population,
+            generations if self.generations is None else self.generations,
+        )
 
 
 @dataclass
@@ -110,7 +128,40 @@ class ExperimentResult:
     picks: list[Pick]
     runs: dict[str, list[Run]]  # model label -> one run per pick
     searches: dict[str, Path]  # model label -> campaign output dir
-    meta: dict[str, Any] = field(default_factory=dict)
+    meta: dict[str, Any] = field(default_factory=dict)  # a function of the config alone
+    timing: dict[str, float] = field(default_factory=dict)  # wall clock: varies run to run
+
+
+#: What an experiment writes into its folder (and a new run there replaces).
+OWNED = ("experiment.json", "index.html", "search", "cases")
+
+
+def earlier_files(out: Path) -> list[Path]:
+    """The files of an earlier experiment in ``out``, which a new run replaces; an
+    :class:`EnpsInputError` when ``out`` is a file or holds anything an experiment does not
+    write (nothing of the user's is ever deleted)."""
+    from pytest_enps.report.files import check_folder
+
+    check_folder(out)
+    if not out.is_dir():
+        return []
+    entries = sorted(p for p in out.iterdir() if not p.name.startswith("."))
+    foreign = [p.name for p in entries if p.name not in OWNED]
+    if foreign:
+        listed = ", ".join(foreign[:3]) + (", …" if len(foreign) > 3 else "")
+        raise EnpsInputError(
+            f"{out}: holds files an experiment did not write ({listed}); choose an empty or "
+            "new folder"
+        )
+    return entries
+
+
+def _clear(entries: Sequence[Path]) -> None:
+    for entry in entries:
+        if entry.is_dir():
+            shutil.rmtree(entry)
+        else:
+            entry.unlink()
 
 
 def _cell(pick: Pick) -> tuple[int, int]:
@@ -218,12 +269,15 @@ def run_experiment(
     """Search with every model, pick ``config.roads`` diverse roads plus the straight control,
     drive every model on every pick.  Campaign outputs go to ``out/search/<label>/``."""
     from pytest_enps.psystem import load
+    from pytest_enps.report.files import prepare_folder
     from pytest_enps.search.campaign import search
     from pytest_enps.search.evaluation import SimEvaluator
     from pytest_enps.search.executors import make_executor
     from pytest_enps.sim.batch import drive_many
 
     started = time.monotonic()
+    _clear(earlier_files(config.out))  # the earlier run's campaigns would mix with these
+    prepare_folder(config.out)
     population, generations = config.budget
     searches: dict[str, Path] = {}
     candidates: list[Pick] = []
@@ -260,19 +314,23 @@ def run_experiment(
         "population": population,
         "generations": generations,
         "evaluations_per_model": population * generations,
+        "oob_tolerance": config.oob_tolerance,
         "candidates": len(candidates),
-        "duration_seconds": round(time.monotonic() - started, 1),
         "pass_rates": pass_rates(picks, runs),
     }
-    return ExperimentResult(picks, runs, searches, meta)
+    timing = {"elapsed_seconds": round(time.monotonic() - started, 1)}
+    return ExperimentResult(picks, runs, searches, meta, timing)
 
 
 def write_summary(result: ExperimentResult, out: Path) -> Path:
-    """``experiment.json``: the picks (features, source) and every model's verdict on each."""
+    """``experiment.json``: the picks (features, source) and every model's verdict on each;
+    the wall-clock time in a ``timing`` block (as in ``summary.json``), the rest a function
+    of the configuration."""
     from pytest_enps.search.outputs import write_json
 
     document = {
         **result.meta,
+        "timing": result.timing,
         "roads": [
             {
                 "label": pick.label,

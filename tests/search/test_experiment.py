@@ -105,6 +105,9 @@ def test_pass_rates_count_curved_roads_and_the_control(candidates: list[Pick]) -
         ({"preset": "huge"}, "unknown preset 'huge'"),
         ({"population": 10}, "multiple of 4"),
         ({"roads": 0}, "--roads must be at least 1"),
+        ({"population": 0}, "--population must be at least 1, got 0"),
+        ({"generations": 0}, "--generations must be at least 1, got 0"),
+        ({"oob_tolerance": -1.0}, "--oob-tolerance must be a fraction between 0 and 1, got -1"),
         ({"models": {}}, "at least one model"),
     ],
 )
@@ -139,7 +142,10 @@ def test_tiny_experiment_reproduces_the_straight_road_finding(tmp_path: Path) ->
         assert len(runs) == len(result.picks)
         assert runs[0].passed, f"{label} must pass the straight control"
     rates = result.meta["pass_rates"]
-    assert rates["m2"]["passed"] >= rates["m1"]["passed"]
+    # the paper's finding: M1 fails most curved roads, M2 keeps the lane on every road
+    assert rates["m1"]["curved_roads"] >= 2
+    assert 2 * rates["m1"]["curved_passed"] < rates["m1"]["curved_roads"]
+    assert rates["m2"]["passed"] == rates["m2"]["roads"]
     # the same seed gives the same picks
     again = run_experiment(config)
     assert [p.source for p in again.picks] == [p.source for p in result.picks]
@@ -148,17 +154,24 @@ def test_tiny_experiment_reproduces_the_straight_road_finding(tmp_path: Path) ->
         assert np.array_equal(a.poses, b.poses)
 
 
+def _lines_but_generated(path: Path) -> list[str]:
+    return [line for line in path.read_text().splitlines()
+            if not line.startswith('<p class="generated">generated ')]  # fmt: skip
+
+
 def test_cli_writes_the_report_and_prints_the_pass_rates(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     import json
+    import re
 
     from pytest_enps.cli import main
 
     out = tmp_path / "paper"
     models = [str(MODELS / "m1.pep"), str(MODELS / "m2.pep")]
-    arguments = ["--population", "8", "--generations", "2", "--roads", "2", "--backend", "serial"]
-    assert main(["experiment", "--models", *models, "--out", str(out), *arguments]) == 0
+    arguments = ["--population", "8", "--generations", "2", "--roads", "4", "--backend", "serial"]
+    command = ["experiment", "--models", *models, "--out", str(out), *arguments]
+    assert main(command) == 0
     printed = capsys.readouterr().out.splitlines()
     assert printed[0].startswith("m1: passed ")
     assert "straight PASS" in printed[0]
@@ -166,11 +179,56 @@ def test_cli_writes_the_report_and_prints_the_pass_rates(
     assert printed[2] == f"report → {out / 'index.html'}"
     summary = json.loads((out / "experiment.json").read_text())
     assert next(road["source"] for road in summary["roads"]) == "control"
-    assert set(summary["pass_rates"]) == {"m1", "m2"}
+    rates = summary["pass_rates"]
+    assert set(rates) == {"m1", "m2"}
+    assert 2 * rates["m1"]["curved_passed"] < rates["m1"]["curved_roads"]  # M1 fails most
+    assert rates["m2"]["passed"] == rates["m2"]["roads"]  # M2 keeps the lane
     page = (out / "index.html").read_text()
     assert "enps experiment --models" in page  # the command that reproduces it
-    assert "m2" in page
-    assert "Pass rate" in page
+    table = re.findall(r'<tr><td><b>(m\d)</b></td><td class="num">(\d+) / (\d+)</td>', page)
+    assert table == [(m, str(rates[m]["passed"]), str(rates[m]["roads"])) for m in ("m1", "m2")]
+    first_index, first_summary = _lines_but_generated(out / "index.html"), summary
+    pages = sorted(p.name for p in (out / "cases").iterdir())
+
+    # the same command again, into the same folder: the same report but for its generated line
+    assert main(command) == 0
+    assert _lines_but_generated(out / "index.html") == first_index
+    again = json.loads((out / "experiment.json").read_text())
+    assert {**again, "timing": None} == {**first_summary, "timing": None}
+    assert isinstance(again["timing"]["elapsed_seconds"], float)
+    assert sorted(p.name for p in (out / "cases").iterdir()) == pages
+
+    # a smaller run there replaces the earlier one's files instead of mixing with them
+    smaller = ["--population", "4", "--generations", "1", "--roads", "1", "--backend", "serial"]
+    assert main([*command[:6], *smaller, "--oob-tolerance", "0.5"]) == 0
+    for label in ("m1", "m2"):
+        assert len(list((out / "search" / label).glob("test.*.json"))) == 4
+    small = json.loads((out / "experiment.json").read_text())
+    assert small["candidates"] <= 8
+    assert len(list((out / "cases").glob("road-*.html"))) == len(small["roads"]) == 2
+    straight = (out / "cases" / "road-00--straight.html").read_text()
+    replays = re.findall(r"enps drive [^\n<]+", straight)
+    assert len(replays) == 2  # one per model, each with the experiment's tolerance
+    assert all(line.endswith("--oob-tolerance 0.5") for line in replays)
+
+
+def test_an_output_folder_of_other_files_is_refused_before_any_work(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from pytest_enps.cli import main
+
+    (tmp_path / "afile").write_text("")
+    (tmp_path / "mine").mkdir()
+    (tmp_path / "mine" / "notes.txt").write_text("keep me")
+    refusals = (("afile", "afile: not a folder"),
+                ("mine", "holds files an experiment did not write (notes.txt)"))  # fmt: skip
+    for out, message in refusals:
+        assert main(["experiment", "--models", str(MODELS / "m1.pep"), "--out",
+                     str(tmp_path / out), "--backend", "serial"]) == 2  # fmt: skip
+        error = capsys.readouterr().err
+        assert message in error
+        assert error.count("\n") == 1
+    assert sorted(p.name for p in (tmp_path / "mine").iterdir()) == ["notes.txt"]
 
 
 @pytest.mark.parametrize(
@@ -178,6 +236,8 @@ def test_cli_writes_the_report_and_prints_the_pass_rates(
     [
         (["--preset", "huge"], "unknown preset 'huge'"),
         (["--population", "6"], "multiple of 4"),
+        (["--population", "0", "--generations", "0"], "--population must be at least 1"),
+        (["--oob-tolerance", "-1"], "--oob-tolerance must be a fraction between 0 and 1"),
         (["--models", "nope.pep"], "nope.pep: no such file"),
         (["--models", "models/m1.pep", "models/m1.pep"], "two models are both called 'm1'"),
     ],
