@@ -15,6 +15,7 @@ import json
 import os
 import re
 import time
+from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -22,7 +23,9 @@ import pytest
 
 if TYPE_CHECKING:
     from pytest_enps._plugin.driver import DriveRecord
+    from pytest_enps._plugin.settings import EnpsSettings
     from pytest_enps.report import TestResult
+    from pytest_enps.roads import Road
     from pytest_enps.sim import Run
 
 __all__ = ["ReportWriter", "case_data", "html_extras", "row_name", "slug_of"]
@@ -83,13 +86,49 @@ def case_data(
 
 def report_dir(config: pytest.Config) -> Path | None:
     """Where the report goes: ``--enps-report``/``enps_report`` or ``reports/`` under the root
-    directory; None when switched off (``--enps-report none``)."""
+    directory; None when switched off (``--enps-report none``: the bare word, not a folder
+    that happens to be called ``none``)."""
     from pytest_enps.plugin import SETTINGS
 
-    chosen = config.stash[SETTINGS].report
-    if chosen is not None and chosen.name.lower() in _DISABLED:
+    raw = config.getoption("enps_report", None) or config.getini("enps_report")
+    if isinstance(raw, str) and raw.strip().lower() in _DISABLED:
         return None
-    return chosen or config.rootpath / "reports"
+    return config.stash[SETTINGS].report or config.rootpath / "reports"
+
+
+def _check_destination(out: Path, explicit: bool) -> None:
+    """A report folder that cannot be written is a usage error now, not a traceback after
+    every test ran.  A chosen folder is created here; the default one only when there is a
+    report to put in it (a project without lane-keeping tests keeps its folders as they are)."""
+    from pytest_enps.errors import EnpsInputError
+    from pytest_enps.report.files import check_folder, prepare_folder
+
+    try:
+        prepare_folder(out) if explicit else check_folder(out)
+    except EnpsInputError as error:
+        raise pytest.UsageError(f"pytest-enps: report folder {error}") from None
+
+
+def _model_of(nodeid: str, model_ids: Sequence[str]) -> str | None:
+    """The model a test ran on, from its parameter id (``test_x[m1]``, ``test_x[m1-3]``,
+    ``test_x[a-m1]``): a test that failed before it drove still has its cell."""
+    _, bracket, params = nodeid.partition("[")
+    if not bracket:
+        return None
+    params = params.removesuffix("]")
+    for model in sorted(model_ids, key=len, reverse=True):
+        if params == model or params.startswith(f"{model}-") or params.endswith(f"-{model}"):
+            return model
+    return None
+
+
+def _crash_line(report: pytest.TestReport) -> str:
+    """pytest's one-line reason of a failure (``RuntimeError: boom``)."""
+    crash = getattr(report.longrepr, "reprcrash", None)
+    message = getattr(crash, "message", None) or report.longreprtext.strip().splitlines()[-1:]
+    text = message if isinstance(message, str) else " ".join(message)
+    line = text.strip().splitlines()[0] if text.strip() else "failed"
+    return line if len(line) <= 160 else line[:159] + "…"
 
 
 def _road(road_json: str) -> Any:
@@ -142,6 +181,7 @@ class ReportWriter:
     Registered on the xdist controller (or a plain run) only."""
 
     def __init__(self, config: pytest.Config, out: Path, explicit: bool) -> None:
+        _check_destination(out, explicit)
         self.config = config
         self.out = out
         self.explicit = explicit  # an explicit --enps-report writes even without enps tests
@@ -149,15 +189,24 @@ class ReportWriter:
         self.results: list[TestResult] = []
         self.models: dict[str, Path] = {}
         self.written: Path | None = None
+        self.problem: str | None = None  # why the report could not be written
         self.searches: list[tuple[str, str]] = []  # (test and model, campaign folder)
+
+    @property
+    def settings(self) -> EnpsSettings:
+        from pytest_enps.plugin import SETTINGS
+
+        return self.config.stash[SETTINGS]
 
     def pytest_runtest_logreport(self, report: pytest.TestReport) -> None:
         properties = dict(report.user_properties)
-        model = properties.get("enps_model")
-        if report.when != "call" or model is None:
+        model = properties.get("enps_model") or _model_of(report.nodeid, self.settings.model_ids)
+        if model is None or report.skipped:
             return
-        from pytest_enps.report import TestResult
-
+        if report.when != "call":
+            if report.failed:  # a fixture or teardown error: pytest's ERROR, in its cell
+                self._add_plain(report, str(model), "ERROR", _crash_line(report))
+            return
         model = str(model)
         row = row_name(report.nodeid, model)
         campaign = getattr(report, "enps_search", None)
@@ -170,24 +219,52 @@ class ReportWriter:
         path = getattr(report, "enps_model_path", None)
         if path:
             self.models.setdefault(model, Path(path))
-        if report.passed or not cases:
-            status = "PASS" if report.passed else "FAIL"
-            if report.skipped:
-                return
-            progress = float(str(properties.get("enps_progress", 0)))
-            detail = "" if report.passed else f"{progress:.0%}"
-            self.results.append(TestResult(row, model, status, detail))
-            return
-        example = _example(report.longreprtext)
-        for case in cases:
-            self.results.append(self._failure(report.nodeid, row, case, example))
+        if report.passed:
+            self._add_plain(report, model, "PASS", "")
+        elif not cases:  # failed without a failing road to show (before or after driving)
+            progress = properties.get("enps_progress")
+            detail = _crash_line(report)
+            if progress is not None:
+                detail = f"{float(str(progress)):.0%}: {detail}"
+            self._add_plain(report, model, "FAIL", detail)
+        else:
+            example = _example(report.longreprtext)
+            for case in cases:
+                self.results.append(self._failure(report.nodeid, row, case, example))
+
+    def _add_plain(self, report: pytest.TestReport, model: str, status: str, detail: str) -> None:
+        from pytest_enps.report import TestResult
+
+        self.results.append(TestResult(row_name(report.nodeid, model), model, status, detail))
+
+    def _others(self, road: Road, failing: str, seed: int) -> dict[str, Run]:
+        """The other configured models driven on the failing road (same seed, binding,
+        weights and tolerance as their tests), so the page compares them as Figure 1 does."""
+        from pytest_enps.errors import EnpsError
+        from pytest_enps.sim import Limits, drive
+        from pytest_enps.sim.bindings import binding_for
+
+        settings = self.settings
+        limits = Limits(oob_tolerance=settings.oob_tolerance, record_variables=True)
+        runs = {}
+        for ident, model in zip(settings.model_ids, settings.models, strict=True):
+            if ident == failing:
+                continue
+            try:
+                binding = binding_for(model.path, settings.binding, settings.weights)
+                runs[ident] = drive(road, model, binding=binding, seed=seed, limits=limits)
+            except EnpsError:  # a model that cannot drive this road: its own test says so
+                continue
+        return runs
 
     def _failure(self, nodeid: str, row: str, case: dict[str, Any], example: str | None) -> Any:
-        from pytest_enps.report import Case, Shrink, TestResult
+        from pytest_enps.report import Case, Shrink, TestResult, model_colours
         from pytest_enps.sim.run import Run
 
         road = _road(case["road_json"])
         runs = {case["model"]: Run.from_dict(case["run"])} if case["run"] else {}
+        seed = int(case["run"]["seed"]) if case["run"] else self.settings.seed
+        runs.update(self._others(road, case["model"], seed))  # the failing model first: zoom
         original = case.get("original_road_json")
         status = case["outcome"] if case["outcome"] != "PASS" else "FAIL"
         page = Case(
@@ -201,6 +278,7 @@ class ReportWriter:
                 if original
                 else None
             ),
+            colours=model_colours([*self.settings.model_ids, *runs]),
             verdict=status,
         )  # fmt: skip
         detail = case["description"] or ("the property failed on a PASS run")
@@ -210,11 +288,22 @@ class ReportWriter:
     def pytest_sessionfinish(self, session: pytest.Session) -> None:
         if not self.results and not self.explicit:
             return  # no lane-keeping test ran: leave the project's folders alone
-        from pytest_enps.plugin import SETTINGS
+        from pytest_enps.errors import EnpsError
+        from pytest_enps.report.files import os_error_line
+
+        try:
+            self.written = self._write(session)
+        except EnpsError as error:  # a campaign folder that is no longer readable, say
+            self.problem = str(error).splitlines()[0]
+        except OSError as error:  # the folder went away or the disk filled up
+            self.problem = os_error_line(error, self.out)
+
+    def _write(self, session: pytest.Session) -> Path:
         from pytest_enps.report import load_search_run, write_test_report
         from pytest_enps.report.metaline import generated_line
+        from pytest_enps.report.search import campaign_times
 
-        settings = self.config.stash[SETTINGS]
+        settings = self.settings
         models = {i: Path(m.path) for i, m in zip(settings.model_ids, settings.models, strict=True)}
         meta = {
             "command": " ".join(["pytest", *self.config.invocation_params.args]),
@@ -235,12 +324,17 @@ class ReportWriter:
             for name, folder in sorted(self.searches)
             if (Path(folder) / "summary.json").is_file()
         ]
-        self.written = write_test_report(
+        return write_test_report(
             self.out, results, models={**models, **dict(sorted(self.models.items()))}, meta=meta,
-            generated=generated_line(duration=duration), searches=campaigns,
+            generated=generated_line(campaign_times(campaigns), duration=duration),
+            searches=campaigns,
         )  # fmt: skip
 
     @pytest.hookimpl(trylast=True)  # after the corpus lines
     def pytest_terminal_summary(self, terminalreporter: Any) -> None:
         if self.written is not None:
             terminalreporter.write_line(f"pytest-enps: HTML report written to {self.written}")
+        elif self.problem is not None:
+            terminalreporter.write_line(
+                f"pytest-enps: could not write the HTML report: {self.problem}", yellow=True
+            )

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import re
+import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -48,19 +49,36 @@ def _pages(folder: Path) -> dict[str, str]:
     return {p.name: p.read_text() for p in sorted((folder / "cases").glob("*.html"))}
 
 
+def _without_generated_line(text: str) -> list[str]:
+    lines = text.splitlines()
+    generated = [line for line in lines if line.startswith('<p class="generated">generated ')]
+    assert len(generated) == 1
+    return [line for line in lines if line not in generated]
+
+
 def test_xdist_report_matches_the_serial_one_with_junit_and_html_extras(
-    project: pytest.Pytester,
+    project: pytest.Pytester, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     project.makepyfile(test_lane=LANE)
     models = ["--enps-model", "m1.pep", "--enps-model", "m2.pep", "-p", "no:cacheprovider"]
-    serial = project.runpytest_subprocess(*models, "--enps-report", "serial")
+    # project.run, not runpytest_subprocess: that adds a --basetemp of its own to each run,
+    # and the index shows the command line
+    args = [sys.executable, "-m", "pytest", *models, "--junitxml", "junit.xml",
+            "--html", "html/report.html"]  # fmt: skip
+    serial = project.run(*args)
     serial.assert_outcomes(passed=3, failed=1)
-    args = [*models, "-n", "2", "--junitxml", "junit.xml", "--html", "html/report.html"]
-    result = project.runpytest_subprocess(*args)
-    result.assert_outcomes(passed=3, failed=1)
     index_path = project.path / "reports" / "index.html"
-    result.stdout.fnmatch_lines([f"pytest-enps: HTML report written to {index_path}"])
+    serial_index = index_path.read_text()
+    serial_pages = _pages(project.path / "reports")
+    # the same command line (the index shows it), with xdist switched on from outside it
+    monkeypatch.setenv("PYTEST_ADDOPTS", "-n 2")
+    result = project.run(*args)
+    result.assert_outcomes(passed=3, failed=1)
+    result.stdout.fnmatch_lines(
+        ["created: 2/2 workers", f"pytest-enps: HTML report written to {index_path}"]
+    )
     index = index_path.read_text()
+    assert _without_generated_line(index) == _without_generated_line(serial_index)
     assert _cells(index) == {
         "test_lane.py::test_curve": ["FAIL", "PASS"],
         "test_lane.py::test_starts": ["PASS", "PASS"],
@@ -68,14 +86,18 @@ def test_xdist_report_matches_the_serial_one_with_junit_and_html_extras(
     pages = _pages(project.path / "reports")
     assert list(pages) == [n for n in pages if n.startswith("test_lane.py-test_curve--m1--")]
     assert len(pages) == 1
-    assert pages == _pages(project.path / "serial")
+    assert pages == serial_pages
     (page,) = pages.values()
+    # M1's failure with M2 driven on the same road beside it, as in the paper's Figure 1
     assert "run-m1.json" in page
+    assert "run-m2.json" in page
     assert "IR" in page
     assert "enps drive m1.pep --road" in page
     (run_file,) = (project.path / "reports" / "cases").glob("*/run-m1.json")
     variables = json.loads(run_file.read_text())["variables"]  # recorded for the report
     assert {"lw", "rw"} <= set(variables)
+    (other,) = (project.path / "reports" / "cases").glob("*/run-m2.json")
+    assert json.loads(other.read_text())["outcome"] == "PASS"
 
     cases = {}
     for case in ET.parse(project.path / "junit.xml").getroot().iter("testcase"):
@@ -83,12 +105,14 @@ def test_xdist_report_matches_the_serial_one_with_junit_and_html_extras(
     assert cases["test_curve[m1]"]["enps_outcome"] == "FAIL"
     assert cases["test_curve[m2]"]["enps_outcome"] == "PASS"
     assert float(cases["test_curve[m1]"]["enps_progress"]) < 1.0
-    assert cases["test_curve[m1]"]["enps_road_file"].endswith(".json")
+    road_file = Path(cases["test_curve[m1]"]["enps_road_file"])
+    assert (project.path / road_file).is_file()
 
     html = (project.path / "html" / "report.html").read_text()
-    assert "image/svg+xml;base64," in html or "assets" in html
+    svg_assets = re.findall(r"assets/[^\"' ]+\.svg", html)
+    assert svg_assets, "the road plot is not among the failing test's extras"
+    assert (project.path / "html" / svg_assets[0]).read_text().lstrip().startswith("<svg")
     assets = list((project.path / "html" / "assets").glob("*"))
-    assert any(p.suffix == ".svg" for p in assets)
     assert any(p.suffix == ".json" for p in assets)
     assert "report page" in html
     assert "../reports/cases/test_lane.py-test_curve--m1--" in html
@@ -117,6 +141,10 @@ def test_report_can_be_switched_off_and_is_not_written_without_lane_tests(
     off = project.runpytest("--enps-model", "m2.pep", "--enps-report", "none")
     off.assert_outcomes(passed=3)
     assert not (project.path / "reports").exists()
+    assert not (project.path / "none").exists()
+    named = project.runpytest("--enps-model", "m2.pep", "--enps-report", "out/none")
+    named.assert_outcomes(passed=3)  # only the bare word switches it off, not a folder name
+    assert (project.path / "out" / "none" / "index.html").is_file()
     plain = project.runpytest("test_plain.py")
     plain.assert_outcomes(passed=1)
     assert not (project.path / "reports").exists()
@@ -145,3 +173,64 @@ def test_search_tests_add_their_campaign_to_the_index(project: pytest.Pytester) 
     (page,) = _pages(project.path / "reports").values()
     assert "run-m1.json" in page
     assert re.search(r"<p>\d+ steps: [a-z]", page)  # the search's minimisation, step by step
+
+
+ERRORS = """
+import pytest
+
+@pytest.fixture
+def broken():
+    raise OSError("no fixture today")
+
+def test_boom(drive):
+    raise RuntimeError("boom")
+
+def test_setup(drive, broken):
+    pass
+"""
+
+
+def test_tests_that_fail_before_driving_have_their_cell(project: pytest.Pytester) -> None:
+    project.makepyfile(test_errors=ERRORS)
+    result = project.runpytest("--enps-model", "m1.pep", "--enps-model", "m2.pep")
+    result.assert_outcomes(failed=2, errors=2)
+    index = (project.path / "reports" / "index.html").read_text()
+    assert _cells(index) == {
+        "test_errors.py::test_boom": ["FAIL", "FAIL"],
+        "test_errors.py::test_setup": ["ERROR", "ERROR"],
+    }
+    assert "RuntimeError: boom" in index
+    assert "OSError: no fixture today" in index
+    assert "Tests × models (2 FAIL, 2 ERROR)" in index
+
+
+@pytest.mark.parametrize("where", ["afile", "afile/sub"])
+def test_a_report_folder_that_cannot_be_written_is_a_usage_error(
+    project: pytest.Pytester, where: str
+) -> None:
+    project.makepyfile(test_lane=LANE)
+    (project.path / "afile").write_text("a file, not a folder")
+    result = project.runpytest("--enps-model", "m2.pep", "--enps-report", where)
+    assert result.ret == pytest.ExitCode.USAGE_ERROR
+    (line,) = [line for line in result.stderr.lines if line.strip()]
+    assert line.startswith("ERROR: pytest-enps: report folder ")
+    assert str(project.path / where) in line
+    assert "collected" not in result.stdout.str()  # stopped before any test ran
+
+
+def test_a_report_that_cannot_be_written_at_the_end_is_one_warning_line(
+    project: pytest.Pytester,
+) -> None:
+    project.makepyfile(test_lane=LANE)
+    (project.path / "out" / "index.html").mkdir(parents=True)  # the page's name is taken
+    result = project.runpytest("--enps-model", "m1.pep", "--enps-report", "out", "-rf")
+    result.assert_outcomes(passed=1, failed=1)  # every result is still there
+    assert result.ret == pytest.ExitCode.TESTS_FAILED
+    result.stdout.fnmatch_lines(["FAILED test_lane.py::test_curve*"])  # the short summary
+    problems = [line for line in result.outlines if "could not write the HTML report" in line]
+    assert problems == [
+        f"pytest-enps: could not write the HTML report: {project.path / 'out' / 'index.html'}"
+        ": Is a directory"
+    ]
+    assert "Traceback" not in result.stdout.str()
+    assert "INTERNALERROR" not in result.stdout.str()
