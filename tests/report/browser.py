@@ -3,6 +3,8 @@
 Flags as in the environment notes for this closed network; a fresh, empty profile per run.
 Chromium's own background services still try to reach their (Google) hosts despite
 ``--disable-background-networking``; those requests are not the page's and are left out.
+Chromium logs no error for a ``file://`` request it cannot serve, so a request for a file
+that does not exist counts as a failed request here, as do logged network errors.
 """
 
 from __future__ import annotations
@@ -12,7 +14,7 @@ import shutil
 import subprocess
 from dataclasses import dataclass
 from pathlib import Path
-from urllib.parse import urlparse
+from urllib.parse import unquote, urlparse
 
 import numpy as np
 
@@ -31,12 +33,17 @@ _REQUEST = re.compile(r"(?:NotifyBeforeURLRequest|FileURLLoader::Start): (\S+)")
 class Visit:
     pixels: np.ndarray  # (H, W, 3) floats in [0, 1]
     requests: list[str]  # every URL the page asked for (itself included)
-    errors: list[str]  # log lines with a net error that are not Chromium's own services
+    errors: list[str]  # failed requests: missing files, logged net errors (not Chromium's own)
 
 
 def _own(url: str) -> bool:
     host = urlparse(url).hostname or ""
     return any(host == h or host.endswith(f".{h}") for h in _OWN_HOSTS)
+
+
+def _missing_file(url: str) -> bool:
+    parsed = urlparse(url)
+    return parsed.scheme == "file" and not Path(unquote(parsed.path)).exists()
 
 
 def visit(page: Path, work: Path, size: tuple[int, int] = (1280, 1600)) -> Visit:
@@ -52,7 +59,8 @@ def visit(page: Path, work: Path, size: tuple[int, int] = (1280, 1600)) -> Visit
     done = subprocess.run(command, capture_output=True, text=True, timeout=60, check=False)
     log = done.stderr
     requests = [u for u in _REQUEST.findall(log) if not _own(u)]
-    errors = [
+    missing = [u for u in requests if _missing_file(u)]
+    errors = missing + [
         line for line in log.splitlines()
         if "net::ERR_" in line and "gaia" not in line and not any(h in line for h in _OWN_HOSTS)
     ]  # fmt: skip

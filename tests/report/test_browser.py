@@ -40,4 +40,32 @@ def test_the_check_sees_a_page_that_fetches_a_missing_file(tmp_path: Path) -> No
     page = tmp_path / "page.html"
     page.write_text('<!DOCTYPE html><html><body><img src="missing.png"></body></html>')
     seen = visit(page, tmp_path, size=(200, 200))
-    assert seen.requests == [page.as_uri(), (tmp_path / "missing.png").as_uri()]
+    missing = (tmp_path / "missing.png").as_uri()
+    assert seen.requests == [page.as_uri(), missing]
+    assert seen.errors == [missing]
+
+
+def test_the_plugin_report_and_its_failure_page_load_and_show_both_models(
+    tmp_path: Path, roads: list[tuple[str, Road]], runs: dict[str, list[Run]],
+    models: dict[str, Path],
+) -> None:  # fmt: skip
+    from pytest_enps.report import Case, TestResult, write_test_report
+
+    _, road = roads[0]
+    both = {"m1": runs["m1"][0], "m2": runs["m2"][0]}
+    assert both["m1"].outcome == "FAIL"  # the failure page's subject
+    case = Case(slug="test_curve--m1", title="test_curve on m1", road=road, runs=both,
+                replay=["enps drive m1.pep --road road.json"])  # fmt: skip
+    results = [TestResult("test_curve", "m1", "FAIL", "drove off", case),
+               TestResult("test_curve", "m2", "PASS")]  # fmt: skip
+    index = write_test_report(tmp_path / "report", results, models=models, meta={"seed": 0})
+    seen = visit(index, tmp_path / "index")
+    assert seen.requests == [index.resolve().as_uri()]
+    assert seen.errors == []
+    page = tmp_path / "report" / "cases" / "test_curve--m1.html"
+    seen = visit(page, tmp_path / "page")
+    assert seen.requests == [page.resolve().as_uri()]  # plots inline, files only linked
+    assert seen.errors == []
+    assert count_colour(seen.pixels, ROAD_GREY) > 5000, "the road surface is not drawn"
+    assert count_colour(seen.pixels, PAPER_COLOURS["m1"]) > 50, "M1's trajectory is missing"
+    assert count_colour(seen.pixels, PAPER_COLOURS["m2"]) > 50, "M2's trajectory is missing"
