@@ -8,6 +8,7 @@ name: the road as project JSON, SBST JSON and Webots ``.wbt``, each run's JSON a
 
 from __future__ import annotations
 
+import json
 import math
 import os
 import re
@@ -134,6 +135,29 @@ def case_folder(out: Path) -> Iterator[Path]:
         shutil.rmtree(out / CASES, ignore_errors=True)
 
 
+#: Significant digits of the numbers in a report's run JSON: below a micrometre on a map of a
+#: few metres and a thousandth of an IR reading, and about half the size of full precision.
+RUN_DIGITS = 7
+
+
+def _compact(value: object) -> object:
+    if isinstance(value, float):
+        return float(f"{value:.{RUN_DIGITS}g}")
+    if isinstance(value, list):
+        return [_compact(v) for v in value]
+    if isinstance(value, dict):
+        return {k: _compact(v) for k, v in value.items()}
+    return value
+
+
+def run_json(run: Run) -> str:
+    """The run as the report ships it: :meth:`Run.to_dict` to :data:`RUN_DIGITS` significant
+    digits, no spaces (``Run.from_dict`` reads it back); verdict fields at full precision."""
+    data = run.to_dict()
+    trace = {k: _compact(v) for k, v in data.items() if isinstance(v, list | dict)}
+    return json.dumps({**data, **trace}, allow_nan=False, separators=(",", ":"))
+
+
 def write_case(cases: Path, case: Case, *, index: str = "../index.html") -> str:
     """Write ``<slug>.html`` into ``cases`` (a :func:`case_folder`) and its files into
     ``<slug>/``; the page's link from the index (``cases/<slug>.html``)."""
@@ -142,7 +166,7 @@ def write_case(cases: Path, case: Case, *, index: str = "../index.html") -> str:
     files = road_files(folder, case.road)
     for label, run in case.runs.items():
         name = f"run-{case_slug(label)}.json"
-        atomic_write(folder / name, run.to_json())
+        atomic_write(folder / name, run_json(run))
         files.append((name, f"run of {label}"))
     road_svg = svg_text(road_figure(case.road, case.runs, colours), f"road-{case.slug}")
     atomic_write(folder / "road.svg", road_svg)

@@ -1,7 +1,7 @@
 """matplotlib figures as SVG text to inline in a page, reproducibly.
 
-Figures are made with :class:`matplotlib.figure.Figure` and rendered by the SVG or Agg canvas
-objects directly: no pyplot, so the user's backend choice and pyplot's figure list are left
+Figures are made with :class:`matplotlib.figure.Figure` and rendered by the SVG canvas
+object directly: no pyplot, so the user's backend choice and pyplot's figure list are left
 alone.  SVG output is made byte-stable: no date in the metadata, element ids salted with the
 figure's key (stable, and distinct between figures sharing one page), glyphs as paths (no
 fonts to fetch, identical on every machine).
@@ -14,11 +14,10 @@ from contextlib import AbstractContextManager
 from typing import Any
 
 import matplotlib as mpl
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.backends.backend_svg import FigureCanvasSVG
 from matplotlib.figure import Figure
 
-__all__ = ["new_figure", "png_bytes", "styled", "svg_text"]
+__all__ = ["new_figure", "styled", "svg_text"]
 
 _STYLE: dict[Any, Any] = {
     "font.size": 9.0,
@@ -51,11 +50,3 @@ def svg_text(figure: Figure, key: str) -> str:
         figure.savefig(buffer, format="svg", metadata={"Date": None, "Creator": None})
     text = buffer.getvalue()
     return text[text.index("<svg") :]
-
-
-def png_bytes(figure: Figure, dpi: int = 96) -> bytes:
-    buffer = io.BytesIO()
-    with mpl.rc_context(_STYLE):
-        FigureCanvasAgg(figure)
-        figure.savefig(buffer, format="png", dpi=dpi, metadata={"Software": None})
-    return buffer.getvalue()

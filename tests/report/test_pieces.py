@@ -103,3 +103,35 @@ def test_run_json_without_its_trace_is_an_error(runs: dict[str, list[Run]], miss
     del data[missing]
     with pytest.raises(KeyError):
         Run.from_dict(data)
+
+
+def test_the_reports_run_json_is_compact_and_faithful(runs: dict[str, list[Run]]) -> None:
+    from pytest_enps.report.case import run_json
+
+    run = runs["m1"][0]
+    text = run_json(run)
+    assert len(text) < 0.6 * len(run.to_json())
+    back = Run.from_dict(json.loads(text))
+    assert (back.outcome, back.description, back.progress, back.steps, back.seed) == (
+        run.outcome, run.description, run.progress, run.steps, run.seed,
+    )  # fmt: skip
+    np.testing.assert_allclose(back.poses, run.poses, rtol=1e-6, atol=1e-9)
+    np.testing.assert_allclose(back.sensors, run.sensors, rtol=1e-6)
+
+
+def test_the_table_header_counts_tests_not_roads(
+    tmp_path: Path, roads: list[tuple[str, Road]], runs: dict[str, list[Run]]
+) -> None:
+    from pytest_enps.report import Case, TestResult, write_test_report
+
+    pages = [Case(f"road-{i}", f"road {i}", road, {"m1": runs["m1"][i]})
+             for i, (_, road) in enumerate(roads)]  # fmt: skip
+    results = [TestResult("test_x", "m1", "FAIL", "", page) for page in pages]  # two roads
+    results.append(TestResult("test_x", "m2", "PASS"))
+    index = write_test_report(tmp_path, results, models={}, meta={}).read_text()
+    assert "Tests × models (1 PASS, 1 FAIL)" in index
+    assert sorted(p.name for p in (tmp_path / "cases").glob("*.html")) == [
+        "road-0.html", "road-1.html",
+    ]  # fmt: skip
+    write_test_report(tmp_path, results[:1], models={}, meta={})
+    assert [p.name for p in (tmp_path / "cases").glob("*.html")] == ["road-0.html"]  # no stale
