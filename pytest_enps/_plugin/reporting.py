@@ -104,9 +104,12 @@ def _check_destination(out: Path, explicit: bool) -> None:
     from pytest_enps.report.files import check_folder, prepare_folder
 
     try:
-        prepare_folder(out) if explicit else check_folder(out)
+        if explicit:
+            prepare_folder(out)
+        else:
+            check_folder(out)
     except EnpsInputError as error:
-        raise pytest.UsageError(f"pytest-enps: report folder {error}") from None
+        raise pytest.UsageError(f"pytest-enps: report folder: {error}") from None
 
 
 def _model_of(nodeid: str, model_ids: Sequence[str]) -> str | None:
