@@ -8,14 +8,18 @@ name: the road as project JSON, SBST JSON and Webots ``.wbt``, each run's JSON a
 
 from __future__ import annotations
 
+import json
 import math
+import os
 import re
-from collections.abc import Mapping, Sequence
+import shutil
+from collections.abc import Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from pytest_enps.report.colours import model_colours
-from pytest_enps.report.files import atomic_write
+from pytest_enps.report.files import atomic_write, swap_folder
 from pytest_enps.report.page import badge, esc, page, section, table
 from pytest_enps.report.roadplot import road_axes, road_figure
 from pytest_enps.report.series import series_figure
@@ -24,7 +28,7 @@ from pytest_enps.roads import Road
 from pytest_enps.roads.formats import road_text
 from pytest_enps.sim.run import Run
 
-__all__ = ["CASES", "Case", "Shrink", "case_slug", "write_case"]
+__all__ = ["CASES", "Case", "Shrink", "case_folder", "case_slug", "write_case"]
 
 CASES = "cases"
 
@@ -112,14 +116,57 @@ def road_files(folder: Path, road: Road) -> list[tuple[str, str]]:
     return files
 
 
-def write_case(out: Path, case: Case, *, index: str = "../index.html") -> Path:
-    """Write ``out/cases/<slug>.html`` and its files in ``out/cases/<slug>/``; the page's path."""
-    folder = out / CASES / case.slug
+@contextmanager
+def case_folder(out: Path) -> Iterator[Path]:
+    """A fresh folder for a report's pages; when the block succeeds it becomes ``out/cases``
+    (replacing the earlier report's, whose pages would otherwise linger beside the new ones)."""
+    staging = out / f".{CASES}.{os.getpid()}.tmp"
+    shutil.rmtree(staging, ignore_errors=True)
+    staging.mkdir(parents=True)
+    try:
+        yield staging
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+    if any(staging.iterdir()):
+        swap_folder(staging, out / CASES)
+    else:  # no page: no folder
+        staging.rmdir()
+        shutil.rmtree(out / CASES, ignore_errors=True)
+
+
+#: Significant digits of the numbers in a report's run JSON: below a micrometre on a map of a
+#: few metres and a thousandth of an IR reading, and about half the size of full precision.
+RUN_DIGITS = 7
+
+
+def _compact(value: object) -> object:
+    if isinstance(value, float):
+        return float(f"{value:.{RUN_DIGITS}g}")
+    if isinstance(value, list):
+        return [_compact(v) for v in value]
+    if isinstance(value, dict):
+        return {k: _compact(v) for k, v in value.items()}
+    return value
+
+
+def run_json(run: Run) -> str:
+    """The run as the report ships it: :meth:`Run.to_dict` to :data:`RUN_DIGITS` significant
+    digits, no spaces (``Run.from_dict`` reads it back); verdict fields at full precision."""
+    data = run.to_dict()
+    trace = {k: _compact(v) for k, v in data.items() if isinstance(v, list | dict)}
+    return json.dumps({**data, **trace}, allow_nan=False, separators=(",", ":"))
+
+
+def write_case(cases: Path, case: Case, *, index: str = "../index.html") -> str:
+    """Write ``<slug>.html`` into ``cases`` (a :func:`case_folder`) and its files into
+    ``<slug>/``; the page's link from the index (``cases/<slug>.html``)."""
+    folder = cases / case.slug
     colours = case.colour_map()
     files = road_files(folder, case.road)
     for label, run in case.runs.items():
         name = f"run-{case_slug(label)}.json"
-        atomic_write(folder / name, run.to_json())
+        atomic_write(folder / name, run_json(run))
         files.append((name, f"run of {label}"))
     road_svg = svg_text(road_figure(case.road, case.runs, colours), f"road-{case.slug}")
     atomic_write(folder / "road.svg", road_svg)
@@ -160,4 +207,5 @@ def write_case(out: Path, case: Case, *, index: str = "../index.html") -> Path:
     parts.append(section("Files", f'<p class="files">{links}</p>'))
     title = f"{case.title}: {case.status}"
     text = page(title, "\n".join(parts), crumbs=[(index, "report")])
-    return atomic_write(out / CASES / f"{case.slug}.html", text)
+    atomic_write(cases / f"{case.slug}.html", text)
+    return f"{CASES}/{case.slug}.html"
