@@ -4,12 +4,16 @@
 pytester unloads the modules an inner run imported first, and NumPy/SciPy/matplotlib extension
 modules cannot be loaded twice in one process (nor numba's lazily imported typing registries,
 which it loads with the first compiled function), so everything the inner runs need is
-imported here, once, in the outer process, and one compiled episode is run.  Inner runs also
-load Hypothesis profiles globally; the autouse fixture puts the outer one back after each test.
+imported here, once, in the outer process, and one compiled episode is run.  The same goes for
+``concurrent.futures.process``: an inner run that unloads it leaves the next search's process
+pool pickling a ``_process_worker`` that is no longer the module's own (PicklingError).
+Inner runs also load Hypothesis profiles globally; the autouse fixture puts the outer one back
+after each test.
 """
 
 from __future__ import annotations
 
+import concurrent.futures.process  # noqa: F401
 from collections.abc import Iterator
 from pathlib import Path
 
