@@ -13,8 +13,8 @@ from typing import TYPE_CHECKING, Any
 
 import pytest
 
-from pytest_enps._plugin.corpus import add_corpus_examples, write_corpus_file
-from pytest_enps._plugin.driver import Driver, DriveRecord, DriveState
+from pytest_enps._plugin.corpus import CorpusRoad, add_corpus_examples, write_corpus_file
+from pytest_enps._plugin.driver import Driver, DriveRecord, DriveState, test_prefix
 from pytest_enps._plugin.reporting import ReportWriter, case_data, html_extras, report_dir
 from pytest_enps._plugin.settings import EnpsSettings, add_options, read_settings
 from pytest_enps.psystem import Model
@@ -22,10 +22,11 @@ from pytest_enps.psystem import Model
 if TYPE_CHECKING:
     from pytest_enps._plugin.pepfile import PepFile
 
-__all__ = ["SETTINGS", "STATE"]
+__all__ = ["CORPUS", "SETTINGS", "STATE"]
 
 SETTINGS = pytest.StashKey[EnpsSettings]()
 STATE = pytest.StashKey[DriveState]()
+CORPUS = pytest.StashKey[list[CorpusRoad]]()
 
 
 def pytest_addoption(parser: pytest.Parser) -> None:
@@ -41,23 +42,26 @@ def pytest_configure(config: pytest.Config) -> None:
         config.pluginmanager.register(_CorpusWriter(config), "enps-corpus-writer")
         out = report_dir(config)
         if out is not None:
-            explicit = config.stash[SETTINGS].report is not None
+            explicit = config.stash[SETTINGS].report_given
             config.pluginmanager.register(ReportWriter(config, out, explicit), "enps-report")
-    config.addinivalue_line(
-        "markers", "enps_search(budget=None): hunt failing roads for this property (pytest-enps)"
-    )
 
 
 def pytest_report_header(config: pytest.Config) -> list[str]:
     settings = config.stash.get(SETTINGS, None)
-    if settings is None or not settings.models:
+    if settings is None or not (settings.models or settings.suites):
         return []
-    models = ", ".join(
-        f"{ident} ({model.content_hash})"
-        for ident, model in zip(settings.model_ids, settings.models, strict=True)
-    )
+    lines = []
+    if settings.models:
+        models = ", ".join(
+            f"{ident} ({model.content_hash})"
+            for ident, model in zip(settings.model_ids, settings.models, strict=True)
+        )
+        lines.append(f"enps: models {models}")
+    if settings.suites:
+        suites = ", ".join(f"{ident} ({digest})" for ident, digest in settings.suites.values())
+        lines.append(f"enps: lane-keeping suites of {suites}")
     return [
-        f"enps: models {models}",
+        *lines,
         f"enps: seed {settings.seed}, search budget {settings.budget_name} "
         f"({settings.budget} evaluations), OOB tolerance {settings.oob_tolerance}",
     ]
@@ -84,30 +88,56 @@ def pytest_collect_file(file_path: Path, parent: pytest.Collector) -> PepFile | 
     """``pytest models/m2.pep``: a model file given on the command line is a test suite."""
     if file_path.suffix != ".pep":
         return None
-    given = {Path(arg.split("::")[0]).resolve() for arg in parent.config.args}
-    if file_path.resolve() not in given:
+    suite = parent.config.stash[SETTINGS].suites.get(file_path.resolve())
+    if suite is None:
         return None
     from pytest_enps._plugin.pepfile import PepFile
 
-    return PepFile.from_parent(parent, path=file_path)
+    return PepFile.from_parent(parent, path=file_path, model_id=suite[0])
 
 
 def corpus_dir(config: pytest.Config) -> Path:
-    """``--enps-corpus`` or ``enps-corpus/`` in the root directory."""
-    return config.stash[SETTINGS].corpus or config.rootpath / "enps-corpus"
+    """``--enps-corpus`` (``enps_corpus``), or ``enps-corpus/`` beside the ini file."""
+    return config.stash[SETTINGS].corpus
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_collection(session: pytest.Session) -> None:
+    """Read the corpus once, before collection (a malformed file is a usage error), when
+    something may replay it: models to drive or ``.pep`` suites."""
+    config = session.config
+    settings = config.stash[SETTINGS]
+    entries = read_corpus_roads(config) if settings.models or settings.suites else []
+    config.stash[CORPUS] = entries
+    if entries:
+        from pytest_enps._plugin.driver import corpus_json
+
+        state = config.stash[STATE]
+        state.corpus.update(((e.prefix, corpus_json(e.road)), e) for e in entries)
+
+
+def read_corpus_roads(config: pytest.Config) -> list[CorpusRoad]:
+    from pytest_enps._plugin.corpus import read_corpus
+
+    return read_corpus(corpus_dir(config))
+
+
+def corpus_roads_of(config: pytest.Config, nodeid: str) -> list[CorpusRoad]:
+    """The corpus roads the test ``nodeid`` found (on any model), in name order."""
+    prefix = test_prefix(nodeid)
+    return [e for e in config.stash.get(CORPUS, []) if e.prefix == prefix]
 
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
-    corpus = corpus_dir(config)
     for item in items:
         if isinstance(item, pytest.Function) and "drive" in item.fixturenames:
-            add_corpus_examples(item.obj, corpus, item.originalname)
+            add_corpus_examples(item, corpus_roads_of(config, item.nodeid))
 
 
 @pytest.hookimpl(wrapper=True)
 def pytest_runtest_call(item: pytest.Item) -> Generator[None, None, None]:
     state = item.config.stash[STATE]
-    state.current = item.name
+    state.current = item.nodeid
     try:
         return (yield)
     finally:
@@ -122,9 +152,9 @@ def pytest_runtest_makereport(
     if call.when != "call":
         return report
     state = item.config.stash[STATE]
-    records, runs, original = state.pop(item.name)
-    latest = state.latest.pop(item.name, None)
-    campaign = state.searches.pop(item.name, None)
+    records, runs, original = state.pop(item.nodeid)
+    latest = state.latest.pop(item.nodeid, None)
+    campaign = state.searches.pop(item.nodeid, None)
     if campaign is not None:  # a folder on this machine: xdist workers run locally
         report.enps_search = campaign  # type: ignore[attr-defined]
     if not records and latest is None:
@@ -148,18 +178,38 @@ def pytest_runtest_makereport(
         report.enps_roads = [[r.corpus_file, r.road_json] for r, _ in failing]  # type: ignore[attr-defined]
         cases = [case_data(r, run, original, state.shrinks.pop(r, None)) for r, run in failing]
         report.enps_cases = cases  # type: ignore[attr-defined]
+        kind = _road_kind(item, campaign is not None)
+        known = {str(e.path) for e in state.corpus.values()}
         for r, _ in failing:
-            report.sections.append(("pytest-enps", _failure_text(r)))
+            where = (
+                " (already in the corpus)"
+                if r.corpus_file in known and "corpus" not in kind
+                else ""
+            )
+            report.sections.append(("pytest-enps", _failure_text(r, kind + where)))
         extras = html_extras(item.config, report.nodeid, cases)
         if extras:
             report.extras = [*getattr(report, "extras", []), *extras]  # type: ignore[attr-defined]
     return report
 
 
-def _failure_text(record: DriveRecord) -> str:
+def _road_kind(item: pytest.Item, searched: bool) -> str:
+    """What the failing roads of ``item`` are: minimised (Hypothesis shrinks, the search
+    minimises), a corpus road replayed as it is, or a plain test's last road, as it was."""
+    from pytest_enps._plugin.pepfile import CorpusReplay, KeepsLane, NoFailingRoad
+
+    if isinstance(item, CorpusReplay):
+        return "corpus road (replayed, not shrunk again)"
+    hypothesis = getattr(getattr(item, "obj", None), "hypothesis", None) is not None
+    if searched or hypothesis or isinstance(item, KeepsLane | NoFailingRoad):
+        return "minimal failing road"
+    return "failing road (the last one driven)"
+
+
+def _failure_text(record: DriveRecord, kind: str) -> str:
     verdict = record.outcome + (f": {record.description}" if record.description else "")
     return (
-        f"minimal failing road -> {record.corpus_file}\n"
+        f"{kind} -> {record.corpus_file}\n"
         f"model {record.model_id}: {verdict} (progress {record.progress:.0%})\n"
         f"replay: {record.replay}"
     )
@@ -214,7 +264,7 @@ def drive(request: pytest.FixtureRequest, enps_model: Model) -> Driver:
     """
     settings = request.config.stash[SETTINGS]
     ids = dict(zip((id(m) for m in settings.models), settings.model_ids, strict=True))
-    model_id = ids.get(id(enps_model), Path(enps_model.path).stem)
     return Driver(
-        enps_model, model_id, settings, request.config.stash[STATE], corpus_dir(request.config)
-    )
+        enps_model, ids[id(enps_model)], settings, request.config.stash[STATE],
+        corpus_dir(request.config),
+    )  # fmt: skip

@@ -18,13 +18,15 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from pytest_enps._plugin.settings import EnpsSettings
+from pytest_enps.errors import EnpsError
 
 if TYPE_CHECKING:
+    from pytest_enps._plugin.corpus import CorpusRoad
     from pytest_enps.psystem import Model
     from pytest_enps.roads import Road
     from pytest_enps.sim import Run
 
-__all__ = ["DriveRecord", "Driver", "corpus_json", "corpus_name"]
+__all__ = ["DriveRecord", "DriveState", "Driver", "corpus_json", "corpus_name", "test_prefix"]
 
 
 @dataclass(frozen=True)
@@ -45,7 +47,10 @@ class DriveRecord:
 class DriveState:
     """Per-process plugin state: the test now running and what it drove."""
 
-    current: str | None = None
+    current: str | None = None  # the node id of the test now running
+    # corpus roads by (test prefix, road JSON): a road replayed from the corpus is driven at the
+    # simulator seed it failed at, and a failure on it points at its own file (no duplicate)
+    corpus: dict[tuple[str, str], CorpusRoad] = field(default_factory=dict)
     # per test: the roads that may explain a failure (see Driver.__call__)
     last: dict[str, list[DriveRecord]] = field(default_factory=dict)
     # the run of each record in `last` (for the HTML report; pruned with `last`)
@@ -87,10 +92,31 @@ def corpus_json(road: Road) -> str:
     return json.dumps(document, indent=2, allow_nan=False) + "\n"
 
 
-def corpus_name(test_name: str, model_id: str, road_json: str) -> str:
+def safe_name(text: str) -> str:
+    """``text`` with every run of characters other than word characters, ``.`` and ``-``
+    replaced by ``-`` (file-name safe on every system)."""
+    return re.sub(r"[^\w.-]+", "-", text).strip("-")
+
+
+def corpus_name(prefix: str, model_id: str, seed: int, road_json: str) -> str:
+    """``<test>--<model>--s<seed>--<hash>.json``: which test found the road, on which model and
+    at which simulator seed (a replay needs it), and the road's content hash."""
     digest = hashlib.sha256(road_json.encode()).hexdigest()[:12]
-    safe = re.sub(r"[^\w.-]+", "-", f"{test_name}--{model_id}").strip("-")
-    return f"{safe}--{digest}.json"
+    return f"{safe_name(prefix)}--{safe_name(model_id)}--s{seed}--{digest}.json"
+
+
+def test_prefix(nodeid: str | None) -> str:
+    """The corpus prefix of a test: module and test name (``test_lane--test_keeps_lane``;
+    ``tests.lane.test_x--TestC.test_y`` below the root), so same-named tests in two files never
+    share roads; parameters are left out, so a road failing on one model is replayed on all.
+    The built-in suite of ``pytest MODEL.pep`` is ``keeps_lane`` (one suite per model id)."""
+    if nodeid is None:
+        return "road"
+    path, _, names = nodeid.partition("::")
+    if path.endswith(".pep"):
+        return "keeps_lane"
+    module = path.removesuffix(".py").replace("/", ".")
+    return f"{module}--{names.split('[')[0].replace('::', '.')}"
 
 
 class Driver:
@@ -111,32 +137,43 @@ class Driver:
         self.state = state
         self.corpus = corpus
         self.last_record: DriveRecord | None = None
-        self.last_run: Run | None = None
         self.binding = binding_for(model.path, settings.binding, settings.weights)
         self.limits = Limits(oob_tolerance=settings.oob_tolerance)
         # the runs a report may show record the P-system variables (about 8 % slower)
         self.recording = Limits(oob_tolerance=settings.oob_tolerance, record_variables=True)
 
+    def __repr__(self) -> str:  # Hypothesis prints fixtures of failing examples: no address
+        return f"drive[{self.model_id}]"
+
     def __call__(self, road: Road, *, seed: int | None = None, **world_options: Any) -> Run:
-        """Drive ``road`` once; ``seed`` defaults to ``--enps-seed``."""
+        """Drive ``road`` once; ``seed`` defaults to ``--enps-seed`` (for a road replayed from
+        the corpus, to the seed it failed at)."""
         from pytest_enps.sim import drive
         from pytest_enps.testing import RunContext, remember
 
-        seed = self.settings.seed if seed is None else seed
+        _check_road(road)
+        road_json = corpus_json(road)
+        test = self.state.current or "road"
+        prefix = test_prefix(self.state.current)
+        replayed = self.state.corpus.get((prefix, road_json))
+        if seed is None:
+            seed = replayed.seed if replayed and replayed.seed is not None else self.settings.seed
         limits = self.recording if _may_be_reported() else self.limits
         run = drive(road, self.model, binding=self.binding, seed=seed, limits=limits,
                     **world_options)  # fmt: skip
-        road_json = corpus_json(road)
-        test = self.state.current or "road"
-        path = self.corpus / corpus_name(test.split("[")[0], self.model_id, road_json)
-        replay = self.replay(path, seed)
-        remember(run, RunContext(replay, self.settings.oob_tolerance))
+        same_file = replayed is not None and replayed.seed in (None, seed)
+        path = (
+            replayed.path
+            if replayed is not None and same_file
+            else self.corpus / corpus_name(prefix, self.model_id, seed, road_json)
+        )
+        replay = self.replay(path, seed, world_options)
+        remember(run, RunContext(replay, self.settings.oob_tolerance, _summary(road), road))
         record = DriveRecord(
             road_json, str(path), replay, run.outcome, run.description, run.progress,
             self.model_id, str(self.model.path),
         )  # fmt: skip
         self.last_record = record
-        self.last_run = run
         self.state.latest[test] = record
         final = _hypothesis_feedback(road, run, replay)
         records = self.state.last.setdefault(test, [])
@@ -152,21 +189,92 @@ class Driver:
             self.state.first_failure.setdefault(test, record)
         return run
 
+    def drive_many(self, roads: list[Road], seeds: list[int]) -> list[Run]:
+        """Drive ``roads`` in one batch (the compiled loop), with the options' binding and
+        tolerance, remembering nothing: a search checking its property on every road."""
+        from pytest_enps.sim.batch import drive_many
+        from pytest_enps.testing import RunContext, remember
+
+        runs = drive_many(roads, self.model, binding=self.binding, seeds=seeds,
+                          limits=self.limits)  # fmt: skip
+        for road, run in zip(roads, runs, strict=True):
+            remember(run, RunContext("", self.settings.oob_tolerance, _summary(road), road))
+        return runs
+
     def keep(self, records: list[DriveRecord], runs: list[Run]) -> None:
         """Make ``records`` (driven as ``runs``) the roads the current test reports (and writes
         to the corpus) if it fails, instead of the last road driven."""
         self.state.replace(self.state.current or "road", records, runs)
 
-    def replay(self, road_file: Path, seed: int) -> str:
+    def replay(
+        self, road_file: Path, seed: int, world_options: dict[str, Any] | None = None
+    ) -> str:
+        """The command that reproduces a run of this driver exactly: ``enps drive ...``, or
+        with world options (which ``enps drive`` cannot set) the same episode from Python."""
         model, road = _short(Path(self.model.path)), _short(road_file)
+        if world_options:
+            return _python_replay(model, road, seed, self.settings, world_options)
         words = ["enps", "drive", model, "--road", road, "--seed", str(seed)]
         if self.settings.oob_tolerance:
             words += ["--oob-tolerance", repr(self.settings.oob_tolerance)]
         if self.settings.weights:
-            words += ["--weights", str(self.settings.weights)]
+            words += ["--weights", _short(self.settings.weights)]
         if self.settings.binding:
-            words += ["--binding", str(self.settings.binding)]
+            words += ["--binding", _short(self.settings.binding)]
         return shlex.join(words)
+
+
+class DriveArgumentError(EnpsError, TypeError):
+    """``drive`` was given something it cannot drive, write to the corpus and replay."""
+
+
+def _check_road(road: object) -> None:
+    from pytest_enps.roads import Road
+
+    if not isinstance(road, Road):
+        raise DriveArgumentError(
+            f"drive() takes a Road, got {type(road).__name__}: a failing road must be written "
+            "to the corpus and replayed; drive a World with pytest_enps.sim.drive(world, "
+            "enps_model) instead"
+        )
+
+
+def _summary(road: Road) -> str:
+    """One line about a road, for failure messages and notes."""
+    features = road.features()
+    return (
+        f"road: {len(road.points)} points, {road.length:.2f} m, "
+        f"{features.get('turns', 0):.0f} turns, total turning "
+        f"{features.get('total_turning_deg', 0.0):.0f} deg"
+        + (f", genome {road.genome!r}" if road.genome is not None else "")
+    )
+
+
+def _python_replay(
+    model: str, road: str, seed: int, settings: EnpsSettings, options: dict[str, Any]
+) -> str:
+    """A ``python -c`` command driving the episode with its world options, when every option
+    is a literal (its repr reads back as itself); otherwise a note saying what is missing."""
+    import ast
+
+    try:
+        literal = all(ast.literal_eval(repr(v)) == v for v in options.values())
+    except (ValueError, SyntaxError):
+        literal = False
+    if not literal:
+        names = ", ".join(sorted(options))
+        return f"(no replay command: world options {names} are not literals)"
+    keywords = "".join(f", {k}={v!r}" for k, v in sorted(options.items()))
+    weights = f", weights={_short(settings.weights)!r}" if settings.weights else ""
+    binding = repr(_short(settings.binding)) if settings.binding else "None"
+    code = (
+        "from pytest_enps.roads import read_road; from pytest_enps.sim import Limits, drive; "
+        "from pytest_enps.sim.bindings import binding_for; "
+        f"print(drive(read_road({road!r}), {model!r}, binding=binding_for({model!r}, {binding}"
+        f"{weights}), seed={seed}, limits=Limits(oob_tolerance={settings.oob_tolerance!r})"
+        f"{keywords}))"
+    )
+    return shlex.join(["python", "-c", code])
 
 
 def _short(path: Path) -> str:
@@ -196,12 +304,7 @@ def _hypothesis_feedback(road: Road, run: Run, replay: str) -> bool | None:
 
     if not currently_in_test_context():
         return None
-    features = road.features()
-    note(
-        f"road: {len(road.points)} points, {road.length:.2f} m, "
-        f"{features.get('turns', 0):.0f} turns, total turning "
-        f"{features.get('total_turning_deg', 0.0):.0f} deg -> {run}\nreplay: {replay}"
-    )
+    note(f"{_summary(road)} -> {run}\nreplay: {replay}")
     with suppress(InvalidArgument):  # several roads in one example: the first one steers
         target(run_badness(run), label="enps badness")
     return bool(current_build_context().is_final)

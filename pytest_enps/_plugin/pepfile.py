@@ -10,11 +10,14 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import pytest
 
 from pytest_enps.errors import EnpsError
+
+if TYPE_CHECKING:
+    from pytest_enps._plugin.corpus import CorpusRoad
 
 __all__ = ["PepFile"]
 
@@ -22,35 +25,41 @@ KEEPS_LANE = "keeps_lane"
 
 
 class PepFile(pytest.File):
+    def __init__(self, *, model_id: str, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self.model_id = model_id  # unique among the session's models (settings.suites)
+
     def collect(self) -> Iterator[pytest.Item]:
-        from pytest_enps._plugin.corpus import corpus_roads
-        from pytest_enps.plugin import corpus_dir
+        from pytest_enps._plugin.driver import safe_name
+        from pytest_enps.plugin import CORPUS
         from pytest_enps.psystem import load
 
         try:
             model = load(self.path)
         except EnpsError as error:
             raise self.CollectError(getattr(error, "one_line", str(error))) from None
-        for road_file in corpus_roads(corpus_dir(self.config)):
-            if road_file.name.startswith(f"{KEEPS_LANE}--{self.path.stem}--"):
+        common = {"model": model, "model_id": self.model_id}
+        for entry in self.config.stash.get(CORPUS, []):
+            if entry.prefix == KEEPS_LANE and entry.model == safe_name(self.model_id):
                 yield CorpusReplay.from_parent(
-                    self, name=f"corpus[{road_file.stem}]", model=model, road_file=road_file
+                    self, name=f"corpus[{entry.path.stem}]", entry=entry, **common
                 )
-        yield KeepsLane.from_parent(self, name=f"{KEEPS_LANE}[hypothesis]", model=model)
-        yield NoFailingRoad.from_parent(self, name=f"{KEEPS_LANE}[search]", model=model)
+        yield KeepsLane.from_parent(self, name=f"{KEEPS_LANE}[hypothesis]", **common)
+        yield NoFailingRoad.from_parent(self, name=f"{KEEPS_LANE}[search]", **common)
 
 
 class _ModelItem(pytest.Item):
-    def __init__(self, *, model: Any, **kwargs: Any) -> None:
+    def __init__(self, *, model: Any, model_id: str, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self.model = model
+        self.model_id = model_id
 
     def driver(self) -> Any:
         from pytest_enps._plugin.driver import Driver
         from pytest_enps.plugin import SETTINGS, STATE, corpus_dir
 
         return Driver(
-            self.model, self.path.stem, self.config.stash[SETTINGS], self.config.stash[STATE],
+            self.model, self.model_id, self.config.stash[SETTINGS], self.config.stash[STATE],
             corpus_dir(self.config),
         )  # fmt: skip
 
@@ -71,15 +80,15 @@ class _ModelItem(pytest.Item):
 class CorpusReplay(_ModelItem):
     """A committed minimal failing road, driven again (an explicit example: not shrunk)."""
 
-    def __init__(self, *, road_file: Path, **kwargs: Any) -> None:
+    def __init__(self, *, entry: CorpusRoad, **kwargs: Any) -> None:
         super().__init__(**kwargs)
-        self.road_file = road_file
+        self.entry = entry
 
     def runtest(self) -> None:
-        from pytest_enps.roads import read_road
         from pytest_enps.testing import assert_keeps_lane, assert_reaches_end
 
-        run = self.driver()(read_road(self.road_file))
+        # the driver finds the entry by road: its seed, and its own file for the failure
+        run = self.driver()(self.entry.road)
         assert_keeps_lane(run)
         assert_reaches_end(run)
 
@@ -107,6 +116,11 @@ class KeepsLane(_ModelItem):
             assert_keeps_lane(run)
             assert_reaches_end(run)
 
+        # A key of its own per item (as Hypothesis's pytest plugin gives parametrised tests):
+        # otherwise every model's suite shares one database entry and overwrites its failures.
+        keeps_lane.hypothesis.inner_test._hypothesis_internal_add_digest = (  # type: ignore[attr-defined]
+            self.nodeid.encode()
+        )
         keeps_lane()
 
 
@@ -127,6 +141,7 @@ class NoFailingRoad(_ModelItem):
 
         work = self.config._tmp_path_factory.mktemp("enps-search")  # type: ignore[attr-defined]
         settings = self.config.stash[SETTINGS]
-        failures = hunt(_keeps_lane_and_reaches_end, self.model, self.driver(), settings, work)
+        # no corpus replay here: the suite's corpus[...] items replay this search's roads
+        failures = hunt(_keeps_lane_and_reaches_end, self.driver(), settings, work, replay=[])
         if failures:
             raise LaneKeepingError(failures)

@@ -1,34 +1,51 @@
-"""The plugin's settings: command-line options, each mirrored by an ini key (CLI wins)."""
+"""The plugin's settings: command-line options, each mirrored by an ini key (CLI wins).
+
+Every value is checked here, at configure time, so a bad one stops pytest with a one-line
+:class:`pytest.UsageError` naming the option (or ini key) and the value, before any test runs.
+Relative paths are resolved where the user wrote them: an option's against the invocation
+folder, an ini value's against the ini file's folder; the default corpus and report folders
+live beside the ini file (or in the invocation folder without one), never in a root directory
+pytest may have guessed from the arguments (``/`` for a model given by absolute path).
+"""
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import pytest
 
-from pytest_enps.errors import EnpsError
+from pytest_enps.errors import EnpsError, EnpsInputError
 from pytest_enps.psystem import Model, load
 
-__all__ = ["BUDGET_PRESETS", "DEFAULT_BUDGET", "EnpsSettings", "add_options", "read_settings"]
+__all__ = [
+    "BUDGET_PRESETS",
+    "DEFAULT_BUDGET",
+    "EnpsSettings",
+    "add_options",
+    "budget_of",
+    "model_ids",
+    "read_settings",
+]
 
 # Named search budgets, in closed-loop evaluations.  `paper` is the paper's NSGA-II set-up:
 # population 100 x 75 generations.
 BUDGET_PRESETS = {"quick": 200, "thorough": 1_000, "paper": 7_500}
 DEFAULT_BUDGET = "quick"
 
-# (option, ini key, help, kind); kind is how the ini value is typed and read
+# (option, ini key, help, kind); kind is how the value is typed, read and checked
 _OPTIONS: list[tuple[str, str, str, str]] = [
     ("--enps-model", "enps_models", "ENPS model (.pep) to test; repeat for several", "paths"),
-    ("--enps-weights", "enps_weights", "Weights.txt-style file with the model's constants", "path"),
-    ("--enps-binding", "enps_binding", "TOML binding: sensors -> variables -> motors", "path"),
-    ("--enps-seed", "enps_seed", "seed of every random source (default 0)", "int"),
+    ("--enps-weights", "enps_weights", "Weights.txt-style file with the model's constants", "file"),
+    ("--enps-binding", "enps_binding", "TOML binding: sensors -> variables -> motors", "file"),
+    ("--enps-seed", "enps_seed", "seed of every random source (default 0)", "seed"),
     (
         "--enps-oob-tolerance",
         "enps_oob_tolerance",
         "fraction of the robot's footprint allowed off the road (default 0)",
-        "float",
+        "fraction",
     ),
     (
         "--enps-search-budget",
@@ -40,7 +57,7 @@ _OPTIONS: list[tuple[str, str, str, str]] = [
         "--enps-workers",
         "enps_workers",
         "worker processes for searches (default: one per core)",
-        "int",
+        "workers",
     ),
     (
         "--enps-scheduler",
@@ -48,7 +65,7 @@ _OPTIONS: list[tuple[str, str, str, str]] = [
         "dask.distributed scheduler address for searches",
         "str",
     ),
-    ("--enps-corpus", "enps_corpus", "folder of minimal failing roads, replayed first", "path"),
+    ("--enps-corpus", "enps_corpus", "folder of minimal failing roads, replayed first", "folder"),
     (
         "--enps-report",
         "enps_report",
@@ -56,6 +73,8 @@ _OPTIONS: list[tuple[str, str, str, str]] = [
         "path",
     ),
 ]
+_METAVARS = {"file": "PATH", "folder": "DIR", "path": "DIR", "seed": "N", "workers": "N",
+             "fraction": "FRACTION", "budget": "BUDGET", "str": "ADDRESS"}  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -70,54 +89,65 @@ class EnpsSettings:
     budget_name: str = DEFAULT_BUDGET
     workers: int | None = None
     scheduler: str | None = None
-    corpus: Path | None = None
-    report: Path | None = None
-    extra: dict[str, Any] = field(default_factory=dict)
+    corpus: Path = Path("enps-corpus")
+    # the report folder, default included (`none` switches it off); `report_given` says whether
+    # the user chose it (an explicit report is written even when no lane-keeping test ran)
+    report: Path = Path("reports")
+    report_given: bool = False
+    # `pytest MODEL.pep` suites given on the command line: resolved path -> (id, content hash);
+    # ids are unique across these and `models`, so two same-named files never share a column
+    suites: dict[Path, tuple[str, str]] = field(default_factory=dict)
 
 
 def add_options(parser: pytest.Parser) -> None:
     group = parser.getgroup("enps", "lane-keeping tests of ENPS controllers (pytest-enps)")
     for option, ini, help_text, kind in _OPTIONS:
-        dest = ini.removesuffix("s") if kind == "paths" else ini
         if kind == "paths":
-            group.addoption(
-                option, action="append", default=[], dest=dest, metavar="PATH", help=help_text
-            )
+            group.addoption(option, action="append", default=[], dest=_dest(ini, kind),
+                            metavar="PATH", help=help_text)  # fmt: skip
             parser.addini(ini, f"{help_text} (ini)", type="paths", default=[])
         else:
-            metavar = {
-                "path": "PATH",
-                "int": "N",
-                "float": "FRACTION",
-                "budget": "BUDGET",
-                "str": "ADDRESS",
-            }[kind]
-            group.addoption(option, dest=dest, default=None, metavar=metavar, help=help_text)
+            group.addoption(option, dest=ini, default=None, metavar=_METAVARS[kind],
+                            help=help_text)  # fmt: skip
             parser.addini(ini, f"{help_text} (ini)", default=None)
+
+
+def _dest(ini: str, kind: str) -> str:
+    return ini.removesuffix("s") if kind == "paths" else ini
+
+
+def default_base(config: pytest.Config) -> Path:
+    """Where ini values and the default folders are relative to: the ini file's folder, or
+    the invocation folder when there is no ini file."""
+    return config.inipath.parent if config.inipath else config.invocation_params.dir
 
 
 def read_settings(config: pytest.Config) -> EnpsSettings:
     """Options over ini values over defaults; bad values are a :class:`pytest.UsageError`."""
     raw: dict[str, Any] = {}
     for option, ini, _, kind in _OPTIONS:
-        dest = ini.removesuffix("s") if kind == "paths" else ini
-        value = config.getoption(dest)
-        if kind == "paths":
+        value = config.getoption(_dest(ini, kind))
+        if kind == "paths":  # pytest resolves ini `paths` against the ini file itself
             cli = [config.invocation_params.dir / p for p in value]
             raw[ini] = cli or list(config.getini(ini))
             continue
-        source = option
+        source, base = option, config.invocation_params.dir
         if value is None:
-            value, source = config.getini(ini), ini
-        raw[ini] = None if value in (None, "") else _convert(kind, str(value), source, config)
+            value, source, base = config.getini(ini), ini, default_base(config)
+        raw[ini] = None if value in (None, "") else _convert(kind, str(value), source, base)
     models = tuple(_load(path) for path in raw["enps_models"])
+    for model in models:
+        _check_binding(model, raw)
     budget, budget_name = raw["enps_search_budget"] or (
         BUDGET_PRESETS[DEFAULT_BUDGET],
         DEFAULT_BUDGET,
     )
+    paths = [Path(m.path) for m in models]
+    ids = model_ids(paths, config.invocation_params.dir)
+    base = default_base(config)
     return EnpsSettings(
         models=models,
-        model_ids=model_ids([Path(m.path) for m in models], config.invocation_params.dir),
+        model_ids=ids,
         weights=raw["enps_weights"],
         binding=raw["enps_binding"],
         seed=raw["enps_seed"] if raw["enps_seed"] is not None else 0,
@@ -126,37 +156,97 @@ def read_settings(config: pytest.Config) -> EnpsSettings:
         budget_name=budget_name,
         workers=raw["enps_workers"],
         scheduler=raw["enps_scheduler"],
-        corpus=raw["enps_corpus"],
-        report=raw["enps_report"],
+        corpus=raw["enps_corpus"] or base / "enps-corpus",
+        report=raw["enps_report"] or base / "reports",
+        report_given=raw["enps_report"] is not None,
+        suites=_suites(config, paths, ids),
     )
 
 
-def _convert(kind: str, text: str, source: str, config: pytest.Config) -> Any:
+def _suites(config: pytest.Config, paths: list[Path], ids: tuple[str, ...]) -> dict[
+    Path, tuple[str, str]
+]:  # fmt: skip
+    """The ``.pep`` files on the command line (``pytest MODEL.pep``) with their ids and hashes:
+    a file also given as ``--enps-model`` keeps that id; the others get ids unique among all."""
+    given = [config.invocation_params.dir / arg.split("::")[0] for arg in config.args]
+    known = {p.resolve(): i for p, i in zip(paths, ids, strict=True)}
+    suites = []
+    for path in given:
+        if path.suffix == ".pep" and path.is_file() and path.resolve() not in suites:
+            suites.append(path.resolve())
+    new = [p for p in suites if p not in known]
+    all_ids = model_ids([*paths, *new], config.invocation_params.dir)
+    known.update(zip(new, all_ids[len(paths) :], strict=True))
+    return {p: (known[p], hashlib.sha256(p.read_bytes()).hexdigest()[:12]) for p in suites}
+
+
+def budget_of(value: int | str) -> tuple[int, str]:
+    """A budget as (evaluations, name): a preset name or a positive number of evaluations."""
+    if isinstance(value, str) and value in BUDGET_PRESETS:
+        return BUDGET_PRESETS[value], value
+    count = _whole(value, 1) if not isinstance(value, bool | float) else 0
+    if count < 1:
+        presets = ", ".join(BUDGET_PRESETS)
+        raise EnpsInputError(
+            f"expected a positive number of evaluations or one of {presets}, got {value!r}"
+        )
+    return count, str(count)
+
+
+def _convert(kind: str, text: str, source: str, base: Path) -> Any:
+    """The typed value of option (or ini key) ``source``; relative paths against ``base``."""
+    expected = {"seed": "a whole number ≥ 0", "workers": "a whole number ≥ 1",
+                "fraction": "a fraction in [0, 1)"}  # fmt: skip
     try:
-        if kind == "int":
-            return int(text)
-        if kind == "float":
-            value = float(text)
-            if not 0.0 <= value <= 1.0:
-                raise ValueError
-            return value
         if kind == "budget":
-            if text in BUDGET_PRESETS:
-                return BUDGET_PRESETS[text], text
-            count = int(text)
-            if count < 1:
-                raise ValueError
-            return count, str(count)
-        if kind == "path":
-            return config.invocation_params.dir / text
+            return budget_of(text)
+    except EnpsInputError as error:
+        raise pytest.UsageError(f"{source}: {error.message}") from None
+    if kind in expected:
+        value: float = _whole(text, 0 if kind == "seed" else 1) if kind != "fraction" else (
+            _fraction(text))  # fmt: skip
+        if value < 0 or (kind == "workers" and value < 1):  # -1 marks "not a number" too
+            raise pytest.UsageError(f"{source}: expected {expected[kind]}, got {text!r}")
+        return value
+    if kind == "str":
         return text
+    path = base / text
+    if kind == "file" and not path.is_file():
+        raise pytest.UsageError(f"{source}: {path}: no such file")
+    if kind == "folder" and path.exists() and not path.is_dir():
+        raise pytest.UsageError(f"{source}: {path} is a file, not a folder")
+    return path
+
+
+def _whole(value: object, least: int) -> int:
+    """``value`` as an int, or ``least - 1`` when it is not a whole number."""
+    try:
+        return int(str(value))
     except ValueError:
-        expected = {
-            "int": "a whole number",
-            "float": "a fraction between 0 and 1",
-            "budget": f"a positive number of evaluations or one of {', '.join(BUDGET_PRESETS)}",
-        }[kind]
-        raise pytest.UsageError(f"{source}: expected {expected}, got {text!r}") from None
+        return least - 1
+
+
+def _fraction(text: str) -> float:
+    """``text`` as a float in [0, 1), or -1 when it is not one (NaN included); a tolerance of
+    1 would let the whole robot leave the road unnoticed."""
+    try:
+        value = float(text)
+    except ValueError:
+        return -1.0
+    return value if 0.0 <= value < 1.0 else -1.0
+
+
+def _check_binding(model: Model, raw: dict[str, Any]) -> None:
+    """Read the binding and weights the model will run with (``--enps-binding`` or the
+    ``MODEL.toml`` beside it, ``--enps-weights``), so a bad one is a usage error now, not a
+    failure of every test later."""
+    from pytest_enps.sim.bindings import binding_for
+
+    try:
+        binding_for(model.path, raw["enps_binding"], raw["enps_weights"])
+    except EnpsError as error:
+        message = getattr(error, "one_line", str(error))
+        raise pytest.UsageError(f"pytest-enps: {message}") from None
 
 
 def _load(path: Path) -> Model:

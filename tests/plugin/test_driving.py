@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+import json
+import re
 import shlex
 
 import pytest
@@ -45,17 +47,23 @@ def test_model_file_m1_fails_with_a_minimal_road_that_replays(
             "*keeps_lane[[]hypothesis[]]*",
             "the robot left the lane*",
             "FAIL: drove off the road at *",
-            "minimal failing road -> *enps-corpus/keeps_lane--m1--*.json",
+            "road: * points, * m, * turns, total turning * deg, genome AmbieGenGenome*",
+            "minimal failing road -> *enps-corpus/keeps_lane--m1--s0--*.json",
         ]
     )
-    (road_file,) = (project.path / "enps-corpus").glob("keeps_lane--m1--*.json")
+    (road_file,) = (project.path / "enps-corpus").glob("keeps_lane--m1--s0--*.json")
     capsys.readouterr()
     assert main(_replay(result)) == 1  # the replay reproduces the failure exactly
     assert capsys.readouterr().out.startswith("FAIL: drove off the road")
-    # Next run: the corpus road is replayed first, as its own test, before any generation.
+    # Next run: the corpus road is replayed first, as its own test, before any generation;
+    # its failure points at its own file (no duplicate written).
     again = project.runpytest("m1.pep", "--hypothesis-profile", "few", "-k", "not search")
     again.assert_outcomes(failed=2)
-    again.stdout.fnmatch_lines([f"FAILED m1.pep::corpus[[]{road_file.stem}[]]*"])
+    again.stdout.fnmatch_lines(
+        [f"corpus road (replayed, not shrunk again) -> {road_file}",
+         f"FAILED m1.pep::corpus[[]{road_file.stem}[]]*"]
+    )  # fmt: skip
+    assert list((project.path / "enps-corpus").iterdir()) == [road_file]
 
 
 def test_model_file_m2_keeps_the_lane_in_every_part_of_the_suite(project: pytest.Pytester) -> None:
@@ -76,12 +84,16 @@ def test_user_property_minimal_counterexample_and_corpus_replay(project: pytest.
     result.stdout.fnmatch_lines(
         [
             "*test_keeps_lane[[]m1[]]*",
-            "*replay: enps drive *m1.pep --road *enps-corpus/test_keeps_lane--m1--*.json --seed 0",
-            "*minimal failing road written to *test_keeps_lane--m1--*.json",
+            "drive = drive[[]m1[]]",  # Hypothesis prints the fixture: no memory address
+            "*replay: enps drive m1.pep --road enps-corpus/test_props--test_keeps_lane--m1--s0--"
+            "*.json --seed 0",
+            "*minimal failing road written to *test_props--test_keeps_lane--m1--s0--*.json",
         ]
     )
     corpus = sorted((project.path / "enps-corpus").glob("*.json"))
-    assert [p.name.split("--")[:2] for p in corpus] == [["test_keeps_lane", "m1"]]
+    assert [p.name.split("--")[:4] for p in corpus] == [
+        ["test_props", "test_keeps_lane", "m1", "s0"]
+    ]
     # With only the explicit phase, only corpus roads run: m1 fails again, m2 passes them.
     replayed = project.runpytest(*args, "--hypothesis-profile", "explicit")
     replayed.assert_outcomes(passed=3, failed=1)
@@ -122,6 +134,16 @@ def test_no_road_breaks_it(run):
 """
 
 
+def _badness(result: pytest.RunResult) -> list[float]:
+    """The badness of each counterexample, in the order the failure lists them (only the
+    failure's own lines: under CI=true pytest repeats the message in the short summary)."""
+    return [
+        float(line.split("(badness ")[1].split(")")[0])
+        for line in result.stdout.lines
+        if line.startswith("E ") and "(badness " in line
+    ]
+
+
 def test_search_as_a_test_reports_minimal_counterexamples_most_severe_first(
     project: pytest.Pytester,
 ) -> None:
@@ -134,24 +156,103 @@ def test_search_as_a_test_reports_minimal_counterexamples_most_severe_first(
         [
             "*test_no_road_breaks_it[[]m1[]] FAILED*",
             "*test_no_road_breaks_it[[]m2[]] PASSED*",
-            "*search (nsga2, 20 evaluations, seed 0) found * road(s) breaking the property*",
-            "*1. the robot left the lane*",
-            "*(minimised in * steps, * runs: *",
+            "*search (nsga2, 20 evaluations, seed 0, *): * of * valid roads break the property; "
+            "* distinct counterexample(s), most severe first:",
+            "*1. (badness *) the robot left the lane*",
+            "*(minimised from search test * in * steps, * runs: *",
         ]
     )
-    progress = [
-        float(line.split("progress ")[1].split("%")[0])
-        for line in result.stdout.lines
-        if line.strip().startswith("E") and "% of " in line and "progress " in line
-    ]
-    assert progress == sorted(progress)  # most severe (least progress) first
-    written = sorted((project.path / "enps-corpus").glob("test_no_road_breaks_it--m1--*.json"))
+    badness = _badness(result)
+    assert badness == sorted(badness, reverse=True)  # most severe first, by badness
+    assert all(b >= 1 for b in badness)  # lane departures: failures' badness
+    written = sorted((project.path / "enps-corpus").glob("test_searched--test_no_road_breaks_it"
+                                                         "--m1--s*--*.json"))  # fmt: skip
     assert 1 <= len(written) <= 2
-    # Only the failure's own lines: under CI=true pytest repeats the whole message untruncated
-    # in the short test summary.
     files = [
         line.split("road file: ")[1]
         for line in result.stdout.lines
         if line.startswith("E ") and "road file: " in line
     ]
-    assert len(files) == len(set(files)) == len(written)  # one entry per distinct minimal road
+    assert len(files) == len(set(files)) == len(written) == len(badness)  # one entry per road
+    # The seed each road failed at is in its name and in its replay command.
+    for path in written:
+        seed = path.name.split("--")[3].removeprefix("s")
+        assert any(f"{path.name} --seed {seed}" in line for line in result.stdout.lines)
+    # Next run: the corpus roads are replayed first (at their seeds), then the search.
+    again = project.runpytest("--enps-model", "m1.pep", "--enps-workers", "1")
+    again.assert_outcomes(failed=1)
+    again.stdout.fnmatch_lines([f"*and {len(written)} of {len(written)} corpus road(s) "
+                                "replayed first;*", "*(corpus road, replayed first)*"])  # fmt: skip
+    assert sorted((project.path / "enps-corpus").iterdir()) == written  # nothing new
+
+
+PROPERTY_SEARCH = """
+from pytest_enps.testing import assert_max_time, search_roads
+
+@search_roads(budget=40, counterexamples=1)
+def test_quick_enough(run):
+    assert_max_time(run, 60.0)
+"""
+
+
+def test_search_checks_a_custom_property_on_every_road_it_evaluates(
+    project: pytest.Pytester,
+) -> None:
+    # M2 keeps the lane everywhere, so only the property can fail; a cap of 60 s of simulated
+    # time is broken by long roads, which the search must find among all its roads.
+    project.makepyfile(test_time=PROPERTY_SEARCH)
+    base = project.path / "tmp"
+    result = project.runpytest("--enps-model", "m2.pep", "--enps-workers", "1", "--basetemp",
+                               str(base))  # fmt: skip
+    result.assert_outcomes(failed=1)
+    line = next(x for x in result.stdout.lines if "valid roads break the property" in x)
+    found = re.search(r"\): (\d+) of (\d+) valid roads", line)
+    assert found is not None
+    broken, valid = int(found[1]), int(found[2])
+    assert 1 < broken <= valid == 40  # every breaking road is counted, not only 12 of them
+    result.stdout.fnmatch_lines(["*1. (badness *) took * s of simulated time > 60.0 s*"])
+    summary = json.loads(next(base.glob("**/search/summary.json")).read_text())
+    assert summary["failures"] == broken  # property failures are the search's failures
+
+
+def test_search_uses_a_process_pool_outside_xdist(
+    project: pytest.Pytester, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # Under `-n 2` the outer worker's PYTEST_XDIST_WORKER would make the inner search serial.
+    monkeypatch.delenv("PYTEST_XDIST_WORKER", raising=False)
+    project.makepyfile(test_searched=SEARCHED)
+    result = project.runpytest_subprocess("--enps-model", "m1.pep", "--enps-workers", "2",
+                                          "-p", "no:cacheprovider")  # fmt: skip
+    result.assert_outcomes(failed=1)
+    result.stdout.fnmatch_lines(["*search (nsga2, 20 evaluations, seed 0, process pool "
+                                 "(2 workers)): *"])  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("arguments", "message"),
+    [
+        (
+            'budget="fast"',
+            "*budget=...): expected a positive number of evaluations or one of "
+            "quick, thorough, paper, got 'fast'",
+        ),
+        ("budget=0", "*budget=...): expected a positive number of evaluations*got 0"),
+        ('algorithm="genetic"', "*algorithm=...): expected one of nsga2, random, got 'genetic'"),
+        ("counterexamples=0", "*counterexamples=...): expected a whole number ≥ 1, got 0"),
+    ],
+)
+def test_bad_search_arguments_fail_when_the_decorator_is_applied(
+    project: pytest.Pytester, arguments: str, message: str
+) -> None:
+    project.makepyfile(
+        test_bad=f"""
+from pytest_enps.testing import search_roads
+
+@search_roads({arguments})
+def test_it(run):
+    pass
+"""
+    )
+    result = project.runpytest("--enps-model", "m2.pep")
+    result.assert_outcomes(errors=1)
+    result.stdout.fnmatch_lines([f"E   pytest_enps.errors.EnpsInputError: @search_roads({message}"])
