@@ -6,10 +6,12 @@ from __future__ import annotations
 import json
 import re
 import shlex
+import shutil
 
 import pytest
 
 from pytest_enps.cli import main
+from tests.inprocess import PROFILES
 
 pytest_plugins = ["pytester"]
 
@@ -256,3 +258,202 @@ def test_it(run):
     result = project.runpytest("--enps-model", "m2.pep")
     result.assert_outcomes(errors=1)
     result.stdout.fnmatch_lines([f"E   pytest_enps.errors.EnpsInputError: @search_roads({message}"])
+
+
+def test_a_malformed_corpus_file_is_a_usage_error_naming_it(project: pytest.Pytester) -> None:
+    project.makepyfile(test_props=PROPERTY)
+    corpus = project.mkdir("enps-corpus")
+    (corpus / "test_props--test_keeps_lane--m1--s0--0123456789ab.json").write_text("{not json")
+    for args in (["--enps-model", "m1.pep"], ["m1.pep"]):
+        result = project.runpytest(*args)
+        assert result.ret == pytest.ExitCode.USAGE_ERROR
+        result.stderr.fnmatch_lines(
+            ["ERROR: pytest-enps: corpus file *enps-corpus/test_props--test_keeps_lane--m1--s0--"
+             "0123456789ab.json*"]
+        )  # fmt: skip
+        assert "Traceback" not in result.stdout.str() + result.stderr.str()
+
+
+GIVEN_WITH_SEED = """
+from hypothesis import given, strategies as st
+from pytest_enps.strategies import roads
+from pytest_enps.testing import assert_keeps_lane
+
+@given(road=roads(max_segments=3), seed=st.integers(0, 3))
+def test_keeps_lane(drive, road, seed):
+    assert_keeps_lane(drive(road, seed=seed))
+"""
+
+
+def test_given_with_other_strategies_warns_instead_of_breaking(project: pytest.Pytester) -> None:
+    project.makepyfile(test_seeded=GIVEN_WITH_SEED)
+    args = ["--enps-model", "m1.pep", "--hypothesis-profile", "few"]
+    first = project.runpytest(*args)
+    first.assert_outcomes(failed=1)
+    (road_file,) = (project.path / "enps-corpus").iterdir()
+    again = project.runpytest(*args)  # was a permanent InvalidArgument error
+    again.assert_outcomes(failed=1, warnings=1)
+    again.stdout.fnmatch_lines(
+        [f"*corpus road(s) {road_file.name} not replayed: @given of test_keeps_lane has "
+         "strategies besides road= (seed)*"]
+    )  # fmt: skip
+
+
+def test_suite_replays_a_corpus_road_at_its_seed_into_its_own_file(
+    project: pytest.Pytester,
+) -> None:
+    from pytest_enps._plugin.driver import corpus_json
+    from pytest_enps.roads import EPUCK, AmbieGenGenome
+
+    road = AmbieGenGenome.from_lists([[2, 0.0, 37.0], [0, 9.0, 0.0]]).decode(EPUCK)
+    road_file = project.mkdir("enps-corpus") / "keeps_lane--m1--s7--0123456789ab.json"
+    road_file.write_text(corpus_json(road))
+    result = project.runpytest("m1.pep", "-k", "corpus")
+    result.assert_outcomes(failed=1)
+    result.stdout.fnmatch_lines(
+        [f"corpus road (replayed, not shrunk again) -> {road_file}",
+         f"replay: enps drive m1.pep --road enps-corpus/{road_file.name} --seed 7"]
+    )  # fmt: skip
+    assert list(road_file.parent.iterdir()) == [road_file]  # no duplicate written
+
+
+def test_same_named_tests_in_two_modules_keep_their_own_roads(project: pytest.Pytester) -> None:
+    project.makepyfile(test_one=PROPERTY, test_two=PROPERTY)
+    result = project.runpytest("--enps-model", "m1.pep", "--hypothesis-profile", "few")
+    result.assert_outcomes(passed=2, failed=2)
+    names = sorted(p.name.split("--")[0] for p in (project.path / "enps-corpus").iterdir())
+    assert names == ["test_one", "test_two"]
+
+
+def test_same_named_suites_get_their_own_ids_columns_and_database_keys(
+    project: pytest.Pytester,
+) -> None:
+    for folder, model in (("a", "m1.pep"), ("b", "m2.pep")):  # b/m1.pep is really M2
+        project.mkdir(folder)
+        (project.path / folder / "m1.pep").write_text((project.path / model).read_text())
+    project.makeconftest(
+        PROFILES + "from hypothesis.database import DirectoryBasedExampleDatabase\n"
+        'settings.register_profile("saved", max_examples=8, deadline=None,'
+        ' database=DirectoryBasedExampleDatabase(".db"))\n'
+    )
+    # No fixed seed (Hypothesis saves nothing then): M1 fails on nearly every curved road, so
+    # 8 random examples find a failure (M1 passed 2 of 13 roads in the paper's experiment).
+    saved_profile = ["--hypothesis-profile", "saved", "-k", "hypothesis"]
+    first = project.runpytest("a/m1.pep", *saved_profile)
+    first.assert_outcomes(failed=1)
+    saved = sorted(p for p in (project.path / ".db").rglob("*") if p.is_file())
+    assert saved
+    # M2 passes its own suite; with a shared key it used to replay and delete M1's failure.
+    second = project.runpytest("b/m1.pep", *saved_profile)
+    second.assert_outcomes(passed=1)
+    assert all(p.is_file() for p in saved)
+    # One session with both: ids a/m1 and b/m1, so their roads and report columns are apart
+    # (run alone, each file's id is its stem, m1).
+    shutil.rmtree(project.path / "enps-corpus")
+    both = project.runpytest(
+        "a/m1.pep", "b/m1.pep", "--hypothesis-profile", "few", "-k", "hypothesis", "-v"
+    )
+    both.assert_outcomes(passed=1, failed=1)
+    both.stdout.fnmatch_lines(["*model a/m1: FAIL*"])
+    index = (project.path / "reports" / "index.html").read_text()
+    assert "a/m1" in index
+    assert "b/m1" in index
+    corpus = [p.name for p in (project.path / "enps-corpus").iterdir()]
+    assert corpus
+    assert all(name.startswith("keeps_lane--a-m1--") for name in corpus)
+
+
+def test_weights_reach_the_drive_and_the_replay_command(project: pytest.Pytester) -> None:
+    project.makepyfile(test_props=PROPERTY)
+    (project.path / "still.txt").write_text("cruiseSpeed = 0.0\n")  # the robot never moves
+    result = project.runpytest(
+        "--enps-model", "m2.pep", "--enps-weights", "still.txt", "-k", "straight"
+    )
+    result.assert_outcomes(failed=1)
+    result.stdout.fnmatch_lines(
+        ["failing road (the last one driven) -> *test_props--test_straight_clearance--m2--s0--*",
+         "model m2: FAIL: stuck*",
+         "replay: enps drive m2.pep --road enps-corpus/*.json --seed 0 --weights still.txt"]
+    )  # fmt: skip
+
+
+PLAIN = """
+import pytest
+from pytest_enps.roads import EPUCK, AmbieGenGenome
+from pytest_enps.sim.episode import make_world
+
+STRAIGHT = AmbieGenGenome.from_lists([[0, 30, 0]]).decode(EPUCK)
+
+def test_world_is_refused(drive):
+    with pytest.raises(TypeError, match="drive\\\\(\\\\) takes a Road, got World"):
+        drive(make_world(STRAIGHT))
+
+def test_world_options_replay_from_python(drive):
+    run = drive(STRAIGHT, border_reflection=0.5)
+    assert not run.passed or run.max_lateral > 1  # fails on purpose: shows the replay
+"""
+
+
+def test_drive_refuses_worlds_and_replays_world_options_from_python(
+    project: pytest.Pytester, capsys: pytest.CaptureFixture[str]
+) -> None:
+    project.makepyfile(test_plain=PLAIN)
+    result = project.runpytest("--enps-model", "m2.pep")
+    result.assert_outcomes(passed=1, failed=1)
+    line = next(x for x in result.stdout.lines if x.startswith("replay: python -c"))
+    command = shlex.split(line.removeprefix("replay: "))
+    assert "border_reflection=0.5" in command[2]
+    capsys.readouterr()
+    exec(command[2], {})  # the printed command drives the same episode
+    assert capsys.readouterr().out.strip() == "PASS"
+
+
+TARGETS = """
+import hypothesis
+
+calls = {"target": 0, "note": 0}
+real_target, real_note = hypothesis.target, hypothesis.note
+
+def target(observation, *, label=""):
+    calls["target"] += label == "enps badness"
+    return real_target(observation, label=label)
+
+def note(value):
+    calls["note"] += "replay: enps drive" in str(value)
+    return real_note(value)
+
+hypothesis.target, hypothesis.note = target, note
+
+def pytest_sessionfinish(session):
+    print("CALLS", calls["target"], calls["note"])
+"""
+
+
+def test_drive_targets_badness_and_notes_the_replay_inside_hypothesis(
+    project: pytest.Pytester, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    project.makepyfile(test_props=PROPERTY)
+    project.makeconftest(PROFILES + TARGETS)
+    monkeypatch.setenv("CI", "true")  # Hypothesis's CI profile, as in CI
+    args = ["--enps-model", "m2.pep", "-k", "keeps_lane", "-s", "-p", "no:cacheprovider"]
+    result = project.runpytest_subprocess(*args)
+    result.assert_outcomes(passed=1)
+    calls = next(x for x in result.stdout.lines if "CALLS" in x).split("CALLS")[1].split()
+    assert int(calls[0]) >= 50  # every example (the CI profile's default: 100) targets...
+    assert int(calls[1]) == int(calls[0])  # ... and notes its road and replay command
+
+
+def test_ci_profile_gives_the_same_minimal_road_twice(
+    project: pytest.Pytester, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv("CI", "true")
+    project.makepyfile(test_props=PROPERTY)
+    args = ["--enps-model", "m1.pep", "-k", "keeps_lane", "-p", "no:cacheprovider"]
+    first = project.runpytest_subprocess(*args)
+    first.assert_outcomes(failed=1)
+    assert "HealthCheck" not in first.stdout.str()
+    written = sorted((project.path / "enps-corpus").iterdir())
+    shutil.rmtree(project.path / "enps-corpus")
+    second = project.runpytest_subprocess(*args)
+    assert _replay(second) == _replay(first)
+    assert sorted((project.path / "enps-corpus").iterdir()) == written

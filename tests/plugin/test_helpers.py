@@ -1,0 +1,116 @@
+"""The assertion helpers of ``pytest_enps.testing`` on real runs: what they accept, what they
+reject and what their failure messages say."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pytest
+
+from pytest_enps.psystem import load
+from pytest_enps.roads import EPUCK, AmbieGenGenome
+from pytest_enps.sim import Limits, Run, drive
+from pytest_enps.testing import (
+    LaneKeepingError,
+    RunContext,
+    ThresholdError,
+    assert_keeps_lane,
+    assert_max_time,
+    assert_min_clearance,
+    assert_no_error,
+    assert_reaches_end,
+    describe,
+    remember,
+)
+
+MODELS = Path(__file__).parents[2] / "models"
+STRAIGHT = AmbieGenGenome.from_lists([[0, 30, 0]]).decode(EPUCK)
+CURVE = AmbieGenGenome.from_lists([[2, 0.0, 37.0], [0, 9.0, 0.0]]).decode(EPUCK)
+
+
+@pytest.fixture(scope="module")
+def m1_on_curve() -> Run:
+    run = drive(CURVE, load(MODELS / "m1.pep"))
+    remember(run, RunContext("enps drive m1.pep --road r.json --seed 0", 0.0, "road: curve", CURVE))
+    return run
+
+
+@pytest.fixture(scope="module")
+def m2_on_straight() -> Run:
+    run = drive(STRAIGHT, load(MODELS / "m2.pep"))
+    remember(run, RunContext("enps drive m2.pep --road s.json --seed 0", 0.0, "road: straight",
+                             STRAIGHT))  # fmt: skip
+    return run
+
+
+def test_a_passing_run_passes_every_helper(m2_on_straight: Run) -> None:
+    assert_no_error(m2_on_straight)
+    assert_keeps_lane(m2_on_straight)
+    assert_reaches_end(m2_on_straight)
+    assert_min_clearance(m2_on_straight, 0.001)
+    assert_max_time(m2_on_straight, m2_on_straight.sim_time)
+
+
+def test_a_lane_departure_fails_with_outcome_road_and_replay(m1_on_curve: Run) -> None:
+    with pytest.raises(LaneKeepingError) as failure:
+        assert_keeps_lane(m1_on_curve)
+    lines = str(failure.value).splitlines()
+    assert lines[0].startswith("the robot left the lane (max OOB ")
+    assert lines[0].endswith(" > tolerance 0)")
+    assert lines[1].startswith("FAIL: drove off the road at ")
+    assert "road: curve" in lines
+    assert lines[-1] == "replay: enps drive m1.pep --road r.json --seed 0"
+    with pytest.raises(LaneKeepingError, match="did not reach the end of the road"):
+        assert_reaches_end(m1_on_curve)
+
+
+def test_a_larger_tolerance_than_the_run_was_judged_with_is_an_error(m1_on_curve: Run) -> None:
+    # The run stopped where it first touched outside at tolerance 0: what came after is unknown,
+    # so neither "passes" nor "max OOB 0.000145 > 0.5" would be true.
+    with pytest.raises(ThresholdError, match=r"tolerance 0.5 is above the 0 this run was judged"):
+        assert_keeps_lane(m1_on_curve, tolerance=0.5)
+    with pytest.raises(LaneKeepingError, match=r"> tolerance 1e-06"):
+        assert_keeps_lane(m1_on_curve, tolerance=1e-6)
+
+
+@pytest.mark.parametrize("bad", [math.nan, -0.1, math.inf])
+def test_thresholds_that_cannot_be_compared_are_rejected(m2_on_straight: Run, bad: float) -> None:
+    with pytest.raises(ThresholdError, match="must be a finite number"):
+        assert_keeps_lane(m2_on_straight, tolerance=bad)
+    with pytest.raises(ThresholdError, match="must be a finite number"):
+        assert_max_time(m2_on_straight, bad)
+    if math.isnan(bad) or math.isinf(bad):
+        with pytest.raises(ThresholdError, match="must be a finite number"):
+            assert_min_clearance(m2_on_straight, bad)
+
+
+def test_clearance_failures_say_where_the_robot_came_closest(m2_on_straight: Run) -> None:
+    with pytest.raises(LaneKeepingError) as failure:
+        assert_min_clearance(m2_on_straight, 0.5)
+    first = str(failure.value).splitlines()[0]
+    assert first.startswith(f"clearance {m2_on_straight.min_clearance * 1000:.1f} mm < 500.0 mm")
+    assert "closest to the border at " in first
+    assert "% of the road (t=" in first
+
+
+def test_max_time_fails_past_the_limit_only(m2_on_straight: Run) -> None:
+    with pytest.raises(LaneKeepingError, match=r"took .* s of simulated time > "):
+        assert_max_time(m2_on_straight, m2_on_straight.sim_time - 0.1)
+
+
+def test_no_error_fails_on_an_invalid_run() -> None:
+    from pytest_enps.roads import Road
+
+    # Far too short for the preset: the run is INVALID, never driven.
+    tiny = Road.from_points([(1.0, 1.0), (1.01, 1.0), (1.02, 1.0)], EPUCK)
+    run = drive(tiny, load(MODELS / "m2.pep"), limits=Limits())
+    assert run.outcome == "INVALID"
+    with pytest.raises(LaneKeepingError, match=r"did not complete normally \(INVALID\)"):
+        assert_no_error(run)
+
+
+def test_a_pass_explains_why_its_progress_is_below_100_percent(m2_on_straight: Run) -> None:
+    text = describe(m2_on_straight)
+    assert text.startswith("PASS")
+    assert "(the goal line: two body radii before the end)" in text
