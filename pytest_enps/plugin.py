@@ -149,6 +149,8 @@ def pytest_runtest_makereport(
     item: pytest.Item, call: pytest.CallInfo[None]
 ) -> Generator[None, pytest.TestReport, pytest.TestReport]:
     report = yield
+    if call.when == "setup" and report.failed:
+        _add_properties(item, report, _unrun_properties(item, "ERROR"))
     if call.when != "call":
         return report
     state = item.config.stash[STATE]
@@ -158,6 +160,8 @@ def pytest_runtest_makereport(
     if campaign is not None:  # a folder on this machine: xdist workers run locally
         report.enps_search = campaign  # type: ignore[attr-defined]
     if not records and latest is None:
+        if report.failed:  # failed before it drove: still one model's failure in JUnit XML
+            _add_properties(item, report, _unrun_properties(item, "FAIL"))
         return report
     record = records[-1] if records else latest
     assert record is not None
@@ -166,11 +170,10 @@ def pytest_runtest_makereport(
         ("enps_model", record.model_id),
         ("enps_outcome", record.outcome),
         ("enps_progress", f"{record.progress:.4f}"),
-        ("enps_road_file", record.corpus_file),
     ]
-    report.user_properties += properties
-    # JUnit XML writes the properties of the teardown report, made later from the item's list
-    item.user_properties += properties
+    if report.failed and records:  # only then is the road written to the corpus
+        properties.append(("enps_road_file", record.corpus_file))
+    _add_properties(item, report, properties)
     report.enps_model_path = record.model_path  # type: ignore[attr-defined]
     if report.failed and records:
         failing = [(r, run) for r, run in zip(records, runs, strict=True) if r.outcome != "PASS"]
@@ -191,6 +194,23 @@ def pytest_runtest_makereport(
         if extras:
             report.extras = [*getattr(report, "extras", []), *extras]  # type: ignore[attr-defined]
     return report
+
+
+def _add_properties(
+    item: pytest.Item, report: pytest.TestReport, properties: list[tuple[str, str]]
+) -> None:
+    report.user_properties += properties
+    # JUnit XML writes the properties of the teardown report, made later from the item's list
+    item.user_properties += properties
+
+
+def _unrun_properties(item: pytest.Item, outcome: str) -> list[tuple[str, str]]:
+    """JUnit properties of a model's test that failed before driving (``[]`` if it has no
+    model parameter)."""
+    from pytest_enps._plugin.reporting import model_of_test
+
+    model = model_of_test(item.nodeid, item.config.stash[SETTINGS].model_ids)
+    return [] if model is None else [("enps_model", model), ("enps_outcome", outcome)]
 
 
 def _road_kind(item: pytest.Item, searched: bool) -> str:

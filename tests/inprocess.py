@@ -25,7 +25,10 @@ import scipy.interpolate
 import scipy.spatial  # noqa: F401
 from hypothesis import settings
 
-import pytest_enps.report
+import pytest_enps.report.case
+import pytest_enps.report.experiment
+import pytest_enps.report.search
+import pytest_enps.report.suite  # the package itself loads its parts lazily
 import pytest_enps.roads
 import pytest_enps.sim
 import pytest_enps.sim.batch

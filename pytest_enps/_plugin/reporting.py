@@ -112,7 +112,7 @@ def _check_destination(out: Path, explicit: bool) -> None:
         raise pytest.UsageError(f"pytest-enps: report folder: {error}") from None
 
 
-def _model_of(nodeid: str, model_ids: Sequence[str]) -> str | None:
+def model_of_test(nodeid: str, model_ids: Sequence[str]) -> str | None:
     """The model a test ran on, from its parameter id (``test_x[m1]``, ``test_x[m1-3]``,
     ``test_x[a-m1]``): a test that failed before it drove still has its cell."""
     _, bracket, params = nodeid.partition("[")
@@ -203,7 +203,9 @@ class ReportWriter:
 
     def pytest_runtest_logreport(self, report: pytest.TestReport) -> None:
         properties = dict(report.user_properties)
-        model = properties.get("enps_model") or _model_of(report.nodeid, self.settings.model_ids)
+        model = properties.get("enps_model") or model_of_test(
+            report.nodeid, self.settings.model_ids
+        )
         if model is None or report.skipped:
             return
         if report.when != "call":

@@ -135,3 +135,12 @@ def test_the_table_header_counts_tests_not_roads(
     ]  # fmt: skip
     write_test_report(tmp_path, results[:1], models={}, meta={})
     assert [p.name for p in (tmp_path / "cases").glob("*.html")] == ["road-0.html"]  # no stale
+
+
+def test_the_report_package_loads_its_parts_on_first_use() -> None:
+    import pytest_enps.report as report
+
+    assert all(callable(getattr(report, name)) or getattr(report, name) for name in report.__all__)
+    assert sorted(report._HOMES) == sorted(report.__all__)
+    with pytest.raises(AttributeError, match="no attribute 'nothing'"):
+        report.nothing  # noqa: B018

@@ -107,6 +107,7 @@ def test_xdist_report_matches_the_serial_one_with_junit_and_html_extras(
     assert float(cases["test_curve[m1]"]["enps_progress"]) < 1.0
     road_file = Path(cases["test_curve[m1]"]["enps_road_file"])
     assert (project.path / road_file).is_file()
+    assert "enps_road_file" not in cases["test_curve[m2]"]  # a pass writes no road
 
     html = (project.path / "html" / "report.html").read_text()
     svg_assets = re.findall(r"assets/[^\"' ]+\.svg", html)
@@ -192,8 +193,15 @@ def test_setup(drive, broken):
 
 def test_tests_that_fail_before_driving_have_their_cell(project: pytest.Pytester) -> None:
     project.makepyfile(test_errors=ERRORS)
-    result = project.runpytest("--enps-model", "m1.pep", "--enps-model", "m2.pep")
+    result = project.runpytest(
+        "--enps-model", "m1.pep", "--enps-model", "m2.pep", "--junitxml", "junit.xml"
+    )
     result.assert_outcomes(failed=2, errors=2)
+    junit = {}
+    for case in ET.parse(project.path / "junit.xml").getroot().iter("testcase"):
+        junit[case.get("name")] = {p.get("name"): p.get("value") for p in case.iter("property")}
+    assert junit["test_boom[m1]"] == {"enps_model": "m1", "enps_outcome": "FAIL"}
+    assert junit["test_setup[m2]"] == {"enps_model": "m2", "enps_outcome": "ERROR"}
     index = (project.path / "reports" / "index.html").read_text()
     assert _cells(index) == {
         "test_errors.py::test_boom": ["FAIL", "FAIL"],
