@@ -77,9 +77,9 @@ def _common_hypervolume(out: Path, preset_name: str) -> float:
     preset = preset_named(preset_name)
     tests = [json.loads(path.read_text()) for path in sorted(out.glob("test.*.json"))]
     valid = [t for t in tests if t["is_valid"]]
-    novelty = Archive([]).novelty(
-        [descriptor(AMBIEGEN.decode(t["genome"]["genes"], preset)) for t in valid]
-    )
+    descriptors = [descriptor(AMBIEGEN.decode(t["genome"]["genes"], preset)) for t in valid]
+    # row by row: the whole campaign against itself at once is 7,500² × 48 floats at 100 × 75
+    novelty = Archive(descriptors).novelty_of_members(descriptors)
     return hypervolume_2d([(t["badness"], n) for t, n in zip(valid, novelty, strict=True)])
 
 

@@ -156,6 +156,22 @@ def _angle_gap(difference: FloatArray) -> FloatArray:
     return gap
 
 
+#: Elements of the (rows × pool × points) difference array :func:`_distances` builds at once.
+_CHUNK_ELEMENTS = 4_000_000
+
+
+def _distances(rows: FloatArray, pool: FloatArray) -> FloatArray:
+    """:func:`descriptor_distance` of every row to every pool member, a block of rows at a
+    time: the whole difference array of a generation against a long campaign's archive (or of
+    a campaign against itself) would take gigabytes."""
+    out = np.empty((len(rows), len(pool)))
+    step = max(1, _CHUNK_ELEMENTS // max(1, pool.size))
+    for start in range(0, len(rows), step):
+        block = rows[start : start + step]
+        out[start : start + step] = _angle_gap(block[:, None, :] - pool[None, :, :]).mean(axis=2)
+    return out
+
+
 def descriptor_distance(a: Sequence[float], b: Sequence[float]) -> float:
     """Mean wrapped heading difference of two profiles, in [0, 1] (1: opposite everywhere).
 
@@ -186,7 +202,7 @@ class Archive:
             return [], []
         new = np.asarray(batch, dtype=np.float64)
         pool = np.asarray(list(self.descriptors) + [tuple(b) for b in batch], dtype=np.float64)
-        distances = _angle_gap(new[:, None, :] - pool[None, :, :]).mean(axis=2)
+        distances = _distances(new, pool)
         offset = len(self.descriptors)
         for index in range(len(new)):
             distances[index, offset + index] = np.inf  # not its own neighbour

@@ -2,11 +2,12 @@ from __future__ import annotations
 
 import random
 
+import numpy as np
 import pytest
 from deap.benchmarks.tools import hypervolume as deap_hypervolume
 
 from pytest_enps.roads import AmbieGenGenome
-from pytest_enps.search import Archive, RoadFitness, badness, descriptor, hypervolume_2d
+from pytest_enps.search import Archive, RoadFitness, badness, descriptor, hypervolume_2d, objectives
 from pytest_enps.search.campaign import Individual
 from pytest_enps.search.objectives import (
     DESCRIPTOR_POINTS,
@@ -118,3 +119,16 @@ def test_novelty_of_members_leaves_out_one_copy_of_itself() -> None:
     twice = Archive([a, a, b], neighbours=1)
     assert twice.novelty_of_members([a]) == [0.0]  # a duplicate is not novel
     assert Archive([a]).novelty_of_members([a]) == [1.0]
+
+
+def test_novelty_is_computed_in_blocks_with_the_same_values(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    rng = np.random.default_rng(3)
+    archive = Archive([tuple(row) for row in rng.uniform(-2, 2, size=(60, 48))])
+    batch = [tuple(row) for row in rng.uniform(-2, 2, size=(25, 48))]
+    whole = archive.novelty_and_nearest(batch)
+    monkeypatch.setattr(objectives, "_CHUNK_ELEMENTS", 48 * 85 * 3)  # 3 rows a block
+    assert archive.novelty_and_nearest(batch) == whole
+    monkeypatch.setattr(objectives, "_CHUNK_ELEMENTS", 1)  # one row a block
+    assert archive.novelty_and_nearest(batch) == whole
