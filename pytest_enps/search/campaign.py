@@ -19,8 +19,9 @@ explores around the survivors: AmbieGen's plain NSGA-II (``immigrants=0``) finds
 than random search but its roads cluster, so on a controller that never fails (M2, whose
 badness spans 0.82-0.85) its hypervolume merely ties random search's.  With immigrants the
 selection still climbs badness from the bred half while the other half keeps probing the
-whole genome space, and where the survivors cluster a fresh road is new: on both paper models
-it beats random search on best badness and on hypervolume (``docs/results.md``,
+whole genome space, and where the survivors cluster a fresh road is new.  At the paper's budget
+this raises M1's hypervolume and distinct failures over plain NSGA-II's, at no cost in time;
+M2's hypervolume against random search stays a tie either way (``docs/results.md``,
 ``bench/bench_search.py compare``).
 
 Determinism: one ``random.Random(seed)`` drives every choice (DEAP's tournament, which reads the
