@@ -184,8 +184,8 @@ def budget_of(value: int | str) -> tuple[int, str]:
     """A budget as (evaluations, name): a preset name or a positive number of evaluations."""
     if isinstance(value, str) and value in BUDGET_PRESETS:
         return BUDGET_PRESETS[value], value
-    count = _whole(value, 1) if not isinstance(value, bool | float) else 0
-    if count < 1:
+    count = None if isinstance(value, bool | float) else _integer(str(value))
+    if count is None or count < 1:
         presets = ", ".join(BUDGET_PRESETS)
         raise EnpsInputError(
             f"expected a positive number of evaluations or one of {presets}, got {value!r}"
@@ -193,20 +193,27 @@ def budget_of(value: int | str) -> tuple[int, str]:
     return count, str(count)
 
 
+# kind -> (what is expected, the check); a tolerance of 1 would let the whole robot leave
+# the road unnoticed, and NaN fails every comparison
+_NUMBERS: dict[str, tuple[str, Any]] = {
+    "seed": ("a whole number ≥ 0", lambda v: v >= 0),
+    "workers": ("a whole number ≥ 1", lambda v: v >= 1),
+    "fraction": ("a fraction in [0, 1)", lambda v: 0.0 <= v < 1.0),
+}
+
+
 def _convert(kind: str, text: str, source: str, base: Path) -> Any:
     """The typed value of option (or ini key) ``source``; relative paths against ``base``."""
-    expected = {"seed": "a whole number ≥ 0", "workers": "a whole number ≥ 1",
-                "fraction": "a fraction in [0, 1)"}  # fmt: skip
-    try:
-        if kind == "budget":
+    if kind == "budget":
+        try:
             return budget_of(text)
-    except EnpsInputError as error:
-        raise pytest.UsageError(f"{source}: {error.message}") from None
-    if kind in expected:
-        value: float = _whole(text, 0 if kind == "seed" else 1) if kind != "fraction" else (
-            _fraction(text))  # fmt: skip
-        if value < 0 or (kind == "workers" and value < 1):  # -1 marks "not a number" too
-            raise pytest.UsageError(f"{source}: expected {expected[kind]}, got {text!r}")
+        except EnpsInputError as error:
+            raise pytest.UsageError(f"{source}: {error.message}") from None
+    if kind in _NUMBERS:
+        expected, valid = _NUMBERS[kind]
+        value = _float(text) if kind == "fraction" else _integer(text)
+        if value is None or not valid(value):
+            raise pytest.UsageError(f"{source}: expected {expected}, got {text!r}")
         return value
     if kind == "str":
         return text
@@ -218,22 +225,18 @@ def _convert(kind: str, text: str, source: str, base: Path) -> Any:
     return path
 
 
-def _whole(value: object, least: int) -> int:
-    """``value`` as an int, or ``least - 1`` when it is not a whole number."""
+def _integer(text: str) -> int | None:
     try:
-        return int(str(value))
+        return int(text)
     except ValueError:
-        return least - 1
+        return None
 
 
-def _fraction(text: str) -> float:
-    """``text`` as a float in [0, 1), or -1 when it is not one (NaN included); a tolerance of
-    1 would let the whole robot leave the road unnoticed."""
+def _float(text: str) -> float | None:
     try:
-        value = float(text)
+        return float(text)
     except ValueError:
-        return -1.0
-    return value if 0.0 <= value < 1.0 else -1.0
+        return None
 
 
 def _check_binding(model: Model, raw: dict[str, Any]) -> None:
