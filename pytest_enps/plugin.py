@@ -13,7 +13,12 @@ from typing import TYPE_CHECKING, Any
 
 import pytest
 
-from pytest_enps._plugin.corpus import CorpusRoad, add_corpus_examples, write_corpus_file
+from pytest_enps._plugin.corpus import (
+    CorpusRoad,
+    add_corpus_examples,
+    read_corpus,
+    write_corpus_file,
+)
 from pytest_enps._plugin.driver import Driver, DriveRecord, DriveState, test_prefix
 from pytest_enps._plugin.reporting import ReportWriter, case_data, html_extras, report_dir
 from pytest_enps._plugin.settings import EnpsSettings, add_options, read_settings
@@ -107,19 +112,13 @@ def pytest_collection(session: pytest.Session) -> None:
     something may replay it: models to drive or ``.pep`` suites."""
     config = session.config
     settings = config.stash[SETTINGS]
-    entries = read_corpus_roads(config) if settings.models or settings.suites else []
+    entries = read_corpus(settings.corpus) if settings.models or settings.suites else []
     config.stash[CORPUS] = entries
     if entries:
         from pytest_enps._plugin.driver import corpus_json
 
         state = config.stash[STATE]
         state.corpus.update(((e.prefix, corpus_json(e.road)), e) for e in entries)
-
-
-def read_corpus_roads(config: pytest.Config) -> list[CorpusRoad]:
-    from pytest_enps._plugin.corpus import read_corpus
-
-    return read_corpus(corpus_dir(config))
 
 
 def corpus_roads_of(config: pytest.Config, nodeid: str) -> list[CorpusRoad]:

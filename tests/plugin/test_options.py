@@ -234,3 +234,11 @@ def test_same_named_model_files_get_distinct_ids(project: pytest.Pytester) -> No
         (project.path / folder / "m1.pep").write_text(MODEL)
     result = project.runpytest("a/m1.pep", "b/m1.pep", "--collect-only")
     result.stdout.re_match_lines([r"enps: lane-keeping suites of a/m1 \(\w+\), b/m1 \(\w+\)"])
+
+
+def test_search_roads_knows_the_search_algorithms() -> None:
+    # a twin of pytest_enps.search.ALGORITHMS, so that applying the decorator imports no DEAP
+    from pytest_enps._plugin import searching
+    from pytest_enps.search import ALGORITHMS
+
+    assert searching._ALGORITHMS == ALGORITHMS
