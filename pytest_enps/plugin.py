@@ -148,6 +148,9 @@ def pytest_runtest_makereport(
     item: pytest.Item, call: pytest.CallInfo[None]
 ) -> Generator[None, pytest.TestReport, pytest.TestReport]:
     report = yield
+    model = model_of_item(item)
+    if model is not None:  # how the report's writer knows a model's test (under xdist too)
+        report.enps_model = model  # type: ignore[attr-defined]
     if call.when == "setup" and report.failed:
         _add_properties(item, report, _unrun_properties(item, "ERROR"))
     if call.when != "call":
@@ -204,12 +207,27 @@ def _add_properties(
 
 
 def _unrun_properties(item: pytest.Item, outcome: str) -> list[tuple[str, str]]:
-    """JUnit properties of a model's test that failed before driving (``[]`` if it has no
-    model parameter)."""
-    from pytest_enps._plugin.reporting import model_of_test
-
-    model = model_of_test(item.nodeid, item.config.stash[SETTINGS].model_ids)
+    """JUnit properties of a model's test that failed before driving (``[]`` if it is not
+    a test of a model)."""
+    model = model_of_item(item)
     return [] if model is None else [("enps_model", model), ("enps_outcome", outcome)]
+
+
+def model_of_item(item: pytest.Item) -> str | None:
+    """The id of the model ``item`` tests: its ``enps_model`` parameter, or the ``.pep`` suite
+    it belongs to; ``None`` for every other test, whatever its parameter ids look like."""
+    suite_model = getattr(item, "model_id", None)
+    if isinstance(suite_model, str):
+        return suite_model
+    callspec = getattr(item, "callspec", None)
+    model = callspec.params.get("enps_model") if callspec is not None else None
+    if model is None:
+        return None
+    settings = item.config.stash[SETTINGS]
+    for candidate, ident in zip(settings.models, settings.model_ids, strict=True):
+        if candidate is model:
+            return ident
+    return None
 
 
 def _road_kind(item: pytest.Item, searched: bool) -> str:

@@ -15,7 +15,6 @@ import json
 import os
 import re
 import time
-from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -112,19 +111,6 @@ def _check_destination(out: Path, explicit: bool) -> None:
         raise pytest.UsageError(f"pytest-enps: report folder: {error}") from None
 
 
-def model_of_test(nodeid: str, model_ids: Sequence[str]) -> str | None:
-    """The model a test ran on, from its parameter id (``test_x[m1]``, ``test_x[m1-3]``,
-    ``test_x[a-m1]``): a test that failed before it drove still has its cell."""
-    _, bracket, params = nodeid.partition("[")
-    if not bracket:
-        return None
-    params = params.removesuffix("]")
-    for model in sorted(model_ids, key=len, reverse=True):
-        if params == model or params.startswith(f"{model}-") or params.endswith(f"-{model}"):
-            return model
-    return None
-
-
 def _crash_line(report: pytest.TestReport) -> str:
     """pytest's one-line reason of a failure (``RuntimeError: boom``)."""
     crash = getattr(report.longrepr, "reprcrash", None)
@@ -203,9 +189,7 @@ class ReportWriter:
 
     def pytest_runtest_logreport(self, report: pytest.TestReport) -> None:
         properties = dict(report.user_properties)
-        model = properties.get("enps_model") or model_of_test(
-            report.nodeid, self.settings.model_ids
-        )
+        model = getattr(report, "enps_model", None)
         if model is None or report.skipped:
             return
         if report.when != "call":

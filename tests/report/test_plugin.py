@@ -212,6 +212,38 @@ def test_tests_that_fail_before_driving_have_their_cell(project: pytest.Pytester
     assert "Tests × models (2 FAIL, 2 ERROR)" in index
 
 
+NAMESAKES = """
+import pytest
+
+@pytest.mark.parametrize("word", ["m1", "x-m2"])
+def test_words(word):
+    assert word.startswith("m")
+
+def test_model_file(enps_model):
+    assert enps_model.path.endswith(".pep")
+"""
+
+
+def test_cells_are_for_tests_of_the_models_not_for_namesake_parameters(
+    project: pytest.Pytester,
+) -> None:
+    """A test of its own whose parameter id happens to be a model's (``test_words[m1]``) is
+    not a lane test: it gets no cell and no JUnit property; a model's test that never
+    drives still has its cell."""
+    project.makepyfile(test_names=NAMESAKES)
+    result = project.runpytest(
+        "--enps-model", "m1.pep", "--enps-model", "m2.pep", "--enps-report", "out",
+        "--junitxml", "junit.xml",
+    )  # fmt: skip
+    result.assert_outcomes(passed=3, failed=1)
+    index = (project.path / "out" / "index.html").read_text()
+    assert _cells(index) == {"test_names.py::test_model_file": ["PASS", "PASS"]}
+    junit = {}
+    for case in ET.parse(project.path / "junit.xml").getroot().iter("testcase"):
+        junit[case.get("name")] = {p.get("name"): p.get("value") for p in case.iter("property")}
+    assert junit["test_words[m1]"] == junit["test_words[x-m2]"] == {}
+
+
 @pytest.mark.parametrize("where", ["afile", "afile/sub"])
 def test_a_report_folder_that_cannot_be_written_is_a_usage_error(
     project: pytest.Pytester, where: str
