@@ -6,6 +6,8 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+from pytest_enps.errors import EnpsInputError
+
 __all__ = ["add_backend_options", "backend_of"]
 
 
@@ -17,9 +19,21 @@ def add_backend_options(parser: Any) -> None:
 
 
 def backend_of(args: argparse.Namespace) -> str:
-    """``--scheduler`` means dask; ``--workers N`` alone a dask LocalCluster; default a pool."""
-    if args.scheduler:
+    """``--scheduler`` means dask; ``--workers N`` alone a dask LocalCluster; default a pool.
+
+    Options that contradict each other are refused rather than one silently winning (a
+    ``--backend serial --workers 8`` run would otherwise take 8 times longer than asked).
+    """
+    if args.scheduler is not None:
+        if args.backend not in (None, "dask"):
+            raise EnpsInputError(
+                f"--scheduler runs the campaign on dask; it contradicts --backend {args.backend}"
+            )
         return "dask"
+    if args.backend == "serial" and args.workers is not None:
+        raise EnpsInputError(
+            "--backend serial runs in this process; --workers does not apply to it"
+        )
     if args.backend:
         return str(args.backend)
-    return "dask" if args.workers else "process"
+    return "dask" if args.workers is not None else "process"

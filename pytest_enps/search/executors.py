@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import signal
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any, Protocol, TypeVar
@@ -74,13 +75,29 @@ class ProcessExecutor:
         self.label = f"process pool ({self.workers} workers)"
         methods = multiprocessing.get_all_start_methods()
         context = multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
-        self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=context)
+        self._pool = ProcessPoolExecutor(
+            max_workers=self.workers, mp_context=context, initializer=_ignore_interrupts
+        )
 
     def map(self, fn: Callable[[T], R], batches: Sequence[T]) -> list[R]:
         return list(self._pool.map(fn, batches))
 
     def close(self) -> None:
         self._pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _ignore_interrupts() -> None:
+    """Ctrl-C on a terminal reaches the whole process group: the campaign's process handles
+    it (and shuts the pool down); a worker that raised KeyboardInterrupt too would only add
+    its own traceback per worker."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def dask_setup(worker: Any) -> None:
+    """Run by dask in each worker process of our LocalCluster (its ``preload``): the worker
+    leaves Ctrl-C to the campaign's process, which closes the cluster, for the same reason
+    as :func:`_ignore_interrupts`."""
+    _ignore_interrupts()
 
 
 class DaskExecutor:
@@ -111,15 +128,19 @@ class DaskExecutor:
                     processes=True,
                     host="127.0.0.1",
                     dashboard_address=None,
+                    # its HTTP server (health, metrics) on a free loopback port: the default
+                    # 8787 is often taken by another cluster, and dask then warns on stderr
+                    scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
+                    preload=[__name__],  # dask_setup below, in every worker process
                 )
-            self._client: Any = Client(self._cluster)  # type: ignore[no-untyped-call]
+            try:
+                self._client: Any = Client(self._cluster)  # type: ignore[no-untyped-call]
+            except BaseException:  # the cluster's worker processes must not outlive us
+                self._cluster.close()
+                raise
             self.label = f"dask LocalCluster ({count} workers)"
         else:
-            try:
-                self._client = Client(address, timeout=connect_timeout)  # type: ignore[no-untyped-call]
-            except (OSError, TimeoutError, ValueError) as error:
-                reason = str(error).splitlines()[0] if str(error) else type(error).__name__
-                raise EnpsInputError(f"cannot reach dask scheduler {address}: {reason}") from None
+            self._client = _connect(Client, address, connect_timeout)
             self.label = f"dask scheduler {address}"
         self._fixed_workers = workers
 
@@ -139,13 +160,44 @@ class DaskExecutor:
 
     def map(self, fn: Callable[[T], R], batches: Sequence[T]) -> list[R]:
         futures = self._client.map(fn, list(batches), pure=False)
-        results: list[R] = self._client.gather(futures)
+        try:
+            # one future at a time rather than client.gather, whose helper tasks, abandoned by
+            # a Ctrl-C, print "Task exception was never retrieved" tracebacks at exit
+            results: list[R] = [future.result() for future in futures]
+        except BaseException:  # Ctrl-C or a failed batch: nothing of this map may run on
+            self._client.cancel(futures)
+            raise
         return results
 
     def close(self) -> None:
-        self._client.close()
-        if self._cluster is not None:
-            self._cluster.close()
+        try:
+            self._client.close()
+        finally:  # a client that fails to close must not keep the cluster's workers alive
+            if self._cluster is not None:
+                self._cluster.close()
+
+
+def _connect(client_class: Any, address: str, timeout: float) -> Any:
+    """A client of the scheduler at ``address`` that has at least one worker, or a one-line
+    error: a scheduler without workers accepts tasks and never runs them, so the campaign
+    would wait forever without a word."""
+    try:
+        client = client_class(address, timeout=timeout)
+    except (OSError, TimeoutError, ValueError) as error:
+        reason = str(error).splitlines()[0] if str(error) else type(error).__name__
+        raise EnpsInputError(f"cannot reach dask scheduler {address}: {reason}") from None
+    try:
+        client.wait_for_workers(1, timeout=timeout)
+    except TimeoutError:
+        client.close()
+        raise EnpsInputError(
+            f"dask scheduler {address} has no workers (waited {timeout:g} s); "
+            f"start some with `dask worker {address}`"
+        ) from None
+    except BaseException:
+        client.close()
+        raise
+    return client
 
 
 def _glibc_malloc_defaults() -> Any:

@@ -1,27 +1,44 @@
-"""Same seed, same campaign on every backend; a LocalCluster that loses a worker mid-campaign
-still evaluates every test exactly once."""
+"""Same seed, same campaign on every backend (the synthetic evaluator and the real batched
+simulator); a LocalCluster that loses a worker mid-batch still evaluates every test exactly
+once; bad backend options fail in one line before any work; Ctrl-C leaves no process behind."""
 
 from __future__ import annotations
 
+import csv
 import json
 import os
 import signal
-import threading
+import subprocess
+import sys
+import time
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import pytest
 
+from pytest_enps.cli import main
+from pytest_enps.errors import EnpsInputError
+from pytest_enps.roads import Road
 from pytest_enps.search import (
+    DaskExecutor,
+    Episode,
+    Executor,
     ProcessExecutor,
     SearchConfig,
     SerialExecutor,
+    SimEvaluator,
     SyntheticEvaluator,
     make_executor,
     search,
+    sim_seed,
 )
 
 distributed = pytest.importorskip("distributed")
+
+MODELS = Path(__file__).parents[2] / "models"
+ROOT = Path(__file__).parents[2]
 
 
 def _files(out: Path) -> dict[str, Any]:
@@ -34,55 +51,183 @@ def _summary(out: Path) -> dict[str, Any]:
     return summary
 
 
-CONFIG = SearchConfig(population=8, generations=3, seed=21)
+def _stats(out: Path) -> list[dict[str, str]]:
+    """generation_stats.csv without its wall-time columns."""
+    with (out / "generation_stats.csv").open(newline="") as handle:
+        return [
+            {k: v for k, v in row.items() if not k.startswith("real_time")}
+            for row in csv.DictReader(handle)
+        ]
 
 
-def test_serial_pool_and_local_cluster_agree(tmp_path: Path) -> None:
-    evaluator = SyntheticEvaluator(threshold_deg=70.0)
-    search(CONFIG, evaluator, tmp_path / "serial", executor=SerialExecutor())
+def _campaign(out: Path) -> tuple[Any, ...]:
+    """Everything a campaign writes that must not depend on where it ran: the summary (Pareto
+    front, hypervolumes, counterexamples), every test file, the per-generation statistics."""
+    return _summary(out), _files(out), _stats(out)
+
+
+@pytest.fixture(scope="module")
+def executors() -> Iterator[dict[str, Executor]]:
+    """A 2-process pool and a 2-worker LocalCluster, shared by the comparisons (startup costs)."""
     pool = ProcessExecutor(2)
     try:
-        search(CONFIG, evaluator, tmp_path / "pool", executor=pool)
+        cluster = make_executor("dask", workers=2)
+    except BaseException:
+        pool.close()
+        raise
+    try:
+        yield {"pool": pool, "dask": cluster}
     finally:
         pool.close()
-    cluster = make_executor("dask", workers=2)
-    try:
-        search(CONFIG, evaluator, tmp_path / "dask", executor=cluster)
-    finally:
         cluster.close()
-    reference = (_summary(tmp_path / "serial"), _files(tmp_path / "serial"))
-    assert (_summary(tmp_path / "pool"), _files(tmp_path / "pool")) == reference
-    assert (_summary(tmp_path / "dask"), _files(tmp_path / "dask")) == reference
 
 
-def test_killing_a_local_cluster_worker_loses_nothing(tmp_path: Path) -> None:
-    slow = SyntheticEvaluator(threshold_deg=70.0, delay=0.05)  # ~0.3 s per batch of 6
+@pytest.mark.parametrize("kind", ["synthetic", "m1"])
+def test_serial_pool_and_local_cluster_agree(
+    tmp_path: Path, executors: dict[str, Executor], kind: str
+) -> None:
+    # M1 through the real lockstep simulator: each backend cuts a generation into other
+    # batches (4 per worker), so this also checks a verdict does not depend on its batch.
+    if kind == "m1":
+        evaluator: Any = SimEvaluator.for_model(MODELS / "m1.pep")
+        config = SearchConfig(population=8, generations=2, seed=4, minimise=0)
+    else:
+        evaluator = SyntheticEvaluator(threshold_deg=70.0)
+        config = SearchConfig(population=8, generations=3, seed=21)
+    search(config, evaluator, tmp_path / "serial", executor=SerialExecutor())
+    for name, executor in executors.items():
+        search(config, evaluator, tmp_path / name, executor=executor)
+    reference = _campaign(tmp_path / "serial")
+    assert reference[0]["evaluations"] == len(reference[1]) > 0
+    assert reference[0]["failures"] > 0
+    assert _campaign(tmp_path / "pool") == reference
+    assert _campaign(tmp_path / "dask") == reference
+
+
+@dataclass(frozen=True)
+class KillsItsWorkerOnce:
+    """The synthetic evaluator, except that the dask worker which first receives the road
+    of simulator seed ``victim`` dies on the spot (SIGKILL, its batch in flight): ``marker``
+    records that it happened, so the batch's re-run elsewhere goes through."""
+
+    inner: SyntheticEvaluator
+    victim: int
+    marker: str
+
+    @property
+    def label(self) -> str:
+        return self.inner.label
+
+    def run(self, roads: Sequence[Road], seeds: Sequence[int]) -> list[Episode]:
+        try:
+            distributed.get_worker()
+        except ValueError:  # not in a dask worker (the minimiser runs in the test's process)
+            return self.inner.run(roads, seeds)
+        if self.victim in seeds:
+            try:
+                os.close(os.open(self.marker, os.O_CREAT | os.O_EXCL))
+            except FileExistsError:
+                pass
+            else:
+                os.kill(os.getpid(), signal.SIGKILL)
+        return self.inner.run(roads, seeds)
+
+
+def test_killing_a_local_cluster_worker_mid_batch_loses_nothing(tmp_path: Path) -> None:
+    inner = SyntheticEvaluator(threshold_deg=70.0)
     config = SearchConfig(population=12, generations=4, seed=5)
-    search(config, slow, tmp_path / "serial")
+    search(config, inner, tmp_path / "serial")
+    marker = tmp_path / "killed"
+    victim = sim_seed(config.seed, 20)  # test 20: generation 1 of 0-3, mid-campaign
+    evaluator = KillsItsWorkerOnce(inner, victim, str(marker))
     executor = make_executor("dask", workers=2)
-    client = executor.client  # type: ignore[attr-defined]
-    killed: list[int] = []
-
-    def kill_one_worker_soon(state: dict[str, Any]) -> None:
-        if state["generation"] != 1:
-            return
-        pids = sorted(client.run(os.getpid).values())
-
-        def kill() -> None:  # during the next generation's evaluation
-            os.kill(pids[0], signal.SIGKILL)
-            killed.append(pids[0])
-
-        threading.Timer(0.15, kill).start()
-
     try:
-        result = search(
-            config, slow, tmp_path / "dask", executor=executor, on_generation=kill_one_worker_soon
-        )
+        result = search(config, evaluator, tmp_path / "dask", executor=executor)
     finally:
         executor.close()
-    assert killed, "the worker was never killed"
-    assert result.summary["evaluations"] == len(_files(tmp_path / "dask"))
+    assert marker.exists(), "no worker was killed"
     ids = [t["id"] for t in _files(tmp_path / "dask").values()]
-    assert ids == list(range(1, len(ids) + 1))
-    assert _summary(tmp_path / "dask") == _summary(tmp_path / "serial")
-    assert _files(tmp_path / "dask") == _files(tmp_path / "serial")
+    assert ids == list(range(1, result.summary["evaluations"] + 1))  # none lost, none twice
+    assert _campaign(tmp_path / "dask") == _campaign(tmp_path / "serial")
+
+
+def test_a_scheduler_without_workers_is_refused_instead_of_waiting_forever() -> None:
+    cluster = distributed.LocalCluster(
+        n_workers=0, processes=False, dashboard_address=None,
+        scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
+    )  # fmt: skip
+    try:
+        with pytest.raises(EnpsInputError, match="has no workers") as caught:
+            DaskExecutor(cluster.scheduler_address, connect_timeout=0.5)
+    finally:
+        cluster.close()
+    assert "\n" not in str(caught.value)
+    assert cluster.scheduler_address in str(caught.value)
+
+
+@pytest.mark.parametrize(
+    ("arguments", "message"),
+    [
+        (["--backend", "serial", "--scheduler", "tcp://127.0.0.1:1"], "contradicts --backend"),
+        (["--backend", "process", "--scheduler", "tcp://127.0.0.1:1"], "contradicts --backend"),
+        (["--backend", "serial", "--workers", "3"], "--workers does not apply"),
+        (["--workers", "0"], "--workers must be at least 1, got 0"),
+        (["--scheduler", "http://127.0.0.1:8786"], "unknown address scheme 'http'"),
+        (["--scheduler", "127.0.0.1"], "missing port number"),
+    ],
+)
+def test_bad_backend_options_fail_in_one_line_before_any_work(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], arguments: list[str], message: str
+) -> None:
+    out = tmp_path / "out"
+    status = main(["search", str(MODELS / "m1.pep"), "--out", str(out), *arguments])
+    error = capsys.readouterr().err
+    assert status == 2
+    assert message in error
+    assert error.count("\n") == 1
+    assert not out.exists()
+
+
+def _session_processes(session: int) -> list[str]:
+    listing = subprocess.run(
+        ["ps", "-o", "pid=,args=", "-s", str(session)], capture_output=True, text=True
+    )
+    return [line for line in listing.stdout.splitlines() if line.strip()]
+
+
+POOL, CLUSTER = ["--backend", "process", "--workers", "2"], ["--workers", "2"]
+
+
+@pytest.mark.parametrize("backend", [POOL, CLUSTER], ids=["pool", "dask"])
+def test_ctrl_c_mid_campaign_is_one_line_and_leaves_no_process(
+    tmp_path: Path, backend: list[str]
+) -> None:
+    out = tmp_path / "out"
+    command = [sys.executable, "-m", "pytest_enps", "search", str(MODELS / "m1.pep")]
+    command += ["--out", str(out), "--population", "40", "--generations", "50", *backend]
+    environment = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
+    # its own session, as a terminal's foreground job: Ctrl-C reaches the whole group
+    child = subprocess.Popen(
+        command, cwd=ROOT, env=environment, start_new_session=True, stderr=subprocess.PIPE,
+        stdout=subprocess.DEVNULL, text=True,
+    )  # fmt: skip
+    try:
+        deadline = time.monotonic() + 60
+        while not (out / "checkpoint.pkl").exists():  # a generation is done: work is running
+            assert child.poll() is None, child.communicate()[1]
+            assert time.monotonic() < deadline, "the campaign never got going"
+            time.sleep(0.05)
+        assert len(_session_processes(child.pid)) > 1, "no workers to leak"
+        os.killpg(child.pid, signal.SIGINT)
+        _, error = child.communicate(timeout=60)
+    finally:
+        if child.poll() is None:
+            os.killpg(child.pid, signal.SIGKILL)
+            child.wait()
+    assert child.returncode == 130
+    assert "Traceback" not in error
+    assert error.rstrip().endswith("enps: interrupted")
+    deadline = time.monotonic() + 10
+    while (left := _session_processes(child.pid)) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert left == []
