@@ -1,9 +1,15 @@
-"""``enps shrink``: turn a failing road into a simplest road that still fails the same way."""
+"""``enps shrink``: turn a failing road into a simplest road that still fails the same way.
+
+Every input is checked before the first run (model, road file, seed, ``--out``), so a typo
+never costs a minimisation; errors about the road name its file.
+"""
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
+import re
 from pathlib import Path
 from typing import Any
 
@@ -11,53 +17,99 @@ from pytest_enps.errors import EnpsFileNotFoundError, EnpsInputError
 
 __all__ = ["register"]
 
+#: A plugin corpus file name, ``<test>--<model>--s<seed>--<hash>.json``
+#: (:func:`pytest_enps._plugin.driver.corpus_name`): the seed the road failed at.
+_CORPUS_SEED = re.compile(r"--s(\d+)--[0-9a-f]+$")
+
 
 def register(subparsers: Any) -> None:
     parser = subparsers.add_parser(
         "shrink", help="minimise a failing road (drop, shorten, straighten segments)"
     )
     parser.add_argument("model", metavar="MODEL.pep")
-    parser.add_argument("--road", required=True, metavar="FAILING.json", help="a road file")
+    parser.add_argument(
+        "--road",
+        required=True,
+        metavar="FAILING.json",
+        help="a road file: a campaign's test.NNNN.json, a corpus file, SBST, project JSON, points",
+    )
     parser.add_argument("--out", required=True, metavar="MIN.json")
     parser.add_argument(
-        "--seed", type=int, default=None, help="simulator seed (default: the test's sim_seed, or 0)"
+        "--seed",
+        type=int,
+        default=None,
+        help="simulator seed (default: the file's sim_seed, a corpus file's s<seed>, or 0)",
     )
     parser.add_argument("--binding", metavar="B.toml")
     parser.add_argument("--oob-tolerance", type=float, default=0.0, metavar="T")
     parser.set_defaults(handler=run)
 
 
-def _road_and_seed(path: Path) -> tuple[Any, int]:
-    """A test file of ours keeps the genome and seed; any other road file gives points only."""
+def _road_and_seed(path: Path) -> tuple[Any, int | None]:
+    """The road, and the seed it failed at when the file says (a test document's
+    ``sim_seed``, a corpus file's name): only then does it fail again the same way."""
     from pytest_enps.roads import read_road
-    from pytest_enps.search.shrink import road_of_document
+    from pytest_enps.search.shrink import check_seed, road_of_document
 
+    if path.is_dir():
+        raise EnpsInputError(f"{path}: is a folder, not a road file")
     if not path.is_file():
         raise EnpsFileNotFoundError(str(path))
+    document: Any = None
     if path.suffix.lower() == ".json":
         try:
             document = json.loads(path.read_text(encoding="utf-8"))
         except (UnicodeDecodeError, json.JSONDecodeError) as error:
             raise EnpsInputError(f"{path}: not JSON ({error})") from None
-        if isinstance(document, dict) and "genome" in document and "road_points" in document:
-            return road_of_document(document), int(document.get("sim_seed", 0))
-    return read_road(path), 0
+    if isinstance(document, dict) and "genome" in document and "road_points" in document:
+        road = road_of_document(document)  # a test of ours: its genome, repaired as it ran
+    else:
+        road = read_road(path)
+    if isinstance(document, dict) and "sim_seed" in document:
+        return road, check_seed(document["sim_seed"], "its sim_seed")
+    corpus = _CORPUS_SEED.search(path.stem)
+    return road, int(corpus.group(1)) if corpus else None
+
+
+def _check_out(out: Path, road: Path) -> None:
+    """Refuse an ``--out`` that cannot be written, before the minimisation's runs."""
+    if out.is_dir():
+        raise EnpsInputError(f"--out {out}: is a folder; name the file to write")
+    folder = out.parent
+    if not folder.is_dir():
+        raise EnpsInputError(f"--out {out}: the folder {folder} does not exist")
+    if not os.access(folder, os.W_OK) or (out.exists() and not os.access(out, os.W_OK)):
+        raise EnpsInputError(f"--out {out}: not writable")
+    if out.exists() and out.resolve() == road.resolve():
+        raise EnpsInputError(f"--out {out}: is the failing road itself; write elsewhere")
 
 
 def run(args: argparse.Namespace) -> int:
     from pytest_enps.search import SimEvaluator, minimise
     from pytest_enps.search.outputs import write_json
-    from pytest_enps.search.shrink import counterexample_document
+    from pytest_enps.search.shrink import check_seed, counterexample_document
 
+    road_path, out = Path(args.road), Path(args.out)
     evaluator = SimEvaluator.for_model(args.model, args.binding, oob_tolerance=args.oob_tolerance)
-    road, seed = _road_and_seed(Path(args.road))
-    result = minimise(road, evaluator, seed=seed if args.seed is None else args.seed)
-    write_json(Path(args.out), counterexample_document(result, str(args.road)))
+    seed = None if args.seed is None else check_seed(args.seed, "--seed")
+    _check_out(out, road_path)
+    try:
+        road, file_seed = _road_and_seed(road_path)
+        seed = seed if seed is not None else (file_seed or 0)
+        result = minimise(road, evaluator, seed=seed)
+    except EnpsInputError as error:  # about the road: say which file
+        if str(road_path) in error.one_line:
+            raise
+        raise EnpsInputError(f"{road_path}: {error.one_line}") from None
+    try:
+        write_json(out, counterexample_document(result, str(args.road)))
+    except OSError as error:  # the folder went away or filled up during the runs
+        raise EnpsInputError(f"--out {out}: cannot write ({error.strerror})") from None
     before, after = result.before, result.after
     print(
         f"{result.failure}: {before['segments']:g} → {after['segments']:g} segments, "
         f"length {before['length']:.3f} → {after['length']:.3f} m, turning "
         f"{before['total_turning_deg']:.1f} → {after['total_turning_deg']:.1f}°, "
-        f"{result.runs} runs → {args.out}"
+        f"{result.runs} runs at seed {seed} → {args.out}"
     )
     return 0

@@ -2,9 +2,10 @@
 same way.
 
 Greedy and deterministic: list every single simplification step of the current road in a fixed
-order (largest first: trim the end, trim the start, drop a segment, straighten a turn, halve or
-ease an angle, halve or shorten a straight), keep only those whose road is valid, run them in
-order (in small lockstep batches) and move to the first that fails with the same failure kind.
+order (the removals first: trim the end, trim the start, drop each interior segment; then,
+segment by segment, straighten a turn, halve or ease its angle, halve or shorten a straight),
+keep only those whose road is valid, run them in order (in small lockstep batches) and move to
+the first that fails with the same failure kind.
 Stop when none does: the result is then locally minimal by construction — no single step of
 it still fails (the tests check exactly that).  Every step strictly lowers (segments, total
 turning, straight length) in that order, so the loop ends.
@@ -29,6 +30,7 @@ from pytest_enps.search.objectives import failure_kind
 
 __all__ = [
     "Minimised",
+    "check_seed",
     "counterexample_document",
     "describe_road",
     "minimise",
@@ -235,13 +237,17 @@ def minimise(
     """The simplest road reachable from failing ``road`` by single steps that keep it failing
     the same way (same outcome and failure kind, same simulator ``seed``)."""
     genome, genes = _genome_of(road)
+    check_seed(seed)
     if not road.validity.valid:
         raise EnpsInputError(f"the road is invalid ({road.validity.reason}); nothing to minimise")
     if isinstance(evaluator, SimEvaluator):  # only the verdict matters here: no depth probe
         evaluator = replace(evaluator, depth_horizon=0.0)
     (episode,) = evaluator.run([road], [seed])
     if episode.outcome not in ("FAIL", "ERROR"):
-        raise EnpsInputError(f"the road does not fail ({episode.outcome}: {episode.description})")
+        raise EnpsInputError(
+            f"the road does not fail at simulator seed {seed} "
+            f"({episode.outcome}: {episode.description}); nothing to minimise"
+        )
     kind = (episode.outcome, failure_kind(episode.description))
 
     def same_failure(roads: Sequence[Road]) -> list[Episode | None]:
@@ -264,6 +270,14 @@ def minimise(
         after=describe_road(current, genome, current_genes),
         trail=trail,
     )
+
+
+def check_seed(seed: object, what: str = "simulator seed") -> int:
+    """``seed`` when it is a whole number the simulator accepts (0 or more), else a one-line
+    error naming it (a bool, a float or a negative number would fail deep in numpy)."""
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise EnpsInputError(f"{what} must be a whole number >= 0, got {seed!r}")
+    return seed
 
 
 def counterexample_document(result: Minimised, source: str | None = None) -> dict[str, Any]:
@@ -291,8 +305,10 @@ def minimise_failures(
     ``out/counterexamples/min.NNNN.json``."""
     import json
 
+    from pytest_enps.roads import preset_named
     from pytest_enps.search.outputs import test_path, write_json
 
+    preset = preset_named(config.preset)  # the campaign's world, not always the E-puck's
     by_id = {r["test_id"]: r for r in records}
     chosen = sorted(distinct, key=lambda t: (-by_id[t]["badness"], t))[: config.minimise]
     folder = out / "counterexamples"
@@ -300,7 +316,7 @@ def minimise_failures(
     reports = []
     for test_id in chosen:
         document = json.loads(test_path(out, test_id).read_text(encoding="utf-8"))
-        road = road_of_document(document)
+        road = road_of_document(document, preset)
         result = minimise(road, evaluator, seed=int(document.get("sim_seed", 0)))
         write_json(
             folder / f"min.{test_id:04d}.json",
@@ -311,17 +327,35 @@ def minimise_failures(
 
 
 def road_of_document(document: dict[str, Any], preset: Any = None) -> Road:
-    """The road of a test document: from its genome when it has one, else its points."""
+    """The road of a test document: from its genome when it has one, else its points.
+
+    A genome that is not ours (another type, no gene list, genes that do not decode) is an
+    error: falling back on the points would minimise another road than the one asked for.
+    """
+    from pytest_enps.errors import EnpsError, EnpsRoadError
     from pytest_enps.roads import EPUCK
 
     chosen = preset or EPUCK
     genome = document.get("genome")
-    if isinstance(genome, dict) and genome.get("type") in ("ambiegen", "kappa"):
+    if genome is not None:
+        if not isinstance(genome, dict) or genome.get("type") not in ("ambiegen", "kappa"):
+            kind_name = genome.get("type") if isinstance(genome, dict) else genome
+            raise EnpsRoadError(
+                f"the document's genome type {kind_name!r} is not 'ambiegen' or 'kappa'"
+            )
+        kind_name = genome["type"]
         genes = genome.get("genes", genome.get("states", genome.get("kappas")))
         if not isinstance(genes, list):
-            raise EnpsInputError("the document's genome has no gene list")
-        kind = AMBIEGEN if genome["type"] == "ambiegen" else KAPPA
-        return kind.decode(list(genes), chosen)
+            raise EnpsRoadError("the document's genome has no gene list")
+        kind = AMBIEGEN if kind_name == "ambiegen" else KAPPA
+        try:
+            return kind.decode(list(genes), chosen)
+        except EnpsError:
+            raise
+        except (ValueError, TypeError, ArithmeticError) as error:
+            raise EnpsRoadError(
+                f"the document's {kind_name} genes do not decode: {error}"
+            ) from None
     points = document.get("road_points")
     if not isinstance(points, list):
         raise EnpsInputError("the document has neither a genome nor road_points")
