@@ -33,6 +33,8 @@ resumed campaign continues exactly where the killed one stopped.
 
 from __future__ import annotations
 
+import hashlib
+import math
 import random
 import time
 from collections.abc import Callable, Iterator, Sequence
@@ -63,10 +65,9 @@ from pytest_enps.search.objectives import (
     nondominated,
 )
 from pytest_enps.search.outputs import (
-    CHECKPOINT,
-    COUNTEREXAMPLES,
-    STATS,
     SUMMARY,
+    check_out_folder,
+    drop_tests_from,
     load_checkpoint,
     save_checkpoint,
     test_path,
@@ -146,8 +147,14 @@ class SearchConfig:
             )
         for name in ("generations", "budget_evals", "time_budget"):
             value = getattr(self, name)
-            if value is not None and value <= 0:
-                raise EnpsInputError(f"{name.replace('_', '-')} must be positive, got {value}")
+            # NaN passes a plain `<= 0` and never ends a campaign; infinity would end it only
+            # at the first write of summary.json (strict JSON), after all the work.
+            if value is not None and not (math.isfinite(value) and value > 0):
+                raise EnpsInputError(
+                    f"{name.replace('_', '-')} must be positive and finite, got {value}"
+                )
+        if self.seed < 0:  # simulator seeds are a SeedSequence of the campaign seed
+            raise EnpsInputError(f"seed must be ≥ 0, got {self.seed}")
         for name in ("mutation_rate", "crossover_rate"):
             if not 0.0 <= getattr(self, name) <= 1.0:
                 raise EnpsInputError(f"{name.replace('_', '-')} must be in [0, 1]")
@@ -201,6 +208,7 @@ def _fresh_state(config: SearchConfig, evaluator: Evaluator) -> dict[str, Any]:
         "version": CHECKPOINT_VERSION,
         "config": config.resumable_fields(),
         "evaluator": evaluator.label,
+        "judge": _judge(evaluator),
         "rng": random.Random(config.seed).getstate(),
         "generation": 0,
         "next_test_id": 1,
@@ -505,32 +513,52 @@ def _evaluator_settings(evaluator: Evaluator) -> dict[str, Any]:
     }
 
 
-def _campaign_files(out: Path) -> list[str]:
-    """The files of a campaign already in ``out`` (a fresh campaign there would mix its
-    tests with theirs: summaries, plots and reports read every ``test.*.json``)."""
-    names = [SUMMARY, STATS, CHECKPOINT, COUNTEREXAMPLES]
-    found = [name for name in names if (out / name).exists()]
-    tests = sum(1 for _ in out.glob("test.*.json"))
-    return found + ([f"{tests} test.*.json files"] if tests else [])
+def _digest(path: str | None) -> str | None:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest() if path else None
 
 
-def _check_out(out: Path, resume: bool) -> None:
-    if out.exists() and not out.is_dir():
-        raise EnpsInputError(f"{out}: not a folder")
-    if not out.is_dir():
-        return
-    found = _campaign_files(out)
-    if not found:
-        return
-    if not resume:
+def _judge(evaluator: Evaluator) -> dict[str, Any]:
+    """What decides a :class:`SimEvaluator`'s verdicts, by content rather than by path (a
+    campaign may be resumed from another folder): a resumed campaign judged otherwise would
+    mix two oracles' verdicts in one set of tests."""
+    if not isinstance(evaluator, SimEvaluator):
+        return {}
+    return {
+        "model": evaluator.content_sha256,
+        "binding": _digest(evaluator.binding_path),
+        "weights": _digest(evaluator.weights_path),
+        "oob_tolerance": evaluator.oob_tolerance,
+        "noise": evaluator.noise,
+        "depth_horizon": evaluator.depth_horizon,
+    }
+
+
+def _differences(saved: dict[str, Any], now: dict[str, Any]) -> str:
+    """``"seed 3, not 4; ..."`` for the keys whose values differ."""
+    keys = [key for key in {**saved, **now} if saved.get(key) != now.get(key)]
+    return "; ".join(f"{key} {saved.get(key)!r}, not {now.get(key)!r}" for key in keys)
+
+
+def _check_resumable(
+    out: Path, state: dict[str, Any], config: SearchConfig, evaluator: Evaluator
+) -> None:
+    """A one-line error, naming what differs, unless ``state`` continues this campaign."""
+    if state["version"] != CHECKPOINT_VERSION:
         raise EnpsInputError(
-            f"{out}: holds another campaign ({', '.join(found)}); "
-            "resume it (--resume) or choose an empty folder"
+            f"{out}: the checkpoint is of format {state['version']}, this version of "
+            f"pytest-enps resumes format {CHECKPOINT_VERSION}; cannot resume"
         )
-    if not (out / CHECKPOINT).is_file():
+    if state["config"] != config.resumable_fields():
+        differ = _differences(state["config"], config.resumable_fields())
+        raise EnpsInputError(f"{out}: the checkpoint was made with other settings ({differ})")
+    if state["evaluator"] != evaluator.label:
         raise EnpsInputError(
-            f"{out}: holds a campaign ({', '.join(found)}) but no {CHECKPOINT} to resume from"
+            f"{out}: the checkpoint is of {state['evaluator']}, not {evaluator.label}"
         )
+    judge = _judge(evaluator)
+    if state.get("judge", judge) != judge:  # checkpoints before the judge was kept: unchecked
+        differ = _differences(state["judge"], judge)
+        raise EnpsInputError(f"{out}: the checkpoint's tests were judged otherwise ({differ})")
 
 
 def _summary(config: SearchConfig, state: dict[str, Any], evaluator: Evaluator) -> dict[str, Any]:
@@ -592,21 +620,22 @@ def search(
     kill a campaign mid-way).
     """
     out = Path(out)
-    _check_out(out, resume)  # before any work: a used folder would mix two campaigns' tests
+    check_out_folder(out, resume)  # before any work: a used folder would mix two campaigns
+    state = load_checkpoint(out) if resume else None
+    if state is not None:
+        _check_resumable(out, state, config, evaluator)
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as error:
         raise EnpsInputError(f"{out}: cannot create the folder ({error.strerror})") from None
     executor = executor or SerialExecutor()
-    state = load_checkpoint(out) if resume else None
     if state is None:
         state = _fresh_state(config, evaluator)
-    elif state.get("version") != CHECKPOINT_VERSION or state["config"] != config.resumable_fields():
-        raise EnpsInputError(f"{out}: the checkpoint was made with other settings; cannot resume")
-    elif state["evaluator"] != evaluator.label:
-        raise EnpsInputError(
-            f"{out}: the checkpoint is of {state['evaluator']}, not {evaluator.label}"
-        )
+        # Saved before any work, so a campaign stopped at any moment (even in generation 0,
+        # which may already have written some test files) can be resumed.
+        save_checkpoint(out, state)
+    else:
+        drop_tests_from(out, state["next_test_id"])
     rng = random.Random()
     rng.setstate(state["rng"])
     while not _finished(config, state):

@@ -14,9 +14,12 @@ import io
 import json
 import os
 import pickle
+import re
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
+
+from pytest_enps.errors import EnpsInputError
 
 __all__ = [
     "CHECKPOINT",
@@ -24,6 +27,9 @@ __all__ = [
     "STATS",
     "STATS_COLUMNS",
     "SUMMARY",
+    "campaign_files",
+    "check_out_folder",
+    "drop_tests_from",
     "load_checkpoint",
     "save_checkpoint",
     "test_path",
@@ -79,9 +85,62 @@ def save_checkpoint(out: Path, state: Mapping[str, Any]) -> None:
 
 
 def load_checkpoint(out: Path) -> dict[str, Any] | None:
+    """The saved state, ``None`` without a checkpoint; a one-line error for an unreadable one."""
     path = out / CHECKPOINT
     if not path.is_file():
         return None
-    with path.open("rb") as handle:
-        state: dict[str, Any] = pickle.load(handle)
+    try:
+        with path.open("rb") as handle:
+            state = pickle.load(handle)
+    # A damaged pickle can fail in almost any way (truncated: UnpicklingError or EOFError;
+    # other bytes: ValueError, KeyError, ...): each means the same thing here.
+    except Exception as error:
+        reason = str(error).splitlines()[0] if str(error) else "no detail"
+        raise EnpsInputError(
+            f"{path}: not a readable checkpoint ({type(error).__name__}: {reason})"
+        ) from None
+    if not isinstance(state, dict) or "version" not in state:
+        raise EnpsInputError(f"{path}: not a campaign checkpoint")
     return state
+
+
+def campaign_files(out: Path) -> list[str]:
+    """The files of a campaign already in ``out`` (a fresh campaign there would mix its
+    tests with theirs: summaries, plots and reports read every ``test.*.json``)."""
+    names = [SUMMARY, STATS, CHECKPOINT, COUNTEREXAMPLES]
+    found = [name for name in names if (out / name).exists()]
+    tests = sum(1 for _ in out.glob("test.*.json"))
+    return found + ([f"{tests} test.*.json files"] if tests else [])
+
+
+def check_out_folder(out: Path, resume: bool) -> None:
+    """Refuse (before any work) a file, or a folder of another campaign unless resuming it."""
+    if out.exists() and not out.is_dir():
+        raise EnpsInputError(f"{out}: not a folder")
+    if not out.is_dir():
+        return
+    found = campaign_files(out)
+    if not found:
+        return
+    if not resume:
+        raise EnpsInputError(
+            f"{out}: holds another campaign ({', '.join(found)}); "
+            "resume it (--resume) or choose an empty folder"
+        )
+    if not (out / CHECKPOINT).is_file():
+        raise EnpsInputError(
+            f"{out}: holds a campaign ({', '.join(found)}) but no {CHECKPOINT} to resume from"
+        )
+
+
+_TEST_NAME = re.compile(r"test\.(\d+)\.json")
+
+
+def drop_tests_from(out: Path, first: int) -> None:
+    """Delete the test files numbered ``first`` or more: a generation killed before its
+    checkpoint may have written some of them, and a resumed campaign that stops earlier (a
+    smaller budget) would otherwise leave them beside a summary that does not count them."""
+    for path in out.glob("test.*.json"):
+        match = _TEST_NAME.fullmatch(path.name)
+        if match and int(match.group(1)) >= first:
+            path.unlink()

@@ -76,8 +76,62 @@ def test_resume_ends_like_an_uninterrupted_run(tmp_path: Path, synthetic) -> Non
 
 def test_resume_refuses_other_settings(tmp_path: Path, small: SearchConfig, synthetic) -> None:  # type: ignore[no-untyped-def]
     search(replace(small, generations=1), synthetic, tmp_path)
-    with pytest.raises(EnpsInputError, match="other settings"):
-        search(replace(small, seed=99), synthetic, tmp_path, resume=True)
+    other = replace(small, seed=99, immigrants=0.25)
+    with pytest.raises(
+        EnpsInputError, match=r"other settings \(seed 3, not 99; immigrants 0\.5, not 0\.25\)$"
+    ):
+        search(other, synthetic, tmp_path, resume=True)
+
+
+class _DyingError(Exception):
+    pass
+
+
+class _Dying(SyntheticEvaluator):
+    """The same label (so the same campaign) as a plain synthetic evaluator, but it dies
+    after running ``survive`` roads: a campaign stopped in the middle of generation 0."""
+
+    survive: int
+
+    def run(self, roads, seeds):  # type: ignore[no-untyped-def]
+        if object.__getattribute__(self, "survive") < len(roads):
+            raise _DyingError
+        object.__setattr__(self, "survive", self.survive - len(roads))
+        return super().run(roads, seeds)
+
+
+def test_a_campaign_stopped_in_generation_0_resumes(tmp_path: Path, synthetic) -> None:  # type: ignore[no-untyped-def]
+    config = SearchConfig(population=8, generations=3, seed=4)
+    search(config, synthetic, tmp_path / "whole")
+    dying = _Dying(threshold_deg=synthetic.threshold_deg)
+    object.__setattr__(dying, "survive", 0)
+    with pytest.raises(_DyingError):
+        search(config, dying, tmp_path / "stopped")
+    assert (tmp_path / "stopped" / "checkpoint.pkl").is_file()  # saved before any work
+    with pytest.raises(EnpsInputError, match="holds another campaign"):
+        search(config, synthetic, tmp_path / "stopped")
+    search(config, synthetic, tmp_path / "stopped", resume=True)
+    assert _result(tmp_path / "whole") == _result(tmp_path / "stopped")
+
+
+def test_tests_of_a_generation_killed_before_its_checkpoint_are_dropped(
+    tmp_path: Path, synthetic: SyntheticEvaluator
+) -> None:
+    # Killed while writing generation 2's test files: its checkpoint still says 2 generations.
+    config = SearchConfig(population=8, generations=3, seed=6)
+    saved: dict[int, bytes] = {}
+
+    def keep_checkpoint(state: dict[str, Any]) -> None:
+        saved[state["generation"]] = (tmp_path / "checkpoint.pkl").read_bytes()
+
+    search(config, synthetic, tmp_path, on_generation=keep_checkpoint)
+    (tmp_path / "summary.json").unlink()
+    (tmp_path / "checkpoint.pkl").write_bytes(saved[2])
+    assert len(list(tmp_path.glob("test.*.json"))) == 24
+    summary = search(replace(config, generations=2), synthetic, tmp_path, resume=True).summary
+    assert summary["evaluations"] == 16
+    assert sorted(p.name for p in tmp_path.glob("test.*.json"))[-1] == "test.0016.json"
+    assert len(list(tmp_path.glob("test.*.json"))) == 16
 
 
 def test_evaluation_budget_is_exact(tmp_path: Path, synthetic) -> None:  # type: ignore[no-untyped-def]

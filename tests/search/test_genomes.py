@@ -90,6 +90,9 @@ def test_individuals_pickle_by_reference() -> None:
         ({"duplicate_threshold": 1.0}, "duplicate threshold"),
         ({"immigrants": 1.0}, "immigrants"),
         ({"immigrants": -0.1}, "immigrants"),
+        ({"time_budget": float("nan")}, "time-budget must be positive and finite, got nan"),
+        ({"time_budget": float("inf")}, "time-budget must be positive and finite, got inf"),
+        ({"seed": -1}, "seed must be ≥ 0, got -1"),
     ],
 )
 def test_bad_settings_are_one_line_errors(options: dict[str, object], message: str) -> None:
