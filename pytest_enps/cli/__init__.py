@@ -2,7 +2,8 @@
 
 Subcommands live in their own modules (``pytest_enps/cli/<name>.py``), each exposing
 ``register(subparsers)``; every such module in this package is registered, in name order.
-Every error the package raises on purpose becomes one line on stderr and exit status 2.
+Every error the package raises on purpose becomes one line on stderr and exit status 2; Ctrl-C
+one line and status 130.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ __all__ = ["main"]
 
 EXIT_BAD_INPUT = 2
 EXIT_RUNTIME_ERROR = 1  # the model itself failed while running
+EXIT_INTERRUPTED = 130  # 128 + SIGINT, what a shell reports for a job stopped by Ctrl-C
 
 
 class _Parser(argparse.ArgumentParser):
@@ -61,6 +63,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_BAD_INPUT
     except BrokenPipeError:  # `enps run ... | head` is fine
         return 0
+    except KeyboardInterrupt:  # Ctrl-C: the user knows; a traceback would only bury that
+        print("enps: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
     return status
 
 

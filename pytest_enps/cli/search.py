@@ -13,7 +13,9 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from pytest_enps.cli import EXIT_INTERRUPTED
 from pytest_enps.cli._backend import add_backend_options, backend_of
+from pytest_enps.errors import EnpsInputError
 
 __all__ = ["register"]
 
@@ -74,6 +76,8 @@ def register(subparsers: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     from pytest_enps.search import SearchConfig, SimEvaluator, make_executor, search
 
+    if not args.out:
+        raise EnpsInputError("--out: an empty path (give the campaign's folder)")
     config = SearchConfig(
         algorithm=args.algorithm,
         population=args.population,
@@ -91,7 +95,7 @@ def run(args: argparse.Namespace) -> int:
     )
     evaluator = SimEvaluator.for_model(args.model, args.binding, oob_tolerance=args.oob_tolerance)
     executor = make_executor(backend_of(args), args.workers, args.scheduler)
-    progress = _progress_bar(config)
+    progress = _Progress(config, sys.stderr.isatty())
     try:
         result = search(
             config,
@@ -101,46 +105,68 @@ def run(args: argparse.Namespace) -> int:
             resume=args.resume,
             on_generation=progress,
         )
+    except KeyboardInterrupt:
+        progress.close()
+        print(f"enps: interrupted; {_where(Path(args.out))}", file=sys.stderr)
+        return EXIT_INTERRUPTED
     finally:
+        progress.close()
         executor.close()
-        if progress is not None:
-            progress.close()
     summary = result.summary
+    best = summary["best_badness"]
     print(
         f"{summary['algorithm']} on {summary['evaluator']}: {summary['evaluations']} tests, "
         f"{summary['failures']} failures ({summary['distinct_failures']} distinct), "
-        f"best badness {summary['best_badness']:.4f}, hypervolume "
-        f"{summary['final_hypervolume']:.4f}, {summary['timing']['elapsed_seconds']:.1f} s "
-        f"→ {result.out}"
+        f"best badness {'none (no valid road)' if best is None else f'{best:.4f}'}, "
+        f"hypervolume {summary['final_hypervolume']:.4f}, "
+        f"{summary['timing']['elapsed_seconds']:.1f} s → {result.out}"
     )
     return 0
 
 
 class _Progress:
-    """A tqdm bar on stderr, advanced once per generation; only on a terminal."""
+    """On a terminal, a tqdm bar on stderr advanced once per generation.  It is drawn at the
+    first finished generation, not before: the campaign's own checks (the folder, the
+    checkpoint) come first, and their one-line error must not follow a drawn bar."""
 
-    def __init__(self, total: int | None) -> None:
-        from tqdm import tqdm
-
-        self._bar = tqdm(total=total, unit="test", file=sys.stderr, dynamic_ncols=True)
+    def __init__(self, config: Any, show: bool) -> None:
+        self._show = show
+        self._bar: Any = None
         self._seen = 0
+        limit = config.generation_limit
+        totals = [config.budget_evals, config.population * limit if limit else None]
+        # budgets combine (the first reached stops): the smallest known one is the end
+        self._total = min((t for t in totals if t is not None), default=None)
 
     def __call__(self, state: dict[str, Any]) -> None:
+        if not self._show:
+            return
         done = len(state["records"])
-        if self._seen == 0 and done > 0 and state["generation"] > 1:
-            self._bar.update(0)
+        if self._bar is None:
+            from tqdm import tqdm
+
+            self._bar = tqdm(total=self._total, unit="test", file=sys.stderr, dynamic_ncols=True)
         self._bar.update(done - self._seen)
         self._seen = done
         failures = sum(r["outcome"] == "FAIL" for r in state["records"])
         self._bar.set_postfix(generation=state["generation"], failures=failures)
 
     def close(self) -> None:
-        self._bar.close()
+        if self._bar is not None:
+            self._bar.close()
+            self._bar = None
 
 
-def _progress_bar(config: Any) -> _Progress | None:
-    if not sys.stderr.isatty():
-        return None
-    limit = config.generation_limit
-    total = config.budget_evals or (config.population * limit if limit else None)
-    return _Progress(total)
+def _where(out: Path) -> str:
+    """Where an interrupted campaign stands (as its checkpoint says), and how to continue."""
+    from pytest_enps.search.outputs import CHECKPOINT, load_checkpoint
+
+    try:
+        state = load_checkpoint(out)
+    except EnpsInputError:
+        state = None
+    if state is None:
+        return "no checkpoint was written; run the same command again"
+    generation, tests = state["generation"], state["next_test_id"] - 1
+    held = f"generations 0-{generation - 1} ({tests} tests)" if generation else "no generation yet"
+    return f"{out / CHECKPOINT} holds {held}; run the same command with --resume to continue"
