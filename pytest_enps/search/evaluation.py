@@ -19,7 +19,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from pytest_enps.errors import EnpsFileNotFoundError
+from pytest_enps.errors import EnpsFileNotFoundError, EnpsInputError
 from pytest_enps.roads import Road, preset_named
 from pytest_enps.search.genomes import Genes, genome_kind
 from pytest_enps.search.objectives import badness, descriptor, lack_of_clearance
@@ -163,7 +163,8 @@ class SimEvaluator:
 
             path = Path(self.model_path)
             if hashlib.sha256(path.read_bytes()).hexdigest() != self.content_sha256:
-                raise RuntimeError(f"{path} changed since the campaign started")
+                # an input error (one line, from any worker): one campaign judges one model
+                raise EnpsInputError(f"{path}: changed since the campaign started")
             _MODELS[key] = load(path)
         return _MODELS[key]
 

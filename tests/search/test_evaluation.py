@@ -4,9 +4,12 @@ without changing the verdict, and no other episode of the batch changes what it 
 from __future__ import annotations
 
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
+import pytest
 
+from pytest_enps.errors import EnpsInputError
 from pytest_enps.search import SimEvaluator
 from pytest_enps.search.evaluation import episode_badness
 from pytest_enps.sim import Limits
@@ -39,3 +42,12 @@ def test_a_longer_tolerance_replays_the_same_trajectory_up_to_the_verdict() -> N
     (loose,) = drive_many([road], model, seeds=[0], limits=Limits(oob_tolerance=0.999))
     assert loose.steps > strict.steps
     assert np.array_equal(loose.poses[: strict.steps + 1], strict.poses)
+
+
+def test_a_model_changed_during_a_campaign_is_a_one_line_error(tmp_path: Path) -> None:
+    model = tmp_path / "m1.pep"
+    model.write_bytes((MODELS / "m1.pep").read_bytes())
+    evaluator = SimEvaluator.for_model(model)
+    model.write_bytes(model.read_bytes() + b"\n")  # before a worker first loads it
+    with pytest.raises(EnpsInputError, match=r"m1\.pep: changed since the campaign started$"):
+        evaluator.run(curved_roads(1), [0])
