@@ -206,3 +206,15 @@ def test_ctrl_c_leaves_one_line_and_a_resumable_checkpoint(tmp_path: Path) -> No
     assert main(["search", model, "--out", str(out), *arguments, *finish]) == 0
     summary = json.loads((out / "summary.json").read_text())
     assert summary["evaluations"] == int(held[3]) + 8
+
+
+def test_the_cli_offers_every_algorithm_and_genome_of_the_search() -> None:
+    # twins of ALGORITHMS and GENOME_KINDS: registering `enps search` must not import DEAP
+    from pytest_enps.cli import build_parser
+    from pytest_enps.search import ALGORITHMS, GENOME_KINDS
+
+    parser = build_parser()
+    search_parser = parser._subparsers._group_actions[0].choices["search"]
+    choices = {action.dest: action.choices for action in search_parser._actions}
+    assert tuple(choices["algorithm"]) == ALGORITHMS
+    assert tuple(choices["genome"]) == tuple(GENOME_KINDS)
