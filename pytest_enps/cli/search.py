@@ -25,25 +25,53 @@ def register(subparsers: Any) -> None:
         "search", help="search for roads the controller fails on (NSGA-II or random search)"
     )
     parser.add_argument("model", metavar="MODEL.pep")
-    parser.add_argument("--out", required=True, metavar="DIR", help="output directory")
-    parser.add_argument("--algorithm", choices=("nsga2", "random"), default="nsga2")
-    parser.add_argument("--population", type=int, default=100, help="a multiple of 4")
     parser.add_argument(
-        "--generations", type=int, default=None, help="including generation 0 (default 75)"
+        "--out", required=True, metavar="DIR", help="the campaign's folder (its tests, summary)"
     )
-    parser.add_argument("--budget-evals", type=int, default=None, metavar="N")
-    parser.add_argument("--time-budget", type=float, default=None, metavar="S")
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--genome", choices=("ambiegen", "kappa"), default="ambiegen")
-    parser.add_argument("--mutation-rate", type=float, default=0.4)
-    parser.add_argument("--crossover-rate", type=float, default=1.0)
+    parser.add_argument(
+        "--algorithm", choices=("nsga2", "random"), default="nsga2", help="default: %(default)s"
+    )
+    parser.add_argument(
+        "--population",
+        type=int,
+        default=100,
+        metavar="P",
+        help="a multiple of 4 (default %(default)s)",
+    )
+    parser.add_argument(
+        "--generations",
+        type=int,
+        default=None,
+        metavar="G",
+        help="including generation 0 (default 75 unless another budget is given)",
+    )
+    parser.add_argument(
+        "--budget-evals", type=int, default=None, metavar="N", help="stop after N evaluations"
+    )
+    parser.add_argument(
+        "--time-budget",
+        type=float,
+        default=None,
+        metavar="S",
+        help="stop after the generation that passes S wall seconds",
+    )
+    parser.add_argument("--seed", type=int, default=0, help="≥ 0 (default %(default)s)")
+    parser.add_argument(
+        "--genome", choices=("ambiegen", "kappa"), default="ambiegen", help="default: %(default)s"
+    )
+    parser.add_argument(
+        "--mutation-rate", type=float, default=0.4, metavar="R", help="default %(default)s"
+    )
+    parser.add_argument(
+        "--crossover-rate", type=float, default=1.0, metavar="R", help="default %(default)s"
+    )
     parser.add_argument(
         "--duplicate-threshold",
         type=float,
         default=0.2,
         metavar="D",
         help="AmbieGen's duplicate elimination: children whose state novelty to the population "
-        "or to each other is below D are bred again (0: only equal genes)",
+        "or to each other is below D are bred again (0: only equal genes; default %(default)s)",
     )
     parser.add_argument(
         "--immigrants",
@@ -51,23 +79,30 @@ def register(subparsers: Any) -> None:
         default=0.5,
         metavar="F",
         help="share of each NSGA-II generation's children that are fresh random roads "
-        "(0: AmbieGen's plain NSGA-II)",
+        "(0: AmbieGen's plain NSGA-II; default %(default)s)",
     )
     parser.add_argument(
         "--invalid",
         choices=("repair", "dominate"),
         default="repair",
-        help="repair invalid roads, or give them a dominated fitness without running them",
+        help="repair invalid roads, or give them a dominated fitness without running them "
+        "(default: %(default)s)",
     )
     parser.add_argument(
         "--minimise",
         type=int,
         default=3,
         metavar="K",
-        help="minimise the K worst distinct failures",
+        help="minimise the K worst distinct failures (default %(default)s)",
     )
-    parser.add_argument("--binding", metavar="B.toml")
-    parser.add_argument("--oob-tolerance", type=float, default=0.0, metavar="T")
+    parser.add_argument("--binding", metavar="B.toml", help="default: MODEL.toml if there is one")
+    parser.add_argument(
+        "--oob-tolerance",
+        type=float,
+        default=0.0,
+        metavar="T",
+        help="share of the robot allowed off the road, in [0, 1) (default %(default)s)",
+    )
     add_backend_options(parser)
     parser.add_argument("--resume", action="store_true", help="continue from DIR/checkpoint.pkl")
     parser.set_defaults(handler=run)
