@@ -332,22 +332,28 @@ def _remaining(config: SearchConfig, state: dict[str, Any]) -> int | None:
     return config.budget_evals - used
 
 
-def _finished(config: SearchConfig, state: dict[str, Any]) -> bool:
+def _budget_spent(config: SearchConfig, state: dict[str, Any]) -> bool:
     limit = config.generation_limit
     if limit is not None and state["generation"] >= limit:
         return True
     remaining = _remaining(config, state)
     if remaining is not None and remaining <= 0:
         return True
-    if config.time_budget is not None and state["elapsed"] >= config.time_budget:
-        return True
-    generation = state["generation"]
+    return config.time_budget is not None and state["elapsed"] >= config.time_budget
+
+
+def _cannot_breed(config: SearchConfig, state: dict[str, Any]) -> bool:
+    """NSGA-II after a generation 0 cut short by ``budget_evals``: too few parents to breed."""
     population = state["population"]
     return (
         config.algorithm == "nsga2"
-        and generation > 0
+        and state["generation"] > 0
         and (len(population) < config.population or len(population) % 4 != 0)
     )
+
+
+def _finished(config: SearchConfig, state: dict[str, Any]) -> bool:
+    return _budget_spent(config, state) or _cannot_breed(config, state)
 
 
 def _stats_row(state: dict[str, Any]) -> dict[str, Any]:
@@ -559,6 +565,12 @@ def _check_resumable(
     if state.get("judge", judge) != judge:  # checkpoints before the judge was kept: unchecked
         differ = _differences(state["judge"], judge)
         raise EnpsInputError(f"{out}: the checkpoint's tests were judged otherwise ({differ})")
+    if _cannot_breed(config, state) and not _budget_spent(config, state):
+        raise EnpsInputError(
+            f"{out}: cannot extend this campaign: its generation 0 was cut to "
+            f"{len(state['population'])} roads by its evaluation budget, too few for NSGA-II "
+            f"to breed a population of {config.population}"
+        )
 
 
 def _summary(config: SearchConfig, state: dict[str, Any], evaluator: Evaluator) -> dict[str, Any]:

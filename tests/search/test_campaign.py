@@ -141,6 +141,16 @@ def test_evaluation_budget_is_exact(tmp_path: Path, synthetic) -> None:  # type:
     assert sorted(p.name for p in tmp_path.glob("test.*.json"))[-1] == "test.0021.json"
 
 
+def test_a_campaign_cut_short_in_generation_0_cannot_be_extended(
+    tmp_path: Path, synthetic: SyntheticEvaluator
+) -> None:
+    config = SearchConfig(population=8, budget_evals=5, seed=2)
+    assert search(config, synthetic, tmp_path).summary["evaluations"] == 5
+    with pytest.raises(EnpsInputError, match="generation 0 was cut to 5 roads by its evaluation"):
+        search(replace(config, budget_evals=13), synthetic, tmp_path, resume=True)
+    assert search(config, synthetic, tmp_path, resume=True).summary["evaluations"] == 5
+
+
 def test_time_budget_stops(tmp_path: Path) -> None:
     slow = SyntheticEvaluator(threshold_deg=70.0, delay=0.01)
     config = SearchConfig(population=8, time_budget=0.2, seed=2)
