@@ -3,7 +3,7 @@
 Subcommands live in their own modules (``pytest_enps/cli/<name>.py``), each exposing
 ``register(subparsers)``; every such module in this package is registered, in name order.
 Every error the package raises on purpose becomes one line on stderr and exit status 2; Ctrl-C
-becomes ``enps: interrupted`` and status 130.
+becomes one line (``enps: interrupted``; ``enps search`` says how to resume) and status 130.
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ __all__ = ["main"]
 
 EXIT_BAD_INPUT = 2
 EXIT_RUNTIME_ERROR = 1  # the model itself failed while running
-EXIT_INTERRUPTED = 130  # the shell's status for a command stopped by SIGINT (128 + 2)
+EXIT_INTERRUPTED = 130  # 128 + SIGINT, what a shell reports for a job stopped by Ctrl-C
 
 
 class _Parser(argparse.ArgumentParser):
