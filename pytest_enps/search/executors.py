@@ -8,9 +8,11 @@ search consumes results only in batch order.
 
 from __future__ import annotations
 
+import logging
 import multiprocessing
 import os
 import signal
+import threading
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any, Protocol, TypeVar
@@ -95,9 +97,14 @@ def _ignore_interrupts() -> None:
 
 def dask_setup(worker: Any) -> None:
     """Run by dask in each worker process of our LocalCluster (its ``preload``): the worker
-    leaves Ctrl-C to the campaign's process, which closes the cluster, for the same reason
-    as :func:`_ignore_interrupts`."""
-    _ignore_interrupts()
+    leaves Ctrl-C to the campaign's process, which cancels its batches and closes the
+    cluster, and goes quiet: each cancelled batch would otherwise log a WARNING after the
+    campaign's one line."""
+    signal.signal(signal.SIGINT, _quiet_worker)
+
+
+def _quiet_worker(signum: int, frame: Any) -> None:
+    logging.getLogger("distributed").setLevel(logging.ERROR)
 
 
 class DaskExecutor:
@@ -181,11 +188,7 @@ def _connect(client_class: Any, address: str, timeout: float) -> Any:
     """A client of the scheduler at ``address`` that has at least one worker, or a one-line
     error: a scheduler without workers accepts tasks and never runs them, so the campaign
     would wait forever without a word."""
-    try:
-        client = client_class(address, timeout=timeout)
-    except (OSError, TimeoutError, ValueError) as error:
-        reason = str(error).splitlines()[0] if str(error) else type(error).__name__
-        raise EnpsInputError(f"cannot reach dask scheduler {address}: {reason}") from None
+    client = _client_within(client_class, address, timeout)
     try:
         client.wait_for_workers(1, timeout=timeout)
     except TimeoutError:
@@ -198,6 +201,41 @@ def _connect(client_class: Any, address: str, timeout: float) -> Any:
         client.close()
         raise
     return client
+
+
+def _client_within(client_class: Any, address: str, timeout: float) -> Any:
+    """``client_class(address)``, or a one-line error if it fails or takes longer than
+    ``timeout`` (plus a grace second).  dask's own timeout covers the TCP connection, not
+    the handshake after it: a service that accepts and stays silent (an HTTP server) hangs
+    it, and one that answers something else makes it read a "frame length" of exabytes."""
+    outcome: dict[str, Any] = {}
+
+    def connect() -> None:
+        try:
+            outcome["client"] = client_class(address, timeout=timeout)
+        except BaseException as error:  # reported by the caller's thread
+            outcome["error"] = error
+
+    thread = threading.Thread(target=connect, name="enps-dask-connect", daemon=True)
+    thread.start()
+    thread.join(timeout + 1)
+    if thread.is_alive():  # the daemon thread is abandoned; it dies with the process
+        raise EnpsInputError(
+            f"cannot reach dask scheduler {address}: no dask handshake within {timeout:g} s "
+            "(is it a dask scheduler?)"
+        )
+    error = outcome.get("error")
+    if isinstance(error, OSError | TimeoutError | ValueError):
+        reason = str(error).splitlines()[0] if str(error) else type(error).__name__
+        raise EnpsInputError(f"cannot reach dask scheduler {address}: {reason}") from None
+    if isinstance(error, Exception):  # it answered, but not in dask's protocol
+        raise EnpsInputError(
+            f"cannot reach dask scheduler {address}: it does not answer as a dask scheduler "
+            f"({type(error).__name__})"
+        ) from None
+    if error is not None:
+        raise error
+    return outcome["client"]
 
 
 def _glibc_malloc_defaults() -> Any:

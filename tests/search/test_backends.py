@@ -4,12 +4,15 @@ once; bad backend options fail in one line before any work; Ctrl-C leaves no pro
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import json
 import os
 import signal
+import socket
 import subprocess
 import sys
+import threading
 import time
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
@@ -165,6 +168,46 @@ def test_a_scheduler_without_workers_is_refused_instead_of_waiting_forever() -> 
     assert cluster.scheduler_address in str(caught.value)
 
 
+@pytest.fixture
+def not_a_scheduler(request: pytest.FixtureRequest) -> Iterator[str]:
+    """A loopback TCP service that is not dask: it stays silent after accepting (as an HTTP
+    server waiting for a request does), or answers with bytes dask reads as a frame length
+    of exabytes."""
+    server = socket.create_server(("127.0.0.1", 0))
+    accepted: list[socket.socket] = []
+
+    def serve() -> None:
+        with contextlib.suppress(OSError):
+            connection, _ = server.accept()
+            accepted.append(connection)
+            if request.param == "answers":
+                connection.sendall(b"HTTP/1.0 400 Bad request\r\n\r\n" * 4)
+
+    threading.Thread(target=serve, daemon=True).start()
+    try:
+        yield f"tcp://127.0.0.1:{server.getsockname()[1]}"
+    finally:
+        server.close()
+        for connection in accepted:
+            connection.close()
+
+
+@pytest.mark.parametrize(
+    ("not_a_scheduler", "message"),
+    [("silent", "no dask handshake within 0.5 s"), ("answers", "does not answer as a dask")],
+    indirect=["not_a_scheduler"],
+)
+def test_a_service_that_is_not_a_scheduler_is_refused_in_one_line(
+    not_a_scheduler: str, message: str
+) -> None:
+    started = time.monotonic()
+    with pytest.raises(EnpsInputError, match=message) as caught:
+        DaskExecutor(not_a_scheduler, connect_timeout=0.5)
+    assert time.monotonic() - started < 5  # dask alone waited forever on the silent one
+    assert "\n" not in str(caught.value)
+    assert not_a_scheduler in str(caught.value)
+
+
 @pytest.mark.parametrize(
     ("arguments", "message"),
     [
@@ -213,7 +256,7 @@ def test_ctrl_c_mid_campaign_is_one_line_and_leaves_no_process(
     )  # fmt: skip
     try:
         deadline = time.monotonic() + 60
-        while not (out / "checkpoint.pkl").exists():  # a generation is done: work is running
+        while not (out / "test.0001.json").exists():  # a generation is done: work is running
             assert child.poll() is None, child.communicate()[1]
             assert time.monotonic() < deadline, "the campaign never got going"
             time.sleep(0.05)
@@ -226,7 +269,9 @@ def test_ctrl_c_mid_campaign_is_one_line_and_leaves_no_process(
             child.wait()
     assert child.returncode == 130
     assert "Traceback" not in error
-    assert error.rstrip().endswith("enps: interrupted")
+    (line,) = error.strip().splitlines()  # nothing from the workers either
+    assert line.startswith(f"enps: interrupted; {out / 'checkpoint.pkl'} holds ")
+    assert line.endswith("run the same command with --resume to continue")
     deadline = time.monotonic() + 10
     while (left := _session_processes(child.pid)) and time.monotonic() < deadline:
         time.sleep(0.1)
