@@ -276,13 +276,15 @@ def run_experiment(
     from pytest_enps.sim.batch import drive_many
 
     started = time.monotonic()
-    _clear(earlier_files(config.out))  # the earlier run's campaigns would mix with these
-    prepare_folder(config.out)
+    earlier = earlier_files(config.out)
     population, generations = config.budget
     searches: dict[str, Path] = {}
     candidates: list[Pick] = []
+    # the backend first: an unreachable scheduler must not cost the earlier run's results
     executor = make_executor(config.backend, config.workers, config.scheduler)
     try:
+        _clear(earlier)  # the earlier run's campaigns would mix with these
+        prepare_folder(config.out)
         for label, path in config.models.items():
             out = config.out / "search" / label
             evaluator = SimEvaluator.for_model(path, oob_tolerance=config.oob_tolerance)

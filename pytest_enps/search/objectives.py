@@ -119,9 +119,10 @@ def run_badness(run: Any) -> float:
 
 def failure_kind(description: str) -> str:
     """``"drove off the road at 24 %"`` → ``"drove off the road"``: what "fails the same way"
-    compares."""
+    compares.  Where and with which value are details: ``"non-finite speed left = nan at
+    step 12"`` and ``"... = inf ..."`` are the same kind, ``"non-finite speed left"``."""
     head = description.split(" at ", 1)[0]
-    return head.split(":", 1)[0].strip()
+    return head.split(":", 1)[0].split(" = ", 1)[0].strip()
 
 
 def descriptor(road: Road) -> tuple[float, ...]:

@@ -231,6 +231,24 @@ def test_an_output_folder_of_other_files_is_refused_before_any_work(
     assert sorted(p.name for p in (tmp_path / "mine").iterdir()) == ["notes.txt"]
 
 
+def test_an_unreachable_scheduler_keeps_the_earlier_experiment(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    pytest.importorskip("distributed")
+    from pytest_enps.cli import main
+
+    (tmp_path / "experiment.json").write_text("{}")
+    (tmp_path / "search").mkdir()
+    (tmp_path / "search" / "summary.json").write_text("{}")
+    assert main(["experiment", "--models", str(MODELS / "m1.pep"), "--out", str(tmp_path),
+                 "--scheduler", "tcp://127.0.0.1:1"]) == 2  # fmt: skip
+    error = capsys.readouterr().err
+    assert "cannot reach dask scheduler tcp://127.0.0.1:1" in error
+    assert error.count("\n") == 1
+    assert (tmp_path / "experiment.json").read_text() == "{}"
+    assert (tmp_path / "search" / "summary.json").exists()
+
+
 @pytest.mark.parametrize(
     ("arguments", "message"),
     [

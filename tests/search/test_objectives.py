@@ -32,6 +32,8 @@ def test_badness_orders_runs_pass_below_fail_and_by_clearance() -> None:
 def test_failure_kind_drops_the_position() -> None:
     assert failure_kind("drove off the road at 24 %") == "drove off the road"
     assert failure_kind("stuck at 3 %: no progress for 60 s") == "stuck"
+    nan, inf = "non-finite speed left = nan at step 12", "non-finite speed left = inf at step 3"
+    assert failure_kind(nan) == failure_kind(inf) == "non-finite speed left"
 
 
 def test_hypervolume_matches_deap() -> None:
