@@ -6,6 +6,7 @@
     python bench/bench_search.py compare --synthetic              # same, synthetic controllers
     python bench/bench_search.py compare --duplicate-threshold 0  # without near-duplicate removal
     python bench/bench_search.py compare --immigrants 0           # AmbieGen's plain NSGA-II
+    python bench/bench_search.py compare --novelty population     # novelty as AmbieGen's
     python bench/bench_search.py objective [--roads 40]           # what varies across roads
     python bench/bench_search.py                                  # all three, small sizes
 
@@ -175,6 +176,7 @@ def compare(args: argparse.Namespace) -> dict[str, Any]:
                     algorithm=algorithm, population=args.population,
                     budget_evals=args.population * args.generations, seed=seed,
                     duplicate_threshold=args.duplicate_threshold, immigrants=args.immigrants,
+                    novelty=args.novelty,
                 )  # fmt: skip
                 seconds, s = _campaign(model, config, "process", None)
                 per_seed.append({
@@ -339,6 +341,8 @@ def main() -> int:
                         help="compare: seeds first-seed .. first-seed + seeds - 1")  # fmt: skip
     parser.add_argument("--immigrants", type=float, default=0.5,
                         help="compare: NSGA-II's share of random immigrants")  # fmt: skip
+    parser.add_argument("--novelty", choices=("archive", "population"), default="archive",
+                        help="compare: what novelty is measured against")  # fmt: skip
     parser.add_argument("--synthetic", action="store_true", help="compare: synthetic controllers")
     parser.add_argument("--duplicate-threshold", type=float, default=0.2,
                         help="compare: duplicate elimination (0: equal genes only)")  # fmt: skip

@@ -82,6 +82,13 @@ def register(subparsers: Any) -> None:
         "(0: AmbieGen's plain NSGA-II; default %(default)s)",
     )
     parser.add_argument(
+        "--novelty",
+        choices=("archive", "population"),
+        default="archive",
+        help="what a road's novelty is measured against: every road run so far, or the "
+        "population it joins, as AmbieGen does (default: %(default)s)",
+    )
+    parser.add_argument(
         "--invalid",
         choices=("repair", "dominate"),
         default="repair",
@@ -124,6 +131,7 @@ def run(args: argparse.Namespace) -> int:
         crossover_rate=args.crossover_rate,
         duplicate_threshold=args.duplicate_threshold,
         immigrants=args.immigrants,
+        novelty=args.novelty,
         genome=args.genome,
         repair=args.invalid == "repair",
         minimise=args.minimise,

@@ -6,6 +6,7 @@ Heavy optional pieces (dask, the simulator) are imported only when used.
 
 from pytest_enps.search.campaign import (
     ALGORITHMS,
+    NOVELTY_BASES,
     Individual,
     RoadFitness,
     SearchConfig,
@@ -39,6 +40,7 @@ __all__ = [
     "AMBIEGEN",
     "GENOME_KINDS",
     "KAPPA",
+    "NOVELTY_BASES",
     "Archive",
     "BatchTask",
     "DaskExecutor",

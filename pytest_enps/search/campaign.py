@@ -77,6 +77,7 @@ from pytest_enps.search.outputs import (
 
 __all__ = [
     "ALGORITHMS",
+    "NOVELTY_BASES",
     "Individual",
     "RoadFitness",
     "SearchConfig",
@@ -85,6 +86,9 @@ __all__ = [
 ]
 
 ALGORITHMS = ("nsga2", "random")
+#: What a road's novelty is measured against: every road run so far, or the population it
+#: joins (its generation's other roads and, for NSGA-II, the parents), as AmbieGen does.
+NOVELTY_BASES = ("archive", "population")
 CHECKPOINT_VERSION = 4
 
 
@@ -136,6 +140,7 @@ class SearchConfig:
     minimise: int = 0
     duplicate_threshold: float = 0.2
     immigrants: float = 0.5
+    novelty: str = "archive"
 
     def __post_init__(self) -> None:
         if self.algorithm not in ALGORITHMS:
@@ -166,6 +171,10 @@ class SearchConfig:
             )
         if not 0.0 <= self.immigrants < 1.0:
             raise EnpsInputError(f"immigrants must be in [0, 1), got {self.immigrants}")
+        if self.novelty not in NOVELTY_BASES:
+            raise EnpsInputError(
+                f"unknown novelty basis {self.novelty!r} (known: {', '.join(NOVELTY_BASES)})"
+            )
         genome_kind(self.genome)
 
     @property
@@ -413,7 +422,9 @@ def _run_generation(
     archive = Archive(state["archive"])
     valid = [r for r in results if r.valid]
     batch = [r.descriptor for r in valid]
-    scores, nearest = archive.novelty_and_nearest(batch)
+    parents = [ind.descriptor for ind in population if ind.descriptor]
+    basis = archive if config.novelty == "archive" else Archive(parents)
+    scores, nearest = basis.novelty_and_nearest(batch)
     novelty = dict(zip((r.test_id for r in valid), scores, strict=True))
     nearest_of = dict(zip((r.test_id for r in valid), nearest, strict=True))
     archive.extend(batch)
@@ -443,8 +454,16 @@ def _run_generation(
         document["novelty"] = values[1]
         document["generation"] = state["generation"]
         write_json(test_path(out, result.test_id), document, indent=None)
-    if config.algorithm == "nsga2":
+    if config.algorithm == "nsga2" and config.novelty == "archive":
         _refresh_novelty(population, archive, batch)
+    elif config.algorithm == "nsga2":  # against the pool selection chooses from, as children are
+        pool_basis = Archive([*parents, *batch])
+        alive = [ind for ind in population if ind.descriptor]
+        for individual, score in zip(
+            alive, pool_basis.novelty_of_members([ind.descriptor for ind in alive]), strict=True
+        ):
+            individual.fitness.values = (individual.fitness.values[0], score)
+    if config.algorithm == "nsga2":
         pool = population + children
         population = tools.selNSGA2(pool, min(config.population, len(pool)))
     state["population"] = _saved(population)

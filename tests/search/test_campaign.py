@@ -237,3 +237,39 @@ def test_survivors_novelty_is_rescored_against_the_grown_archive(tmp_path: Path,
     alive = [ind for ind in result.population if ind.descriptor]
     full = Archive(state["archive"]).novelty_of_members([ind.descriptor for ind in alive])
     assert [ind.fitness.values[1] for ind in alive] == pytest.approx(full, abs=1e-9)
+
+
+def _descriptors(tests: list[dict[str, Any]]) -> list[tuple[float, ...]]:
+    from pytest_enps.search.genomes import AMBIEGEN
+    from pytest_enps.search.objectives import descriptor
+
+    return [descriptor(AMBIEGEN.decode(t["genome"]["genes"])) for t in tests]
+
+
+@pytest.mark.parametrize("algorithm", ["random", "nsga2"])
+def test_population_novelty_is_measured_against_the_population_a_road_joins(
+    tmp_path: Path, synthetic: SyntheticEvaluator, algorithm: str
+) -> None:
+    from pytest_enps.search.objectives import Archive
+
+    config = SearchConfig(
+        algorithm=algorithm, population=12, generations=4, seed=3, novelty="population"
+    )
+    search(config, synthetic, tmp_path)
+    tests = [t for t in _tests(tmp_path).values() if t["is_valid"]]
+    descriptors = _descriptors(tests)
+    earlier: list[tuple[float, ...]] = []
+    for generation in range(4):
+        mine = [i for i, t in enumerate(tests) if t["generation"] == generation]
+        batch = [descriptors[i] for i in mine]
+        # against its generation's other roads alone (random search; NSGA-II's generation 0)
+        alone = Archive([]).novelty(batch)
+        # against everything run so far: an upper bound of the distances, so a lower bound
+        everything = Archive(list(earlier)).novelty(batch)
+        got = [tests[i]["novelty"] for i in mine]
+        if algorithm == "random" or generation == 0:
+            assert got == pytest.approx(alone, abs=1e-9)
+        else:  # against the parents and the other children: a subset of everything
+            assert all(g >= e - 1e-12 for g, e in zip(got, everything, strict=True))
+            assert got != pytest.approx(alone, abs=1e-9)
+        earlier += batch

@@ -211,18 +211,19 @@ def test_ctrl_c_leaves_one_line_and_a_resumable_checkpoint(tmp_path: Path) -> No
 def test_the_cli_offers_the_search_s_algorithms_genomes_and_defaults() -> None:
     # twins of ALGORITHMS and GENOME_KINDS: registering `enps search` must not import DEAP
     from pytest_enps.cli import build_parser
-    from pytest_enps.search import ALGORITHMS, GENOME_KINDS, SearchConfig
+    from pytest_enps.search import ALGORITHMS, GENOME_KINDS, NOVELTY_BASES, SearchConfig
 
     parser = build_parser()
     search_parser = parser._subparsers._group_actions[0].choices["search"]
     choices = {action.dest: action.choices for action in search_parser._actions}
     assert tuple(choices["algorithm"]) == ALGORITHMS
     assert tuple(choices["genome"]) == tuple(GENOME_KINDS)
+    assert tuple(choices["novelty"]) == NOVELTY_BASES
     # and its defaults (which --help shows) are the search's own
     defaults = {action.dest: action.default for action in search_parser._actions}
     config = SearchConfig()
     shared = "algorithm population generations budget_evals time_budget seed genome "
-    shared += "mutation_rate crossover_rate duplicate_threshold immigrants"
+    shared += "mutation_rate crossover_rate duplicate_threshold immigrants novelty"
     for name in shared.split():
         assert defaults[name] == getattr(config, name), name
     assert defaults["invalid"] == ("repair" if config.repair else "dominate")

@@ -90,6 +90,7 @@ def test_individuals_pickle_by_reference() -> None:
         ({"duplicate_threshold": 1.0}, "duplicate threshold"),
         ({"immigrants": 1.0}, "immigrants"),
         ({"immigrants": -0.1}, "immigrants"),
+        ({"novelty": "suite"}, "unknown novelty basis 'suite' \\(known: archive, population\\)"),
         ({"time_budget": float("nan")}, "time-budget must be positive and finite, got nan"),
         ({"time_budget": float("inf")}, "time-budget must be positive and finite, got inf"),
         ({"seed": -1}, "seed must be ≥ 0, got -1"),
