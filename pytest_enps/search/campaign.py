@@ -87,7 +87,8 @@ __all__ = [
 
 ALGORITHMS = ("nsga2", "random")
 #: What a road's novelty is measured against: every road run so far, or the population it
-#: joins (its generation's other roads and, for NSGA-II, the parents), as AmbieGen does.
+#: joins (its generation's other roads and the generation before: NSGA-II's parents, random
+#: search's previous draws), as AmbieGen does.
 NOVELTY_BASES = ("archive", "population")
 CHECKPOINT_VERSION = 4
 
@@ -466,6 +467,10 @@ def _run_generation(
     if config.algorithm == "nsga2":
         pool = population + children
         population = tools.selNSGA2(pool, min(config.population, len(pool)))
+    elif config.novelty == "population":
+        # random search's "parents" are its previous generation: each road is then compared
+        # with as many others (parents and its own generation) as an NSGA-II child is
+        population = children
     state["population"] = _saved(population)
     state["archive"] = archive.descriptors
     state["next_test_id"] = first + len(items)

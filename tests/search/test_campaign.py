@@ -259,17 +259,21 @@ def test_population_novelty_is_measured_against_the_population_a_road_joins(
     tests = [t for t in _tests(tmp_path).values() if t["is_valid"]]
     descriptors = _descriptors(tests)
     earlier: list[tuple[float, ...]] = []
+    previous: list[tuple[float, ...]] = []
     for generation in range(4):
         mine = [i for i, t in enumerate(tests) if t["generation"] == generation]
         batch = [descriptors[i] for i in mine]
-        # against its generation's other roads alone (random search; NSGA-II's generation 0)
+        # against its generation's other roads alone (generation 0)
         alone = Archive([]).novelty(batch)
         # against everything run so far: an upper bound of the distances, so a lower bound
         everything = Archive(list(earlier)).novelty(batch)
         got = [tests[i]["novelty"] for i in mine]
-        if algorithm == "random" or generation == 0:
+        if generation == 0:
             assert got == pytest.approx(alone, abs=1e-9)
+        elif algorithm == "random":  # its parents are the generation before
+            assert got == pytest.approx(Archive(list(previous)).novelty(batch), abs=1e-9)
         else:  # against the parents and the other children: a subset of everything
             assert all(g >= e - 1e-12 for g, e in zip(got, everything, strict=True))
             assert got != pytest.approx(alone, abs=1e-9)
         earlier += batch
+        previous = batch
