@@ -578,8 +578,9 @@ def _check_resumable(
             f"{out}: the checkpoint is of format {state['version']}, this version of "
             f"pytest-enps resumes format {CHECKPOINT_VERSION}; cannot resume"
         )
-    if state["config"] != config.resumable_fields():
-        differ = _differences(state["config"], config.resumable_fields())
+    saved = {"novelty": "archive", **state["config"]}  # checkpoints from before the setting
+    if saved != config.resumable_fields():
+        differ = _differences(saved, config.resumable_fields())
         raise EnpsInputError(f"{out}: the checkpoint was made with other settings ({differ})")
     if state["evaluator"] != evaluator.label:
         raise EnpsInputError(

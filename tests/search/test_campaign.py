@@ -83,6 +83,22 @@ def test_resume_refuses_other_settings(tmp_path: Path, small: SearchConfig, synt
         search(other, synthetic, tmp_path, resume=True)
 
 
+def test_a_checkpoint_from_before_the_novelty_setting_resumes_as_archive_novelty(
+    tmp_path: Path, small: SearchConfig, synthetic: SyntheticEvaluator
+) -> None:
+    from pytest_enps.search.outputs import load_checkpoint, save_checkpoint
+
+    search(replace(small, generations=2), synthetic, tmp_path)
+    state = load_checkpoint(tmp_path)
+    assert state is not None
+    del state["config"]["novelty"]
+    save_checkpoint(tmp_path, state)
+    with pytest.raises(EnpsInputError, match=r"novelty 'archive', not 'population'\)$"):
+        search(replace(small, novelty="population"), synthetic, tmp_path, resume=True)
+    resumed = search(small, synthetic, tmp_path, resume=True)
+    assert resumed.summary["generations"] == 4
+
+
 class _DyingError(Exception):
     pass
 
