@@ -21,7 +21,6 @@ from typing import Any
 
 import pytest
 
-from pytest_enps.cli import main
 from pytest_enps.errors import EnpsInputError
 from pytest_enps.roads import Road
 from pytest_enps.search import (
@@ -206,29 +205,6 @@ def test_a_service_that_is_not_a_scheduler_is_refused_in_one_line(
     assert time.monotonic() - started < 5  # dask alone waited forever on the silent one
     assert "\n" not in str(caught.value)
     assert not_a_scheduler in str(caught.value)
-
-
-@pytest.mark.parametrize(
-    ("arguments", "message"),
-    [
-        (["--backend", "serial", "--scheduler", "tcp://127.0.0.1:1"], "contradicts --backend"),
-        (["--backend", "process", "--scheduler", "tcp://127.0.0.1:1"], "contradicts --backend"),
-        (["--backend", "serial", "--workers", "3"], "--workers does not apply"),
-        (["--workers", "0"], "--workers must be at least 1, got 0"),
-        (["--scheduler", "http://127.0.0.1:8786"], "unknown address scheme 'http'"),
-        (["--scheduler", "127.0.0.1"], "missing port number"),
-    ],
-)
-def test_bad_backend_options_fail_in_one_line_before_any_work(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str], arguments: list[str], message: str
-) -> None:
-    out = tmp_path / "out"
-    status = main(["search", str(MODELS / "m1.pep"), "--out", str(out), *arguments])
-    error = capsys.readouterr().err
-    assert status == 2
-    assert message in error
-    assert error.count("\n") == 1
-    assert not out.exists()
 
 
 def _session_processes(session: int) -> list[str]:

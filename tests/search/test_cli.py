@@ -32,6 +32,13 @@ MODELS = ROOT / "models"
         (["--seed", "-1"], "seed must be ≥ 0, got -1"),
         (["--out", ""], "--out: an empty path"),
         (["--scheduler", "tcp://127.0.0.1:1"], "cannot reach dask scheduler tcp://127.0.0.1:1"),
+        # backends: contradicting or malformed options
+        (["--backend", "serial", "--scheduler", "tcp://127.0.0.1:1"], "contradicts --backend"),
+        (["--backend", "process", "--scheduler", "tcp://127.0.0.1:1"], "contradicts --backend"),
+        (["--backend", "serial", "--workers", "3"], "--workers does not apply"),
+        (["--workers", "0"], "--workers must be at least 1, got 0"),
+        (["--scheduler", "http://127.0.0.1:8786"], "unknown address scheme 'http'"),
+        (["--scheduler", "127.0.0.1"], "missing port number"),
     ],
 )
 def test_bad_arguments_fail_in_one_line_before_any_work(
