@@ -221,9 +221,11 @@ def model_of_item(item: pytest.Item) -> str | None:
         return suite_model
     callspec = getattr(item, "callspec", None)
     model = callspec.params.get("enps_model") if callspec is not None else None
-    if model is None:
-        return None
-    settings = item.config.stash[SETTINGS]
+    return None if model is None else _model_id(item.config.stash[SETTINGS], model)
+
+
+def _model_id(settings: EnpsSettings, model: Model) -> str | None:
+    """The id of one of the session's models (the very object the fixture hands out)."""
     for candidate, ident in zip(settings.models, settings.model_ids, strict=True):
         if candidate is model:
             return ident
@@ -300,8 +302,8 @@ def drive(request: pytest.FixtureRequest, enps_model: Model) -> Driver:
     the run's badness.
     """
     settings = request.config.stash[SETTINGS]
-    ids = dict(zip((id(m) for m in settings.models), settings.model_ids, strict=True))
+    model_id = _model_id(settings, enps_model)
+    assert model_id is not None  # enps_model is parametrised with the session's models
     return Driver(
-        enps_model, ids[id(enps_model)], settings, request.config.stash[STATE],
-        corpus_dir(request.config),
-    )  # fmt: skip
+        enps_model, model_id, settings, request.config.stash[STATE], corpus_dir(request.config)
+    )

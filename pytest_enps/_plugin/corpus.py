@@ -22,7 +22,13 @@ import pytest
 if TYPE_CHECKING:
     from pytest_enps.roads import Road
 
-__all__ = ["CorpusRoad", "add_corpus_examples", "read_corpus", "write_corpus_file"]
+__all__ = [
+    "CorpusRoad",
+    "add_corpus_examples",
+    "parse_corpus_name",
+    "read_corpus",
+    "write_corpus_file",
+]
 
 _SEED = re.compile(r"s(\d+)")
 
@@ -39,7 +45,7 @@ class CorpusRoad:
     seed: int | None
 
 
-def _parse_name(stem: str) -> tuple[str, str, int | None] | None:
+def parse_corpus_name(stem: str) -> tuple[str, str, int | None] | None:
     """(prefix, model, seed) of a corpus file name, or None when it is not one."""
     parts = stem.split("--")
     if len(parts) >= 4 and (seed := _SEED.fullmatch(parts[-2])):
@@ -59,7 +65,7 @@ def read_corpus(corpus: Path) -> list[CorpusRoad]:
         return []
     found = []
     for path in sorted(corpus.glob("*.json")):
-        parsed = _parse_name(path.stem)
+        parsed = parse_corpus_name(path.stem)
         if parsed is None:
             raise pytest.UsageError(
                 f"pytest-enps: {path}: not a corpus file name (<test>--<model>--s<seed>--<hash>"

@@ -9,17 +9,12 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import re
 from pathlib import Path
 from typing import Any
 
 from pytest_enps.errors import EnpsFileNotFoundError, EnpsInputError
 
 __all__ = ["register"]
-
-#: A plugin corpus file name, ``<test>--<model>--s<seed>--<hash>.json``
-#: (:func:`pytest_enps._plugin.driver.corpus_name`): the seed the road failed at.
-_CORPUS_SEED = re.compile(r"--s(\d+)--[0-9a-f]+$")
 
 
 def register(subparsers: Any) -> None:
@@ -67,8 +62,10 @@ def _road_and_seed(path: Path) -> tuple[Any, int | None]:
         road = read_road(path)
     if isinstance(document, dict) and "sim_seed" in document:
         return road, check_seed(document["sim_seed"], "its sim_seed")
-    corpus = _CORPUS_SEED.search(path.stem)
-    return road, int(corpus.group(1)) if corpus else None
+    from pytest_enps._plugin.corpus import parse_corpus_name
+
+    corpus = parse_corpus_name(path.stem)  # <test>--<model>--s<seed>--<hash>: its seed
+    return road, corpus[2] if corpus else None
 
 
 def _check_out(out: Path, road: Path) -> None:

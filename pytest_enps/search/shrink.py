@@ -25,7 +25,7 @@ from typing import Any
 from pytest_enps.errors import EnpsInputError
 from pytest_enps.roads import AmbieGenGenome, KappaGenome, Road
 from pytest_enps.search.evaluation import Episode, Evaluator, SimEvaluator
-from pytest_enps.search.genomes import AMBIEGEN, KAPPA, Genes
+from pytest_enps.search.genomes import AMBIEGEN, GENOME_KINDS, KAPPA, Genes
 from pytest_enps.search.objectives import failure_kind
 
 __all__ = [
@@ -338,16 +338,14 @@ def road_of_document(document: dict[str, Any], preset: Any = None) -> Road:
     chosen = preset or EPUCK
     genome = document.get("genome")
     if genome is not None:
-        if not isinstance(genome, dict) or genome.get("type") not in ("ambiegen", "kappa"):
-            kind_name = genome.get("type") if isinstance(genome, dict) else genome
-            raise EnpsRoadError(
-                f"the document's genome type {kind_name!r} is not 'ambiegen' or 'kappa'"
-            )
-        kind_name = genome["type"]
+        kind_name = genome.get("type") if isinstance(genome, dict) else genome
+        kind = GENOME_KINDS.get(kind_name) if isinstance(kind_name, str) else None
+        if kind is None:
+            known = " or ".join(repr(name) for name in GENOME_KINDS)
+            raise EnpsRoadError(f"the document's genome type {kind_name!r} is not {known}")
         genes = genome.get("genes", genome.get("states", genome.get("kappas")))
         if not isinstance(genes, list):
             raise EnpsRoadError("the document's genome has no gene list")
-        kind = AMBIEGEN if kind_name == "ambiegen" else KAPPA
         try:
             return kind.decode(list(genes), chosen)
         except EnpsError:
