@@ -22,7 +22,7 @@ from pytest_enps.report.svg import new_figure, styled, svg_text
 from pytest_enps.roads import Road
 from pytest_enps.sim.run import OUTCOMES, Run
 
-__all__ = ["write_experiment_report"]
+__all__ = ["grid_cell", "write_experiment_report"]
 
 
 def _check(roads: Sequence[tuple[str, Road]], runs: Mapping[str, Sequence[Run]]) -> None:
@@ -49,8 +49,9 @@ def _pass_rates(runs: Mapping[str, Sequence[Run]]) -> str:
                  numeric=(1, 2, 3, 4, 5))  # fmt: skip
 
 
-def _cell(number: int, label: str, road: Road, runs: Mapping[str, Run],
-          colours: Mapping[str, str], link: str) -> str:  # fmt: skip
+def grid_cell(number: int, label: str, road: Road, runs: Mapping[str, Run],
+              colours: Mapping[str, str], link: str) -> str:  # fmt: skip
+    """One road of a Figure-1-style grid: its plot with every run, caption, link to its page."""
     with styled():
         figure = new_figure(2.9, 2.9)
         ax = figure.subplots()
@@ -108,7 +109,7 @@ def write_experiment_report(
             case = Case(slug=slug, title=label, road=road, runs=road_runs, replay=replay,
                         colours=colours)  # fmt: skip
             link = write_case(pages, case)
-            cells.append(_cell(number, label, road, road_runs, colours, link))
+            cells.append(grid_cell(number, label, road, road_runs, colours, link))
         for case in counterexamples:
             link = write_case(pages, case)
             items.append(f'<li><a href="{esc(link)}">{esc(case.title)}</a> '
