@@ -82,8 +82,10 @@ class TuneConfig:
     @property
     def search_population(self) -> int:
         """The adversarial search's: AmbieGen's 100 at the paper's budgets, else 20 (a few
-        generations even at the default 200 roads)."""
-        return 100 if self.search_budget >= 2000 else 20
+        generations even at the default 200 roads); never more than the budget allows (a
+        multiple of 4, NSGA-II's tournament)."""
+        wanted = 100 if self.search_budget >= 2000 else 20
+        return max(4, min(wanted, self.search_budget // 4 * 4))
 
     def to_dict(self) -> dict[str, Any]:
         data = asdict(self)
