@@ -40,9 +40,9 @@ def register(subparsers: Any) -> None:
     parser.add_argument(
         "--objectives",
         nargs="+",
-        choices=OBJECTIVES,
         default=["badness"],
-        help="one: CMA-ES; several: NSGA-II (default: badness)",
+        metavar="NAME",
+        help=f"of {', '.join(OBJECTIVES)}; one: CMA-ES, several: NSGA-II (default: badness)",
     )
     parser.add_argument(
         "--budget",

@@ -61,12 +61,13 @@ def make_plan(
     if weights is not None and not Path(weights).is_file():
         raise EnpsFileNotFoundError(str(weights))
     chosen = binding_for(model_path, binding, weights)
-    # a constant the binding (or a weights file) sets that the model lacks: one line now,
-    # not an error in every worker later
-    chosen.check(loaded.variable_names, loaded.enzyme_names, str(model_path))
     toml = Path(binding) if binding else model_path.with_suffix(".toml")
+    if parameters:  # a named parameter the model lacks is named as one
+        check_parameters(parameters, chosen.constants, loaded.variable_names, str(model_path))
+    # any (other) constant the binding or a weights file sets that the model lacks: one line
+    # now, not an error in every worker later
+    chosen.check(loaded.variable_names, loaded.enzyme_names, str(model_path))
     params = tuple(parameters) if parameters else tuple(default_parameters(chosen.constants))
-    check_parameters(params, chosen.constants, loaded.variable_names, str(model_path))
     train = list(corpus)
     for folder in campaigns:
         train += campaign_suite(Path(folder), config.campaign_limit)

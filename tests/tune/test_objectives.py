@@ -14,7 +14,8 @@ def test_a_road_not_passed_counts_as_its_time_limit() -> None:
         Outcome("PASS", 0.5, 30.0, 100.0, 0.01),
         Outcome("FAIL", 1.4, 10.0, 100.0, -0.002),
     ])  # fmt: skip
-    assert result.roads == 2 and result.passed == 1
+    assert result.roads == 2
+    assert result.passed == 1
     assert result.time == pytest.approx(65.0)  # (30 + 100) / 2, not (30 + 10) / 2
     assert result.badness == pytest.approx(0.95)
     assert result.clearance == -0.002

@@ -65,8 +65,10 @@ def test_nsga2_spreads_over_the_front_and_resumes_exactly() -> None:
     members = optimiser.state()["members"]
     xs = sorted(p[0] for p, _ in members)
     costs = sorted(p[1] for p, _ in members)  # the second coordinate only costs
-    assert costs[len(costs) // 2] < 0.01 and costs[-1] < 0.1
-    assert xs[0] < 0.1 and xs[-1] > 0.9  # both ends of the front are reached
+    assert costs[len(costs) // 2] < 0.01
+    assert costs[-1] < 0.1
+    assert xs[0] < 0.1
+    assert xs[-1] > 0.9
     results = [Figures(1, 1, v[0], v[1], 0.0) for _, v in members]
     assert len(front(results, ["badness", "time"])) >= 10
 

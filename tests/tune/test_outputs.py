@@ -30,7 +30,8 @@ def test_tuned_values_read_back_to_the_same_floats(tmp_path: Path) -> None:
     path = tmp_path / "W.txt"
     path.write_text(weights_text(INPUTS, values), encoding="utf-8")
     assert read_weights(path) == values
-    assert number_text(6.0) == "6" and number_text(-2.5) == "-2.5"
+    assert number_text(6.0) == "6"
+    assert number_text(-2.5) == "-2.5"
 
 
 def test_checkpoint_is_json_and_a_damaged_one_is_one_line(tmp_path: Path) -> None:
@@ -52,7 +53,7 @@ def test_a_folder_of_another_run_is_refused_unless_resumed(tmp_path: Path) -> No
     (tmp_path / "front.json").write_text("[]")
     with pytest.raises(EnpsInputError, match="holds another tuning run"):
         check_out(tmp_path, resume=False)
-    with pytest.raises(EnpsInputError, match="no checkpoint.json to resume from"):
+    with pytest.raises(EnpsInputError, match=r"no checkpoint\.json to resume from"):
         check_out(tmp_path, resume=True)
     (tmp_path / "f").write_text("")
     with pytest.raises(EnpsInputError, match="not a folder"):

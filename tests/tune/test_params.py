@@ -60,7 +60,7 @@ def test_checks_name_the_offending_parameter() -> None:
     check_parameters([Parameter("cruiseSpeed", 0, 2)], constants, variables, "m.pep")
     with pytest.raises(EnpsInputError, match="unknown parameter 'lw'"):
         check_parameters([Parameter("lw", 0, 1)], constants, variables, "m.pep")
-    with pytest.raises(EnpsInputError, match="model m.pep has no constant 'extra'"):
+    with pytest.raises(EnpsInputError, match=r"model m\.pep has no constant 'extra'"):
         check_parameters([Parameter("extra", 0, 1)], constants, variables, "m.pep")
     with pytest.raises(EnpsInputError, match="cruiseSpeed is named twice"):
         check_parameters([Parameter("cruiseSpeed", 0, 1)] * 2, constants, variables, "m.pep")

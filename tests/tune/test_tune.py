@@ -102,16 +102,16 @@ def test_same_seed_same_run_on_a_process_pool(tuned: Any, tmp_path: Path) -> Non
     assert again.weights.read_text() == tuned.weights.read_text()
 
 
-class _Stop(Exception):
+class _StopError(Exception):
     pass
 
 
 def test_a_killed_run_resumes_to_the_same_result(tuned: Any, tmp_path: Path) -> None:
     def stop_after_two(update: dict[str, Any]) -> None:
         if update["evaluations"] == 8:
-            raise _Stop
+            raise _StopError
 
-    with pytest.raises(_Stop):
+    with pytest.raises(_StopError):
         tune(M1, tmp_path, config=NO_GRID, parameters=FEW, on_generation=stop_after_two)
     assert json.loads((tmp_path / "checkpoint.json").read_text())["history"][-1]["candidate"] == 8
     resumed = tune(M1, tmp_path, config=NO_GRID, parameters=FEW, resume=True)
