@@ -11,12 +11,14 @@ uninterrupted one.
 from __future__ import annotations
 
 import random
-from collections.abc import Iterator, Sequence
-from contextlib import contextmanager
+from collections.abc import Sequence
 from typing import Any, Protocol
 
 import numpy as np
 from deap import base, cma, tools
+
+# the search's way of lending a stream to DEAP's operators (they draw from global ``random``)
+from pytest_enps.search.campaign import _deap_random as _lent
 
 __all__ = ["CmaEs", "Nsga2", "Optimiser", "optimiser_from_state"]
 
@@ -101,18 +103,6 @@ class CmaEs:
         self._rng = np.random.default_rng()
         self._rng.bit_generator.state = state["rng"]
         return self
-
-
-@contextmanager
-def _lent(rng: random.Random) -> Iterator[None]:
-    """Let DEAP's operators (which draw from the global ``random``) use ``rng``'s stream."""
-    saved = random.getstate()
-    random.setstate(rng.getstate())
-    try:
-        yield
-    finally:
-        rng.setstate(random.getstate())
-        random.setstate(saved)
 
 
 class Nsga2:

@@ -8,7 +8,6 @@ from __future__ import annotations
 import csv
 import io
 import json
-import math
 import re
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -114,7 +113,3 @@ def check_out(out: Path, resume: bool) -> None:
         )
     if resume and found and not (out / CHECKPOINT).is_file():
         raise EnpsInputError(f"{out}: holds a tuning run but no {CHECKPOINT} to resume from")
-
-
-def finite(value: float) -> float | None:
-    return value if math.isfinite(value) else None

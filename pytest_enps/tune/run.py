@@ -32,7 +32,7 @@ from pytest_enps.tune.outputs import (
     write_front,
     write_json,
 )
-from pytest_enps.tune.params import Parameter, decode
+from pytest_enps.tune.params import Parameter, decode, encode
 from pytest_enps.tune.plan import Plan, make_plan
 from pytest_enps.tune.suite import SuiteRoad, campaign_suite, suite_from_data, suite_to_data
 
@@ -281,15 +281,9 @@ def _search_round(
     state["train"] = state["train"] + suite_to_data(added)
     state["round"] += 1
     state["history"] = []
-    start = [min(max(u, 0.0), 1.0) for u in _unit(plan, record["constants"])]
+    start = [min(max(u, 0.0), 1.0) for u in encode(plan.parameters, record["constants"])]
     state["optimiser"] = _optimiser(plan, config, start, state["round"]).state()
     state["phase"] = "tune"
-
-
-def _unit(plan: Plan, constants: dict[str, float]) -> list[float]:
-    from pytest_enps.tune.params import encode
-
-    return encode(plan.parameters, constants)
 
 
 def _held_out(
