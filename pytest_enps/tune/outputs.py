@@ -20,10 +20,13 @@ __all__ = [
     "CHECKPOINT",
     "FRONT_CSV",
     "FRONT_JSON",
+    "HELD_OUT_FAILURES",
+    "MAX_LISTED",
     "SUMMARY",
     "WEIGHTS",
     "check_out",
     "load_checkpoint",
+    "number_text",
     "save_checkpoint",
     "weights_text",
     "write_front",
@@ -35,7 +38,10 @@ FRONT_JSON = "front.json"
 FRONT_CSV = "front.csv"
 SUMMARY = "tune.json"
 CHECKPOINT = "checkpoint.json"
-_OWN = (WEIGHTS, FRONT_JSON, FRONT_CSV, SUMMARY, CHECKPOINT)
+#: The held-out roads the tuned constants fail (the first :data:`MAX_LISTED`), as road files.
+HELD_OUT_FAILURES = "held-out-failures"
+MAX_LISTED = 20
+_OWN = (WEIGHTS, FRONT_JSON, FRONT_CSV, SUMMARY, CHECKPOINT, HELD_OUT_FAILURES)
 
 
 def number_text(value: float) -> str:

@@ -41,6 +41,21 @@ class Plan:
     def names(self) -> list[str]:
         return [p.name for p in self.parameters]
 
+    def replay(
+        self, road: Path, seed: int, weights: Path | None, oob_tolerance: float = 0.0
+    ) -> str:
+        """The ``enps drive`` command that drives ``road`` as the run did, with ``weights``
+        (the tuned ``Weights.txt``; ``None``: the constants the run started from)."""
+        import shlex
+
+        chosen = weights or self.weights_path
+        return shlex.join([
+            "enps", "drive", str(self.model_path), "--road", str(road), "--seed", str(seed),
+            *(["--binding", str(self.binding_path)] if self.binding_path else []),
+            *(["--weights", str(chosen)] if chosen else []),
+            *(["--oob-tolerance", f"{oob_tolerance:g}"] if oob_tolerance else []),
+        ])  # fmt: skip
+
 
 def make_plan(
     model: str | Path,

@@ -5,7 +5,6 @@ its own page in ``DIR/cases/``."""
 
 from __future__ import annotations
 
-import shlex
 from collections.abc import Mapping, Sequence
 from dataclasses import replace
 from pathlib import Path
@@ -21,7 +20,14 @@ from pytest_enps.report.page import esc, page, section, table
 from pytest_enps.report.svg import new_figure, styled, svg_text
 from pytest_enps.sim.episode import Limits
 from pytest_enps.tune.config import TuneConfig
-from pytest_enps.tune.outputs import FRONT_CSV, FRONT_JSON, SUMMARY, WEIGHTS, number_text
+from pytest_enps.tune.outputs import (
+    FRONT_CSV,
+    FRONT_JSON,
+    HELD_OUT_FAILURES,
+    SUMMARY,
+    WEIGHTS,
+    number_text,
+)
 from pytest_enps.tune.plan import Plan
 
 __all__ = ["ORIGINAL", "TUNED", "write_tune_report"]
@@ -132,21 +138,15 @@ def write_tune_report(
                           seeds=[e.seed for e in shown], limits=limits)
         for label, binding in bindings.items()
     } if shown else {}  # fmt: skip
-    options = [*(["--binding", str(plan.binding_path)] if plan.binding_path else []),
-               *(["--oob-tolerance", f"{limits.oob_tolerance:g}"] if limits.oob_tolerance
-                 else [])]  # fmt: skip
-    weights = {ORIGINAL: [str(plan.weights_path)] if plan.weights_path else [],
-               TUNED: [str(out / WEIGHTS)]}  # fmt: skip
+    tuned = out / WEIGHTS
     cells = []
     with case_folder(out) as pages:
         for number, entry in enumerate(shown):
             road_runs = {label: runs[label][number] for label in bindings}
             slug = case_slug(f"road-{number:02d}")
             road_file = out / CASES / slug / "road.json"
-            replay = [shlex.join(["enps", "drive", str(plan.model_path), "--road", str(road_file),
-                                  "--seed", str(entry.seed), *options,
-                                  *(["--weights", *weights[label]] if weights[label] else [])])
-                      for label in bindings]  # fmt: skip
+            replay = [plan.replay(road_file, entry.seed, tuned if label == TUNED else None,
+                                  limits.oob_tolerance) for label in bindings]  # fmt: skip
             case = Case(slug=slug, title=entry.source, road=entry.road, runs=road_runs,
                         replay=replay, colours=COLOURS)  # fmt: skip
             cells.append(grid_cell(number, entry.source, entry.road, road_runs, COLOURS,
@@ -168,6 +168,14 @@ def write_tune_report(
                 if history else "", _front_table(front, plan.names),
                 f"<p>Recommended: {esc(summary['recommendation'])}.</p>"),
     ]  # fmt: skip
+    failures = held.get("tuned_failures", [])
+    if failures:
+        listing = "\n".join(f["replay"] for f in failures)
+        parts.append(section(
+            "Held-out roads the tuned constants fail", f"<pre>{esc(listing)}</pre>",
+            f"<p>{held['roads'] - held['tuned']['passed']} of {held['roads']}; the first "
+            f"{len(failures)} are in <code>{HELD_OUT_FAILURES}/</code>, each command replays "
+            "one.</p>"))  # fmt: skip
     if cells:
         parts.append(section(
             "Original and tuned on the same roads", f'<div class="grid">{"".join(cells)}</div>',

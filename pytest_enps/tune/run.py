@@ -23,6 +23,8 @@ from pytest_enps.tune.evaluate import Outcome, evaluate_task, split_tasks
 from pytest_enps.tune.objectives import Figures, choose, figures, front
 from pytest_enps.tune.optimisers import CmaEs, Nsga2, Optimiser, optimiser_from_state
 from pytest_enps.tune.outputs import (
+    HELD_OUT_FAILURES,
+    MAX_LISTED,
     SUMMARY,
     WEIGHTS,
     check_out,
@@ -337,8 +339,20 @@ def _write_outputs(
     chosen: dict[str, float],
 ) -> None:  # fmt: skip
     from pytest_enps.report.files import atomic_write
+    from pytest_enps.roads.formats import road_text
 
     constants = {**plan.binding.constants, **chosen}
     atomic_write(out / WEIGHTS, weights_text(plan.binding.input_names, constants))
     write_front(out, state["rounds"][-1]["front"], plan.names)
+    held = summary["held_out"]
+    failing = [i for i, v in enumerate(held["verdicts"]["tuned"]) if v != "PASS"][:MAX_LISTED]
+    listed = []
+    for index in failing:  # each with the command that replays it
+        entry = plan.held_out[index]
+        road = out / HELD_OUT_FAILURES / f"road-{index:03d}.json"
+        atomic_write(road, road_text(entry.road, "json"))
+        replay = plan.replay(road, entry.seed, out / WEIGHTS, config.oob_tolerance)
+        listed.append({"road": index, "outcome": held["verdicts"]["tuned"][index],
+                       "replay": replay})  # fmt: skip
+    held["tuned_failures"] = listed
     write_json(out / SUMMARY, summary)

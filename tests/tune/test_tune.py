@@ -4,12 +4,14 @@ claim, determinism across backends, resume, and the adversarial rounds."""
 from __future__ import annotations
 
 import json
+import shlex
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 import pytest
 
+from pytest_enps.cli import main
 from pytest_enps.search.executors import ProcessExecutor
 from pytest_enps.sim import drive_many
 from pytest_enps.sim.bindings import binding_for, read_weights
@@ -78,6 +80,14 @@ def test_the_held_out_figures_are_what_the_weights_file_drives(tuned: Any) -> No
         assert figures[label]["passed"] == sum(r.passed for r in label_runs)
     # the authors' weights fail these curved roads; the tuned ones pass more of them
     assert figures["tuned"]["passed"] > figures["original"]["passed"]
+    # every held-out road the tuned constants fail is a file with the command replaying it
+    failing = [i for i, r in enumerate(runs["tuned"]) if not r.passed]
+    assert failing  # 16 candidates on 3 roads do not generalise to every held-out road
+    assert [f["road"] for f in figures["tuned_failures"]] == failing
+    for listed in figures["tuned_failures"]:
+        command = shlex.split(listed["replay"])
+        assert command[:2] == ["enps", "drive"]
+        assert main(command[1:]) == 1  # fails again, as reported
 
 
 def test_rounds_search_the_choice_and_train_on_its_failures(tmp_path: Path) -> None:
