@@ -38,7 +38,7 @@ from pytest_enps.tune.params import Parameter, decode, encode
 from pytest_enps.tune.plan import Plan, make_plan
 from pytest_enps.tune.suite import SuiteRoad, campaign_suite, suite_from_data, suite_to_data
 
-__all__ = ["TuneResult", "tune"]
+__all__ = ["TuneResult", "list_failures", "tune"]
 
 CHECKPOINT_VERSION = 1
 #: Tasks per worker and generation: a worker that drew short episodes takes the next task.
@@ -334,25 +334,36 @@ def _summary(
     }
 
 
+def list_failures(
+    out: Path, plan: Plan, verdicts: Sequence[str], weights: Path | None, oob_tolerance: float
+) -> list[dict[str, Any]]:
+    """Write the first :data:`MAX_LISTED` held-out roads whose verdict is not a pass to
+    ``out/held-out-failures/``; each with the ``enps drive`` command that replays it."""
+    from pytest_enps.report.files import atomic_write
+    from pytest_enps.roads.formats import road_text
+
+    listed = []
+    failing = [i for i, v in enumerate(verdicts) if v != "PASS"][:MAX_LISTED]
+    for index in failing:
+        entry = plan.held_out[index]
+        road = out / HELD_OUT_FAILURES / f"road-{index:03d}.json"
+        atomic_write(road, road_text(entry.road, "json"))
+        replay = plan.replay(road, entry.seed, weights, oob_tolerance)
+        listed.append({"road": index, "outcome": verdicts[index], "replay": replay})
+    return listed
+
+
 def _write_outputs(
     out: Path, plan: Plan, config: TuneConfig, state: dict[str, Any], summary: dict[str, Any],
     chosen: dict[str, float],
 ) -> None:  # fmt: skip
     from pytest_enps.report.files import atomic_write
-    from pytest_enps.roads.formats import road_text
 
     constants = {**plan.binding.constants, **chosen}
     atomic_write(out / WEIGHTS, weights_text(plan.binding.input_names, constants))
     write_front(out, state["rounds"][-1]["front"], plan.names)
     held = summary["held_out"]
-    failing = [i for i, v in enumerate(held["verdicts"]["tuned"]) if v != "PASS"][:MAX_LISTED]
-    listed = []
-    for index in failing:  # each with the command that replays it
-        entry = plan.held_out[index]
-        road = out / HELD_OUT_FAILURES / f"road-{index:03d}.json"
-        atomic_write(road, road_text(entry.road, "json"))
-        replay = plan.replay(road, entry.seed, out / WEIGHTS, config.oob_tolerance)
-        listed.append({"road": index, "outcome": held["verdicts"]["tuned"][index],
-                       "replay": replay})  # fmt: skip
+    listed = list_failures(out, plan, held["verdicts"]["tuned"], out / WEIGHTS,
+                           config.oob_tolerance)  # fmt: skip
     held["tuned_failures"] = listed
     write_json(out / SUMMARY, summary)

@@ -16,6 +16,8 @@ from pytest_enps.search.executors import ProcessExecutor
 from pytest_enps.sim import drive_many
 from pytest_enps.sim.bindings import binding_for, read_weights
 from pytest_enps.tune import Parameter, TuneConfig, tune
+from pytest_enps.tune.plan import make_plan
+from pytest_enps.tune.run import list_failures
 from pytest_enps.tune.suite import HELD_OUT_STREAM, random_suite
 
 MODELS = Path(__file__).parents[2] / "models"
@@ -80,14 +82,27 @@ def test_the_held_out_figures_are_what_the_weights_file_drives(tuned: Any) -> No
         assert figures[label]["passed"] == sum(r.passed for r in label_runs)
     # the authors' weights fail these curved roads; the tuned ones pass more of them
     assert figures["tuned"]["passed"] > figures["original"]["passed"]
-    # every held-out road the tuned constants fail is a file with the command replaying it
-    failing = [i for i, r in enumerate(runs["tuned"]) if not r.passed]
-    assert failing  # 16 candidates on 3 roads do not generalise to every held-out road
-    assert [f["road"] for f in figures["tuned_failures"]] == failing
-    for listed in figures["tuned_failures"]:
-        command = shlex.split(listed["replay"])
+    assert [f["road"] for f in figures["tuned_failures"]] == [
+        i for i, r in enumerate(runs["tuned"]) if not r.passed
+    ]
+
+
+def test_each_listed_failure_is_a_file_and_a_command_that_replays_it(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    plan = make_plan(M1, TuneConfig(train_random=1, held_out=3))
+    held = plan.held_out
+    runs = drive_many([e.road for e in held], M1, seeds=[e.seed for e in held])
+    verdicts = [r.outcome for r in runs]
+    assert "PASS" not in verdicts  # the authors' weights fail these curved roads
+    listed = list_failures(tmp_path, plan, verdicts, None, 0.0)
+    assert [f["road"] for f in listed] == [0, 1, 2]
+    for entry, run in zip(listed, runs, strict=True):
+        command = shlex.split(entry["replay"])
         assert command[:2] == ["enps", "drive"]
-        assert main(command[1:]) == 1  # fails again, as reported
+        assert Path(command[command.index("--road") + 1]).is_file()
+        assert main(command[1:]) == 1  # fails again, the same way
+        assert capsys.readouterr().out.strip() == str(run)
 
 
 def test_rounds_search_the_choice_and_train_on_its_failures(tmp_path: Path) -> None:
