@@ -17,6 +17,7 @@ __all__ = [
     "EnpsFileNotFoundError",
     "EnpsInputError",
     "EnpsModelError",
+    "EnpsOutputError",
     "EnpsRoadError",
     "EnpsRuntimeError",
     "EnpsSyntaxError",
@@ -110,3 +111,8 @@ class EnpsRuntimeError(_Located, ArithmeticError):
 
 class EnpsBindingError(EnpsInputError):
     """A binding (sensors → variables → motors) that does not fit its model or cannot be read."""
+
+
+class EnpsOutputError(_Located, OSError):
+    """An output file that cannot be written (disk full, permission denied, a folder in the
+    way); the earlier file, if any, is left as it was."""

@@ -10,14 +10,14 @@ tests whose only strategy is ``road``, by the search before it searches for
 
 from __future__ import annotations
 
-import os
 import re
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import pytest
+
+from pytest_enps.files import atomic_write
 
 if TYPE_CHECKING:
     from pytest_enps.roads import Road
@@ -85,11 +85,7 @@ def write_corpus_file(path: Path, road_json: str) -> bool:
     """Write ``road_json`` atomically; False when an identical file is already there."""
     if path.is_file() and path.read_text(encoding="utf-8") == road_json:
         return False
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".", suffix=".tmp")
-    with os.fdopen(fd, "w", encoding="utf-8") as handle:
-        handle.write(road_json)
-    os.replace(tmp, path)
+    atomic_write(path, road_json)
     return True
 
 

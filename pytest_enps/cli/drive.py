@@ -7,6 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from pytest_enps.errors import EnpsFileNotFoundError
+from pytest_enps.files import atomic_write
 
 __all__ = ["register"]
 
@@ -49,7 +50,7 @@ def run(args: argparse.Namespace) -> int:
                    seed=args.seed, limits=limits)  # fmt: skip
     print(result)
     if args.json:
-        Path(args.json).write_text(result.to_json(), encoding="utf-8")
+        atomic_write(args.json, result.to_json())
     if args.plot:
         write_svg(args.plot, road, result, label=model_path.stem)
     return 0 if result.passed else 1

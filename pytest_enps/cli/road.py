@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from pytest_enps.files import atomic_write
 from pytest_enps.roads import FORMATS, PRESETS, Road, preset_named, read_road, write_road
 from pytest_enps.roads.formats import UNITS
 from pytest_enps.roads.generate import GENOME_KINDS, random_roads
@@ -70,7 +71,7 @@ def _convert(args: argparse.Namespace) -> int:
 
 def _plot(args: argparse.Namespace) -> int:
     road = _read(args)
-    args.output.write_text(road_svg(road), encoding="utf-8")
+    atomic_write(args.output, road_svg(road))
     print(f"wrote {args.output}")
     return 0
 

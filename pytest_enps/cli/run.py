@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import TextIO
 
 from pytest_enps.errors import EnpsInputError, EnpsRuntimeError
+from pytest_enps.files import atomic_writer
 from pytest_enps.psystem import load
 from pytest_enps.psystem.batch import BatchEngine
 from pytest_enps.psystem.engine import Engine
@@ -125,10 +126,7 @@ def _open_output(args: argparse.Namespace, stack: ExitStack) -> TextIO:
     if args.csv is None:
         return sys.stdout
     path = Path(time.strftime("pep_%d-%m-%Y_%H-%M-%S.csv") if args.csv == _PEP_CSV else args.csv)
-    try:
-        return stack.enter_context(path.open("w", newline="", encoding="utf-8"))
-    except OSError as error:
-        raise EnpsInputError(f"{path}: cannot write the trace ({error.strerror})") from None
+    return stack.enter_context(atomic_writer(path, newline=""))
 
 
 def _run_single(model: Model, args: argparse.Namespace, out: TextIO) -> None:

@@ -9,31 +9,9 @@ import shutil
 from pathlib import Path
 
 from pytest_enps.errors import EnpsInputError
+from pytest_enps.files import atomic_write, os_error_line
 
 __all__ = ["atomic_write", "check_folder", "os_error_line", "prepare_folder", "swap_folder"]
-
-
-def atomic_write(path: Path, data: str | bytes) -> Path:
-    """Write ``data`` (text as UTF-8) to ``path``, creating its folder; returns ``path``."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    raw = data.encode("utf-8") if isinstance(data, str) else data
-    # A name of this process's own (not mkstemp's 0600 file): the page gets the usual umask
-    # permissions, and two processes writing one report never share a temporary file.
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        tmp.write_bytes(raw)
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
-    return path
-
-
-def os_error_line(error: OSError, fallback: Path) -> str:
-    """``PATH: reason`` for an OS error: the file it names (a rename's destination rather than
-    the temporary file it came from), else ``fallback``."""
-    where = next((f for f in (error.filename2, error.filename) if f is not None), fallback)
-    return f"{where}: {error.strerror or error}"
 
 
 def check_folder(path: Path) -> None:

@@ -12,7 +12,6 @@ from __future__ import annotations
 import csv
 import io
 import json
-import os
 import pickle
 import re
 from collections.abc import Mapping, Sequence
@@ -20,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from pytest_enps.errors import EnpsInputError
+from pytest_enps.files import atomic_write
 
 __all__ = [
     "CHECKPOINT",
@@ -56,12 +56,6 @@ STATS_COLUMNS = (
 )
 
 
-def _atomic_write(path: Path, data: bytes) -> None:
-    partial = path.with_name(f".{path.name}.partial")
-    partial.write_bytes(data)
-    os.replace(partial, path)
-
-
 def test_path(out: Path, test_id: int) -> Path:
     return out / f"test.{test_id:04d}.json"
 
@@ -69,7 +63,7 @@ def test_path(out: Path, test_id: int) -> Path:
 def write_json(path: Path, document: Any, *, indent: int | None = 2) -> None:
     """Write ``document`` as strict JSON (test files pass ``indent=None``: thousands of them)."""
     text = json.dumps(document, indent=indent, allow_nan=False)
-    _atomic_write(path, (text + "\n").encode())
+    atomic_write(path, (text + "\n").encode())
 
 
 def write_stats(out: Path, rows: Sequence[Mapping[str, Any]]) -> None:
@@ -77,11 +71,11 @@ def write_stats(out: Path, rows: Sequence[Mapping[str, Any]]) -> None:
     writer = csv.DictWriter(buffer, ["generation", *STATS_COLUMNS], lineterminator="\n")
     writer.writeheader()
     writer.writerows(rows)
-    _atomic_write(out / STATS, buffer.getvalue().encode())
+    atomic_write(out / STATS, buffer.getvalue().encode())
 
 
 def save_checkpoint(out: Path, state: Mapping[str, Any]) -> None:
-    _atomic_write(out / CHECKPOINT, pickle.dumps(dict(state), protocol=pickle.HIGHEST_PROTOCOL))
+    atomic_write(out / CHECKPOINT, pickle.dumps(dict(state), protocol=pickle.HIGHEST_PROTOCOL))
 
 
 def load_checkpoint(out: Path) -> dict[str, Any] | None:

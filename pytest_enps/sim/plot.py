@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from pytest_enps.files import atomic_write
 from pytest_enps.roads import Road
 from pytest_enps.sim.run import Run
 
@@ -13,7 +14,6 @@ __all__ = ["write_svg"]
 
 def write_svg(path: str | Path, road: Road, run: Run, label: str = "run") -> None:
     from pytest_enps.report.colours import model_colours
-    from pytest_enps.report.files import atomic_write
     from pytest_enps.report.roadplot import road_figure
     from pytest_enps.report.svg import svg_text
 

@@ -10,6 +10,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from pytest_enps.files import atomic_write
+
 __all__ = ["EXECUTION_DATA_FIELDS", "OUTCOMES", "Run"]
 
 FloatArray = NDArray[np.float64]
@@ -124,7 +126,7 @@ class Run:
     def to_json(self, path: str | Path | None = None, *, trace: bool = True) -> str:
         text = json.dumps(self.to_dict(trace=trace), allow_nan=False, default=_finite_or_none)
         if path is not None:
-            Path(path).write_text(text, encoding="utf-8")
+            atomic_write(path, text)
         return text
 
     def execution_data(self, oob_tolerance: float = 0.0) -> list[list[Any]]:

@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from pytest_enps.errors import EnpsRoadError
+from pytest_enps.files import atomic_write
 from pytest_enps.roads.formats._checks import UNITS, load_json, read_text
 from pytest_enps.roads.formats.points import parse_points_text, points_text
 from pytest_enps.roads.formats.project import is_project_document, project_document, project_road
@@ -89,5 +90,5 @@ def write_road(road: Road, path: str | Path, fmt: str | None = None, **options: 
     """Write ``road`` to ``path`` in ``fmt`` (default: from the suffix); returns the path."""
     path = Path(path)
     text = road_text(road, fmt or format_for(path), **options)
-    path.write_text(text, encoding="utf-8")
+    atomic_write(path, text)
     return path
