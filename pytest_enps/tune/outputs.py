@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from pytest_enps.errors import EnpsInputError
-from pytest_enps.report.files import atomic_write
+from pytest_enps.files import atomic_write
 
 __all__ = [
     "CHECKPOINT",

@@ -10,10 +10,10 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
+from pytest_enps.files import atomic_write
 from pytest_enps.report.case import CASES, Case, case_folder, case_slug, write_case
 from pytest_enps.report.colours import PAPER_COLOURS
 from pytest_enps.report.experiment import grid_cell
-from pytest_enps.report.files import atomic_write
 from pytest_enps.report.metadata import meta_table, models_table
 from pytest_enps.report.metaline import generated_line
 from pytest_enps.report.page import esc, page, section, table

@@ -253,7 +253,7 @@ def _search_round(
     record = state["rounds"][-1]
     folder = out / f"round-{record['round']}"
     weights = folder / WEIGHTS
-    from pytest_enps.report.files import atomic_write
+    from pytest_enps.files import atomic_write
 
     atomic_write(
         weights,
@@ -339,7 +339,7 @@ def list_failures(
 ) -> list[dict[str, Any]]:
     """Write the first :data:`MAX_LISTED` held-out roads whose verdict is not a pass to
     ``out/held-out-failures/``; each with the ``enps drive`` command that replays it."""
-    from pytest_enps.report.files import atomic_write
+    from pytest_enps.files import atomic_write
     from pytest_enps.roads.formats import road_text
 
     listed = []
@@ -357,7 +357,7 @@ def _write_outputs(
     out: Path, plan: Plan, config: TuneConfig, state: dict[str, Any], summary: dict[str, Any],
     chosen: dict[str, float],
 ) -> None:  # fmt: skip
-    from pytest_enps.report.files import atomic_write
+    from pytest_enps.files import atomic_write
 
     constants = {**plan.binding.constants, **chosen}
     atomic_write(out / WEIGHTS, weights_text(plan.binding.input_names, constants))
