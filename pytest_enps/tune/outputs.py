@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from pytest_enps.errors import EnpsInputError
-from pytest_enps.files import atomic_write
+from pytest_enps.files import atomic_write, read_input_text
 
 __all__ = [
     "CHECKPOINT",
@@ -95,8 +95,8 @@ def load_checkpoint(out: Path) -> dict[str, Any] | None:
     if not path.is_file():
         return None
     try:
-        state = json.loads(path.read_text(encoding="utf-8"), parse_constant=_no_constant)
-    except (UnicodeDecodeError, ValueError) as error:
+        state = json.loads(read_input_text(path), parse_constant=_no_constant)
+    except json.JSONDecodeError as error:
         raise EnpsInputError(f"{path}: not a readable checkpoint ({error})") from None
     if not isinstance(state, dict) or state.get("kind") != "enps-tune":
         raise EnpsInputError(f"{path}: not an enps tune checkpoint")
@@ -104,7 +104,8 @@ def load_checkpoint(out: Path) -> dict[str, Any] | None:
 
 
 def _no_constant(name: str) -> float:
-    raise ValueError(f"{name} is not a number JSON allows")
+    # a JSONDecodeError, so it is reported as the file's (one line, with its position)
+    raise json.JSONDecodeError(f"{name} is not a number JSON allows", name, 0)
 
 
 def check_out(out: Path, resume: bool) -> None:

@@ -97,9 +97,11 @@ def campaign_suite(folder: Path, limit: int) -> list[SuiteRoad]:
 def _json(path: Path, missing: str) -> Any:
     if not path.is_file():
         raise EnpsInputError(missing)
+    from pytest_enps.files import read_input_text
+
     try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except (UnicodeDecodeError, json.JSONDecodeError) as error:
+        return json.loads(read_input_text(path))
+    except json.JSONDecodeError as error:
         raise EnpsInputError(f"{path}: not JSON ({error})") from None
 
 
