@@ -14,7 +14,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from pytest_enps.roads import EPUCK, SBST, AmbieGenGenome, Road, validate
+from pytest_enps.roads import EPUCK, SBST, AmbieGenGenome, Road, road_features, validate
 from pytest_enps.roads.locate import locate_on_polyline
 from pytest_enps.roads.spline import FloatArray
 
@@ -69,7 +69,7 @@ def main() -> None:
         return fresh.polygon, validate(fresh)
 
     def features() -> object:
-        return Road.from_points(points).features()
+        return road_features(Road.from_points(points))
 
     def brute(xy: FloatArray) -> object:
         return locate_on_polyline(road.spine_points, xy)

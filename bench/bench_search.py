@@ -28,6 +28,7 @@ from typing import Any
 
 from _util import ROOT
 
+from pytest_enps.roads import validate
 from pytest_enps.search import (
     Evaluator,
     SearchConfig,
@@ -246,8 +247,8 @@ def objective(args: argparse.Namespace) -> dict[str, Any]:
     while len(roads) < args.roads:
         genes = AMBIEGEN.random(rng)
         road = AMBIEGEN.decode(genes, preset)
-        road = road if road.validity.valid else AMBIEGEN.repair(genes, preset)
-        if road.validity.valid:
+        road = road if validate(road).valid else AMBIEGEN.repair(genes, preset)
+        if validate(road).valid:
             roads.append(road)
     result: dict[str, Any] = {}
     for model in args.models:

@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING, Any
 
 from pytest_enps._plugin.settings import EnpsSettings
 from pytest_enps.errors import EnpsError
+from pytest_enps.roads import road_features
 
 if TYPE_CHECKING:
     from pytest_enps._plugin.corpus import CorpusRoad
@@ -241,7 +242,7 @@ def _check_road(road: object) -> None:
 
 def _summary(road: Road) -> str:
     """One line about a road, for failure messages and notes."""
-    features = road.features()
+    features = road_features(road)
     return (
         f"road: {len(road.points)} points, {road.length:.2f} m, "
         f"{features.get('turns', 0):.0f} turns, total turning "

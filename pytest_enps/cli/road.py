@@ -8,7 +8,16 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from pytest_enps.roads import FORMATS, PRESETS, Road, preset_named, read_road, write_road
+from pytest_enps.roads import (
+    FORMATS,
+    PRESETS,
+    Road,
+    preset_named,
+    read_road,
+    road_features,
+    validate,
+    write_road,
+)
 from pytest_enps.roads.formats import UNITS
 from pytest_enps.roads.generate import GENOME_KINDS, random_roads
 from pytest_enps.roads.plot import road_svg
@@ -43,7 +52,7 @@ def _read(args: argparse.Namespace) -> Road:
 
 def _check(args: argparse.Namespace) -> int:
     road = _read(args)
-    validity, features = road.validity, road.features()
+    validity, features = validate(road), road_features(road)
     if args.json:
         report: dict[str, Any] = {
             "file": str(args.road),
@@ -64,7 +73,7 @@ def _convert(args: argparse.Namespace) -> int:
     road = _read(args)
     options = {"controller": args.controller} if args.to == "wbt" else {}
     write_road(road, args.output, args.to, **options)
-    print(f"wrote {args.output} ({args.to}, {road.validity})")
+    print(f"wrote {args.output} ({args.to}, {validate(road)})")
     return 0
 
 

@@ -19,7 +19,7 @@ from pytest_enps.report.roadplot import road_axes
 from pytest_enps.report.search import campaign_times, counterexample_cases, search_section
 from pytest_enps.report.searchdata import load_search_run
 from pytest_enps.report.svg import new_figure, styled, svg_text
-from pytest_enps.roads import Road
+from pytest_enps.roads import Road, road_features
 from pytest_enps.sim.run import OUTCOMES, Run
 
 __all__ = ["write_experiment_report"]
@@ -61,7 +61,7 @@ def _cell(number: int, label: str, road: Road, runs: Mapping[str, Run],
             spine.set_visible(False)
     svg = svg_text(figure, f"grid-{number}")
     verdicts = " ".join(f"{esc(m)} {badge(r.outcome)}" for m, r in runs.items())
-    turns = road.features().get("turns", 0.0)
+    turns = road_features(road).get("turns", 0.0)
     caption = f"<b>{esc(label)}</b> · {road.length:.2f} m, {turns:.0f} curves<br>{verdicts}"
     return (f'<a href="{esc(link)}"><div class="cell"><div class="figure">{svg}</div>'
             f'<div class="caption">{caption}</div></div></a>')  # fmt: skip

@@ -4,10 +4,12 @@ Decoding follows ``ambiegen/utils/car_road.py::Map`` (AmbieGen-tool): the vector
 map centre; a straight translates it forward by ``length``; a turn rotates it by ``angle`` degrees
 about a centre ``turn_radius`` beyond its near end (so the road point, the vector's midpoint, moves
 on a circle of ``turn_radius + width/2``); each move appends the midpoint.  The first move heads
-towards −y, except a first left turn, which heads towards +y (as upstream).  Decoding stops before
-the first move that would put an end of the vector outside ``(margin, map − margin)``, and the
-genome is truncated to the executed moves.  Unlike upstream, the last executed move's point is
-kept (upstream always drops the last point, so its last move never counts).
+towards −y, except a first left turn, which heads towards +y (as upstream).  As upstream, a move
+runs only while both ends of the vector are inside ``(margin, map − margin)`` before it, so the
+move that leaves the map runs and is the last; the genome is truncated to the executed moves (that
+one included), and the road points are the midpoints *without the last one*
+(``road_points_list[:-1]``): the last executed move never shapes the road.  Checked against 300
+genomes decoded by AmbieGen itself (``tests/roads/test_conformance.py``).
 """
 
 from __future__ import annotations
@@ -87,50 +89,66 @@ class AmbieGenGenome:
         return [state.as_list() for state in self.states]
 
     @property
+    def drawn(self) -> tuple[State, ...]:
+        """The moves that shape the road: all but the last, which AmbieGen executes without
+        drawing its point."""
+        return self.states[:-1]
+
+    @property
     def total_turning(self) -> float:
-        """Sum of the turn angles, degrees."""
-        return float(sum(state.angle for state in self.states if state.move is not Move.STRAIGHT))
+        """Sum of the turn angles of the drawn moves, degrees."""
+        return float(sum(state.angle for state in self.drawn if state.move is not Move.STRAIGHT))
 
-    def _inside(self, centre: FloatArray, heading: float, map_size: float) -> bool:
+    def _in_range(self, centre: FloatArray, heading: float, map_size: float) -> bool:
+        """Upstream's ``point_in_range`` for both ends of the vector: ``margin < x < map −
+        margin`` and ``margin <= y < map − margin`` (the ``<=`` on the low y bound is
+        upstream's)."""
         normal = _direction(heading + math.pi / 2) * (self.vector_width / 2)
-        ends = np.array([centre + normal, centre - normal])
         low, high = self.margin, map_size - self.margin
-        return bool(np.all((ends > low) & (ends < high)))
+        for x, y in (centre + normal, centre - normal):
+            if not (low < x < high and low <= y < high):
+                return False
+        return True
 
-    def unit_points(self, map_size: float = UNIT_MAP_SIZE) -> tuple[FloatArray, AmbieGenGenome]:
-        """The road points in AmbieGen units on a ``map_size`` map, and the genome truncated
-        to the executed moves."""
+    def _moved(self, state: State, centre: FloatArray, heading: float) -> tuple[FloatArray, float]:
+        """The vector's midpoint and heading after ``state``."""
+        if state.move is Move.STRAIGHT:
+            return centre + state.length * _direction(heading), heading
+        side = 1.0 if state.move is Move.LEFT else -1.0
+        path_radius = self.turn_radius + self.vector_width / 2
+        pivot = centre + side * path_radius * _direction(heading + math.pi / 2)
+        turn = side * math.radians(state.angle)
+        rotation = np.array([[math.cos(turn), -math.sin(turn)], [math.sin(turn), math.cos(turn)]])
+        return pivot + rotation @ (centre - pivot), heading + turn
+
+    def executed_points(self, map_size: float = UNIT_MAP_SIZE) -> tuple[FloatArray, AmbieGenGenome]:
+        """Every midpoint of the vector (start included), one per executed move, and the genome
+        truncated to the executed moves.  A move runs when the vector is in range *before* it, so
+        the move that leaves the map runs (its midpoint is the last) and ends the decoding."""
         centre = np.array([map_size / 2, map_size / 2])
         first = self.states[0].move if self.states else Move.STRAIGHT
         heading = math.pi / 2 if first is Move.LEFT else -math.pi / 2
         points = [centre]
-        path_radius = self.turn_radius + self.vector_width / 2
         for state in self.states:
-            if state.move is Move.STRAIGHT:
-                new_heading = heading
-                new_centre = centre + state.length * np.array(
-                    [math.cos(heading), math.sin(heading)]
-                )
-            else:
-                side = 1.0 if state.move is Move.LEFT else -1.0
-                pivot = centre + side * path_radius * np.array(
-                    [-math.sin(heading), math.cos(heading)]
-                )
-                turn = side * math.radians(state.angle)
-                rotation = np.array(
-                    [[math.cos(turn), -math.sin(turn)], [math.sin(turn), math.cos(turn)]]
-                )
-                new_centre = pivot + rotation @ (centre - pivot)
-                new_heading = heading + turn
-            if not self._inside(new_centre, new_heading, map_size):
+            if not self._in_range(centre, heading, map_size):
                 break
-            centre, heading = new_centre, new_heading
+            centre, heading = self._moved(state, centre, heading)
             points.append(centre)
         executed = len(points) - 1
         truncated = (
             self if executed == len(self.states) else replace(self, states=self.states[:executed])
         )
         return np.array(points), truncated
+
+    def unit_points(self, map_size: float = UNIT_MAP_SIZE) -> tuple[FloatArray, AmbieGenGenome]:
+        """AmbieGen's road points in AmbieGen units on a ``map_size`` map (the executed
+        midpoints without the last one, as upstream's ``road_points_list[:-1]``), and the genome
+        truncated to the executed moves (the move that left the map included).
+
+        An empty genome gives the start point alone (upstream: no point at all), so that every
+        genome decodes to a road; it is judged "not enough road points"."""
+        points, truncated = self.executed_points(map_size)
+        return (points[:-1] if len(points) > 1 else points), truncated
 
     def decode(self, preset: Preset = EPUCK) -> Road:
         """The road of this genome in ``preset``; ``road.genome`` is the truncated genome."""

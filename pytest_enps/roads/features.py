@@ -10,6 +10,7 @@ not the shipped 25-bin ``arccos`` version that cannot exceed 0.5.  The behaviour
 from __future__ import annotations
 
 import math
+from weakref import WeakKeyDictionary
 
 import numpy as np
 
@@ -61,8 +62,19 @@ def count_turns(turning: FloatArray, curvature: FloatArray, threshold: float) ->
     return turns
 
 
+#: Features already computed, per road value (a fresh copy is handed out each time).
+_FEATURES: WeakKeyDictionary[Road, dict[str, float]] = WeakKeyDictionary()
+
+
 def road_features(road: Road) -> dict[str, float]:
-    """The features of ``road`` (keys in :data:`FEATURE_NAMES`)."""
+    """The features of ``road`` (keys in :data:`FEATURE_NAMES`); the caller's own copy."""
+    features = _FEATURES.get(road)
+    if features is None:
+        features = _FEATURES[road] = _features(road)
+    return dict(features)
+
+
+def _features(road: Road) -> dict[str, float]:
     points = road.unit_spine_points
     turning = _turning(points)
     inner_curvature = road.curvature[1:-1] if len(road.curvature) > 2 else np.empty(0)

@@ -13,6 +13,7 @@ import numpy as np
 
 from pytest_enps.roads.road import Road
 from pytest_enps.roads.spline import FloatArray
+from pytest_enps.roads.validity import validate
 
 __all__ = ["road_svg"]
 
@@ -38,9 +39,9 @@ def road_svg(road: Road, trajectories: Sequence[FloatArray] = (), title: str | N
                 zorder=5)  # fmt: skip
         ax.set_aspect("equal")
         ax.grid(False)
-        ax.set_title(f"{label}: {road.validity}", fontsize=8)
+        ax.set_title(f"{label}: {validate(road)}", fontsize=8)
         ax.set_xlabel("x (m)")
         ax.set_ylabel("y (m)")
     svg = svg_text(figure, "road")
     head, rest = svg.split(">", 1)
-    return f"{head}>\n<title>{escape(f'{label}: {road.validity}')}</title>{rest}"
+    return f"{head}>\n<title>{escape(f'{label}: {validate(road)}')}</title>{rest}"

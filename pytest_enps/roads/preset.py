@@ -21,6 +21,7 @@ __all__ = [
     "SBST",
     "Interpolation",
     "Preset",
+    "Validator",
     "preset_named",
 ]
 
@@ -41,6 +42,17 @@ class Interpolation(Enum):
     SPLPREP = "splprep"
 
 
+class Validator(Enum):
+    """How the validity rules judge a road (:mod:`pytest_enps.roads.validity`)."""
+
+    #: The competition's own checks on its own interpolated points: its quads, its length, its
+    #: circumradius (only its ``is_inside_map`` bug is fixed).
+    OFFICIAL = "official"
+    #: The same rules judged on the surface the robot drives (buffered polygon, spine length),
+    #: with ``radius_rtol`` on the turn radius.
+    SURFACE = "surface"
+
+
 @dataclass(frozen=True, slots=True)
 class Preset:
     """A world for roads; every length is in this preset's metres.
@@ -58,7 +70,8 @@ class Preset:
     max_points: int = 500
     min_length: float = field(default=-1.0)
     min_radius: float = field(default=-1.0)
-    #: Relative tolerance on ``min_radius``: AmbieGen's own roads sit right at the limit.
+    #: Relative tolerance on ``min_radius``: AmbieGen's own roads sit right at the limit, and the
+    #: Webots B-spline cuts their corners by about 0.1 % (0 in the ``sbst`` preset, as upstream).
     radius_rtol: float = 1e-3
     #: Webots ``splineSubdivision``.
     subdivision: int = 4
@@ -67,6 +80,8 @@ class Preset:
     #: Whether genome decoders hand the preset densified points (splprep at 1 unit, like the
     #: road files AmbieGen exported for the paper) or the sparse genome points (competition).
     densify_genomes: bool = True
+    #: How the validity rules are judged.
+    validator: Validator = Validator.SURFACE
 
     def __post_init__(self) -> None:
         if self.map_size < 0:
@@ -115,6 +130,8 @@ SBST = Preset(
     interpolation=Interpolation.SPLPREP,
     round_decimals=3,
     densify_genomes=False,
+    radius_rtol=0.0,
+    validator=Validator.OFFICIAL,
 )
 
 PRESETS: dict[str, Preset] = {preset.name: preset for preset in (EPUCK, SBST)}

@@ -15,7 +15,7 @@ from pytest_enps.roads.ambiegen import AmbieGenGenome, Move, State
 from pytest_enps.roads.kappa import KappaGenome
 from pytest_enps.roads.preset import EPUCK, Preset
 from pytest_enps.roads.road import Road
-from pytest_enps.roads.validity import NOT_LONG_ENOUGH
+from pytest_enps.roads.validity import NOT_LONG_ENOUGH, validate
 
 __all__ = ["valid_kappa_road", "valid_road"]
 
@@ -25,41 +25,52 @@ def _map_units(preset: Preset) -> float:
 
 
 def _executed(genome: AmbieGenGenome, preset: Preset) -> AmbieGenGenome:
-    """``genome`` truncated where its road would leave the preset's map."""
+    """``genome`` truncated to the moves AmbieGen executes on the preset's map (the move that
+    leaves it included)."""
     return genome.unit_points(_map_units(preset))[1]
 
 
 def _padded(genome: AmbieGenGenome, preset: Preset, road: Road) -> AmbieGenGenome:
-    """``genome`` with a final straight long enough for the minimum road length."""
+    """``genome`` with its last *counted* straight (AmbieGen's last move never shapes the road)
+    lengthened, or a straight inserted before that last move, for the minimum road length."""
     missing = math.floor((preset.min_length - road.length) / preset.unit) + 2
-    states = list(genome.states)
-    if states and states[-1].move is Move.STRAIGHT:
-        states[-1] = replace(states[-1], length=states[-1].length + missing)
+    *counted, last = genome.states
+    if counted and counted[-1].move is Move.STRAIGHT:
+        counted[-1] = replace(counted[-1], length=counted[-1].length + missing)
     else:
-        states.append(State(Move.STRAIGHT, float(missing)))
-    return replace(genome, states=tuple(states))
+        counted.append(State(Move.STRAIGHT, float(missing)))
+    return replace(genome, states=(*counted, last))
+
+
+def _straight(preset: Preset) -> AmbieGenGenome:
+    """A straight a little over the minimum length (and the move after it, which AmbieGen
+    executes but does not draw)."""
+    straight = State(Move.STRAIGHT, float(math.floor(preset.min_length / preset.unit) + 2))
+    return AmbieGenGenome((straight, straight))
 
 
 def valid_road(genome: AmbieGenGenome, preset: Preset = EPUCK) -> Road:
     """The road of the longest valid prefix of ``genome`` (padded if too short).
 
     Deterministic in the genome, so shrinking the genome shrinks the road.  ``road.genome`` is
-    the genome actually used.
+    the genome actually used.  A prefix of ``n`` moves draws ``n`` points (the start and the first
+    ``n − 1`` moves), so prefixes shorter than two moves are never tried.
     """
     executed = _executed(genome, preset)
-    for count in range(len(executed.states), 0, -1):
+    for count in range(len(executed.states), 1, -1):
         prefix = replace(executed, states=executed.states[:count])
         candidate = prefix.decode(preset)
-        reason = candidate.validity.reason
+        reason = validate(candidate).reason
         if reason is None:
             return candidate
         if reason == NOT_LONG_ENOUGH:  # shorter prefixes are shorter still: lengthen this one
             padded = _padded(prefix, preset, candidate).decode(preset)
-            if padded.validity.valid:
+            if validate(padded).valid:
                 return padded
             break
-    fallback = State(Move.STRAIGHT, float(math.floor(preset.min_length / preset.unit) + 2))
-    return replace(executed, states=(fallback,)).decode(preset)
+    geometry = replace(_straight(preset), turn_radius=executed.turn_radius,
+                       vector_width=executed.vector_width, margin=executed.margin)  # fmt: skip
+    return geometry.decode(preset)
 
 
 def valid_kappa_road(genome: KappaGenome, preset: Preset = EPUCK) -> Road:
@@ -68,7 +79,7 @@ def valid_kappa_road(genome: KappaGenome, preset: Preset = EPUCK) -> Road:
     _, executed = genome.unit_points(_map_units(preset))
     for count in range(len(executed.kappas), 1, -1):
         candidate = replace(executed, kappas=executed.kappas[:count]).decode(preset)
-        if candidate.validity.valid:
+        if validate(candidate).valid:
             return candidate
     straight = math.floor(preset.min_length / preset.unit / executed.step) + 2
     return replace(executed, kappas=(0.0,) * straight).decode(preset)
@@ -76,16 +87,20 @@ def valid_kappa_road(genome: KappaGenome, preset: Preset = EPUCK) -> Road:
 
 def greedy_valid_road(genome: AmbieGenGenome, preset: Preset = EPUCK) -> Road:
     """Keep each gene of ``genome`` whose addition leaves the road valid, skip the others, and
-    stop at the map edge: longer roads than :func:`valid_road`, at one decoding per gene.
+    stop at the gene that leaves the map (kept, as AmbieGen keeps it: it is executed but not
+    drawn): longer roads than :func:`valid_road`, at one decoding per gene.
 
     Closer to AmbieGen's sampler (which redraws invalid roads) than plain truncation; not used
     by the Hypothesis strategies, where one gene must not change how later genes are read.
     """
     kept: list[State] = []
     for state in genome.states:
-        longer = replace(genome, states=(*kept, state))
-        if len(_executed(longer, preset).states) <= len(kept):  # the gene would leave the map
-            break
-        if longer.decode(preset).validity.reason in (None, NOT_LONG_ENOUGH):
+        # AmbieGen draws a move only once another move follows it: try ``state`` with itself as
+        # that follower.  If the follower does not run, ``state`` left the map.
+        trial = replace(genome, states=(*kept, state, state))
+        if len(_executed(trial, preset).states) < len(kept) + 2:
+            return valid_road(replace(genome, states=(*kept, state)), preset)
+        if validate(trial.decode(preset)).reason in (None, NOT_LONG_ENOUGH):
             kept.append(state)
-    return valid_road(replace(genome, states=tuple(kept)), preset)
+    tail = genome.states[-1:] if genome.states else ()
+    return valid_road(replace(genome, states=(*kept, *tail)), preset)

@@ -3,6 +3,10 @@
 A road is built once and then queried many times (every simulation step asks where the robot is),
 so every derived shape is a ``cached_property`` computed on first use.  Equality and hashing use
 the defining fields only (points, width, preset), never the provenance or the caches.
+
+This is the bottom of the road layer: it knows presets and geometry only.  Genomes (which decode
+*to* roads), validity rules and features (which judge and describe roads) sit above it and
+import it, never the other way round; a road holds its genome as any :class:`Genome`.
 """
 
 from __future__ import annotations
@@ -11,7 +15,7 @@ import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
 import shapely
@@ -22,20 +26,18 @@ from pytest_enps.roads.locate import SpineLocator
 from pytest_enps.roads.preset import EPUCK, Interpolation, Preset
 from pytest_enps.roads.spline import FloatArray, resample, splprep_spine, webots_bspline
 
-if TYPE_CHECKING:
-    from typing import TypeAlias
-
-    from pytest_enps.roads.ambiegen import AmbieGenGenome
-    from pytest_enps.roads.kappa import KappaGenome
-    from pytest_enps.roads.validity import Validity
-
-    #: What a road can be decoded from (its provenance).
-    Genome: TypeAlias = AmbieGenGenome | KappaGenome
-
-__all__ = ["Point", "Road"]
+__all__ = ["Genome", "Point", "Road"]
 
 Point = tuple[float, float]
 _REPR_POINTS = 12
+
+
+class Genome(Protocol):
+    """What a road can be decoded from (its provenance): AmbieGen or κ genomes, or any other."""
+
+    def decode(self, preset: Preset = ...) -> Road:
+        """The road of this genome in ``preset``."""
+        ...
 
 
 def _frozen(array: FloatArray) -> FloatArray:
@@ -217,20 +219,3 @@ class Road:
     def curvature(self) -> FloatArray:
         """Signed curvature (1/m, left positive) at each point of :attr:`unit_spine_points`."""
         return _frozen(menger_curvature(self.unit_spine_points))
-
-    @cached_property
-    def validity(self) -> Validity:
-        """The competition's verdict on this road (see :func:`~pytest_enps.roads.validate`)."""
-        from pytest_enps.roads.validity import validate
-
-        return validate(self)
-
-    def features(self) -> dict[str, float]:
-        """Geometric features for diversity and reports (see :mod:`pytest_enps.roads.features`)."""
-        return dict(self._features)
-
-    @cached_property
-    def _features(self) -> dict[str, float]:
-        from pytest_enps.roads.features import road_features
-
-        return road_features(self)

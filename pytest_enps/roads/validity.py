@@ -1,27 +1,43 @@
 """The SBST/SBFT validity rules, in the competition's order and with its messages.
 
 Invalid roads are reported, never simulated.  Thresholds come from the road's preset (already in
-its metres).  Two deliberate departures from upstream ``code_pipeline/validation.py``:
+its metres).  A preset says how the rules are judged (:class:`~pytest_enps.roads.preset.Validator`):
 
-* ``is_inside_map`` there is true for any road with ``min_x > 0`` (operator precedence), so a road
-  wholly outside the map passed; here the polygon must lie strictly inside the map square.
-* The turn radius is compared with a relative tolerance (``preset.radius_rtol``), because
-  AmbieGen's own roads sit right at the 14.33-unit limit and must not fail on rounding.
+* ``OFFICIAL`` (the ``sbst`` preset) is upstream ``code_pipeline/validation.py`` itself: on the
+  pipeline's interpolated points, with its quads and outline (:mod:`pytest_enps.roads.official`),
+  its length (of the road interpolated once more, as ``get_road_length(interpolate_road_points=
+  True)`` does), its circumradius and no tolerance.  One departure: upstream's ``is_inside_map`` is
+  true for any road with ``min_x > 0`` (operator precedence), so a road wholly outside the map
+  passed; here every interpolated point must lie inside the map, as the check intends.
+* ``SURFACE`` (the ``epuck`` preset) judges the surface the robot drives: the buffered polygon
+  must lie strictly inside the map, must not overlap itself (the spine must be simple and the
+  surface must have no holes and lose no area to overlap, beyond a hundredth of a width squared:
+  the round joins of a non-overlapping buffer lose about a tenth of that on a 200-point road, and
+  passes that overlap lose far more), a turn tighter than half the width folds the inner edge (as
+  upstream's quads then say: self-intersecting), the spine must be long enough, and the turn
+  radius is compared with a relative tolerance (``preset.radius_rtol``), because AmbieGen's roads
+  sit right at the 14.33-unit limit and the Webots B-spline cuts corners by about 0.1 %.
 
-Self-intersection follows upstream's intent (no part of the road surface may overlap another part):
-the spine must be simple and the buffered surface must have no holes and lose no area to overlap
-(beyond a hundredth of a width squared: the round joins of a non-overlapping buffer lose about
-a tenth of that on a 200-point road, and passes that overlap lose far more).
+Both count *distinct* points: a road whose points are all one point is "not enough road points"
+(upstream crashes in ``splprep`` on it), and points ``splprep`` cannot parametrise are dropped
+(:func:`~pytest_enps.roads.spline.drop_unparametrisable`; upstream crashes on those too).
+The README's "where pytest-enps departs from the upstream tools" table lists every difference.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from weakref import WeakKeyDictionary
 
+import numpy as np
 import shapely
 
 from pytest_enps.roads.curvature import min_window_radius
+from pytest_enps.roads.official import edge_points, outline, quads, quads_are_valid
+from pytest_enps.roads.official import window_circumradii as official_radii
+from pytest_enps.roads.preset import FEET_PER_METRE, Validator
 from pytest_enps.roads.road import Road
+from pytest_enps.roads.spline import drop_unparametrisable, splprep_spine
 
 __all__ = [
     "NOT_ENOUGH_POINTS",
@@ -63,6 +79,10 @@ class Validity:
 VALID = Validity(True)
 
 
+#: Verdicts already given, per road value (roads are immutable; search asks again and again).
+_VERDICTS: WeakKeyDictionary[Road, Validity] = WeakKeyDictionary()
+
+
 def _overlaps_itself(road: Road) -> bool:
     if not shapely.is_simple(road.spine):
         return True
@@ -73,27 +93,61 @@ def _overlaps_itself(road: Road) -> bool:
     return bool(lost > _OVERLAP_WIDTHS_SQUARED * road.width**2)
 
 
-def _too_sharp(road: Road) -> bool:
+def _surface_verdict(road: Road) -> Validity:
     preset = road.preset
-    radius = min_window_radius(road.unit_spine_points, det_epsilon=1e-6 * preset.unit**2)
-    return 0 < radius < preset.min_radius * (1 - preset.radius_rtol)
-
-
-def validate(road: Road) -> Validity:
-    """The first SBST rule ``road`` breaks, or ``VALID``."""
-    preset = road.preset
-    count = len(road.points)
-    if count < preset.min_points:
-        return Validity(False, NOT_ENOUGH_POINTS)
-    if count > preset.max_points:
-        return Validity(False, TOO_MANY_POINTS)
     arena = shapely.box(0.0, 0.0, preset.map_size, preset.map_size)
     if not shapely.contains_properly(arena, road.polygon):
         return Validity(False, NOT_INSIDE_MAP)
-    if _overlaps_itself(road):
+    radius = min_window_radius(road.unit_spine_points, det_epsilon=1e-6 * preset.unit**2)
+    if _overlaps_itself(road) or 0 < radius < road.width / 2:
         return Validity(False, SELF_INTERSECTING)
     if not road.length > preset.min_length:
         return Validity(False, NOT_LONG_ENOUGH)
-    if _too_sharp(road):
+    if 0 < radius < preset.min_radius * (1 - preset.radius_rtol):
         return Validity(False, TOO_SHARP)
     return VALID
+
+
+def _official_verdict(road: Road) -> Validity:
+    preset = road.preset
+    nodes = road.spine_points
+    size = preset.map_size
+    low, high = nodes.min(axis=0), nodes.max(axis=0)
+    if not (np.all(low > 0) and np.all(high < size)):  # is_inside_map as intended
+        return Validity(False, NOT_INSIDE_MAP)
+    left, right = edge_points(nodes, road.width)
+    boundary = shapely.box(0.0, 0.0, size, size).boundary
+    if shapely.intersects(outline(left, right), boundary):
+        return Validity(False, NOT_INSIDE_MAP)
+    if not quads_are_valid(quads(left, right)):
+        return Validity(False, SELF_INTERSECTING)
+    again = splprep_spine(nodes, preset.unit, decimals=preset.round_decimals)
+    if not float(shapely.length(shapely.linestrings(again))) > preset.min_length:
+        return Validity(False, NOT_LONG_ENOUGH)
+    radii = official_radii(nodes, det_epsilon=1e-6 * preset.unit**2)
+    smallest = float(np.min(radii)) if len(radii) else np.inf
+    feet = 0.0 if np.isinf(smallest) else smallest / preset.unit * FEET_PER_METRE
+    limit = preset.min_radius / preset.unit * FEET_PER_METRE * (1 - preset.radius_rtol)
+    if limit > feet > 0.0:
+        return Validity(False, TOO_SHARP)
+    return VALID
+
+
+def validate(road: Road) -> Validity:
+    """The first SBST rule ``road`` breaks, or ``VALID`` (cached per road value)."""
+    verdict = _VERDICTS.get(road)
+    if verdict is None:
+        verdict = _VERDICTS[road] = _verdict(road)
+    return verdict
+
+
+def _verdict(road: Road) -> Validity:
+    preset = road.preset
+    count = len(road.points)
+    if count < preset.min_points or len(drop_unparametrisable(road.control_points)) < 2:
+        return Validity(False, NOT_ENOUGH_POINTS)
+    if count > preset.max_points:
+        return Validity(False, TOO_MANY_POINTS)
+    if preset.validator is Validator.OFFICIAL:
+        return _official_verdict(road)
+    return _surface_verdict(road)

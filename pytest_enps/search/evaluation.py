@@ -20,7 +20,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from pytest_enps.errors import EnpsFileNotFoundError, EnpsInputError
-from pytest_enps.roads import Road, preset_named
+from pytest_enps.roads import Road, preset_named, road_features, validate
 from pytest_enps.search.genomes import Genes, genome_kind
 from pytest_enps.search.objectives import badness, descriptor, lack_of_clearance
 
@@ -378,7 +378,7 @@ def _document(
 ) -> dict[str, Any]:
     from pytest_enps.roads.formats.sbst import sbst_document
 
-    features = dict(road.features())
+    features = dict(road_features(road))
     if episode is not None:
         features.update(
             MEAN_LP=episode.mean_lateral, MAX_LP=episode.max_lateral, STD_SA=episode.std_steering
@@ -424,15 +424,15 @@ def evaluate_batch(task: BatchTask) -> list[Evaluation]:
     for test_id, genes, seed in task.items:
         road = kind.decode(genes, preset)
         repaired = False
-        if not road.validity.valid and task.repair:
+        if not validate(road).valid and task.repair:
             road, repaired = kind.repair(genes, preset), True
         prepared.append((test_id, kind.genes_of(road), seed, road, repaired))
-    runnable = [entry for entry in prepared if entry[3].validity.valid]
+    runnable = [entry for entry in prepared if validate(entry[3]).valid]
     episodes = task.evaluator.run([e[3] for e in runnable], [e[2] for e in runnable])
     by_id = {entry[0]: episode for entry, episode in zip(runnable, episodes, strict=True)}
     results = []
     for test_id, genes, seed, road, repaired in prepared:
-        validity = road.validity
+        validity = validate(road)
         episode = by_id.get(test_id)
         if episode is None:
             outcome, description = "INVALID", validity.reason or "invalid"

@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from pytest_enps.errors import EnpsFileNotFoundError, EnpsInputError
-from pytest_enps.roads import EPUCK, Road, validate
+from pytest_enps.roads import EPUCK, Road, road_features, validate
 from pytest_enps.search.campaign import SearchConfig
 from pytest_enps.sim import Limits, Run
 
@@ -250,7 +250,7 @@ def _candidates(label: str, out: Path) -> list[Pick]:
         if not document.get("is_valid", False):
             continue
         road = road_of_document(document)
-        features = document.get("features") or road.features()
+        features = document.get("features") or road_features(road)
         picks.append(
             Pick(
                 label="",

@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from pytest_enps.errors import EnpsInputError
-from pytest_enps.roads import AmbieGenGenome, KappaGenome, Road
+from pytest_enps.roads import AmbieGenGenome, KappaGenome, Road, road_features, validate
 from pytest_enps.search.evaluation import Episode, Evaluator, SimEvaluator
 from pytest_enps.search.genomes import AMBIEGEN, GENOME_KINDS, KAPPA, Genes
 from pytest_enps.search.objectives import failure_kind
@@ -78,7 +78,7 @@ class Minimised:
 def describe_road(road: Road, genome: str, genes: Genes) -> dict[str, float]:
     """Segments, length (m) and total turning (degrees) of a road."""
     segments = len(genes) if genome != "points" else max(len(road.points) - 1, 0)
-    features = road.features()
+    features = road_features(road)
     return {
         "segments": float(segments),
         "length": round(float(road.length), 6),
@@ -162,7 +162,7 @@ def _complexity(genome: str, genes: Genes, road: Road) -> tuple[float, float, fl
         return (len(genes), turning, straight)
     if genome == "kappa":
         return (len(genes), sum(abs(k) for k in genes), 0.0)
-    return (len(genes), float(road.features()["total_turning_deg"]), float(road.length))
+    return (len(genes), float(road_features(road)["total_turning_deg"]), float(road.length))
 
 
 def simplifications(road: Road, genome: str, genes: Genes) -> list[tuple[str, Road, Genes]]:
@@ -176,7 +176,7 @@ def simplifications(road: Road, genome: str, genes: Genes) -> list[tuple[str, Ro
             candidate = _decode(genome, candidate_genes, road)
         except EnpsInputError:
             continue
-        if not candidate.validity.valid:
+        if not validate(candidate).valid:
             continue
         decoded_genes = _genes_of(genome, candidate)
         if _complexity(genome, decoded_genes, candidate) >= current:
@@ -238,8 +238,8 @@ def minimise(
     the same way (same outcome and failure kind, same simulator ``seed``)."""
     genome, genes = _genome_of(road)
     check_seed(seed)
-    if not road.validity.valid:
-        raise EnpsInputError(f"the road is invalid ({road.validity.reason}); nothing to minimise")
+    if not validate(road).valid:
+        raise EnpsInputError(f"the road is invalid ({validate(road).reason}); nothing to minimise")
     if isinstance(evaluator, SimEvaluator):  # only the verdict matters here: no depth probe
         evaluator = replace(evaluator, depth_horizon=0.0)
     (episode,) = evaluator.run([road], [seed])
@@ -285,7 +285,11 @@ def counterexample_document(result: Minimised, source: str | None = None) -> dic
     from pytest_enps.roads.formats.sbst import sbst_document
 
     document = sbst_document(
-        result.road, 1, result.episode.outcome, result.episode.description, result.road.features()
+        result.road,
+        1,
+        result.episode.outcome,
+        result.episode.description,
+        road_features(result.road),
     )
     if result.genome != "points":
         document["genome"] = {"type": result.genome, "genes": result.genes}

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from pytest_enps.cli import main
-from pytest_enps.roads import EPUCK, SBST, AmbieGenGenome, read_road, write_road
+from pytest_enps.roads import EPUCK, SBST, AmbieGenGenome, read_road, validate, write_road
 from pytest_enps.roads.plot import road_svg
 
 GENOME = AmbieGenGenome.from_lists([[0, 30, 0], [2, 0, 50], [0, 25, 0]])
@@ -100,7 +100,7 @@ def test_generate_writes_n_valid_reproducible_roads(tmp_path: Path, genome: str)
     assert [file.name for file in files] == ["road_0001.json", "road_0002.json", "road_0003.json"]
     for file in files:
         road = read_road(file)
-        assert road.validity.valid
+        assert validate(road).valid
         assert file.read_text() == (tmp_path / "b" / file.name).read_text()
 
 

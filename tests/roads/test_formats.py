@@ -8,7 +8,16 @@ from pathlib import Path
 import pytest
 
 from pytest_enps.errors import EnpsFileNotFoundError, EnpsRoadError
-from pytest_enps.roads import EPUCK, SBST, AmbieGenGenome, KappaGenome, Road, read_road, write_road
+from pytest_enps.roads import (
+    EPUCK,
+    SBST,
+    AmbieGenGenome,
+    KappaGenome,
+    Road,
+    read_road,
+    validate,
+    write_road,
+)
 
 GENOME = AmbieGenGenome.from_lists([[0, 30, 0], [2, 0, 50], [0, 25, 0], [1, 0, 30]])
 
@@ -79,7 +88,7 @@ def test_reads_the_competition_samples(shared_dir: Path) -> None:
     folder = shared_dir / "reference/roads/sbst"
     road = read_road(folder / "cps-tool-competition__results__test.0001.json", SBST)
     assert len(road.points) == 19
-    assert road.validity.valid
+    assert validate(road).valid
 
 
 def test_units_ambiegen_scales_raw_coordinates(tmp_path: Path) -> None:

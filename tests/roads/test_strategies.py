@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 from hypothesis.errors import InvalidArgument
 
 from pytest_enps import strategies
-from pytest_enps.roads import EPUCK, SBST, AmbieGenGenome, KappaGenome, Move, Preset, Road
+from pytest_enps.roads import EPUCK, SBST, AmbieGenGenome, KappaGenome, Move, Preset, Road, validate
 from pytest_enps.strategies import ambiegen_genomes, kappa_genomes, kappa_roads, roads
 
 # Default settings (health checks on, 200 ms deadline), no example database.
@@ -24,7 +24,7 @@ def test_roads_are_valid_at_default_settings(preset: Preset) -> None:
     @DEFAULT
     @given(roads(preset=preset))
     def check(road: Road) -> None:
-        assert road.validity.valid, road.validity.reason
+        assert validate(road).valid, validate(road).reason
         assert road.preset is preset
         assert isinstance(road.genome, AmbieGenGenome)
 
@@ -36,7 +36,7 @@ def test_kappa_roads_are_valid_at_default_settings(preset: Preset) -> None:
     @DEFAULT
     @given(kappa_roads(preset=preset))
     def check(road: Road) -> None:
-        assert road.validity.valid, road.validity.reason
+        assert validate(road).valid, validate(road).reason
         assert isinstance(road.genome, KappaGenome)
 
     check()
@@ -63,25 +63,26 @@ def test_genome_bounds_are_respected(genome: AmbieGenGenome) -> None:
 
 def test_the_simplest_road_is_a_short_straight() -> None:
     road = find(roads(), lambda road: True, settings=SHRINK)
-    assert [state.move for state in road.genome.states] == [Move.STRAIGHT]
-    assert road.validity.valid
+    assert [state.move for state in road.genome.drawn] == [Move.STRAIGHT]
+    assert len(road.genome.states) == 2  # and AmbieGen's undrawn last move
+    assert validate(road).valid
     assert road.length < EPUCK.min_length + 3 * EPUCK.unit
 
 
 @pytest.mark.parametrize("preset", [EPUCK, SBST], ids=lambda preset: preset.name)
 def test_shrinks_total_turning_over_ninety_to_two_segments_near_ninety(preset: Preset) -> None:
     road = find(roads(preset=preset), lambda road: road.genome.total_turning > 90, settings=SHRINK)
-    assert len(road.genome.states) <= 2
+    assert len(road.genome.drawn) <= 2
     assert abs(road.genome.total_turning - 90) <= 10
 
 
 def test_shrinks_a_sharp_left_turn_to_a_single_segment() -> None:
     def sharp_left(road: Road) -> bool:
-        return any(s.move is Move.LEFT and s.angle > 60 for s in road.genome.states)
+        return any(s.move is Move.LEFT and s.angle > 60 for s in road.genome.drawn)
 
     road = find(roads(), sharp_left, settings=SHRINK)
-    assert len(road.genome.states) == 1
-    assert road.genome.states[0].move is Move.LEFT
+    assert len(road.genome.drawn) == 1
+    assert road.genome.drawn[0].move is Move.LEFT
 
 
 @pytest.mark.parametrize("seed", [1, 2, 3])
@@ -93,14 +94,14 @@ def test_shrink_quality_does_not_depend_on_luck(seed: int) -> None:
         settings=budget,
         random=random.Random(seed),
     )
-    assert len(road.genome.states) <= 2
+    assert len(road.genome.drawn) <= 2
     assert abs(road.genome.total_turning - 90) <= 10
 
 
 def test_from_type_road_uses_the_entry_point() -> None:
     strategy = st.from_type(Road)
     road = find(strategy, lambda road: True, settings=SHRINK)
-    assert road.validity.valid
+    assert validate(road).valid
 
 
 @pytest.mark.parametrize(

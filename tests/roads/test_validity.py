@@ -108,8 +108,9 @@ def test_radius_tolerance_accepts_roads_at_the_limit() -> None:
 
 @pytest.mark.parametrize("angle", [10, 45, 80])
 def test_ambiegen_turns_are_valid_in_both_presets(angle: int) -> None:
+    # the last move is executed but not drawn: the road ends with the 20-unit straight
     genome = AmbieGenGenome.from_lists(
-        [[0, 20, 0], [2, 0, angle], [0, 10, 0], [1, 0, angle], [0, 20, 0]]
+        [[0, 20, 0], [2, 0, angle], [0, 10, 0], [1, 0, angle], [0, 20, 0], [0, 5, 0]]
     )
     for preset in (EPUCK, SBST):
         assert validate(genome.decode(preset)).valid, preset.name

@@ -9,6 +9,7 @@ from typing import Any
 import pytest
 
 from pytest_enps.errors import EnpsInputError
+from pytest_enps.roads import validate
 from pytest_enps.search import SearchConfig, SyntheticEvaluator, search
 from pytest_enps.search.outputs import STATS_COLUMNS
 
@@ -184,7 +185,7 @@ class _Recording(SyntheticEvaluator):
     runs: list[int]
 
     def run(self, roads, seeds):  # type: ignore[no-untyped-def]
-        assert all(road.validity.valid for road in roads)
+        assert all(validate(road).valid for road in roads)
         object.__getattribute__(self, "runs").append(len(roads))
         return super().run(roads, seeds)
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from pytest_enps.errors import EnpsInputError
-from pytest_enps.roads import EPUCK, Road, validate
+from pytest_enps.roads import EPUCK, Road, road_features, validate
 from pytest_enps.search.experiment import (
     ANGLE_BIN_DEG,
     MAX_TURNS_BIN,
@@ -26,7 +26,7 @@ MODELS = Path(__file__).parents[2] / "models"
 
 
 def _pick(road: Road, source: str) -> Pick:
-    features = road.features()
+    features = road_features(road)
     return Pick("", road, source, int(features["turns"]), float(features["total_turning_deg"]))
 
 
@@ -73,7 +73,7 @@ def test_straight_control_is_a_valid_straight_road_of_the_asked_length() -> None
     road = straight_control(1.5)
     assert validate(road)
     assert road.length == pytest.approx(1.5)
-    assert road.features()["total_turning_deg"] == pytest.approx(0.0, abs=1e-9)
+    assert road_features(road)["total_turning_deg"] == pytest.approx(0.0, abs=1e-9)
     assert validate(straight_control(0.0))  # clamped to the preset's minimum
     assert straight_control(1e9).length < EPUCK.map_size
 

@@ -8,6 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from pytest_enps.errors import EnpsInputError
+from pytest_enps.roads import validate
 from pytest_enps.search import AMBIEGEN, KAPPA, Individual, SearchConfig, genome_kind
 from pytest_enps.search.campaign import _children
 from pytest_enps.search.genomes import AmbieGenKind, Genes, StateIndex, state_novelty
@@ -64,7 +65,7 @@ def test_repair_gives_a_valid_road_and_its_genes() -> None:
     rng = random.Random(7)
     for _ in range(5):
         road = AMBIEGEN.repair(AMBIEGEN.random(rng))
-        assert road.validity.valid
+        assert validate(road).valid
         assert AMBIEGEN.decode(AMBIEGEN.genes_of(road)) == road
 
 

@@ -10,7 +10,7 @@ import pytest
 from pytest_enps.cli import main
 from pytest_enps.cli.shrink import _road_and_seed
 from pytest_enps.errors import EnpsInputError
-from pytest_enps.roads import AmbieGenGenome, KappaGenome, Road
+from pytest_enps.roads import AmbieGenGenome, KappaGenome, Road, road_features, validate
 from pytest_enps.roads.formats.sbst import sbst_document
 from pytest_enps.search import SimEvaluator, SyntheticEvaluator, minimise
 from pytest_enps.search.objectives import failure_kind
@@ -32,10 +32,10 @@ def _fails_the_same_way(road: Road, kind: str) -> bool:
 
 
 def test_minimised_road_is_locally_minimal_and_simpler() -> None:
-    assert FAILING.validity.valid
+    assert validate(FAILING).valid
     result = minimise(FAILING, FAILS_ON_SHARP_TURNS)
     assert result.failure == "FAIL: drove off the road"
-    assert result.road.validity.valid
+    assert validate(result.road).valid
     assert _fails_the_same_way(result.road, result.failure)
     assert result.after["segments"] < result.before["segments"]
     assert result.after["length"] < result.before["length"]
@@ -65,7 +65,7 @@ def test_points_only_roads_are_minimised_too() -> None:
 
 def test_kappa_roads_are_minimised_through_their_genome() -> None:
     road = KappaGenome.of([0.0, 0.04, 0.06, 0.06, 0.06, 0.02, 0, 0, -0.01, 0, 0, 0]).decode()
-    assert road.validity.valid
+    assert validate(road).valid
     result = minimise(road, FAILS_ON_SHARP_TURNS)
     assert result.genome == "kappa"
     assert sum(abs(k) for k in result.genes) < sum(abs(k) for k in road.genome.kappas)
@@ -126,7 +126,7 @@ def _test_document(path: Path, genes: list[list[float]], seed: Any, stored: Any 
     """A campaign's test.NNNN.json: SBST fields plus genome and simulator seed (``stored``
     genes in the genome instead of ``genes``, to write a broken file)."""
     road = AmbieGenGenome.from_lists(genes).decode()
-    document = sbst_document(road, 5, "FAIL", "drove off the road at 79 %", road.features())
+    document = sbst_document(road, 5, "FAIL", "drove off the road at 79 %", road_features(road))
     document.update(genome={"type": "ambiegen", "genes": stored or genes}, sim_seed=seed)
     path.write_text(json.dumps(document), encoding="utf-8")
     return path

@@ -14,10 +14,12 @@ from typing import Any
 
 from pytest_enps.errors import EnpsRoadError
 from pytest_enps.roads.ambiegen import AmbieGenGenome
+from pytest_enps.roads.features import road_features
 from pytest_enps.roads.formats._checks import check_points, check_type
 from pytest_enps.roads.kappa import KappaGenome
 from pytest_enps.roads.preset import Preset, preset_named
 from pytest_enps.roads.road import Road
+from pytest_enps.roads.validity import validate
 
 __all__ = ["FORMAT_TAG", "is_project_document", "project_document", "project_road"]
 
@@ -64,7 +66,7 @@ def _genome(path: Path, document: dict[str, Any] | None) -> AmbieGenGenome | Kap
 
 def project_document(road: Road) -> dict[str, Any]:
     """Our JSON document for ``road``."""
-    validity = road.validity
+    validity = validate(road)
     return {
         "format": FORMAT_TAG,
         "version": 1,
@@ -74,7 +76,7 @@ def project_document(road: Road) -> dict[str, Any]:
         "genome": _genome_document(road.genome),
         "source": road.source,
         "validity": {"valid": validity.valid, "reason": validity.reason},
-        "features": road.features(),
+        "features": road_features(road),
     }
 
 

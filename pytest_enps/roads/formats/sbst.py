@@ -16,6 +16,7 @@ from typing import Any
 from pytest_enps.errors import EnpsRoadError
 from pytest_enps.roads.formats._checks import check_points, check_type
 from pytest_enps.roads.road import Road
+from pytest_enps.roads.validity import validate
 
 __all__ = ["OUTCOMES", "is_sbst_document", "sbst_document", "sbst_points"]
 
@@ -57,7 +58,7 @@ def sbst_document(
     features: Mapping[str, float] | None = None,
 ) -> dict[str, Any]:
     """The competition's test JSON for ``road`` (and its run, when ``outcome`` is given)."""
-    validity = road.validity
+    validity = validate(road)
     document: dict[str, Any] = {
         "is_valid": validity.valid,
         "validation_message": validity.reason or "",

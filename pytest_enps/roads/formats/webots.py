@@ -16,6 +16,7 @@ import numpy as np
 
 from pytest_enps.roads.preset import Interpolation
 from pytest_enps.roads.road import Road
+from pytest_enps.roads.validity import validate
 
 __all__ = ["DEFAULT_CONTROLLER", "EPUCK_RADIUS", "webots_world"]
 
@@ -70,7 +71,7 @@ def webots_world(
     grey = _number(_BORDER_GREY)
     header = "\n".join(f'EXTERNPROTO "{_PROTOS}/{proto}"' for proto in _EXTERNPROTOS)
     return f"""#VRML_SIM R2023b utf8
-# Written by pytest-enps from {road.source or "a generated road"} ({road.validity}).
+# Written by pytest-enps from {road.source or "a generated road"} ({validate(road)}).
 
 {header}
 
