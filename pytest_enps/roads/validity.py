@@ -33,7 +33,12 @@ import numpy as np
 import shapely
 
 from pytest_enps.roads.curvature import min_window_radius
-from pytest_enps.roads.official import edge_points, outline, quads, quads_are_valid
+from pytest_enps.roads.official import (
+    edge_points,
+    has_repeated_nodes,
+    outline_meets_boundary,
+    quads_are_valid,
+)
 from pytest_enps.roads.official import window_circumradii as official_radii
 from pytest_enps.roads.preset import FEET_PER_METRE, Validator
 from pytest_enps.roads.road import Road
@@ -116,10 +121,9 @@ def _official_verdict(road: Road) -> Validity:
     if not (np.all(low > 0) and np.all(high < size)):  # is_inside_map as intended
         return Validity(False, NOT_INSIDE_MAP)
     left, right = edge_points(nodes, road.width)
-    boundary = shapely.box(0.0, 0.0, size, size).boundary
-    if shapely.intersects(outline(left, right), boundary):
+    if outline_meets_boundary(left, right, size):
         return Validity(False, NOT_INSIDE_MAP)
-    if not quads_are_valid(quads(left, right)):
+    if has_repeated_nodes(left, right) or not quads_are_valid(left, right):
         return Validity(False, SELF_INTERSECTING)
     again = splprep_spine(nodes, preset.unit, decimals=preset.round_decimals)
     if not float(shapely.length(shapely.linestrings(again))) > preset.min_length:

@@ -116,8 +116,8 @@ def test_webots_world_has_road_epuck_gps_and_controller(tmp_path: Path, road: Ro
         ("bad.json", '{"road_points": [[1, 2], [3, 4]', "bad.json:1:"),
         ("nan.json", '{"road_points": [[1, 2], [NaN, 4]]}', "not finite"),
         ("inf.txt", "1 2\n3 inf\n", "inf.txt:2:3: coordinate inf is not finite"),
-        ("one.json", '{"road_points": [[1, 2]]}', "1 point(s); a road needs at least 2"),
-        ("one.txt", "1 2\n", "1 point(s)"),
+        ("none.json", '{"road_points": []}', "0 point(s); a road needs at least 1"),
+        ("none.txt", "# nothing\n", "no points"),
         ("word.txt", "1 2\n3 x\n", "word.txt:2:3: not a number: 'x'"),
         ("three.txt", "1 2 3\n", "two numbers"),
         ("type.json", '{"road_points": [[1, 2], [3, 4]], "is_valid": "yes"}', "'is_valid' must be"),
@@ -147,6 +147,16 @@ def test_malformed_files_give_one_line_errors(
     assert "\n" not in line
     assert message in line
     assert name in line
+
+
+@pytest.mark.parametrize(("name", "content"), [("one.json", '{"road_points": [[1, 2]]}'),
+                                               ("one.txt", "1 2\n")])  # fmt: skip
+def test_a_one_point_road_is_read_and_judged(tmp_path: Path, name: str, content: str) -> None:
+    path = tmp_path / name
+    path.write_text(content)
+    road = read_road(path, SBST)
+    assert road.points == ((1.0, 2.0),)
+    assert validate(road).reason == "Not enough road points."  # as upstream's validator says
 
 
 def test_missing_file(tmp_path: Path) -> None:

@@ -60,9 +60,12 @@ def _json_name(kind: type) -> str:
 
 
 def check_points(
-    path: Path, name: str, value: Any, min_points: int = 2
+    path: Path, name: str, value: Any, min_points: int = 1
 ) -> list[tuple[float, float]]:
     """``value`` as a list of at least ``min_points`` finite (x, y) pairs.
+
+    A one-point road is read (its verdict is the competition's "Not enough road points."); an
+    empty one is not a road.
 
     Competition files sometimes carry ``(x, y, z, width)`` nodes; only x and y are used.
     """

@@ -41,8 +41,8 @@ def parse_points_text(path: Path) -> list[tuple[float, float]]:
                 raise EnpsRoadError(f"coordinate {field} is not finite", location)
             pair.append(value)
         points.append((pair[0], pair[1]))
-    if len(points) < 2:
-        raise EnpsRoadError(f"{path}: {len(points)} point(s); a road needs at least 2")
+    if not points:  # one point is a road (judged "Not enough road points."), none is not
+        raise EnpsRoadError(f"{path}: no points; a road needs at least one")
     return points
 
 
