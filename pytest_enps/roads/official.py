@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 import shapely
+from numpy.typing import NDArray
 
 from pytest_enps.roads.spline import FloatArray
 
@@ -25,6 +26,9 @@ __all__ = [
     "quads_are_valid",
     "window_circumradii",
 ]
+
+BoolArray = NDArray[np.bool_]
+IndexArray = NDArray[np.intp]
 
 #: GEOS type ids whose geometries are ``LineString`` instances in shapely (LinearRing included).
 _LINE_TYPES = (1, 2)
@@ -74,7 +78,7 @@ def _cross(origin: FloatArray, towards: FloatArray, point: FloatArray) -> FloatA
     return a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
 
 
-def _clearly_meet_in_their_edge(left: FloatArray, right: FloatArray) -> FloatArray:
+def _clearly_meet_in_their_edge(left: FloatArray, right: FloatArray) -> BoolArray:
     """For each pair of adjacent quads ``i, i+1``: whether they certainly meet in their shared
     edge ``left[i+1]–right[i+1]`` alone.  True when quad ``i``'s far vertices lie strictly on one
     side of that edge's line and quad ``i+1``'s on the other (each polygon is then inside its
@@ -93,13 +97,13 @@ def _clearly_meet_in_their_edge(left: FloatArray, right: FloatArray) -> FloatArr
     return np.asarray(one_side | other_side)
 
 
-def _strictly(values: FloatArray, margin: FloatArray, sign: float) -> FloatArray:
+def _strictly(values: FloatArray, margin: FloatArray, sign: float) -> BoolArray:
     return np.asarray((sign * values > margin).all(axis=0))
 
 
 def _clearly_apart(
-    left: FloatArray, right: FloatArray, first: FloatArray, later: FloatArray
-) -> FloatArray:
+    left: FloatArray, right: FloatArray, first: IndexArray, later: IndexArray
+) -> BoolArray:
     """For quads ``first[k] < later[k] − 1``: whether they are certainly disjoint, because the
     line through the edge ``first`` shares with its successor has ``first``'s far vertices
     strictly on one side and all four vertices of ``later`` strictly on the other (same margin
@@ -136,9 +140,9 @@ def quads_are_valid(left: FloatArray, right: FloatArray) -> bool:
         first, second = shapely.STRtree(segments).query(segments)  # bounding boxes overlap
         later = second > first + 1
         first, second = first[later], second[later]
-        unclear = ~_clearly_apart(left, right, first, second)
+        maybe = ~_clearly_apart(left, right, first, second)
         shapely.prepare(segments)  # each quad is asked about a few neighbours
-        if bool(np.any(shapely.intersects(segments[first[unclear]], segments[second[unclear]]))):
+        if bool(np.any(shapely.intersects(segments[first[maybe]], segments[second[maybe]]))):
             return False
         unclear = np.flatnonzero(~_clearly_meet_in_their_edge(left, right))
         meeting = shapely.intersection(segments[unclear], segments[unclear + 1])
