@@ -17,7 +17,6 @@ from pytest_enps.errors import EnpsRoadError
 
 __all__ = [
     "FloatArray",
-    "drop_repeats",
     "drop_unparametrisable",
     "resample",
     "splprep_spine",
@@ -54,18 +53,6 @@ def webots_bspline(points: FloatArray, subdivision: int = 4) -> FloatArray:
     windows = np.stack([extended[k : k + count - 1] for k in range(4)], axis=1)  # (N-1, 4, 2)
     segments = np.einsum("sk,nkd->nsd", basis, windows).reshape(-1, 2)
     return np.vstack([points[:1], segments])
-
-
-def drop_repeats(points: FloatArray, tolerance: float = 0.0) -> FloatArray:
-    """``points`` without consecutive points within ``tolerance`` of the last one kept (splines
-    cannot pass a point twice in a row)."""
-    if len(points) < 2:
-        return points
-    kept = [points[0]]
-    for point in points[1:]:
-        if np.hypot(*(point - kept[-1])) > tolerance:
-            kept.append(point)
-    return np.array(kept)
 
 
 def _fitpack_parameters(points: FloatArray) -> FloatArray:

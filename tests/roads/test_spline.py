@@ -4,8 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy.interpolate import splev, splprep
 
-from pytest_enps.roads.spline import drop_repeats, resample, splprep_spine, webots_bspline
+from pytest_enps.roads.spline import (
+    drop_unparametrisable,
+    resample,
+    splprep_spine,
+    webots_bspline,
+)
 
 
 @pytest.mark.parametrize("count", [2, 3, 7, 50])
@@ -56,9 +62,28 @@ def test_splprep_spine_ignores_repeated_points() -> None:
     np.testing.assert_allclose(spine[:31, 0], np.arange(31.0), atol=1e-9)
 
 
-def test_drop_repeats_and_resample() -> None:
+def test_only_points_fitpack_rejects_are_dropped() -> None:
+    road = np.array([[0.0, 0.0], [10.0, 5.0], [20.0, 0.0], [30.0, 5.0]])
+    repeated = np.insert(road, 2, road[1], axis=0)
+    with pytest.raises(ValueError, match="Invalid inputs"):  # upstream crashes here
+        splprep([repeated[:, 0], repeated[:, 1]], s=0, k=3)
+    np.testing.assert_array_equal(drop_unparametrisable(repeated), road)
+    np.testing.assert_array_equal(splprep_spine(repeated), splprep_spine(road))
+    # a repeat at the end drops the one before, so the end point stays exact
+    np.testing.assert_array_equal(drop_unparametrisable(np.vstack([road, road[-1:]])), road)
+    # a near repeat FITPACK accepts is kept, and the spline is FITPACK's own through it
+    near = np.insert(road, 2, road[1] + [1e-9, 0.0], axis=0)
+    assert len(drop_unparametrisable(near)) == 5
+    tck, _ = splprep([near[:, 0], near[:, 1]], s=0, k=3)
+    step = 1 / 33  # the polyline is 33.5 units long: 33 nodes
+    np.testing.assert_array_equal(
+        splprep_spine(near), np.column_stack(splev(np.arange(0.0, 1.0 + step, step), tck))
+    )
+    assert len(drop_unparametrisable(np.array([[1.0, 2.0]] * 3))) == 1
+
+
+def test_resample() -> None:
     points = np.array([[0.0, 0.0], [0.0, 0.0], [10.0, 0.0]])
-    assert len(drop_repeats(points)) == 2
     sampled = resample(points, 1.0)
     assert len(sampled) == 11
     np.testing.assert_allclose(np.diff(sampled[:, 0]), 1.0)

@@ -116,6 +116,41 @@ def test_ambiegen_turns_are_valid_in_both_presets(angle: int) -> None:
         assert validate(genome.decode(preset)).valid, preset.name
 
 
+def test_sbst_has_no_radius_tolerance() -> None:
+    # this arc's official circumradius is 46.98 ft: under 47, within 0.1 % of it
+    at_limit = arc(SBST.min_radius * 1.0025)
+    assert SBST.radius_rtol == 0.0
+    assert reason(at_limit, SBST) == TOO_SHARP
+    assert reason(at_limit, dataclasses.replace(SBST, radius_rtol=1e-3)) is None
+
+
+@pytest.mark.parametrize("preset", [SBST, EPUCK], ids=lambda preset: preset.name)
+def test_a_turn_tighter_than_half_the_width_folds_the_road(preset: object) -> None:
+    # upstream's quads overlap where the inner edge folds: self-intersecting, not too sharp
+    unit = preset.unit  # type: ignore[attr-defined]
+    half_width = preset.width / 2 / unit  # type: ignore[attr-defined]
+
+    def bend(radius: float) -> np.ndarray:  # a 30-unit straight east, then a 120° left turn
+        lead = [(100.0 - d, 100.0 - radius) for d in (30.0, 20.0, 10.0)]
+        return np.vstack([lead, arc(radius, 120.0)]) * unit
+
+    assert reason(bend(half_width * 0.8), preset) == SELF_INTERSECTING
+    assert reason(bend(half_width * 1.5), preset) == TOO_SHARP
+
+
+def test_all_one_point_is_not_enough_road_points() -> None:
+    # upstream crashes in splprep ("Invalid inputs") on these
+    assert reason([(50.0, 50.0), (50.0, 50.0)]) == NOT_ENOUGH_POINTS
+    assert reason([(50.0, 50.0)] * 4, EPUCK) == NOT_ENOUGH_POINTS
+    assert reason([(50.0, 50.0), (50.0, 50.0), (90.0, 50.0)]) is None  # the repeat is dropped
+
+
+def test_a_spline_folding_back_on_itself_is_self_intersecting() -> None:
+    # the interpolated nodes repeat at the turning point (a zero-length segment): upstream's
+    # quads get NaN corners there and GEOS raises; here it is what it is, a road over itself
+    assert reason([(60.0, 54.0), (50.0, 50.0), (60.0, 54.0)]) == SELF_INTERSECTING
+
+
 def test_validity_string_and_bool() -> None:
     verdict = validate(Road.from_points([(50.0, 50.0)], SBST))
     assert not verdict
