@@ -117,8 +117,9 @@ def test_real_m1_failures_minimise_to_locally_minimal_roads(
 
 
 # --- `enps shrink`: every road file a user may pass, and bad input in one line.
-#: A minimal M1 failure (from test 5 of the campaign above): the shrink runs are few.
-MINIMAL_FAILING = [[0, 9.5, 0.0], [2, 0.0, 38.0]]
+#: A minimal M1 failure (from test 5 of the campaign above): the shrink runs are few.  The last
+#: gene is AmbieGen's undrawn last move.
+MINIMAL_FAILING = [[0, 9.5, 0.0], [2, 0.0, 38.0], [0, 5.0, 0.0]]
 MINIMAL_SEED = 3025039489
 
 
