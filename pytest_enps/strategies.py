@@ -12,11 +12,26 @@ fewer segments first, then smaller turn angles, then shorter lengths.
 
 from __future__ import annotations
 
-from hypothesis import strategies as st
-from hypothesis.errors import InvalidArgument
 
-from pytest_enps.roads import EPUCK, AmbieGenGenome, KappaGenome, Move, Preset, Road, State
-from pytest_enps.roads.repair import valid_kappa_road, valid_road
+def _hypothesis_setup_hook() -> None:
+    """Entry point run when Hypothesis is imported: ``st.from_type(Road)`` gives :func:`roads`.
+
+    Defined before this module imports Hypothesis, and importing nothing of it at module level:
+    when this module is imported first, its ``import hypothesis`` runs Hypothesis's entry
+    points, which load this very module, half-initialised, and call this hook at once."""
+    from hypothesis import strategies as st
+
+    from pytest_enps.roads import Road
+
+    # deferred: `roads` is not defined yet when the hook runs during this module's import
+    st.register_type_strategy(Road, st.deferred(lambda: roads()))
+
+
+from hypothesis import strategies as st  # noqa: E402  (after the hook, see its docstring)
+from hypothesis.errors import InvalidArgument  # noqa: E402
+
+from pytest_enps.roads import EPUCK, AmbieGenGenome, KappaGenome, Move, Preset, Road, State  # noqa: E402
+from pytest_enps.roads.repair import valid_kappa_road, valid_road  # noqa: E402
 
 __all__ = [
     "ambiegen_genomes",
@@ -162,8 +177,3 @@ def kappa_roads(
         min_size=min_size, max_size=max_size, kappa_bound=kappa_bound, local_bound=local_bound
     )
     return genomes.map(lambda genome: valid_kappa_road(genome, preset))
-
-
-def _hypothesis_setup_hook() -> None:
-    """Entry point run when Hypothesis is imported: ``st.from_type(Road)`` gives :func:`roads`."""
-    st.register_type_strategy(Road, st.deferred(roads))

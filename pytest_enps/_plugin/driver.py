@@ -26,7 +26,15 @@ if TYPE_CHECKING:
     from pytest_enps.roads import Road
     from pytest_enps.sim import Run
 
-__all__ = ["DriveRecord", "DriveState", "Driver", "corpus_json", "corpus_name", "test_prefix"]
+__all__ = [
+    "DriveRecord",
+    "DriveState",
+    "Driver",
+    "corpus_json",
+    "corpus_name",
+    "short_path",
+    "test_prefix",
+]
 
 
 @dataclass(frozen=True)
@@ -64,6 +72,8 @@ class DriveState:
     searches: dict[str, str] = field(default_factory=dict)
     # per minimised counterexample: the road it was minimised from and the steps taken
     shrinks: dict[DriveRecord, tuple[str, list[str]]] = field(default_factory=dict)
+    # per search test: its counterexamples' records with the property's message on each
+    messages: dict[str, dict[DriveRecord, str]] = field(default_factory=dict)
 
     def replace(self, test: str, records: list[DriveRecord], runs: list[Run]) -> None:
         """Make ``records`` (with their runs) the test's roads, forgetting the old ones' runs."""
@@ -148,8 +158,8 @@ class Driver:
     def __call__(self, road: Road, *, seed: int | None = None, **world_options: Any) -> Run:
         """Drive ``road`` once; ``seed`` defaults to ``--enps-seed`` (for a road replayed from
         the corpus, to the seed it failed at)."""
+        from pytest_enps._plugin.assertions import RunContext, remember
         from pytest_enps.sim import drive
-        from pytest_enps.testing import RunContext, remember
 
         _check_road(road)
         road_json = corpus_json(road)
@@ -192,8 +202,8 @@ class Driver:
     def drive_many(self, roads: list[Road], seeds: list[int]) -> list[Run]:
         """Drive ``roads`` in one batch (the compiled loop), with the options' binding and
         tolerance, remembering nothing: a search checking its property on every road."""
+        from pytest_enps._plugin.assertions import RunContext, remember
         from pytest_enps.sim.batch import drive_many
-        from pytest_enps.testing import RunContext, remember
 
         runs = drive_many(roads, self.model, binding=self.binding, seeds=seeds,
                           limits=self.limits)  # fmt: skip
@@ -211,16 +221,16 @@ class Driver:
     ) -> str:
         """The command that reproduces a run of this driver exactly: ``enps drive ...``, or
         with world options (which ``enps drive`` cannot set) the same episode from Python."""
-        model, road = _short(Path(self.model.path)), _short(road_file)
+        model, road = short_path(Path(self.model.path)), short_path(road_file)
         if world_options:
             return _python_replay(model, road, seed, self.settings, world_options)
         words = ["enps", "drive", model, "--road", road, "--seed", str(seed)]
         if self.settings.oob_tolerance:
             words += ["--oob-tolerance", repr(self.settings.oob_tolerance)]
         if self.settings.weights:
-            words += ["--weights", _short(self.settings.weights)]
+            words += ["--weights", short_path(self.settings.weights)]
         if self.settings.binding:
-            words += ["--binding", _short(self.settings.binding)]
+            words += ["--binding", short_path(self.settings.binding)]
         return shlex.join(words)
 
 
@@ -265,8 +275,8 @@ def _python_replay(
         names = ", ".join(sorted(options))
         return f"(no replay command: world options {names} are not literals)"
     keywords = "".join(f", {k}={v!r}" for k, v in sorted(options.items()))
-    weights = f", weights={_short(settings.weights)!r}" if settings.weights else ""
-    binding = repr(_short(settings.binding)) if settings.binding else "None"
+    weights = f", weights={short_path(settings.weights)!r}" if settings.weights else ""
+    binding = repr(short_path(settings.binding)) if settings.binding else "None"
     code = (
         "from pytest_enps.roads import read_road; from pytest_enps.sim import Limits, drive; "
         "from pytest_enps.sim.bindings import binding_for; "
@@ -277,7 +287,7 @@ def _python_replay(
     return shlex.join(["python", "-c", code])
 
 
-def _short(path: Path) -> str:
+def short_path(path: Path) -> str:
     """``path`` relative to the working directory when it is below it (copy-pasteable)."""
     try:
         return str(path.resolve().relative_to(Path.cwd().resolve()))

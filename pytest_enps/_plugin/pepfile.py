@@ -1,4 +1,4 @@
-"""``pytest models/m2.pep``: a model file collected as the built-in lane-keeping suite.
+"""``pytest --enps-model m2.pep`` (or ``pytest m2.pep``): the model's built-in lane-keeping suite.
 
 The suite is the paper's experiment as tests: replay every corpus road of the suite, then a
 Hypothesis property (the model keeps the lane and reaches the end on every valid road the
@@ -19,7 +19,7 @@ from pytest_enps.errors import EnpsError
 if TYPE_CHECKING:
     from pytest_enps._plugin.corpus import CorpusRoad
 
-__all__ = ["PepFile"]
+__all__ = ["BuiltinItem", "CorpusReplay", "KeepsLane", "NoFailingRoad", "PepFile"]
 
 KEEPS_LANE = "keeps_lane"
 
@@ -31,7 +31,7 @@ class PepFile(pytest.File):
 
     def collect(self) -> Iterator[pytest.Item]:
         from pytest_enps._plugin.driver import safe_name
-        from pytest_enps.plugin import CORPUS
+        from pytest_enps._plugin.session import CORPUS
         from pytest_enps.psystem import load
 
         try:
@@ -48,7 +48,9 @@ class PepFile(pytest.File):
         yield NoFailingRoad.from_parent(self, name=f"{KEEPS_LANE}[search]", **common)
 
 
-class _ModelItem(pytest.Item):
+class BuiltinItem(pytest.Item):
+    """A test of the built-in suite: its failures replay with ``enps drive``."""
+
     def __init__(self, *, model: Any, model_id: str, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self.model = model
@@ -56,7 +58,7 @@ class _ModelItem(pytest.Item):
 
     def driver(self) -> Any:
         from pytest_enps._plugin.driver import Driver
-        from pytest_enps.plugin import SETTINGS, STATE, corpus_dir
+        from pytest_enps._plugin.session import SETTINGS, STATE, corpus_dir
 
         return Driver(
             self.model, self.model_id, self.config.stash[SETTINGS], self.config.stash[STATE],
@@ -67,7 +69,7 @@ class _ModelItem(pytest.Item):
         return self.path, 0, self.name
 
     def repr_failure(self, excinfo: pytest.ExceptionInfo[BaseException], style: Any = None) -> str:
-        from pytest_enps.testing import LaneKeepingError
+        from pytest_enps._plugin.assertions import LaneKeepingError
 
         error = excinfo.value
         if isinstance(error, LaneKeepingError | EnpsError):
@@ -77,7 +79,7 @@ class _ModelItem(pytest.Item):
         return str(super().repr_failure(excinfo, style=style))
 
 
-class CorpusReplay(_ModelItem):
+class CorpusReplay(BuiltinItem):
     """A committed minimal failing road, driven again (an explicit example: not shrunk)."""
 
     def __init__(self, *, entry: CorpusRoad, **kwargs: Any) -> None:
@@ -85,7 +87,7 @@ class CorpusReplay(_ModelItem):
         self.entry = entry
 
     def runtest(self) -> None:
-        from pytest_enps.testing import assert_keeps_lane, assert_reaches_end
+        from pytest_enps._plugin.assertions import assert_keeps_lane, assert_reaches_end
 
         # the driver finds the entry by road: its seed, and its own file for the failure
         run = self.driver()(self.entry.road)
@@ -93,15 +95,15 @@ class CorpusReplay(_ModelItem):
         assert_reaches_end(run)
 
 
-class KeepsLane(_ModelItem):
+class KeepsLane(BuiltinItem):
     """On every valid road, the robot keeps the lane and reaches the end."""
 
     def runtest(self) -> None:
         from hypothesis import HealthCheck, Phase, given, settings
 
+        from pytest_enps._plugin.assertions import assert_keeps_lane, assert_reaches_end
         from pytest_enps.roads import Road
         from pytest_enps.strategies import roads
-        from pytest_enps.testing import assert_keeps_lane, assert_reaches_end
 
         drive = self.driver()
 
@@ -125,19 +127,19 @@ class KeepsLane(_ModelItem):
 
 
 def _keeps_lane_and_reaches_end(run: Any) -> None:
-    from pytest_enps.testing import assert_keeps_lane, assert_reaches_end
+    from pytest_enps._plugin.assertions import assert_keeps_lane, assert_reaches_end
 
     assert_keeps_lane(run)
     assert_reaches_end(run)
 
 
-class NoFailingRoad(_ModelItem):
+class NoFailingRoad(BuiltinItem):
     """The search finds no road on which the robot leaves the lane or stops short."""
 
     def runtest(self) -> None:
+        from pytest_enps._plugin.assertions import LaneKeepingError
         from pytest_enps._plugin.searching import hunt
-        from pytest_enps.plugin import SETTINGS
-        from pytest_enps.testing import LaneKeepingError
+        from pytest_enps._plugin.session import SETTINGS
 
         work = self.config._tmp_path_factory.mktemp("enps-search")  # type: ignore[attr-defined]
         settings = self.config.stash[SETTINGS]

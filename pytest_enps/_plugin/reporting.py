@@ -87,7 +87,7 @@ def report_dir(config: pytest.Config) -> Path | None:
     """Where the report goes: ``--enps-report``/``enps_report`` or ``reports/`` under the root
     directory; None when switched off (``--enps-report none``: the bare word, not a folder
     that happens to be called ``none``)."""
-    from pytest_enps.plugin import SETTINGS
+    from pytest_enps._plugin.session import SETTINGS
 
     raw = config.getoption("enps_report", None) or config.getini("enps_report")
     if isinstance(raw, str) and raw.strip().lower() in _DISABLED:
@@ -183,7 +183,7 @@ class ReportWriter:
 
     @property
     def settings(self) -> EnpsSettings:
-        from pytest_enps.plugin import SETTINGS
+        from pytest_enps._plugin.session import SETTINGS
 
         return self.config.stash[SETTINGS]
 

@@ -84,14 +84,14 @@ def search_roads(
         @functools.wraps(prop)
         def test(request: Any, drive: Driver, enps_settings: EnpsSettings,
                  tmp_path: Path) -> None:  # fmt: skip
-            from pytest_enps.plugin import corpus_roads_of
+            from pytest_enps._plugin.session import corpus_roads_of
 
             replay = corpus_roads_of(request.config, request.node.nodeid)
             failures = hunt(prop, drive, enps_settings, tmp_path, budget=budget,
                             algorithm=algorithm, candidates=candidates,
                             counterexamples=counterexamples, replay=replay)  # fmt: skip
             if failures:
-                from pytest_enps.testing import LaneKeepingError
+                from pytest_enps._plugin.assertions import LaneKeepingError
 
                 raise LaneKeepingError(failures)
 

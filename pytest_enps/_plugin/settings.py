@@ -72,9 +72,32 @@ _OPTIONS: list[tuple[str, str, str, str]] = [
         "folder for the HTML report (default reports/; 'none' writes none)",
         "path",
     ),
+    (
+        "--enps-builtin",
+        "enps_builtin",
+        "yes (default): each --enps-model also runs the built-in lane-keeping suite "
+        "when no test paths are named; no: only your own tests",
+        "switch",
+    ),
+    (
+        "--enps-collect-pep",
+        "enps_collect_pep",
+        "yes (default): a folder named on the command line collects its .pep files as "
+        "built-in suites; no: never",
+        "switch",
+    ),
+    (
+        "--enps-require-model",
+        "enps_require_model",
+        "no model given is a usage error (for CI), not skipped tests",
+        "flag",
+    ),
 ]
 _METAVARS = {"file": "PATH", "folder": "DIR", "path": "DIR", "seed": "N", "workers": "N",
-             "fraction": "FRACTION", "budget": "BUDGET", "str": "ADDRESS"}  # fmt: skip
+             "fraction": "FRACTION", "budget": "BUDGET", "str": "ADDRESS",
+             "switch": "yes|no"}  # fmt: skip
+_SWITCH = {"yes": True, "true": True, "on": True, "1": True,
+           "no": False, "false": False, "off": False, "0": False}  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -97,6 +120,21 @@ class EnpsSettings:
     # `pytest MODEL.pep` suites given on the command line: resolved path -> (id, content hash);
     # ids are unique across these and `models`, so two same-named files never share a column
     suites: dict[Path, tuple[str, str]] = field(default_factory=dict)
+    # the built-in suite of each --enps-model (`--enps-builtin`), `pytest DIR` collecting the
+    # `.pep` files below DIR (`--enps-collect-pep`), no model an error (`--enps-require-model`)
+    builtin: bool = True
+    collect_pep: bool = True
+    require_model: bool = False
+    # whether test paths were named on the command line (else pytest collects its testpaths or
+    # the invocation folder, and every --enps-model adds its built-in suite to what it collects)
+    paths_named: bool = False
+
+    def __repr__(self) -> str:
+        # short: tests print their fixtures' values (a model's full repr is ~50 kB)
+        return (
+            f"EnpsSettings(models={list(self.model_ids)}, seed={self.seed}, "
+            f"oob_tolerance={self.oob_tolerance}, budget={self.budget_name!r})"
+        )
 
 
 def add_options(parser: pytest.Parser) -> None:
@@ -106,6 +144,10 @@ def add_options(parser: pytest.Parser) -> None:
             group.addoption(option, action="append", default=[], dest=_dest(ini, kind),
                             metavar="PATH", help=help_text)  # fmt: skip
             parser.addini(ini, f"{help_text} (ini)", type="paths", default=[])
+        elif kind == "flag":
+            group.addoption(option, action="store_const", const="yes", dest=ini, default=None,
+                            help=help_text)  # fmt: skip
+            parser.addini(ini, f"{help_text} (ini: yes or no)", default=None)
         else:
             group.addoption(option, dest=ini, default=None, metavar=_METAVARS[kind],
                             help=help_text)  # fmt: skip
@@ -145,6 +187,9 @@ def read_settings(config: pytest.Config) -> EnpsSettings:
     paths = [Path(m.path) for m in models]
     ids = model_ids(paths, config.invocation_params.dir)
     base = default_base(config)
+    builtin = raw["enps_builtin"] is not False
+    paths_named = config.args_source is pytest.Config.ArgsSource.ARGS
+    require = raw["enps_require_model"] is True
     return EnpsSettings(
         models=models,
         model_ids=ids,
@@ -159,16 +204,22 @@ def read_settings(config: pytest.Config) -> EnpsSettings:
         corpus=raw["enps_corpus"] or base / "enps-corpus",
         report=raw["enps_report"] or base / "reports",
         report_given=raw["enps_report"] is not None,
-        suites=_suites(config, paths, ids),
+        suites=_suites(config, paths, ids, builtin and not paths_named),
+        builtin=builtin,
+        collect_pep=raw["enps_collect_pep"] is not False,
+        require_model=require,
+        paths_named=paths_named,
     )
 
 
-def _suites(config: pytest.Config, paths: list[Path], ids: tuple[str, ...]) -> dict[
-    Path, tuple[str, str]
-]:  # fmt: skip
-    """The ``.pep`` files on the command line (``pytest MODEL.pep``) with their ids and hashes:
-    a file also given as ``--enps-model`` keeps that id; the others get ids unique among all."""
+def _suites(
+    config: pytest.Config, paths: list[Path], ids: tuple[str, ...], builtin: bool
+) -> dict[Path, tuple[str, str]]:
+    """The built-in suites with their ids and hashes: the ``.pep`` files on the command line
+    (``pytest MODEL.pep``), and with ``builtin`` every ``--enps-model``; a file also given as
+    ``--enps-model`` keeps that id (and runs once); the others get ids unique among all."""
     given = [config.invocation_params.dir / arg.split("::")[0] for arg in config.args]
+    given += paths if builtin else []
     known = {p.resolve(): i for p, i in zip(paths, ids, strict=True)}
     suites = []
     for path in given:
@@ -217,6 +268,10 @@ def _convert(kind: str, text: str, source: str, base: Path) -> Any:
         return value
     if kind == "str":
         return text
+    if kind in ("switch", "flag"):
+        if text.strip().lower() not in _SWITCH:
+            raise pytest.UsageError(f"{source}: expected yes or no, got {text!r}")
+        return _SWITCH[text.strip().lower()]
     path = base / text
     if kind == "file" and not path.is_file():
         raise pytest.UsageError(f"{source}: {path}: no such file")

@@ -149,6 +149,14 @@ class Model:
     def __post_init__(self) -> None:
         object.__setattr__(self, "_by_name", {d.name: d for d in self.declarations})
 
+    def __repr__(self) -> str:
+        # Short: a model is a fixture value, and Hypothesis and pytest print fixture values in
+        # failures; the full structure is ~50 kB for the paper's models.
+        return (
+            f"Model({self.name!r}, path={self.path!r}, {len(self.membranes)} membranes, "
+            f"{len(self.declarations)} declarations, hash {self.content_hash or '-'})"
+        )
+
     @cached_property
     def variable_names(self) -> tuple[str, ...]:
         return tuple(d.name for d in self.declarations if d.kind == "variable")
