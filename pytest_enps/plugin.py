@@ -8,6 +8,7 @@ time, so ``pytest --help`` stays fast for every project that has pytest-enps ins
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Generator
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -32,6 +33,7 @@ from pytest_enps._plugin.session import (
     corpus_roads_of,
     model_id_of,
     model_of_item,
+    rerun_command,
     suite_for,
 )
 from pytest_enps._plugin.settings import EnpsSettings, add_options, read_settings
@@ -52,7 +54,7 @@ def pytest_configure(config: pytest.Config) -> None:
     # with the parser's file:line:column message, before any test is collected.
     settings = read_settings(config)
     config.stash[SETTINGS] = settings
-    config.stash[STATE] = DriveState()
+    config.stash[STATE] = DriveState(rerun=functools.partial(rerun_command, config))
     wanting = settings.require_model and not (settings.models or settings.suites)
     if wanting and not config.option.help:
         raise pytest.UsageError(f"pytest-enps: --enps-require-model: {NO_MODEL}")

@@ -41,18 +41,23 @@ __all__ = [
     "describe",
     "remember",
     "replay_command",
+    "replay_lines",
 ]
 
 
 @dataclass(frozen=True)
 class RunContext:
     """What the ``drive`` fixture knows about a run: how to replay it (empty: no command yet),
-    its OOB tolerance, a one-line summary of its road and the road itself (to say where)."""
+    its OOB tolerance, a one-line summary of its road, the road itself (to say where) and the
+    test re-run that reproduces a failure of the test's own property."""
 
     replay: str
     oob_tolerance: float = 0.0
     road_summary: str = ""
     road: Road | None = None
+    # the pytest command re-running the test that drove it (empty: a built-in suite's test,
+    # whose lane property `enps drive` reproduces, or a run outside any test)
+    rerun: str = ""
 
 
 # Filled in by the `drive` fixture: runs are immutable values, so the context lives beside them.
@@ -95,10 +100,19 @@ def describe(run: Run) -> str:
         lines.append(f"last pose x={x:.3f} m, y={y:.3f} m, heading {math.degrees(theta):.0f}°")
     if context and context.road_summary:
         lines.append(context.road_summary)
-    command = replay_command(run)
-    if command:
-        lines.append(f"replay: {command}")
+    if context is not None and (context.replay or context.rerun):
+        lines.append(replay_lines(context))
     return "\n".join(lines)
+
+
+def replay_lines(context: RunContext) -> str:
+    """``replay: ...``: the command reproducing the failure of the test that drove the run (a
+    pytest re-run, which replays the road from the corpus first, when the test is one of
+    yours: its own property may fail on a drive that passes), then the drive alone."""
+    if not context.rerun:
+        return f"replay: {context.replay}"
+    drive_only = f"\ndrive alone: {context.replay}" if context.replay else ""
+    return f"replay: {context.rerun}{drive_only}"
 
 
 def _closest_to_border(run: Run) -> str:

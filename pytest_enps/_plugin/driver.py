@@ -12,6 +12,7 @@ import hashlib
 import json
 import re
 import shlex
+from collections.abc import Callable
 from contextlib import suppress
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -21,6 +22,7 @@ from pytest_enps._plugin.settings import EnpsSettings
 from pytest_enps.errors import EnpsError
 
 if TYPE_CHECKING:
+    from pytest_enps._plugin.assertions import RunContext
     from pytest_enps._plugin.corpus import CorpusRoad
     from pytest_enps.psystem import Model
     from pytest_enps.roads import Road
@@ -74,6 +76,9 @@ class DriveState:
     shrinks: dict[DriveRecord, tuple[str, list[str]]] = field(default_factory=dict)
     # per search test: its counterexamples' records with the property's message on each
     messages: dict[str, dict[DriveRecord, str]] = field(default_factory=dict)
+    # node id -> the pytest command re-running that test with the session's options (set by
+    # the hook module, which knows the command line); None: only `enps drive` replays
+    rerun: Callable[[str], str | None] | None = None
 
     def replace(self, test: str, records: list[DriveRecord], runs: list[Run]) -> None:
         """Make ``records`` (with their runs) the test's roads, forgetting the old ones' runs."""
@@ -178,14 +183,16 @@ class Driver:
             else self.corpus / corpus_name(prefix, self.model_id, seed, road_json)
         )
         replay = self.replay(path, seed, world_options)
-        remember(run, RunContext(replay, self.settings.oob_tolerance, _summary(road), road))
+        rerun = self.state.rerun(test) if self.state.rerun and self.state.current else None
+        context = RunContext(replay, self.settings.oob_tolerance, _summary(road), road, rerun or "")
+        remember(run, context)
         record = DriveRecord(
             road_json, str(path), replay, run.outcome, run.description, run.progress,
             self.model_id, str(self.model.path),
         )  # fmt: skip
         self.last_record = record
         self.state.latest[test] = record
-        final = _hypothesis_feedback(road, run, replay)
+        final = _hypothesis_feedback(road, run, context)
         records = self.state.last.setdefault(test, [])
         if final is None:  # a plain test: its last road is the one to keep
             self.state.replace(test, [record], [run])
@@ -239,6 +246,7 @@ class DriveArgumentError(EnpsError, TypeError):
 
 
 def _check_road(road: object) -> None:
+    __tracebackhide__ = True
     from pytest_enps.roads import Road
 
     if not isinstance(road, Road):
@@ -303,18 +311,19 @@ def _may_be_reported() -> bool:
     return not currently_in_test_context() or bool(current_build_context().is_final)
 
 
-def _hypothesis_feedback(road: Road, run: Run, replay: str) -> bool | None:
+def _hypothesis_feedback(road: Road, run: Run, context: RunContext) -> bool | None:
     """Note the road and target its badness; None outside Hypothesis, else whether this is the
     final replay of a failing example."""
     from hypothesis import note, target
     from hypothesis.control import current_build_context, currently_in_test_context
     from hypothesis.errors import InvalidArgument
 
+    from pytest_enps._plugin.assertions import replay_lines
     from pytest_enps.search.objectives import run_badness
 
     if not currently_in_test_context():
         return None
-    note(f"{_summary(road)} -> {run}\nreplay: {replay}")
+    note(f"{_summary(road)} -> {run}\n{replay_lines(context)}")
     with suppress(InvalidArgument):  # several roads in one example: the first one steers
         target(run_badness(run), label="enps badness")
     return bool(current_build_context().is_final)

@@ -8,17 +8,15 @@ verdict and the command replaying that failure, and pytest-html extras.
 
 from __future__ import annotations
 
-import shlex
 from pathlib import Path
 from typing import Any
 
 import pytest
 
 from pytest_enps._plugin.corpus import write_corpus_file
-from pytest_enps._plugin.driver import DriveRecord, short_path
+from pytest_enps._plugin.driver import DriveRecord
 from pytest_enps._plugin.reporting import case_data, html_extras
-from pytest_enps._plugin.session import SETTINGS, STATE, model_of_item
-from pytest_enps._plugin.settings import default_base
+from pytest_enps._plugin.session import STATE, model_of_item, rerun_command
 
 __all__ = [
     "NO_MODEL",
@@ -26,7 +24,6 @@ __all__ = [
     "SkipCounter",
     "attach_outcome",
     "attach_unrun",
-    "rerun_command",
 ]
 
 # The skip reason of a test needing a model when none was given (counted in the summary).
@@ -86,10 +83,10 @@ def attach_outcome(
     report.enps_cases = cases  # type: ignore[attr-defined]
     kind = _road_kind(item, campaign is not None)
     known = {str(e.path) for e in state.corpus.values()}
-    rerun = rerun_command(item)
-    for r, _ in failing:
-        replayed = r.corpus_file in known
-        report.sections.append(("pytest-enps", _failure_text(r, kind, replayed, rerun)))
+    rerun = rerun_command(item.config, item.nodeid)
+    shown = report.longreprtext
+    texts = [_failure_text(r, kind, r.corpus_file in known, rerun, shown) for r, _ in failing]
+    report.sections.append(("pytest-enps", "\n".join(texts)))
     extras = html_extras(item.config, report.nodeid, cases)
     if extras:
         report.extras = [*getattr(report, "extras", []), *extras]  # type: ignore[attr-defined]
@@ -126,32 +123,6 @@ def _location(item: pytest.Item) -> str:
     return shown if line is None else f"{shown}:{line + 1}"
 
 
-def rerun_command(item: pytest.Item) -> str | None:
-    """The command re-running the test ``item`` with every option its drives depend on (the
-    models, weights, binding, seed, OOB tolerance), which replays its corpus road first and so
-    fails the same way; None for the built-in suite (its ``enps drive`` replays the verdict)."""
-    from pytest_enps._plugin.pepfile import BuiltinItem
-
-    if isinstance(item, BuiltinItem):
-        return None
-    config = item.config
-    settings = config.stash[SETTINGS]
-    path, sep, rest = item.nodeid.partition("::")
-    words = ["pytest", short_path(config.rootpath / path) + sep + rest]
-    for model in settings.models:  # all of them, in order: the same model ids
-        words += ["--enps-model", short_path(Path(model.path))]
-    for option, value in (("--enps-weights", settings.weights),
-                          ("--enps-binding", settings.binding)):  # fmt: skip
-        if value is not None:
-            words += [option, short_path(value)]
-    words += ["--enps-seed", str(settings.seed)]
-    if settings.oob_tolerance:
-        words += ["--enps-oob-tolerance", repr(settings.oob_tolerance)]
-    if settings.corpus.resolve() != default_base(config).joinpath("enps-corpus").resolve():
-        words += ["--enps-corpus", short_path(settings.corpus)]  # where its road is replayed from
-    return shlex.join(words)
-
-
 def _road_kind(item: pytest.Item, searched: bool) -> str:
     """What the failing roads of ``item`` are: minimised (Hypothesis shrinks, the search
     minimises), a corpus road replayed as it is, or a plain test's last road, as it was."""
@@ -165,20 +136,23 @@ def _road_kind(item: pytest.Item, searched: bool) -> str:
     return "failing road (the last one driven)"
 
 
-def _failure_text(record: DriveRecord, kind: str, replayed: bool, rerun: str | None) -> str:
+def _failure_text(
+    record: DriveRecord, kind: str, replayed: bool, rerun: str | None, shown: str
+) -> str:
+    """Where a failing road went and its verdict, on one line, then the command reproducing
+    the failure unless the failure's own text (``shown``) has it already."""
     verdict = record.outcome + (f": {record.description}" if record.description else "")
-    where = f"replayed {record.corpus_file}" if replayed else f"-> {record.corpus_file}"
-    if replayed and "corpus" in kind:
-        kind, where = "corpus road (not shrunk again)", f"replayed {record.corpus_file}"
-    lines = [
-        f"{kind} {where}",
-        f"model {record.model_id}: {verdict} (progress {record.progress:.0%})",
-    ]
-    if rerun is None:
-        lines.append(f"replay: {record.replay}")
-    else:  # the drive alone may pass: the test's own property is what failed
-        lines.append(f"replay: {rerun}")
-        lines.append(f"drive only: {record.replay}")
+    if replayed:  # a corpus road that failed again: its own file, nothing new written
+        kind = kind.replace(" (replayed, not shrunk again)", "")
+        where = f"replayed {record.corpus_file}"
+    else:
+        where = f"-> {record.corpus_file}"
+    lines = [f"{kind} {where} (model {record.model_id}: {verdict})"]
+    replay = [f"replay: {rerun}", f"drive alone: {record.replay}"] if rerun else [
+        f"replay: {record.replay}"
+    ]  # fmt: skip
+    if replay[0] not in shown:
+        lines += replay
     return "\n".join(lines)
 
 

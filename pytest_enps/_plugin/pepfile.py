@@ -13,6 +13,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import pytest
+from _pytest._code.code import ReprFileLocation, TerminalRepr
+from _pytest._io import TerminalWriter
 
 from pytest_enps.errors import EnpsError
 
@@ -68,15 +70,40 @@ class BuiltinItem(pytest.Item):
     def reportinfo(self) -> tuple[Path, int, str]:
         return self.path, 0, self.name
 
-    def repr_failure(self, excinfo: pytest.ExceptionInfo[BaseException], style: Any = None) -> str:
+    def repr_failure(
+        self, excinfo: pytest.ExceptionInfo[BaseException], style: Any = None
+    ) -> str | TerminalRepr:
         from pytest_enps._plugin.assertions import LaneKeepingError
 
         error = excinfo.value
         if isinstance(error, LaneKeepingError | EnpsError):
-            # Hypothesis adds the failing example (and its notes) as exception notes.
-            notes = getattr(error, "__notes__", [])
-            return "\n".join([str(error), *notes])
+            # Hypothesis adds the failing example (and the drive's notes) as exception notes;
+            # the error's message already says the road and the replay: not twice
+            notes = [n for n in getattr(error, "__notes__", []) if not _drive_note(n)]
+            return _Failure(self, "\n".join([str(error), *notes]))
         return str(super().repr_failure(excinfo, style=style))
+
+
+def _drive_note(note: str) -> bool:
+    return note.startswith("road: ") and "\nreplay: " in note
+
+
+class _Failure(TerminalRepr):
+    """A built-in test's failure: the full text in the failure section, and its first line
+    (what failed) as the short summary's one line, on CI too (pytest prints the whole crash
+    message there)."""
+
+    def __init__(self, item: pytest.Item, text: str) -> None:
+        self.text = text
+        first = text.splitlines()[0] if text else "failed"
+        self.reprcrash = ReprFileLocation(str(item.path), 0, first)
+
+    def toterminal(self, tw: TerminalWriter) -> None:
+        for line in self.text.splitlines():
+            tw.line(line)
+
+    def __str__(self) -> str:  # under xdist the report travels as this text
+        return self.text
 
 
 class CorpusReplay(BuiltinItem):
@@ -144,6 +171,7 @@ class NoFailingRoad(BuiltinItem):
         work = self.config._tmp_path_factory.mktemp("enps-search")  # type: ignore[attr-defined]
         settings = self.config.stash[SETTINGS]
         # no corpus replay here: the suite's corpus[...] items replay this search's roads
-        failures = hunt(_keeps_lane_and_reaches_end, self.driver(), settings, work, replay=[])
-        if failures:
-            raise LaneKeepingError(failures)
+        found = hunt(_keeps_lane_and_reaches_end, self.driver(), settings, work, replay=[],
+                     name="the lane-keeping property")  # fmt: skip
+        if found is not None:
+            raise LaneKeepingError(found.text)

@@ -157,6 +157,19 @@ def html_extras(config: pytest.Config, nodeid: str, cases: list[dict[str, Any]])
     return found
 
 
+def _what_failed(case: dict[str, Any]) -> tuple[str, str]:
+    """A failing road's cell text and page verdict: what the test's property said (its
+    assertion's first line) beside the drive's verdict; a drive that passed and broke the
+    property is ``PASS, property failed``."""
+    said = str(case.get("property") or "")
+    if case["outcome"] == "PASS":
+        return f"PASS, property failed: {said or 'the test failed on this run'}", (
+            "PASS, property failed"
+        )
+    drive = str(case["description"] or case["outcome"])
+    return (f"{drive}: {said}" if said else drive), str(case["outcome"])
+
+
 def _example(longrepr: str) -> str | None:
     """Hypothesis's falsifying example (with its notes) from a failure's text."""
     match = re.search(r"^.*(Falsifying example|Failing test case).*$", longrepr, flags=re.MULTILINE)
@@ -256,11 +269,14 @@ class ReportWriter:
         runs.update(self._others(road, case["model"], seed))  # the failing model first: zoom
         original = case.get("original_road_json")
         status = case["outcome"] if case["outcome"] != "PASS" else "FAIL"
+        detail, verdict = _what_failed(case)
+        location = [f"defined at {case['location']}"] if case.get("location") else []
         page = Case(
             slug=slug_of(nodeid, case["model"], case["road_json"]),
             title=f"{row} on {case['model']}",
             road=road, runs=runs, example=example,
-            notes=[f"test {nodeid}", f"road file {case['road_file']}"],
+            notes=[f"test {nodeid}", *location, f"road file {case['road_file']}"],
+            failure=case.get("failure"),
             replay=[case["replay"]],
             shrink=(
                 Shrink(_road(original), tuple(case.get("shrink_steps", ())), _HYPOTHESIS_SHRUNK)
@@ -268,9 +284,8 @@ class ReportWriter:
                 else None
             ),
             colours=model_colours([*self.settings.model_ids, *runs]),
-            verdict=status,
+            verdict=verdict,
         )  # fmt: skip
-        detail = case["description"] or ("the property failed on a PASS run")
         return TestResult(row, case["model"], status, detail, page)
 
     @pytest.hookimpl(trylast=True)

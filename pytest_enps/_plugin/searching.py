@@ -37,7 +37,7 @@ if TYPE_CHECKING:
     from pytest_enps.search import Evaluation, Executor
     from pytest_enps.sim import Run
 
-__all__ = ["hunt", "search_roads"]
+__all__ = ["Found", "hunt", "search_roads"]
 
 Property = Callable[["Run"], object]
 T = TypeVar("T")
@@ -84,16 +84,24 @@ def search_roads(
         @functools.wraps(prop)
         def test(request: Any, drive: Driver, enps_settings: EnpsSettings,
                  tmp_path: Path) -> None:  # fmt: skip
+            __tracebackhide__ = True  # the traceback shows the property's failing line
             from pytest_enps._plugin.session import corpus_roads_of
 
             replay = corpus_roads_of(request.config, request.node.nodeid)
-            failures = hunt(prop, drive, enps_settings, tmp_path, budget=budget,
-                            algorithm=algorithm, candidates=candidates,
-                            counterexamples=counterexamples, replay=replay)  # fmt: skip
-            if failures:
-                from pytest_enps._plugin.assertions import LaneKeepingError
+            found = hunt(prop, drive, enps_settings, tmp_path, budget=budget,
+                         algorithm=algorithm, candidates=candidates,
+                         counterexamples=counterexamples, replay=replay,
+                         name=getattr(prop, "__name__", "the property"))  # fmt: skip
+            if found is None:
+                return
+            try:  # the most severe counterexample once more: the property fails in its code
+                prop(found.worst)
+            except AssertionError as error:
+                error.add_note(found.text)
+                raise
+            from pytest_enps._plugin.assertions import LaneKeepingError
 
-                raise LaneKeepingError(failures)
+            raise LaneKeepingError(found.text)  # it held this time: the search's word stands
 
         # pytest must see these fixtures (drive brings enps_model, so the test runs once per
         # model), not the property's `run`
@@ -106,6 +114,14 @@ def search_roads(
         return test
 
     return decorate
+
+
+@dataclass(frozen=True)
+class Found:
+    """A search's failure: its report, and the most severe counterexample's run."""
+
+    text: str
+    worst: Run
 
 
 def _breaks(prop: Property, run: Run) -> str | None:
@@ -141,6 +157,8 @@ class _PropertyCheck:
         self.drive = drive
         self.breaking: list[_Breaking] = []
         self.checked = 0
+        self.departed = 0  # runs that did not pass (left the lane, stuck, timeout, error)
+        self.departed_breaking = 0  # those of them that break the property too
 
     @property
     def workers(self) -> int:
@@ -173,8 +191,10 @@ class _PropertyCheck:
                     "the search's worker; the model, binding or tolerance differ"
                 )
             message = _breaks(self.prop, run)
+            self.departed += not run.passed
             if message is None:
                 continue
+            self.departed_breaking += not run.passed
             badness = max(evaluation.badness, 1.0)
             self.breaking.append(
                 _Breaking(evaluation.test_id, road, seed, badness, evaluation.badness)
@@ -248,9 +268,11 @@ def hunt(
     candidates: int = 12,
     counterexamples: int = 3,
     replay: Sequence[CorpusRoad] = (),
-) -> str | None:
-    """Replay, search, check, minimise; the failure report, or None when no road breaks
-    ``prop``."""
+    name: str = "the property",
+) -> Found | None:
+    """Replay, search, check, minimise; the failure, or None when no road breaks ``prop``
+    (called ``name`` in the report: the test's name)."""
+    __tracebackhide__ = True
     from pytest_enps._plugin.driver import corpus_json
     from pytest_enps.search.objectives import run_badness
 
@@ -291,13 +313,23 @@ def hunt(
     found.sort(key=lambda item: -item[0])
     kept = list(reversed(found))
     drive.keep([item[3] for item in kept], [item[1] for item in kept])  # corpus + report
+    # the report's cells: each counterexample with what the property said about it
+    drive.state.messages[drive.state.current or "road"] = {
+        item[3]: item[2].splitlines()[0] for item in found
+    }
+    departures = ""
+    if check.departed != len(breaking) or check.departed_breaking != check.departed:
+        departures = (
+            f" (lane departures apart: {check.departed} of the {check.checked} runs did not "
+            f"pass, {check.departed_breaking} of them breaking it too)"
+        )
     lines = [
         f"search ({algorithm}, {evaluations} evaluations, seed {settings.seed}, {check.label}): "
-        f"{len(breaking)} of {check.checked} valid roads break the property"
+        f"{len(breaking)} of {check.checked} valid roads break {name}{departures}"
         + (f", and {replayed} of {len(replay)} corpus road(s) replayed first" if replay else "")
         + f"; {len(found)} distinct counterexample(s), most severe first:"
     ]
     for number, (badness, _run, message, record) in enumerate(found, start=1):
         lines.append(f"\n{number}. (badness {badness:.4f}) {message}\n"
                      f"   road file: {record.corpus_file}")  # fmt: skip
-    return "\n".join(lines)
+    return Found("\n".join(lines), found[0][1])

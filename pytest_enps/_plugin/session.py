@@ -6,14 +6,15 @@ no module below the hook module imports it (the layering is one way: hooks → m
 
 from __future__ import annotations
 
+import shlex
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import pytest
 
 from pytest_enps._plugin.corpus import CorpusRoad
-from pytest_enps._plugin.driver import DriveState, test_prefix
-from pytest_enps._plugin.settings import EnpsSettings
+from pytest_enps._plugin.driver import DriveState, short_path, test_prefix
+from pytest_enps._plugin.settings import DEFAULT_BUDGET, EnpsSettings, default_base
 
 if TYPE_CHECKING:
     from pytest_enps.psystem import Model
@@ -26,6 +27,7 @@ __all__ = [
     "corpus_roads_of",
     "model_id_of",
     "model_of_item",
+    "rerun_command",
     "suite_for",
 ]
 
@@ -92,3 +94,29 @@ def suite_for(config: pytest.Config, path: Path) -> str | None:
             ident = resolved.with_suffix("").as_posix()
     settings.suites[resolved] = (ident, hashlib.sha256(path.read_bytes()).hexdigest()[:12])
     return ident
+
+
+def rerun_command(config: pytest.Config, nodeid: str) -> str | None:
+    """The command re-running the test ``nodeid`` with every option its drives depend on (all
+    the models, in order, so the ids are the same; weights, binding, seed, OOB tolerance,
+    search budget, corpus), which replays its failing road from the corpus first and so fails
+    the same way; None for the built-in suite, whose ``enps drive`` replays the verdict."""
+    path, sep, rest = nodeid.partition("::")
+    if path.endswith(".pep"):
+        return None
+    settings = config.stash[SETTINGS]
+    words = ["pytest", short_path(config.rootpath / path) + sep + rest]
+    for model in settings.models:
+        words += ["--enps-model", short_path(Path(model.path))]
+    for option, value in (("--enps-weights", settings.weights),
+                          ("--enps-binding", settings.binding)):  # fmt: skip
+        if value is not None:
+            words += [option, short_path(value)]
+    words += ["--enps-seed", str(settings.seed)]
+    if settings.oob_tolerance:
+        words += ["--enps-oob-tolerance", repr(settings.oob_tolerance)]
+    if settings.budget_name != DEFAULT_BUDGET:
+        words += ["--enps-search-budget", settings.budget_name]
+    if settings.corpus.resolve() != (default_base(config) / "enps-corpus").resolve():
+        words += ["--enps-corpus", short_path(settings.corpus)]
+    return shlex.join(words)

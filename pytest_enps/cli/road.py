@@ -53,11 +53,11 @@ def _check(args: argparse.Namespace) -> int:
             "features": features,
         }
         print(json.dumps(report, indent=2))
-        return 0
-    print(validity)
-    for name, value in features.items():
-        print(f"  {name:<18} {value:.6g}")
-    return 0
+    else:
+        print(validity)
+        for name, value in features.items():
+            print(f"  {name:<18} {value:.6g}")
+    return 0 if validity.valid else 1  # a gate for CI: 1 INVALID (2 is bad input)
 
 
 def _convert(args: argparse.Namespace) -> int:

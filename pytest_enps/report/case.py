@@ -56,6 +56,7 @@ class Case:
     shrink: Shrink | None = None
     colours: Mapping[str, str] = field(default_factory=dict)
     verdict: str | None = None  # the status when ``runs`` cannot tell (no run to show)
+    failure: str | None = None  # pytest's text of the test's failure (its assertion's)
 
     def colour_map(self) -> dict[str, str]:
         return {**model_colours(self.runs), **self.colours}
@@ -197,6 +198,8 @@ def write_case(cases: Path, case: Case, *, index: str = "../index.html") -> str:
             "Shrink history", f'<div class="figure">{_shrink_figure(case.shrink, case.road)}</div>',
             f"<p>{esc(told or 'already minimal')}</p>",
         ))  # fmt: skip
+    if case.failure:
+        parts.append(section("Failure", f"<pre>{esc(case.failure)}</pre>"))
     if case.example:
         parts.append(section("Hypothesis example", f"<pre>{esc(case.example)}</pre>"))
     if case.replay:

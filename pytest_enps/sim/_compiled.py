@@ -42,6 +42,8 @@ from pytest_enps.sim._kernel import (
     NOISE_BASE,
     OFF,
     PASS,
+    PENDING_CLEAR,
+    PENDING_NEAR,
     PROG,
     RAW_LEFT,
     RAW_RIGHT,
@@ -60,6 +62,7 @@ from pytest_enps.sim.episode import (
     NOISE_BLOCK,
     Limits,
     finish_run,
+    off_road_fraction,
     percent_along,
     start_segment,
 )
@@ -222,7 +225,13 @@ def _one(
             ist[NOISE_BASE] = ist[K]
             noise = _draw(rng, max_steps, int(ist[K]), n_sensors)
         elif status == NEED_OOB:
-            fst[FRAC_IN] = world.oob_fraction(float(fst[X]), float(fst[Y]))
+            # the single path's fraction, floor included; the kernel's own marker for a touch
+            # near a border (PENDING_NEAR) is then already in it, and must not undo the floor
+            near = bool(ist[PENDING_NEAR])
+            fst[FRAC_IN] = off_road_fraction(
+                world, float(fst[X]), float(fst[Y]), float(fst[PENDING_CLEAR]), near
+            )
+            ist[PENDING_NEAR] = 0
         else:
             break
     k = int(ist[K])

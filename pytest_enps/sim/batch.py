@@ -36,6 +36,7 @@ from pytest_enps.sim.episode import (
     finish_run,
     invalid_run,
     make_world,
+    off_road_fraction,
     resume,
     start_segment,
 )
@@ -263,8 +264,10 @@ def _lockstep(
         frac = np.zeros(len(ep))
         for i in (clear < 0.0).nonzero()[0]:
             if not bad[i]:
-                f = worlds[ep[i]].oob_fraction(float(x[i]), float(y[i]))
-                frac[i] = max(f, 1e-12) if pack.grid.occupied[gcell[i]] else f
+                by_border = bool(pack.grid.occupied[gcell[i]])
+                frac[i] = off_road_fraction(
+                    worlds[ep[i]], float(x[i]), float(y[i]), float(clear[i]), by_border
+                )
         if any_bad:
             clear = np.where(bad, min_clear, clear)
             wheels = (np.where(bad, np.nan, left), np.where(bad, np.nan, right))

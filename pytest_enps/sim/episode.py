@@ -23,6 +23,7 @@ from pytest_enps.sim.run import Run
 from pytest_enps.sim.world import World
 
 __all__ = [
+    "OOB_FLOOR",
     "Controller",
     "Limits",
     "Log",
@@ -32,12 +33,40 @@ __all__ = [
     "invalid_run",
     "make_world",
     "noise_block",
+    "off_road_fraction",
     "resume",
     "start_segment",
 ]
 
 NOISE_BLOCK = 256
 """Noise is drawn in blocks of this many steps × 8 sensors, identically in single and batch."""
+
+OOB_FLOOR = 1e-9
+"""The oracle's numerical floor: a share of the footprint off the road of at most this (the
+body crossing a straight border by under 1.4e-6 body radii, about 50 nm for the e-puck) is
+floating-point noise, never a lane departure, whatever the OOB tolerance.  Every path (single,
+compiled, lockstep) judges a pose with :func:`off_road_fraction`."""
+
+
+def off_road_fraction(world: World, x: float, y: float, clearance: float, near: bool) -> float:
+    """The share of the robot's footprint at (x, y) off the road, for a pose whose clearance
+    is negative: the polygon overlap, and near a border (where ``clearance`` is the exact
+    distance) at least the circular segment beyond it, which the 128-gon footprint misses
+    for crossings under ~10 µm; 0 at or below :data:`OOB_FLOOR`."""
+    frac = world.oob_fraction(x, y)
+    if near:
+        frac = max(frac, _segment_fraction(-clearance / world.robot.body_radius))
+    return frac if frac > OOB_FLOOR else 0.0
+
+
+def _segment_fraction(depth: float) -> float:
+    """The share of a unit disc beyond a straight line ``depth`` (in radii) inside its rim."""
+    if depth <= 0.0:
+        return 0.0
+    if depth >= 2.0:
+        return 1.0
+    h = 1.0 - depth
+    return (math.acos(h) - h * math.sqrt(max(0.0, 1.0 - h * h))) / math.pi
 
 
 class Controller(Protocol):
@@ -290,10 +319,9 @@ def resume(
             clearance, seen = half_width - abs(lat) - r, near
         frac = 0.0
         if clearance < 0.0:
-            # Touching a border (exact distance) counts even if the polygonised disc does not
-            # show it; far from every border the spine offset only says where to look.
-            frac = world.oob_fraction(x, y)
-            frac = max(frac, 1e-12) if near else frac
+            # Near a border the clearance is exact; far from every border the spine offset
+            # only says where to look.
+            frac = off_road_fraction(world, x, y, clearance, bool(near))
         trace.append((x, y, c, s, lat, frac))
         min_clear = min(min_clear, clearance)
         if frac > tolerance:

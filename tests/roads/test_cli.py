@@ -28,13 +28,18 @@ def test_check_prints_verdict_and_features(
     assert any(line.split()[0] == "MAX_CURV" for line in lines[1:])
 
 
-def test_check_invalid_road_still_exits_zero(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+@pytest.mark.parametrize("json_output", [[], ["--json"]])
+def test_check_an_invalid_road_exits_1_as_a_ci_gate(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], json_output: list[str]
 ) -> None:
     path = tmp_path / "short.txt"
     path.write_text("50 50\n55 50\n")
-    assert main(["road", "check", str(path), "--preset", "sbst"]) == 0
-    assert capsys.readouterr().out.splitlines()[0] == "INVALID: The road is not long enough."
+    assert main(["road", "check", str(path), "--preset", "sbst", *json_output]) == 1
+    out = capsys.readouterr().out
+    if json_output:
+        assert json.loads(out)["valid"] is False
+    else:
+        assert out.splitlines()[0] == "INVALID: The road is not long enough."
 
 
 def test_check_json(road_file: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -50,7 +55,7 @@ def test_check_sbst_samples(shared_dir: Path, capsys: pytest.CaptureFixture[str]
         shared_dir
         / "reference/roads/sbst/cps-tool-competition__sample_test_generators_data__test.0004.json"
     )
-    assert main(["road", "check", str(sample), "--preset", "sbst"]) == 0
+    assert main(["road", "check", str(sample), "--preset", "sbst"]) == 1
     assert capsys.readouterr().out.startswith("INVALID: The road is self-intersecting\n")
 
 
