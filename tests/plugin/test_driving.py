@@ -81,7 +81,7 @@ def test_model_file_m2_keeps_the_lane_in_every_part_of_the_suite(project: pytest
 def test_user_property_minimal_counterexample_and_corpus_replay(project: pytest.Pytester) -> None:
     project.makepyfile(test_props=PROPERTY)
     args = ["--enps-model", "m1.pep", "--enps-model", "m2.pep", "-p", "no:randomly"]
-    result = project.runpytest(*args, "--hypothesis-profile", "few")
+    result = project.runpytest("--enps-builtin", "no", *args, "--hypothesis-profile", "few")
     result.assert_outcomes(passed=3, failed=1)
     result.stdout.fnmatch_lines(
         [
@@ -97,13 +97,13 @@ def test_user_property_minimal_counterexample_and_corpus_replay(project: pytest.
         ["test_props", "test_keeps_lane", "m1", "s0"]
     ]
     # With only the explicit phase, only corpus roads run: m1 fails again, m2 passes them.
-    replayed = project.runpytest(*args, "--hypothesis-profile", "explicit")
+    replayed = project.runpytest("--enps-builtin", "no", *args, "--hypothesis-profile", "explicit")
     replayed.assert_outcomes(passed=3, failed=1)
 
 
 def test_seed_and_tolerance_options_reach_the_replay_command(project: pytest.Pytester) -> None:
     project.makepyfile(test_props=PROPERTY)
-    result = project.runpytest(
+    result = project.runpytest("--enps-builtin", "no",
         "--enps-model", "m1.pep", "--enps-seed", "7", "--enps-oob-tolerance", "0.01",
         "--hypothesis-profile", "few", "-k", "keeps_lane", "-rs",
     )  # fmt: skip
@@ -116,11 +116,13 @@ def test_xdist_gives_the_serial_results_and_writes_the_corpus_once(
 ) -> None:
     project.makepyfile(test_props=PROPERTY)
     args = ["--enps-model", "m1.pep", "--enps-model", "m2.pep", "--hypothesis-profile", "few"]
-    serial = project.runpytest_subprocess(*args)  # both in fresh processes, like xdist's
+    serial = project.runpytest_subprocess(
+        "--enps-builtin", "no", *args
+    )  # both in fresh processes, like xdist's
     serial_corpus = sorted(p.read_text() for p in (project.path / "enps-corpus").glob("*"))
     for p in (project.path / "enps-corpus").glob("*"):
         p.unlink()
-    parallel = project.runpytest_subprocess(*args, "-n", "2")
+    parallel = project.runpytest_subprocess("--enps-builtin", "no", *args, "-n", "2")
     assert parallel.parseoutcomes() == serial.parseoutcomes()
     parallel_corpus = sorted(p.read_text() for p in (project.path / "enps-corpus").glob("*"))
     assert parallel_corpus == serial_corpus
@@ -151,7 +153,15 @@ def test_search_as_a_test_reports_minimal_counterexamples_most_severe_first(
 ) -> None:
     project.makepyfile(test_searched=SEARCHED)
     result = project.runpytest(
-        "--enps-model", "m1.pep", "--enps-model", "m2.pep", "--enps-workers", "1", "-v"
+        "--enps-builtin",
+        "no",
+        "--enps-model",
+        "m1.pep",
+        "--enps-model",
+        "m2.pep",
+        "--enps-workers",
+        "1",
+        "-v",
     )
     result.assert_outcomes(passed=1, failed=1)
     result.stdout.fnmatch_lines(
@@ -181,7 +191,9 @@ def test_search_as_a_test_reports_minimal_counterexamples_most_severe_first(
         seed = path.name.split("--")[3].removeprefix("s")
         assert any(f"{path.name} --seed {seed}" in line for line in result.stdout.lines)
     # Next run: the corpus roads are replayed first (at their seeds), then the search.
-    again = project.runpytest("--enps-model", "m1.pep", "--enps-workers", "1")
+    again = project.runpytest(
+        "--enps-builtin", "no", "--enps-model", "m1.pep", "--enps-workers", "1"
+    )
     again.assert_outcomes(failed=1)
     again.stdout.fnmatch_lines([f"*and {len(written)} of {len(written)} corpus road(s) "
                                 "replayed first;*", "*(corpus road, replayed first)*"])  # fmt: skip
@@ -204,8 +216,8 @@ def test_search_checks_a_custom_property_on_every_road_it_evaluates(
     # time is broken by long roads, which the search must find among all its roads.
     project.makepyfile(test_time=PROPERTY_SEARCH)
     base = project.path / "tmp"
-    result = project.runpytest("--enps-model", "m2.pep", "--enps-workers", "1", "--basetemp",
-                               str(base))  # fmt: skip
+    result = project.runpytest("--enps-builtin", "no", "--enps-model", "m2.pep",
+                               "--enps-workers", "1", "--basetemp", str(base))  # fmt: skip
     result.assert_outcomes(failed=1)
     line = next(x for x in result.stdout.lines if "valid roads break the property" in x)
     found = re.search(r"\): (\d+) of (\d+) valid roads", line)
@@ -223,7 +235,8 @@ def test_search_uses_a_process_pool_outside_xdist(
     # Under `-n 2` the outer worker's PYTEST_XDIST_WORKER would make the inner search serial.
     monkeypatch.delenv("PYTEST_XDIST_WORKER", raising=False)
     project.makepyfile(test_searched=SEARCHED)
-    result = project.runpytest_subprocess("--enps-model", "m1.pep", "--enps-workers", "2",
+    result = project.runpytest_subprocess("--enps-builtin", "no", "--enps-model", "m1.pep",
+                                          "--enps-workers", "2",
                                           "-p", "no:cacheprovider")  # fmt: skip
     result.assert_outcomes(failed=1)
     result.stdout.fnmatch_lines(["*search (nsga2, 20 evaluations, seed 0, process pool "
@@ -255,7 +268,7 @@ def test_it(run):
     pass
 """
     )
-    result = project.runpytest("--enps-model", "m2.pep")
+    result = project.runpytest("--enps-builtin", "no", "--enps-model", "m2.pep")
     result.assert_outcomes(errors=1)
     result.stdout.fnmatch_lines([f"E   pytest_enps.errors.EnpsInputError: @search_roads({message}"])
 
@@ -265,7 +278,7 @@ def test_a_malformed_corpus_file_is_a_usage_error_naming_it(project: pytest.Pyte
     corpus = project.mkdir("enps-corpus")
     (corpus / "test_props--test_keeps_lane--m1--s0--0123456789ab.json").write_text("{not json")
     for args in (["--enps-model", "m1.pep"], ["m1.pep"]):
-        result = project.runpytest(*args)
+        result = project.runpytest("--enps-builtin", "no", *args)
         assert result.ret == pytest.ExitCode.USAGE_ERROR
         result.stderr.fnmatch_lines(
             ["ERROR: pytest-enps: corpus file *enps-corpus/test_props--test_keeps_lane--m1--s0--"
@@ -288,10 +301,12 @@ def test_keeps_lane(drive, road, seed):
 def test_given_with_other_strategies_warns_instead_of_breaking(project: pytest.Pytester) -> None:
     project.makepyfile(test_seeded=GIVEN_WITH_SEED)
     args = ["--enps-model", "m1.pep", "--hypothesis-profile", "few"]
-    first = project.runpytest(*args)
+    first = project.runpytest("--enps-builtin", "no", *args)
     first.assert_outcomes(failed=1)
     (road_file,) = (project.path / "enps-corpus").iterdir()
-    again = project.runpytest(*args)  # was a permanent InvalidArgument error
+    again = project.runpytest(
+        "--enps-builtin", "no", *args
+    )  # was a permanent InvalidArgument error
     again.assert_outcomes(failed=1, warnings=1)
     again.stdout.fnmatch_lines(
         [f"*corpus road(s) {road_file.name} not replayed: @given of test_keeps_lane has "
@@ -319,7 +334,9 @@ def test_suite_replays_a_corpus_road_at_its_seed_into_its_own_file(
 
 def test_same_named_tests_in_two_modules_keep_their_own_roads(project: pytest.Pytester) -> None:
     project.makepyfile(test_one=PROPERTY, test_two=PROPERTY)
-    result = project.runpytest("--enps-model", "m1.pep", "--hypothesis-profile", "few")
+    result = project.runpytest(
+        "--enps-builtin", "no", "--enps-model", "m1.pep", "--hypothesis-profile", "few"
+    )
     result.assert_outcomes(passed=2, failed=2)
     names = sorted(p.name.split("--")[0] for p in (project.path / "enps-corpus").iterdir())
     assert names == ["test_one", "test_two"]
@@ -367,7 +384,14 @@ def test_weights_reach_the_drive_and_the_replay_command(project: pytest.Pytester
     project.makepyfile(test_props=PROPERTY)
     (project.path / "still.txt").write_text("cruiseSpeed = 0.0\n")  # the robot never moves
     result = project.runpytest(
-        "--enps-model", "m2.pep", "--enps-weights", "still.txt", "-k", "straight"
+        "--enps-builtin",
+        "no",
+        "--enps-model",
+        "m2.pep",
+        "--enps-weights",
+        "still.txt",
+        "-k",
+        "straight",
     )
     result.assert_outcomes(failed=1)
     result.stdout.fnmatch_lines(
@@ -398,7 +422,7 @@ def test_drive_refuses_worlds_and_replays_world_options_from_python(
     project: pytest.Pytester, capsys: pytest.CaptureFixture[str]
 ) -> None:
     project.makepyfile(test_plain=PLAIN)
-    result = project.runpytest("--enps-model", "m2.pep")
+    result = project.runpytest("--enps-builtin", "no", "--enps-model", "m2.pep")
     result.assert_outcomes(passed=1, failed=1)
     line = next(x for x in result.stdout.lines if x.startswith("replay: python -c"))
     command = shlex.split(line.removeprefix("replay: "))
@@ -436,7 +460,7 @@ def test_drive_targets_badness_and_notes_the_replay_inside_hypothesis(
     project.makeconftest(PROFILES + TARGETS)
     monkeypatch.setenv("CI", "true")  # Hypothesis's CI profile, as in CI
     args = ["--enps-model", "m2.pep", "-k", "keeps_lane", "-s", "-p", "no:cacheprovider"]
-    result = project.runpytest_subprocess(*args)
+    result = project.runpytest_subprocess("--enps-builtin", "no", *args)
     result.assert_outcomes(passed=1)
     calls = next(x for x in result.stdout.lines if "CALLS" in x).split("CALLS")[1].split()
     assert int(calls[0]) >= 50  # every example (the CI profile's default: 100) targets...
@@ -449,11 +473,11 @@ def test_ci_profile_gives_the_same_minimal_road_twice(
     monkeypatch.setenv("CI", "true")
     project.makepyfile(test_props=PROPERTY)
     args = ["--enps-model", "m1.pep", "-k", "keeps_lane", "-p", "no:cacheprovider"]
-    first = project.runpytest_subprocess(*args)
+    first = project.runpytest_subprocess("--enps-builtin", "no", *args)
     first.assert_outcomes(failed=1)
     assert "HealthCheck" not in first.stdout.str()
     written = sorted((project.path / "enps-corpus").iterdir())
     shutil.rmtree(project.path / "enps-corpus")
-    second = project.runpytest_subprocess(*args)
+    second = project.runpytest_subprocess("--enps-builtin", "no", *args)
     assert _replay(second) == _replay(first)
     assert sorted((project.path / "enps-corpus").iterdir()) == written

@@ -34,7 +34,15 @@ def test_each_model_parametrises_tests_with_file_stem_ids(project: pytest.Pytest
     (project.path / "other" / "m2.pep").write_text(MODEL)
     (project.path / "m1.pep").write_text(MODEL)
     result = project.runpytest(
-        "-v", "--enps-model", "m2.pep", "--enps-model", "m1.pep", "--enps-model", "other/m2.pep"
+        "--enps-builtin",
+        "no",
+        "-v",
+        "--enps-model",
+        "m2.pep",
+        "--enps-model",
+        "m1.pep",
+        "--enps-model",
+        "other/m2.pep",
     )
     result.assert_outcomes(passed=3)
     result.stdout.fnmatch_lines(
@@ -54,15 +62,17 @@ def test_options_override_ini_keys(project: pytest.Pytester) -> None:
         enps_search_budget = quick
         enps_oob_tolerance = 0.95
     """)
-    result = project.runpytest("-s")
+    result = project.runpytest("--enps-builtin", "no", "-s")
     result.assert_outcomes(passed=1)
     result.stdout.fnmatch_lines(["SEED 5 BUDGET 200 quick", "TOL 0.95"])
-    result = project.runpytest("-s", "--enps-seed", "9", "--enps-search-budget", "50")
+    result = project.runpytest(
+        "--enps-builtin", "no", "-s", "--enps-seed", "9", "--enps-search-budget", "50"
+    )
     result.stdout.fnmatch_lines(["SEED 9 BUDGET 50 50"])
 
 
 def test_report_header_names_models_with_hash_and_seed(project: pytest.Pytester) -> None:
-    result = project.runpytest("--enps-model", "m2.pep")
+    result = project.runpytest("--enps-builtin", "no", "--enps-model", "m2.pep")
     result.stdout.re_match_lines(
         [
             r"enps: models m2 \([0-9a-f]{12}\)",
@@ -72,13 +82,13 @@ def test_report_header_names_models_with_hash_and_seed(project: pytest.Pytester)
 
 
 def test_without_a_model_the_model_tests_skip(project: pytest.Pytester) -> None:
-    result = project.runpytest("-rs")
+    result = project.runpytest("--enps-builtin", "no", "-rs")
     result.assert_outcomes(skipped=1)
     result.stdout.fnmatch_lines(["*pass --enps-model PATH*"])
 
 
 def test_missing_model_is_a_usage_error(project: pytest.Pytester) -> None:
-    result = project.runpytest("--enps-model", "nothere.pep")
+    result = project.runpytest("--enps-builtin", "no", "--enps-model", "nothere.pep")
     assert result.ret == pytest.ExitCode.USAGE_ERROR
     result.stderr.fnmatch_lines(["ERROR: pytest-enps: *nothere.pep: no such file"])
     assert "Traceback" not in result.stderr.str() + result.stdout.str()
@@ -86,7 +96,7 @@ def test_missing_model_is_a_usage_error(project: pytest.Pytester) -> None:
 
 def test_malformed_model_is_a_usage_error_with_position(project: pytest.Pytester) -> None:
     project.makefile(".pep", bad=MODEL.replace("lw + 1", "lw + + 1"))
-    result = project.runpytest("--enps-model", "bad.pep")
+    result = project.runpytest("--enps-builtin", "no", "--enps-model", "bad.pep")
     assert result.ret == pytest.ExitCode.USAGE_ERROR
     result.stderr.fnmatch_lines(["ERROR: pytest-enps: *bad.pep:4:38: `+` needs an operand*"])
 
@@ -102,7 +112,7 @@ def test_malformed_model_is_a_usage_error_with_position(project: pytest.Pytester
 def test_bad_option_values_are_usage_errors(
     project: pytest.Pytester, option: str, value: str, message: str
 ) -> None:
-    result = project.runpytest(option, value)
+    result = project.runpytest("--enps-builtin", "no", option, value)
     assert result.ret == pytest.ExitCode.USAGE_ERROR
     result.stderr.fnmatch_lines([f"ERROR: {option}: {message}*"])
 
@@ -128,7 +138,7 @@ def test_bad_files_and_numbers_are_one_line_usage_errors(
     (project.path / "afile").write_text("")
     (project.path / "bad.txt").write_text("weightLeft1 = 1\ncruiseSpeed = fast\n")
     (project.path / "bad.toml").write_text("[motors\nleft = 'lw'\n")
-    result = project.runpytest("--enps-model", "m2.pep", *args)
+    result = project.runpytest("--enps-builtin", "no", "--enps-model", "m2.pep", *args)
     assert result.ret == pytest.ExitCode.USAGE_ERROR
     result.stderr.fnmatch_lines([message])
     assert len([line for line in result.stderr.lines if line]) == 1  # one line, no traceback
@@ -137,7 +147,7 @@ def test_bad_files_and_numbers_are_one_line_usage_errors(
 
 def test_a_malformed_binding_beside_the_model_is_a_usage_error(project: pytest.Pytester) -> None:
     (project.path / "m2.toml").write_text("speed = 3\n")
-    result = project.runpytest("--enps-model", "m2.pep")
+    result = project.runpytest("--enps-builtin", "no", "--enps-model", "m2.pep")
     assert result.ret == pytest.ExitCode.USAGE_ERROR
     result.stderr.fnmatch_lines(["ERROR: pytest-enps: *m2.toml: unknown key 'speed'*"])
 
@@ -166,7 +176,7 @@ def test_every_path_option_and_ini_key_is_read_and_resolved(
     root = project.path
     monkeypatch.chdir(project.mkdir("sub"))
     # Run from a sub-folder: ini values stay relative to the ini file's folder...
-    result = project.runpytest("-s", str(root))
+    result = project.runpytest("--enps-builtin", "no", "-s", str(root))
     result.stdout.fnmatch_lines(
         [
             f"*WEIGHTS {root}/conf/w.txt BINDING {root}/conf/b.toml",
@@ -176,7 +186,7 @@ def test_every_path_option_and_ini_key_is_read_and_resolved(
     )
     # ... and options are relative to the invocation folder, and win.
     (root / "sub" / "w2.txt").write_text("cruiseSpeed = 1.0\n")
-    options = project.runpytest(
+    options = project.runpytest("--enps-builtin", "no",
         "-s", str(root), "--enps-workers", "1", "--enps-corpus", "c", "--enps-report", "r",
         "--enps-weights", "w2.txt", "--enps-scheduler", "tcp://10.0.0.1:1",
     )  # fmt: skip
@@ -194,7 +204,9 @@ def test_default_folders_are_beside_the_ini_file_or_in_the_invocation_folder(
     # ancestor of the arguments); the corpus and report must still land here.
     outside = project.mkdir("elsewhere") / "m2.pep"
     outside.write_text(MODEL)
-    result = project.runpytest("-s", "test_probe.py", "--enps-model", str(outside))
+    result = project.runpytest(
+        "--enps-builtin", "no", "-s", "test_probe.py", "--enps-model", str(outside)
+    )
     result.stdout.fnmatch_lines([f"CORPUS {project.path}/enps-corpus REPORT "
                                  f"{project.path}/reports False"])  # fmt: skip
 

@@ -60,7 +60,8 @@ def test_xdist_report_matches_the_serial_one_with_junit_and_html_extras(
     project: pytest.Pytester, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     project.makepyfile(test_lane=LANE)
-    models = ["--enps-model", "m1.pep", "--enps-model", "m2.pep", "-p", "no:cacheprovider"]
+    models = ["--enps-model", "m1.pep", "--enps-model", "m2.pep", "-p", "no:cacheprovider",
+              "--enps-builtin", "no"]  # fmt: skip
     # project.run, not runpytest_subprocess: that adds a --basetemp of its own to each run,
     # and the index shows the command line
     args = [sys.executable, "-m", "pytest", *models, "--junitxml", "junit.xml",
@@ -124,7 +125,7 @@ def test_hypothesis_failure_page_has_the_example_and_the_shrink_history(
 ) -> None:
     project.makepyfile(test_any=HYPOTHESIS)
     models = ["--enps-model", "m1.pep", "--enps-model", "m2.pep"]
-    result = project.runpytest(*models, "--hypothesis-profile", "few")
+    result = project.runpytest("--enps-builtin", "no", *models, "--hypothesis-profile", "few")
     result.assert_outcomes(failed=1, passed=1)
     index = (project.path / "reports" / "index.html").read_text()
     assert _cells(index) == {"test_any.py::test_any_road": ["FAIL", "PASS"]}
@@ -139,17 +140,21 @@ def test_report_can_be_switched_off_and_is_not_written_without_lane_tests(
     project: pytest.Pytester,
 ) -> None:
     project.makepyfile(test_lane=LANE, test_plain="def test_plain():\n    assert True\n")
-    off = project.runpytest("--enps-model", "m2.pep", "--enps-report", "none")
+    off = project.runpytest(
+        "--enps-builtin", "no", "--enps-model", "m2.pep", "--enps-report", "none"
+    )
     off.assert_outcomes(passed=3)
     assert not (project.path / "reports").exists()
     assert not (project.path / "none").exists()
-    named = project.runpytest("--enps-model", "m2.pep", "--enps-report", "out/none")
+    named = project.runpytest(
+        "--enps-builtin", "no", "--enps-model", "m2.pep", "--enps-report", "out/none"
+    )
     named.assert_outcomes(passed=3)  # only the bare word switches it off, not a folder name
     assert (project.path / "out" / "none" / "index.html").is_file()
-    plain = project.runpytest("test_plain.py")
+    plain = project.runpytest("--enps-builtin", "no", "test_plain.py")
     plain.assert_outcomes(passed=1)
     assert not (project.path / "reports").exists()
-    explicit = project.runpytest("test_plain.py", "--enps-report", "out")
+    explicit = project.runpytest("--enps-builtin", "no", "test_plain.py", "--enps-report", "out")
     explicit.assert_outcomes(passed=1)
     assert "no lane-keeping test ran" in (project.path / "out" / "index.html").read_text()
 
@@ -165,7 +170,9 @@ def test_search(run):
 
 def test_search_tests_add_their_campaign_to_the_index(project: pytest.Pytester) -> None:
     project.makepyfile(test_search=SEARCH)
-    result = project.runpytest_subprocess("--enps-model", "m1.pep", "-p", "no:cacheprovider")
+    result = project.runpytest_subprocess(
+        "--enps-builtin", "no", "--enps-model", "m1.pep", "-p", "no:cacheprovider"
+    )
     result.assert_outcomes(failed=1)
     index = (project.path / "reports" / "index.html").read_text()
     assert "nsga2 on m1.pep (test_search.py::test_search, m1)" in index
@@ -194,7 +201,14 @@ def test_setup(drive, broken):
 def test_tests_that_fail_before_driving_have_their_cell(project: pytest.Pytester) -> None:
     project.makepyfile(test_errors=ERRORS)
     result = project.runpytest(
-        "--enps-model", "m1.pep", "--enps-model", "m2.pep", "--junitxml", "junit.xml"
+        "--enps-builtin",
+        "no",
+        "--enps-model",
+        "m1.pep",
+        "--enps-model",
+        "m2.pep",
+        "--junitxml",
+        "junit.xml",
     )
     result.assert_outcomes(failed=2, errors=2)
     junit = {}
@@ -231,7 +245,7 @@ def test_cells_are_for_tests_of_the_models_not_for_namesake_parameters(
     not a lane test: it gets no cell and no JUnit property; a model's test that never
     drives still has its cell."""
     project.makepyfile(test_names=NAMESAKES)
-    result = project.runpytest(
+    result = project.runpytest("--enps-builtin", "no",
         "--enps-model", "m1.pep", "--enps-model", "m2.pep", "--enps-report", "out",
         "--junitxml", "junit.xml",
     )  # fmt: skip
@@ -250,7 +264,9 @@ def test_a_report_folder_that_cannot_be_written_is_a_usage_error(
 ) -> None:
     project.makepyfile(test_lane=LANE)
     (project.path / "afile").write_text("a file, not a folder")
-    result = project.runpytest("--enps-model", "m2.pep", "--enps-report", where)
+    result = project.runpytest(
+        "--enps-builtin", "no", "--enps-model", "m2.pep", "--enps-report", where
+    )
     assert result.ret == pytest.ExitCode.USAGE_ERROR
     (line,) = [line for line in result.stderr.lines if line.strip()]
     assert line.startswith("ERROR: pytest-enps: report folder: ")
@@ -263,7 +279,9 @@ def test_a_report_that_cannot_be_written_at_the_end_is_one_warning_line(
 ) -> None:
     project.makepyfile(test_lane=LANE)
     (project.path / "out" / "index.html").mkdir(parents=True)  # the page's name is taken
-    result = project.runpytest("--enps-model", "m1.pep", "--enps-report", "out", "-rf")
+    result = project.runpytest(
+        "--enps-builtin", "no", "--enps-model", "m1.pep", "--enps-report", "out", "-rf"
+    )
     result.assert_outcomes(passed=1, failed=1)  # every result is still there
     assert result.ret == pytest.ExitCode.TESTS_FAILED
     result.stdout.fnmatch_lines(["FAILED test_lane.py::test_curve*"])  # the short summary
