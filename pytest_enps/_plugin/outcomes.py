@@ -76,7 +76,7 @@ def attach_outcome(
     cases = []
     for r, run in failing:
         case = case_data(r, run, original, state.shrinks.pop(r, None))
-        case["property"] = messages.get(r) or failure.splitlines()[0]
+        case["property"] = messages.get(r) or _first_line(call)
         case["failure"] = failure
         case["location"] = location
         cases.append(case)
@@ -110,6 +110,13 @@ def _failure_of(call: pytest.CallInfo[None]) -> str:
     text = str(error).strip() or type(error).__name__
     name = type(error).__name__
     return text if text.startswith(name) else f"{name}: {text}"
+
+
+def _first_line(call: pytest.CallInfo[None]) -> str:
+    """What the test's property said: its exception's first line, without the type."""
+    error = call.excinfo.value if call.excinfo is not None else None
+    lines = str(error).strip().splitlines() if error is not None else []
+    return lines[0] if lines else type(error).__name__
 
 
 def _location(item: pytest.Item) -> str:
@@ -177,7 +184,7 @@ class CorpusWriter:
             return
         terminalreporter.section("pytest-enps")
         for nodeid, path, new in self.written:
-            what = "minimal failing road written to" if new else "failed again: replayed"
+            what = "failing road written to" if new else "failed again: replayed"
             terminalreporter.write_line(f"{nodeid}: {what} {path}")
 
 

@@ -97,7 +97,7 @@ def search_roads(
             try:  # the most severe counterexample once more: the property fails in its code
                 prop(found.worst)
             except AssertionError as error:
-                error.add_note(found.text)
+                error.add_note(found.note)
                 raise
             from pytest_enps._plugin.assertions import LaneKeepingError
 
@@ -118,10 +118,12 @@ def search_roads(
 
 @dataclass(frozen=True)
 class Found:
-    """A search's failure: its report, and the most severe counterexample's run."""
+    """A search's failure: its report, the most severe counterexample's run, and the report
+    as a note to the property's own failure on that run."""
 
     text: str
     worst: Run
+    note: str  # the text without the first counterexample's message (raised with it)
 
 
 def _breaks(prop: Property, run: Run) -> str | None:
@@ -329,7 +331,16 @@ def hunt(
         + (f", and {replayed} of {len(replay)} corpus road(s) replayed first" if replay else "")
         + f"; {len(found)} distinct counterexample(s), most severe first:"
     ]
-    for number, (badness, _run, message, record) in enumerate(found, start=1):
-        lines.append(f"\n{number}. (badness {badness:.4f}) {message}\n"
-                     f"   road file: {record.corpus_file}")  # fmt: skip
-    return Found("\n".join(lines), found[0][1])
+    entries = [
+        f"\n{number}. (badness {badness:.4f}) {message}\n   road file: {record.corpus_file}"
+        for number, (badness, _run, message, record) in enumerate(found, start=1)
+    ]
+    # raised as the property's own failure on the first one: its message is not repeated
+    badness, _run, message, record = found[0]
+    first = (
+        f"\n1. (badness {badness:.4f}) the failure above {message.splitlines()[-1]}\n"
+        f"   road file: {record.corpus_file}"
+    )
+    return Found(
+        "\n".join([*lines, *entries]), found[0][1], "\n".join([*lines, first, *entries[1:]])
+    )

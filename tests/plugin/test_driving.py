@@ -35,8 +35,12 @@ def test_straight_clearance(drive):
 
 
 def _replay(result: pytest.RunResult) -> list[str]:
-    line = next(x for x in result.stdout.lines if x.startswith("replay: enps drive"))
-    return shlex.split(line.removeprefix("replay: "))[1:]
+    """The first ``enps drive`` replay printed: a built-in test's, or a user test's drive."""
+    line = next(
+        x for x in result.stdout.lines
+        if x.startswith(("replay: enps drive", "drive alone: enps drive"))
+    )  # fmt: skip
+    return shlex.split(line.partition(": ")[2])[1:]
 
 
 def test_model_file_m1_fails_with_a_minimal_road_that_replays(
@@ -50,7 +54,7 @@ def test_model_file_m1_fails_with_a_minimal_road_that_replays(
             "the robot left the lane*",
             "FAIL: drove off the road at *",
             "road: * points, * m, * turns, total turning * deg, genome AmbieGenGenome*",
-            "minimal failing road -> *enps-corpus/keeps_lane--m1--s0--*.json",
+            "minimal failing road -> *enps-corpus/keeps_lane--m1--s0--*.json (model m1: FAIL*",
         ]
     )
     (road_file,) = (project.path / "enps-corpus").glob("keeps_lane--m1--s0--*.json")
@@ -62,7 +66,7 @@ def test_model_file_m1_fails_with_a_minimal_road_that_replays(
     again = project.runpytest("m1.pep", "--hypothesis-profile", "few", "-k", "not search")
     again.assert_outcomes(failed=2)
     again.stdout.fnmatch_lines(
-        [f"corpus road (replayed, not shrunk again) -> {road_file}",
+        [f"corpus road replayed {road_file} (model m1: FAIL: *",
          f"FAILED m1.pep::corpus[[]{road_file.stem}[]]*"]
     )  # fmt: skip
     assert list((project.path / "enps-corpus").iterdir()) == [road_file]
@@ -87,9 +91,11 @@ def test_user_property_minimal_counterexample_and_corpus_replay(project: pytest.
         [
             "*test_keeps_lane[[]m1[]]*",
             "drive = drive[[]m1[]]",  # Hypothesis prints the fixture: no memory address
-            "*replay: enps drive m1.pep --road enps-corpus/test_props--test_keeps_lane--m1--s0--"
-            "*.json --seed 0",
-            "*minimal failing road written to *test_props--test_keeps_lane--m1--s0--*.json",
+            "*replay: pytest 'test_props.py::test_keeps_lane[[]m1[]]' --enps-model m1.pep "
+            "--enps-model m2.pep --enps-seed 0",
+            "*drive alone: enps drive m1.pep --road enps-corpus/test_props--test_keeps_lane--m1--"
+            "s0--*.json --seed 0",
+            "*failing road written to *test_props--test_keeps_lane--m1--s0--*.json",
         ]
     )
     corpus = sorted((project.path / "enps-corpus").glob("*.json"))
@@ -108,7 +114,10 @@ def test_seed_and_tolerance_options_reach_the_replay_command(project: pytest.Pyt
         "--hypothesis-profile", "few", "-k", "keeps_lane", "-rs",
     )  # fmt: skip
     result.assert_outcomes(failed=1)
-    result.stdout.fnmatch_lines(["*replay: enps drive *--seed 7 --oob-tolerance 0.01*"])
+    result.stdout.fnmatch_lines(
+        ["*replay: pytest *--enps-seed 7 --enps-oob-tolerance 0.01",
+         "*drive alone: enps drive *--seed 7 --oob-tolerance 0.01*"]
+    )  # fmt: skip
 
 
 def test_xdist_gives_the_serial_results_and_writes_the_corpus_once(
@@ -168,9 +177,10 @@ def test_search_as_a_test_reports_minimal_counterexamples_most_severe_first(
         [
             "*test_no_road_breaks_it[[]m1[]] FAILED*",
             "*test_no_road_breaks_it[[]m2[]] PASSED*",
-            "*search (nsga2, 20 evaluations, seed 0, *): * of * valid roads break the property; "
+            "*search (nsga2, 20 evaluations, seed 0, *): * of * valid roads break "
+            "test_no_road_breaks_it; "
             "* distinct counterexample(s), most severe first:",
-            "*1. (badness *) the robot left the lane*",
+            "*1. (badness *) the failure above (minimised from search test *",
             "*(minimised from search test * in * steps, * runs: *",
         ]
     )
@@ -219,12 +229,13 @@ def test_search_checks_a_custom_property_on_every_road_it_evaluates(
     result = project.runpytest("--enps-builtin", "no", "--enps-model", "m2.pep",
                                "--enps-workers", "1", "--basetemp", str(base))  # fmt: skip
     result.assert_outcomes(failed=1)
-    line = next(x for x in result.stdout.lines if "valid roads break the property" in x)
+    line = next(x for x in result.stdout.lines if "valid roads break test_quick_enough" in x)
     found = re.search(r"\): (\d+) of (\d+) valid roads", line)
     assert found is not None
     broken, valid = int(found[1]), int(found[2])
     assert 1 < broken <= valid == 40  # every breaking road is counted, not only 12 of them
-    result.stdout.fnmatch_lines(["*1. (badness *) took * s of simulated time > 60.0 s*"])
+    result.stdout.fnmatch_lines(["*took * s of simulated time > 60.0 s*",
+                                 "*1. (badness *) the failure above (minimised*"])  # fmt: skip
     summary = json.loads(next(base.glob("**/search/summary.json")).read_text())
     assert summary["failures"] == broken  # property failures are the search's failures
 
@@ -326,8 +337,8 @@ def test_suite_replays_a_corpus_road_at_its_seed_into_its_own_file(
     result = project.runpytest("m1.pep", "-k", "corpus")
     result.assert_outcomes(failed=1)
     result.stdout.fnmatch_lines(
-        [f"corpus road (replayed, not shrunk again) -> {road_file}",
-         f"replay: enps drive m1.pep --road enps-corpus/{road_file.name} --seed 7"]
+        [f"replay: enps drive m1.pep --road enps-corpus/{road_file.name} --seed 7",
+         f"corpus road replayed {road_file} (model m1: FAIL: *"]
     )  # fmt: skip
     assert list(road_file.parent.iterdir()) == [road_file]  # no duplicate written
 
@@ -395,9 +406,10 @@ def test_weights_reach_the_drive_and_the_replay_command(project: pytest.Pytester
     )
     result.assert_outcomes(failed=1)
     result.stdout.fnmatch_lines(
-        ["failing road (the last one driven) -> *test_props--test_straight_clearance--m2--s0--*",
-         "model m2: FAIL: stuck*",
-         "replay: enps drive m2.pep --road enps-corpus/*.json --seed 0 --weights still.txt"]
+        ["failing road (the last one driven) -> *test_props--test_straight_clearance--m2--s0--*"
+         " (model m2: FAIL: stuck*",
+         "replay: pytest *--enps-model m2.pep --enps-weights still.txt --enps-seed 0",
+         "drive alone: enps drive m2.pep --road enps-corpus/*.json --seed 0 --weights still.txt"]
     )  # fmt: skip
 
 
@@ -424,8 +436,9 @@ def test_drive_refuses_worlds_and_replays_world_options_from_python(
     project.makepyfile(test_plain=PLAIN)
     result = project.runpytest("--enps-builtin", "no", "--enps-model", "m2.pep")
     result.assert_outcomes(passed=1, failed=1)
-    line = next(x for x in result.stdout.lines if x.startswith("replay: python -c"))
-    command = shlex.split(line.removeprefix("replay: "))
+    result.stdout.fnmatch_lines(["replay: pytest 'test_plain.py::test_world_options*"])
+    line = next(x for x in result.stdout.lines if x.startswith("drive alone: python -c"))
+    command = shlex.split(line.removeprefix("drive alone: "))
     assert "border_reflection=0.5" in command[2]
     capsys.readouterr()
     exec(command[2], {})  # the printed command drives the same episode
@@ -443,7 +456,7 @@ def target(observation, *, label=""):
     return real_target(observation, label=label)
 
 def note(value):
-    calls["note"] += "replay: enps drive" in str(value)
+    calls["note"] += "drive alone: enps drive" in str(value)
     return real_note(value)
 
 hypothesis.target, hypothesis.note = target, note

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pytest
 
+from pytest_enps._plugin.assertions import remember
 from pytest_enps.psystem import load
 from pytest_enps.roads import EPUCK, AmbieGenGenome
 from pytest_enps.sim import Limits, Run, drive
@@ -21,7 +22,6 @@ from pytest_enps.testing import (
     assert_no_error,
     assert_reaches_end,
     describe,
-    remember,
 )
 
 MODELS = Path(__file__).parents[2] / "models"

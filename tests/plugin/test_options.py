@@ -84,7 +84,7 @@ def test_report_header_names_models_with_hash_and_seed(project: pytest.Pytester)
 def test_without_a_model_the_model_tests_skip(project: pytest.Pytester) -> None:
     result = project.runpytest("--enps-builtin", "no", "-rs")
     result.assert_outcomes(skipped=1)
-    result.stdout.fnmatch_lines(["*pass --enps-model PATH*"])
+    result.stdout.fnmatch_lines(["*no model given (--enps-model or ini enps_models)*"])
 
 
 def test_missing_model_is_a_usage_error(project: pytest.Pytester) -> None:

@@ -61,7 +61,8 @@ def test_a_graze_just_under_the_floor_passes_and_just_over_it_fails_on_every_pat
     if share < 1:
         assert (outcome, max_oob) == ("PASS", 0.0)
     else:
-        assert outcome == "FAIL" and description.startswith("drove off the road")
+        assert outcome == "FAIL"
+        assert description.startswith("drove off the road")
         # the share off the road is the segment beyond the border (the 128-gon misses it)
         assert max_oob == pytest.approx(OOB_FLOOR * share**1.5, rel=0.01)
 
@@ -72,4 +73,5 @@ def test_a_real_crossing_reports_its_share_not_a_marker() -> None:
     expected = _segment_fraction(depth / RADIUS)
     assert run.outcome == "FAIL"
     assert run.max_oob == pytest.approx(expected, rel=1e-6)
-    assert expected > 100 * OOB_FLOOR and not math.isclose(run.max_oob, 1e-12)
+    assert expected > 100 * OOB_FLOOR
+    assert not math.isclose(run.max_oob, 1e-12)
