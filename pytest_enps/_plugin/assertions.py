@@ -1,18 +1,6 @@
-"""Assertion helpers for lane-keeping properties written as ordinary tests (public as
-:mod:`pytest_enps.testing`).
-
-Each helper checks one thing about a :class:`~pytest_enps.sim.Run` and fails with a message
-that says what happened, where on the road, and how to replay it::
-
-    def test_keeps_lane(drive, road):
-        run = drive(road)
-        assert_keeps_lane(run)
-        assert_min_clearance(run, 0.005)
-
-Properties of your own can use every :class:`~pytest_enps.sim.Run` field (``progress``,
-``max_oob``, ``min_clearance``, ``max_lateral``, ``sim_time``, ``poses``, ``wheels``, ...);
-:func:`describe` gives the same failure context for your own ``assert`` messages.
-"""
+"""The assertion helpers (public, and documented, as :mod:`pytest_enps.testing`) and the run
+context the ``drive`` fixture leaves beside each run for their messages: what happened, where
+on the road, and the command replaying it."""
 
 from __future__ import annotations
 

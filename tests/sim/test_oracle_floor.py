@@ -8,16 +8,17 @@ import math
 import pytest
 
 from pytest_enps.psystem import loads
-from pytest_enps.sim import Binding, Run, drive, drive_many
+from pytest_enps.sim import Binding, Run, _compiled, drive, drive_many
 from pytest_enps.sim.episode import OOB_FLOOR, _segment_fraction
 from pytest_enps.sim.shapes import straight_spine, world_from_spine
 
 RADIUS = 0.037  # the e-puck's body radius
-# Both wheels at 3 rad/s for ever: the robot drives straight along the spine, so its
-# clearance is the same (half the width minus its radius) at every step.
+# Both wheels at 3 rad/s for ever (one program: their sum shared equally back), so the robot
+# drives straight along the spine and its clearance is the same (half the width minus its
+# radius) at every step; one program, no random choice, so the compiled loop covers it.
 STRAIGHT = loads(
-    "m = { H = {s}; structure = [s ]s; s = { var = {lw, rw}; pr = {lw -> 1|lw}; "
-    "pr = {rw -> 1|rw}; var0 = (3, 3); }; }"
+    "m = { H = {s}; structure = [s ]s; s = { var = {lw, rw}; pr = {lw + rw -> 1|lw + 1|rw}; "
+    "var0 = (3, 3); }; }"
 )
 NO_SENSORS = Binding(sensors=(), constants={})
 
@@ -29,6 +30,12 @@ def _floor_depth() -> float:
         middle = (low + high) / 2
         low, high = (middle, high) if _segment_fraction(middle) <= OOB_FLOOR else (low, middle)
     return low * RADIUS
+
+
+def test_the_straight_driver_runs_on_the_compiled_loop_too() -> None:
+    world = world_from_spine(straight_spine(0.2))
+    assert _compiled.covers(world, NO_SENSORS)
+    assert _compiled.plan(STRAIGHT) is not None
 
 
 def _every_path(depth: float) -> list[Run]:
