@@ -12,6 +12,7 @@ import hashlib
 import json
 import re
 import shlex
+from collections.abc import Callable
 from contextlib import suppress
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -22,12 +23,21 @@ from pytest_enps.errors import EnpsError
 from pytest_enps.roads import road_features
 
 if TYPE_CHECKING:
+    from pytest_enps._plugin.assertions import RunContext
     from pytest_enps._plugin.corpus import CorpusRoad
     from pytest_enps.psystem import Model
     from pytest_enps.roads import Road
     from pytest_enps.sim import Run
 
-__all__ = ["DriveRecord", "DriveState", "Driver", "corpus_json", "corpus_name", "test_prefix"]
+__all__ = [
+    "DriveRecord",
+    "DriveState",
+    "Driver",
+    "corpus_json",
+    "corpus_name",
+    "short_path",
+    "test_prefix",
+]
 
 
 @dataclass(frozen=True)
@@ -65,6 +75,11 @@ class DriveState:
     searches: dict[str, str] = field(default_factory=dict)
     # per minimised counterexample: the road it was minimised from and the steps taken
     shrinks: dict[DriveRecord, tuple[str, list[str]]] = field(default_factory=dict)
+    # per search test: its counterexamples' records with the property's message on each
+    messages: dict[str, dict[DriveRecord, str]] = field(default_factory=dict)
+    # node id -> the pytest command re-running that test with the session's options (set by
+    # the hook module, which knows the command line); None: only `enps drive` replays
+    rerun: Callable[[str], str | None] | None = None
 
     def replace(self, test: str, records: list[DriveRecord], runs: list[Run]) -> None:
         """Make ``records`` (with their runs) the test's roads, forgetting the old ones' runs."""
@@ -149,8 +164,8 @@ class Driver:
     def __call__(self, road: Road, *, seed: int | None = None, **world_options: Any) -> Run:
         """Drive ``road`` once; ``seed`` defaults to ``--enps-seed`` (for a road replayed from
         the corpus, to the seed it failed at)."""
+        from pytest_enps._plugin.assertions import RunContext, remember
         from pytest_enps.sim import drive
-        from pytest_enps.testing import RunContext, remember
 
         _check_road(road)
         road_json = corpus_json(road)
@@ -169,14 +184,16 @@ class Driver:
             else self.corpus / corpus_name(prefix, self.model_id, seed, road_json)
         )
         replay = self.replay(path, seed, world_options)
-        remember(run, RunContext(replay, self.settings.oob_tolerance, _summary(road), road))
+        rerun = self.state.rerun(test) if self.state.rerun and self.state.current else None
+        context = RunContext(replay, self.settings.oob_tolerance, _summary(road), road, rerun or "")
+        remember(run, context)
         record = DriveRecord(
             road_json, str(path), replay, run.outcome, run.description, run.progress,
             self.model_id, str(self.model.path),
         )  # fmt: skip
         self.last_record = record
         self.state.latest[test] = record
-        final = _hypothesis_feedback(road, run, replay)
+        final = _hypothesis_feedback(road, run, context)
         records = self.state.last.setdefault(test, [])
         if final is None:  # a plain test: its last road is the one to keep
             self.state.replace(test, [record], [run])
@@ -193,8 +210,8 @@ class Driver:
     def drive_many(self, roads: list[Road], seeds: list[int]) -> list[Run]:
         """Drive ``roads`` in one batch (the compiled loop), with the options' binding and
         tolerance, remembering nothing: a search checking its property on every road."""
+        from pytest_enps._plugin.assertions import RunContext, remember
         from pytest_enps.sim.batch import drive_many
-        from pytest_enps.testing import RunContext, remember
 
         runs = drive_many(roads, self.model, binding=self.binding, seeds=seeds,
                           limits=self.limits)  # fmt: skip
@@ -212,16 +229,16 @@ class Driver:
     ) -> str:
         """The command that reproduces a run of this driver exactly: ``enps drive ...``, or
         with world options (which ``enps drive`` cannot set) the same episode from Python."""
-        model, road = _short(Path(self.model.path)), _short(road_file)
+        model, road = short_path(Path(self.model.path)), short_path(road_file)
         if world_options:
             return _python_replay(model, road, seed, self.settings, world_options)
         words = ["enps", "drive", model, "--road", road, "--seed", str(seed)]
         if self.settings.oob_tolerance:
             words += ["--oob-tolerance", repr(self.settings.oob_tolerance)]
         if self.settings.weights:
-            words += ["--weights", _short(self.settings.weights)]
+            words += ["--weights", short_path(self.settings.weights)]
         if self.settings.binding:
-            words += ["--binding", _short(self.settings.binding)]
+            words += ["--binding", short_path(self.settings.binding)]
         return shlex.join(words)
 
 
@@ -230,6 +247,7 @@ class DriveArgumentError(EnpsError, TypeError):
 
 
 def _check_road(road: object) -> None:
+    __tracebackhide__ = True
     from pytest_enps.roads import Road
 
     if not isinstance(road, Road):
@@ -266,8 +284,8 @@ def _python_replay(
         names = ", ".join(sorted(options))
         return f"(no replay command: world options {names} are not literals)"
     keywords = "".join(f", {k}={v!r}" for k, v in sorted(options.items()))
-    weights = f", weights={_short(settings.weights)!r}" if settings.weights else ""
-    binding = repr(_short(settings.binding)) if settings.binding else "None"
+    weights = f", weights={short_path(settings.weights)!r}" if settings.weights else ""
+    binding = repr(short_path(settings.binding)) if settings.binding else "None"
     code = (
         "from pytest_enps.roads import read_road; from pytest_enps.sim import Limits, drive; "
         "from pytest_enps.sim.bindings import binding_for; "
@@ -278,7 +296,7 @@ def _python_replay(
     return shlex.join(["python", "-c", code])
 
 
-def _short(path: Path) -> str:
+def short_path(path: Path) -> str:
     """``path`` relative to the working directory when it is below it (copy-pasteable)."""
     try:
         return str(path.resolve().relative_to(Path.cwd().resolve()))
@@ -294,18 +312,19 @@ def _may_be_reported() -> bool:
     return not currently_in_test_context() or bool(current_build_context().is_final)
 
 
-def _hypothesis_feedback(road: Road, run: Run, replay: str) -> bool | None:
+def _hypothesis_feedback(road: Road, run: Run, context: RunContext) -> bool | None:
     """Note the road and target its badness; None outside Hypothesis, else whether this is the
     final replay of a failing example."""
     from hypothesis import note, target
     from hypothesis.control import current_build_context, currently_in_test_context
     from hypothesis.errors import InvalidArgument
 
+    from pytest_enps._plugin.assertions import replay_lines
     from pytest_enps.search.objectives import run_badness
 
     if not currently_in_test_context():
         return None
-    note(f"{_summary(road)} -> {run}\nreplay: {replay}")
+    note(f"{_summary(road)} -> {run}\n{replay_lines(context)}")
     with suppress(InvalidArgument):  # several roads in one example: the first one steers
         target(run_badness(run), label="enps badness")
     return bool(current_build_context().is_final)
