@@ -267,7 +267,7 @@ class ReportWriter:
                 if original
                 else None
             ),
-            colours=model_colours([*self.settings.model_ids, *runs]),
+            colours=model_colours(dict.fromkeys([*self.settings.model_ids, *runs])),
             verdict=status,
         )  # fmt: skip
         detail = case["description"] or ("the property failed on a PASS run")

@@ -19,10 +19,13 @@ _PALETTE = ("#1f5fd1", "#ff8c00", "#8e44ad", "#00a6a6", "#b8860b", "#e377c2", "#
 
 def model_colours(labels: Iterable[str]) -> dict[str, str]:
     """A colour per model label: M1/M2 (``m1``, ``M1.pep``, ``Model 2``…) as in the paper,
-    others from the palette in order."""
+    others from the palette in order.  A label given again keeps its first colour (a caller
+    listing the configured models and then the runs' labels names each model twice)."""
     colours: dict[str, str] = {}
     spare = iter(_PALETTE * 4)
     for label in labels:
+        if label in colours:
+            continue
         key = _paper_key(label)
         if key is not None and PAPER_COLOURS[key] not in colours.values():
             colours[label] = PAPER_COLOURS[key]

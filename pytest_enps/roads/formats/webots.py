@@ -6,18 +6,25 @@ model's controller, placed one body radius along the spine and heading along it.
 exactly the ``epuck`` spine; other presets' spines are written point by point with the spline
 off.  Borders are dark, IR-visible and without bounding objects, as calibrated in
 ``docs/epuck.md`` §4.4.
+
+Text that comes from the user (the controller name, the road's source file) is escaped: in a
+VRML string ``\\`` and ``"`` are backslash-escaped and control characters refused (no Webots
+controller folder can be called that); in the header comment every control character becomes
+a space, so no text can end the comment or the string and start a node of its own.
 """
 
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 
+from pytest_enps.errors import EnpsInputError
 from pytest_enps.roads.preset import Interpolation
 from pytest_enps.roads.road import Road
 
-__all__ = ["DEFAULT_CONTROLLER", "EPUCK_RADIUS", "webots_world"]
+__all__ = ["DEFAULT_CONTROLLER", "EPUCK_RADIUS", "vrml_comment", "vrml_string", "webots_world"]
 
 DEFAULT_CONTROLLER = "enps_controller"
 #: E-puck collision radius (m): the robot starts this far along the spine.
@@ -32,6 +39,25 @@ _EXTERNPROTOS = (
 )
 #: Border appearance giving Webots' IR reflection factor 0.2 + 0.8·0.125·(1 − 0.5·1) = 0.25.
 _BORDER_GREY = 0.125
+
+
+# C0 controls, DEL and the Unicode line breaks (NEL, LS, PS) some readers end a line at
+_CONTROL = re.compile("[\x00-\x1f\x7f\x85\u2028\u2029]")
+
+
+def vrml_string(text: str, what: str = "text") -> str:
+    """``text`` as a quoted VRML string; control characters (a newline…) are refused."""
+    bad = _CONTROL.search(text)
+    if bad is not None:
+        raise EnpsInputError(
+            f"{what} {text[:60]!r}: control character {bad.group()!r} cannot go into a Webots world"
+        )
+    return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
+def vrml_comment(text: str) -> str:
+    """``text`` made safe inside a ``#`` comment: one line, whatever it held."""
+    return _CONTROL.sub(" ", text)
 
 
 def _number(value: float) -> str:
@@ -56,8 +82,12 @@ def webots_world(
     controller: str = DEFAULT_CONTROLLER,
     border_height: float = 0.05,
     border_width: float = 0.02,
+    random_seed: int = 0,
 ) -> str:
-    """The ``.wbt`` text of a world with ``road`` and an E-puck running ``controller``."""
+    """The ``.wbt`` text of a world with ``road`` and an E-puck running ``controller``;
+    ``random_seed`` is Webots' own (``WorldInfo.randomSeed``: its sensor noise)."""
+    name = vrml_string(controller, "controller name")
+    source = vrml_comment(f"{road.source or 'a generated road'} ({road.validity})")
     size = road.preset.map_size
     centre = size / 2
     x, y, heading = _start_pose(road, EPUCK_RADIUS)
@@ -70,12 +100,13 @@ def webots_world(
     grey = _number(_BORDER_GREY)
     header = "\n".join(f'EXTERNPROTO "{_PROTOS}/{proto}"' for proto in _EXTERNPROTOS)
     return f"""#VRML_SIM R2023b utf8
-# Written by pytest-enps from {road.source or "a generated road"} ({road.validity}).
+# Written by pytest-enps from {source}.
 
 {header}
 
 WorldInfo {{
   basicTimeStep 32
+  randomSeed {int(random_seed)}
 }}
 Viewpoint {{
   orientation 0 1 0 1.5708
@@ -111,7 +142,7 @@ Road {{
 E-puck {{
   translation {_number(x)} {_number(y)} 0
   rotation 0 0 1 {_number(heading)}
-  controller "{controller}"
+  controller {name}
   turretSlot [
     GPS {{
     }}

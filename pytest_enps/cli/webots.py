@@ -1,0 +1,54 @@
+"""``enps webots``: a Webots project that drives the E-puck with a ``.pep`` model on a road."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from pytest_enps.errors import EnpsFileNotFoundError
+
+__all__ = ["register"]
+
+
+def register(subparsers: Any) -> None:
+    parser = subparsers.add_parser(
+        "webots",
+        help="write a Webots project: the road's world and a controller running the model",
+        description="Write a Webots project: worlds/road.wbt (the road and an E-puck) and "
+        "controllers/enps_controller/ (a Python controller that runs MODEL.pep with "
+        "pytest-enps's engine and the binding enps drive would use, logging the GPS to "
+        "gps.txt). Open worlds/road.wbt in Webots R2023b or later, with pytest-enps installed "
+        "in the Python Webots runs.",
+    )
+    parser.add_argument("model", metavar="MODEL.pep", help="the controller model")
+    parser.add_argument("--road", required=True, help="road file (SBST JSON, project JSON, points)")
+    parser.add_argument(
+        "--out", required=True, type=Path, metavar="DIR",
+        help="project folder (created; files of the same names are replaced)",
+    )  # fmt: skip
+    parser.add_argument("--weights", metavar="W.txt", help="Weights.txt-format constants")
+    parser.add_argument(
+        "--binding", metavar="B.toml", help="TOML binding (default: MODEL.toml if present)"
+    )
+    parser.add_argument("--seed", type=int, default=0,
+                        help="engine seed and the world's randomSeed (default: 0)")  # fmt: skip
+    parser.set_defaults(handler=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from pytest_enps.psystem import load
+    from pytest_enps.roads import read_road
+    from pytest_enps.sim.bindings import binding_for
+    from pytest_enps.webots.project import write_project
+
+    model_path = Path(args.model)
+    if not model_path.is_file():
+        raise EnpsFileNotFoundError(str(model_path))
+    model = load(model_path)  # a broken model is refused here, not in Webots
+    binding = binding_for(model_path, args.binding, args.weights)
+    binding.check(model.variable_names, model.enzyme_names, str(model_path))
+    road = read_road(args.road)
+    world = write_project(args.out, model_path, road, binding, seed=args.seed)
+    print(f"wrote {world} (open it in Webots)")
+    return 0
