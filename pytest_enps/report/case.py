@@ -56,6 +56,12 @@ class Case:
     shrink: Shrink | None = None
     colours: Mapping[str, str] = field(default_factory=dict)
     verdict: str | None = None  # the status when ``runs`` cannot tell (no run to show)
+    focus: str | None = None  # whose failure the zoom shows; None: the first run's label
+
+    @property
+    def focus_label(self) -> str | None:
+        """The model whose page it is: ``focus``, else the first run (the failing model's)."""
+        return self.focus if self.focus is not None else next(iter(self.runs), None)
 
     def colour_map(self) -> dict[str, str]:
         return {**model_colours(self.runs), **self.colours}
@@ -168,16 +174,18 @@ def write_case(cases: Path, case: Case, *, index: str = "../index.html") -> str:
         name = f"run-{case_slug(label)}.json"
         atomic_write(folder / name, run_json(run))
         files.append((name, f"run of {label}"))
-    road_svg = svg_text(road_figure(case.road, case.runs, colours), f"road-{case.slug}")
+    figure = road_figure(case.road, case.runs, colours, focus=case.focus_label)
+    road_svg = svg_text(figure, f"road-{case.slug}")
     atomic_write(folder / "road.svg", road_svg)
     parts = [
         section(
             "Road and trajectories",
             f'<div class="figure">{road_svg}</div>',
-            "<p>Grey: the road (white dashes: its spine). Circle: start; square: where a "
-            "run ended; cross: where it failed (first pose off the road). Zoom: the robot's body "
-            "there and its eight IR rays, solid up to the border they see, dotted when no "
-            "border is within their reach.</p>",
+            "<p>Grey: the road (white dashes: its spine). Circle: start; black bar: the end of "
+            "the road; square: where a run ended; cross: where it failed (first pose off the "
+            "road). The first model's trajectory is solid, the others' dashed, so coinciding "
+            "ones all show. Zoom: the robot's body there and its eight IR rays, solid up to "
+            "the border they see, dotted when no border is within their reach.</p>",
         ),
         section("Metrics", metrics_table(case.runs), *(f"<p>{esc(n)}</p>" for n in case.notes)),
     ]

@@ -19,7 +19,9 @@ from pytest_enps.report.roadplot import road_axes
 from pytest_enps.report.search import campaign_times, counterexample_cases, search_section
 from pytest_enps.report.searchdata import load_search_run
 from pytest_enps.report.svg import new_figure, styled, svg_text
+from pytest_enps.report.thumbnail import colour_key
 from pytest_enps.roads import Road
+from pytest_enps.search.experiment import CURVED_TURNING_DEG
 from pytest_enps.sim.run import OUTCOMES, Run
 
 __all__ = ["write_experiment_report"]
@@ -35,18 +37,27 @@ def _check(roads: Sequence[tuple[str, Road]], runs: Mapping[str, Sequence[Run]])
             )
 
 
-def _pass_rates(runs: Mapping[str, Sequence[Run]]) -> str:
+def _turning(road: Road) -> float:
+    return float(road.features().get("total_turning_deg", 0.0))
+
+
+def _pass_rates(runs: Mapping[str, Sequence[Run]], roads: Sequence[tuple[str, Road]]) -> str:
+    curved = [_turning(road) >= CURVED_TURNING_DEG for _, road in roads]
     rows = []
     for label, model_runs in runs.items():
         counts = {o: sum(r.outcome == o for r in model_runs) for o in OUTCOMES}
         total = len(model_runs)
+        bends = [run.passed for run, bent in zip(model_runs, curved, strict=True) if bent]
         rows.append([
             f"<b>{esc(label)}</b>", f"{counts['PASS']} / {total}",
             f"{100 * counts['PASS'] / total:.0f} %" if total else "–",
+            f"{sum(bends)} / {len(bends)}",
             *(str(counts[o]) for o in OUTCOMES[1:]),
         ])  # fmt: skip
-    return table(["model", "passed", "pass rate", "FAIL", "ERROR", "INVALID"], rows,
-                 numeric=(1, 2, 3, 4, 5))  # fmt: skip
+    headers = ["model", "passed", "pass rate", "curved passed", "FAIL", "ERROR", "INVALID"]
+    note = (f"<p>Curved: a road whose turns add up to at least {CURVED_TURNING_DEG:g}° of "
+            "total turning.</p>")  # fmt: skip
+    return table(headers, rows, numeric=(1, 2, 3, 4, 5, 6)) + note
 
 
 def _cell(number: int, label: str, road: Road, runs: Mapping[str, Run],
@@ -54,15 +65,16 @@ def _cell(number: int, label: str, road: Road, runs: Mapping[str, Run],
     with styled():
         figure = new_figure(2.9, 2.9)
         ax = figure.subplots()
-        road_axes(ax, road, runs, colours, legend=number == 0)
+        road_axes(ax, road, runs, colours, legend=False)  # the page's colour key names them
         ax.set_xticks([])
         ax.set_yticks([])
         for spine in ax.spines.values():
             spine.set_visible(False)
     svg = svg_text(figure, f"grid-{number}")
     verdicts = " ".join(f"{esc(m)} {badge(r.outcome)}" for m, r in runs.items())
-    turns = road.features().get("turns", 0.0)
-    caption = f"<b>{esc(label)}</b> · {road.length:.2f} m, {turns:.0f} curves<br>{verdicts}"
+    # the label names the turns (the experiment's labels do); the caption adds the rest
+    curved = ", curved" if _turning(road) >= CURVED_TURNING_DEG else ""
+    caption = f"<b>{esc(label)}</b> · {road.length:.2f} m{curved}<br>{verdicts}"
     return (f'<a href="{esc(link)}"><div class="cell"><div class="figure">{svg}</div>'
             f'<div class="caption">{caption}</div></div></a>')  # fmt: skip
 
@@ -115,14 +127,17 @@ def write_experiment_report(
                          f"{badge(case.status)}</li>")  # fmt: skip
     stable, volatile = split_meta(meta)
     parts = [
-        section("Roads and trajectories", f'<div class="grid">{"".join(cells)}</div>',
+        section("Roads and trajectories", colour_key(colours),
+                f'<div class="grid">{"".join(cells)}</div>',
                 "<p>Each road with every model's trajectory (as in the paper's Figure 1: "
-                "Π<sub>M1</sub> red, Π<sub>M2</sub> green). Click a road for its page.</p>"),
-        section("Pass rate per model", _pass_rates(runs)),
+                "Π<sub>M1</sub> red, Π<sub>M2</sub> green; the first model solid, the others "
+                "dashed; black bar: the end of the road). Curved: at least "
+                f"{CURVED_TURNING_DEG:g}° of total turning. Click a road for its page.</p>"),
+        section("Pass rate per model", _pass_rates(runs, roads)),
         section("Run", models_table(models), meta_table(stable)),
     ]  # fmt: skip
     if campaigns:
-        parts.append(search_section(list(campaigns.values())))
+        parts.append(search_section(list(campaigns.values()), base=out))
     if items:
         parts.append(section("Minimal counterexamples", "<ul>" + "\n".join(items) + "</ul>"))
     line = generated_line({**volatile, **campaign_times(list(campaigns.values()))})

@@ -45,8 +45,10 @@ def models_table(models: Mapping[str, Path]) -> str:
 
 
 def meta_table(meta: Mapping[str, Any]) -> str:
-    """Parameters as a two-column table; package versions appended."""
-    rows = [[esc(key), f"<code>{esc(value)}</code>"] for key, value in meta.items()]
+    """Parameters as a two-column table; package versions appended.  Keys are shown as words
+    (``evaluations_per_model`` → ``evaluations per model``): a table is for people."""
+    rows = [[esc(str(key).replace("_", " ")), f"<code>{esc(value)}</code>"]
+            for key, value in meta.items()]  # fmt: skip
     versions = ", ".join(f"{name} {version}" for name, version in package_versions().items())
     rows.append(["packages", esc(versions)])
     return table(["", ""], rows)

@@ -1,5 +1,5 @@
 """The HTML around the figures: one self-contained page (inline CSS, no script, no font or
-image fetched from anywhere), tables, status badges.
+image fetched from anywhere), tables, status badges; ``<details>`` to fold tables away.
 
 The one line of a page that may change between two reports of the same inputs is the
 ``generated`` line (wall-clock date and duration); everything else is a function of the inputs.
@@ -10,7 +10,7 @@ from __future__ import annotations
 import html
 from collections.abc import Iterable, Sequence
 
-__all__ = ["GENERATED_CLASS", "badge", "esc", "page", "section", "table"]
+__all__ = ["GENERATED_CLASS", "badge", "esc", "page", "plural", "section", "table"]
 
 GENERATED_CLASS = "generated"
 
@@ -52,12 +52,24 @@ pre { background: #f6f8fa; border: 1px solid #eaecef; border-radius: 6px; paddin
 .grid .cell:hover { border-color: #8b949e; }
 .grid .caption { font-size: 0.82rem; padding: 2px 6px; }
 .files a { margin-right: 12px; }
+.thumbs { grid-template-columns: repeat(auto-fill, minmax(200px, 1fr)); }
+.thumb svg { display: block; margin: 0 auto; max-width: 100%; height: auto; }
+details.status { margin: 6px 0; }
+details.status summary { cursor: pointer; font-size: 0.9rem; padding: 2px 0; }
+.key span { display: inline-block; width: 22px; height: 4px; margin: 0 4px 2px 10px;
+  vertical-align: middle; }
 p.generated { color: #57606a; font-size: 0.8rem; }
 """
 
 
 def esc(value: object) -> str:
     return html.escape(str(value), quote=True)
+
+
+def plural(count: float, noun: str, many: str | None = None) -> str:
+    """``1 turn``, ``2 turns``, ``0 turns`` (``many``: an irregular plural)."""
+    word = noun if count == 1 else (many or f"{noun}s")
+    return f"{count:g} {word}"
 
 
 def badge(status: str) -> str:

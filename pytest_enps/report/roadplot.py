@@ -1,8 +1,8 @@
 """The road (grey) with every model's trajectory, start, ends, failure points and the IR fan.
 
-A road is drawn whole (left panel) and, when some run failed, zoomed on the first failure
-(right panel): the robot's body at that moment and its eight IR rays, each drawn to where it
-meets a road border (a dot) or to its full reach.
+A road is drawn whole (left panel) and, when some run failed, zoomed on a failure (right
+panel: the page's own model's, else the first): the robot's body at that moment and its eight
+IR rays, each drawn to where it meets a road border (a dot) or to its full reach.
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ from matplotlib.patches import Circle, PathPatch
 from matplotlib.path import Path as MplPath
 
 from pytest_enps.report.colours import ROAD_BORDER, ROAD_GREY
-from pytest_enps.report.svg import new_figure, styled
+from pytest_enps.report.svg import legend_below, new_figure, styled
 from pytest_enps.roads import Road
 from pytest_enps.robot.epuck import EPUCK
 from pytest_enps.sim.run import Run
@@ -74,6 +74,18 @@ def draw_road(ax: Axes, road: Road) -> None:
     ax.plot(spine[:, 0], spine[:, 1], color="white", linewidth=0.6, dashes=(4, 4), zorder=2)
 
 
+def _mark_end(ax: Axes, road: Road) -> None:
+    """A black bar across the road where it ends (the finish line)."""
+    spine = road.spine_points
+    end, before = spine[-1], spine[-2]
+    dx, dy = end - before
+    norm = math.hypot(dx, dy) or 1.0
+    across = np.array([-dy, dx]) / norm * road.width / 2
+    bar = np.array([end - across, end + across])
+    ax.plot(bar[:, 0], bar[:, 1], color="black", linewidth=2.2, solid_capstyle="butt", zorder=3,
+            label="end of the road")  # fmt: skip
+
+
 def road_axes(
     ax: Axes,
     road: Road,
@@ -83,17 +95,20 @@ def road_axes(
     legend: bool = True,
     markers: bool = True,
 ) -> None:
-    """Road, trajectories (one colour per model), start, ends (squares), failures (crosses)."""
+    """Road, trajectories (one colour per model), start, end of the road (black bar), where
+    each run ended (squares) and failed (crosses); the legend below the axes, off the data."""
     draw_road(ax, road)
-    widths = np.linspace(2.6, 1.4, max(len(runs), 2))  # earlier models wider: overlaps stay visible
-    for width, (label, run) in zip(widths, runs.items(), strict=False):
+    for number, (label, run) in enumerate(runs.items()):
         colour = colours[label]
         xy = run.poses[:, :2]
         if len(xy) == 0:
             continue
         verdict = "PASS" if run.passed else f"{run.outcome} at {run.progress:.0%}"
-        ax.plot(xy[:, 0], xy[:, 1], color=colour, linewidth=width, zorder=4,
-                label=f"{label}: {verdict}")  # fmt: skip
+        # the first model solid and wide, the others dashed and narrower on top of it: where
+        # two trajectories coincide both colours still show
+        style = {"linewidth": 2.4} if number == 0 else {"linewidth": 1.5, "dashes": (4, 2.5)}
+        ax.plot(xy[:, 0], xy[:, 1], color=colour, zorder=4 + 0.01 * number,
+                label=f"{label}: {verdict}", **style)  # fmt: skip
         if not markers:
             continue
         ax.plot(*xy[-1], marker="s", markersize=5, color=colour, markeredgecolor="black",
@@ -104,10 +119,11 @@ def road_axes(
                     markeredgewidth=0.7, zorder=7)  # fmt: skip
     ax.plot(*road.start, marker="o", markersize=6, color="white", markeredgecolor="black",
             zorder=5, label="start")  # fmt: skip
+    _mark_end(ax, road)
     ax.set_aspect("equal")
     ax.grid(False)
     if legend:
-        ax.legend(loc="best", fontsize=8)
+        legend_below(ax, ncols=2, fontsize=8)
 
 
 def _zoom_axes(ax: Axes, road: Road, runs: Mapping[str, Run], colours: Mapping[str, str],
@@ -131,7 +147,8 @@ def _zoom_axes(ax: Axes, road: Road, runs: Mapping[str, Run], colours: Mapping[s
     ax.set_xlim(pose[0] - _ZOOM, pose[0] + _ZOOM)
     ax.set_ylim(pose[1] - _ZOOM, pose[1] + _ZOOM)
     t = index * run.time_step
-    ax.set_title(f"{label} at the failure (t = {t:.2f} s) and its IR rays")
+    # two short lines: one long one was cut off in the narrower pytest-html extra
+    ax.set_title(f"{label} where it failed (t = {t:.2f} s)\nbody and IR rays", fontsize=9)
     ax.set_xlabel("x (m)")
 
 
@@ -143,11 +160,14 @@ def road_figure(
     title: str | None = None,
     zoom: bool = True,
     size: float = 4.6,
+    focus: str | None = None,
 ) -> Figure:
-    """The whole road with every run; a zoom on the first failing run's failure when ``zoom``."""
+    """The whole road with every run; when ``zoom``, a zoom on the failure of ``focus`` (the
+    model whose page it is) if it failed, else of the first failing run."""
     failing = [(label, failure_index(run)) for label, run in runs.items()]
-    focus = next(((label, i) for label, i in failing if i is not None), None)
-    panels = 2 if zoom and focus is not None else 1
+    failing.sort(key=lambda pair: pair[0] != focus)  # stable: the focus first, then in order
+    first = next(((label, i) for label, i in failing if i is not None), None)
+    panels = 2 if zoom and first is not None else 1
     with styled():
         figure = new_figure(size * panels, size)
         axes = figure.subplots(1, panels, squeeze=False)[0]
@@ -156,6 +176,6 @@ def road_figure(
         axes[0].set_ylabel("y (m)")
         if title:
             axes[0].set_title(title)
-        if panels == 2 and focus is not None:
-            _zoom_axes(axes[1], road, runs, colours, focus[0], int(focus[1] or 0))
+        if panels == 2 and first is not None:
+            _zoom_axes(axes[1], road, runs, colours, first[0], int(first[1] or 0))
     return figure

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 import shlex
 import time
 from collections.abc import Mapping, Sequence
@@ -13,6 +14,7 @@ from typing import Any
 
 from pytest_enps.errors import EnpsError, EnpsInputError
 from pytest_enps.report.case import Case, Shrink, case_folder, case_slug, write_case
+from pytest_enps.report.closest import closest_call, closest_section
 from pytest_enps.report.files import atomic_write
 from pytest_enps.report.metadata import meta_table, models_table
 from pytest_enps.report.metaline import generated_line
@@ -23,8 +25,10 @@ from pytest_enps.report.svg import svg_text
 from pytest_enps.roads import Road
 
 __all__ = [
+    "campaign_road",
     "campaign_times",
     "counterexample_cases",
+    "drive_like_campaign",
     "search_section",
     "write_search_report",
 ]
@@ -67,7 +71,16 @@ def campaign_times(runs: Sequence[SearchRun]) -> dict[str, str]:
     return times
 
 
-def _distinct_table(run: SearchRun, limit: int = 30) -> str:
+def _file_link(file: Path, base: Path | None) -> str:
+    """``<code>test.0004.json</code>``, linked (relative to the page's folder ``base``)."""
+    code = f"<code>{esc(file.name)}</code>"
+    if base is None:
+        return code
+    href = os.path.relpath(file, base).replace(os.sep, "/")
+    return f'<a href="{esc(href)}">{code}</a>'
+
+
+def _distinct_table(run: SearchRun, limit: int = 30, base: Path | None = None) -> str:
     by_id = {int(t["id"]): t for t in run.tests}
     rows = []
     for test_id in run.summary.get("distinct_failure_tests", [])[:limit]:
@@ -77,7 +90,8 @@ def _distinct_table(run: SearchRun, limit: int = 30) -> str:
         raw = test.get("features")
         features: dict[str, Any] = raw if isinstance(raw, dict) else {}
         rows.append([
-            f"<code>test.{int(test_id):04d}.json</code>", badge(str(test.get("test_outcome"))),
+            _file_link(run.folder / f"test.{int(test_id):04d}.json", base),
+            badge(str(test.get("test_outcome"))),
             esc(test.get("description", "")), f"{float(test.get('badness', 0.0)):.3f}",
             f"{float(features.get('length', float('nan'))):.2f}",
             f"{float(features.get('total_turning_deg', float('nan'))):.0f}",
@@ -86,8 +100,9 @@ def _distinct_table(run: SearchRun, limit: int = 30) -> str:
                  rows, numeric=(3, 4, 5))  # fmt: skip
 
 
-def search_section(runs: Sequence[SearchRun], key: str = "search") -> str:
-    """The search part of a report (also used by the experiment report)."""
+def search_section(runs: Sequence[SearchRun], key: str = "search", base: Path | None = None) -> str:
+    """The search part of a report (also used by the experiment report); ``base``: the
+    folder of the page, to link the test files from."""
     figures = [
         svg_text(progress_figure(runs), f"{key}-progress"),
         svg_text(pareto_figure(runs), f"{key}-pareto"),
@@ -102,11 +117,11 @@ def search_section(runs: Sequence[SearchRun], key: str = "search") -> str:
     for run in runs:
         count = run.summary.get("distinct_failures", 0)
         parts.append(f"<h3>Distinct failures of {esc(run.label)} ({count})</h3>")
-        parts.append(_distinct_table(run))
+        parts.append(_distinct_table(run, base=base))
     return section("Search", *parts, anchor=key)
 
 
-def _road(path: Path, document: Any) -> Road:
+def campaign_road(path: Path, document: Any) -> Road:
     """The road of a test or counterexample document; errors name the file."""
     from pytest_enps.search.shrink import road_of_document
 
@@ -148,15 +163,15 @@ def counterexample_cases(run: SearchRun, model: Path | None) -> list[Case]:
         if not path.is_file():
             continue
         document = json.loads(path.read_text(encoding="utf-8"))
-        minimal = _road(path, document)
+        minimal = campaign_road(path, document)
         test_file = run.folder / f"test.{test_id:04d}.json"
-        original = _road(test_file, by_id[test_id]) if test_id in by_id else None
+        original = campaign_road(test_file, by_id[test_id]) if test_id in by_id else None
         seed = int(entry.get("seed", document.get("sim_seed", 0)))
         runs = {}
         label = Path(run.model).stem
         replay = []
         if model is not None:
-            runs[label] = _drive(minimal, model, seed, settings)
+            runs[label] = drive_like_campaign(minimal, model, seed, settings)
             replay.append(replay_command(model, path, seed, settings))
         verdict = str(entry.get("failure", "FAIL")).split(":")[0]
         notes = [f"the campaign's verdict: {verdict}, {entry.get('description', '')}; "
@@ -173,7 +188,9 @@ def counterexample_cases(run: SearchRun, model: Path | None) -> list[Case]:
     return cases
 
 
-def _drive(road: Road, model: Path, seed: int, settings: Mapping[str, Any]) -> Any:
+def drive_like_campaign(road: Road, model: Path, seed: int, settings: Mapping[str, Any]) -> Any:
+    """``road`` driven with ``model`` as the campaign judged (binding, weights, tolerance,
+    noise), recording P-system variables."""
     from pytest_enps.sim import Binding, Limits, drive, read_binding
 
     binding = read_binding(settings["binding_path"]) if settings.get("binding_path") else None
@@ -219,7 +236,7 @@ def write_search_report(
     started = time.monotonic()
     runs = [load_search_run(folder) for folder in folders]
     known = match_models(runs, models or {})
-    parts = [section_models(known), search_section(runs)]
+    parts = [section_models(known), search_section(runs, base=out)]
     items = []
     # every page's road read (and driven) before anything is written: a damaged file fails
     # the report without leaving a half-made folder
@@ -232,6 +249,10 @@ def write_search_report(
                          f"{badge(case.status)} {note}</li>")  # fmt: skip
     if items:
         parts.append(section("Minimal counterexamples", "<ul>" + "\n".join(items) + "</ul>"))
+    elif not any(run.summary.get("failures") for run in runs):
+        call = closest_call(runs, known)
+        if call is not None:
+            parts.append(closest_section(call, out))
     meta = {"campaigns": ", ".join(str(f) for f in folders)}
     parts.insert(0, section("Run", meta_table(meta)))
     if generated is None:

@@ -10,7 +10,7 @@ from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 
 from pytest_enps.report.searchdata import SearchRun
-from pytest_enps.report.svg import new_figure, styled
+from pytest_enps.report.svg import legend_below, new_figure, styled
 
 __all__ = ["failures_figure", "pareto_figure", "progress_figure", "run_colours"]
 
@@ -35,7 +35,7 @@ def run_colours(runs: Sequence[SearchRun]) -> list[str]:
 def progress_figure(runs: Sequence[SearchRun]) -> Figure:
     """Best badness and hypervolume after each generation."""
     with styled():
-        figure = new_figure(9.2, 3.0)
+        figure = new_figure(9.2, 3.6)
         best, volume = figure.subplots(1, 2)
         for run, colour in zip(runs, run_colours(runs), strict=True):
             badness = run.summary.get("best_badness_per_generation") or []
@@ -48,14 +48,14 @@ def progress_figure(runs: Sequence[SearchRun]) -> Figure:
         for ax in (best, volume):
             ax.set_xlabel("generation")
             ax.xaxis.set_major_locator(MaxNLocator(integer=True))
-        best.legend(fontsize=7)
+        legend_below(best)
     return figure
 
 
 def pareto_figure(runs: Sequence[SearchRun]) -> Figure:
     """Every valid test as (novelty, badness); the final Pareto front joined and ringed."""
     with styled():
-        figure = new_figure(4.6, 3.6)
+        figure = new_figure(4.6, 4.2)
         ax = figure.subplots()
         for run, colour in zip(runs, run_colours(runs), strict=True):
             points = np.array(
@@ -76,14 +76,14 @@ def pareto_figure(runs: Sequence[SearchRun]) -> Figure:
         ax.set_xlabel("novelty")
         ax.set_ylabel("badness")
         ax.set_title("tests and Pareto front")
-        ax.legend(fontsize=7)
+        legend_below(ax)
     return figure
 
 
 def failures_figure(runs: Sequence[SearchRun]) -> Figure:
     """Cumulative failures (solid) and distinct failures (dashed) against evaluations."""
     with styled():
-        figure = new_figure(4.6, 3.6)
+        figure = new_figure(4.6, 4.2)
         ax = figure.subplots()
         for run, colour in zip(runs, run_colours(runs), strict=True):
             ids = np.array([int(t["id"]) for t in run.tests])
@@ -98,5 +98,5 @@ def failures_figure(runs: Sequence[SearchRun]) -> Figure:
         ax.set_xlabel("evaluations")
         ax.set_ylabel("failures found")
         ax.set_title("failures over evaluations")
-        ax.legend(fontsize=7)
+        legend_below(ax)
     return figure

@@ -10,7 +10,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from pytest_enps.report.roadplot import failure_index
-from pytest_enps.report.svg import new_figure, styled
+from pytest_enps.report.svg import legend_right, new_figure, styled
 from pytest_enps.robot.epuck import EPUCK
 from pytest_enps.sim.run import Run
 
@@ -76,7 +76,7 @@ def series_figure(
         for bound in (edge, -edge):
             lateral.axhline(bound, color="#888888", linewidth=0.8, linestyle=":")
         wheels.set_ylabel("wheel speed (rad/s)")
-        wheels.legend(loc="upper right", ncols=2, fontsize=7)
+        legend_right(wheels)
         lateral.set_ylabel("lateral offset (cm)")
         lateral.set_title("offset from the spine, left positive (dotted: body touches a border)",
                           fontsize=8)  # fmt: skip
@@ -95,7 +95,7 @@ def series_figure(
                             linewidth=0.8, label=name, color=f"C{i}",
                             rasterized=True)  # fmt: skip
                 ax.set_ylabel(f"{label}: P-system")
-            ax.legend(loc="upper right", ncols=4, fontsize=7)
+            legend_right(ax, ncols=1 if len(ax.get_lines()) <= 8 else 2)
             _mark_failure(ax, run)
         axes[-1].set_xlabel("time (s)")
     return figure

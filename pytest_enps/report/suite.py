@@ -1,4 +1,6 @@
-"""The report of a pytest session: metadata, the tests × models table, one page per failure."""
+"""The report of a pytest session: metadata, the tests × models table (grouped by status), a
+thumbnail per failing road (or, when nothing failed, the search's closest call), one page per
+failure."""
 
 from __future__ import annotations
 
@@ -8,11 +10,13 @@ from pathlib import Path
 from typing import Any
 
 from pytest_enps.report.case import Case, case_folder, write_case
+from pytest_enps.report.closest import closest_call, closest_section
 from pytest_enps.report.files import atomic_write
 from pytest_enps.report.metadata import meta_table, models_table
-from pytest_enps.report.page import badge, esc, page, section, table
+from pytest_enps.report.page import badge, esc, page, plural, section, table
 from pytest_enps.report.search import search_section
 from pytest_enps.report.searchdata import SearchRun
+from pytest_enps.report.thumbnail import colour_key, thumbnail_svg
 
 __all__ = ["TestResult", "results_table", "write_test_report"]
 
@@ -29,10 +33,13 @@ class TestResult:
 
 
 def results_table(results: Sequence[TestResult], links: Mapping[int, str]) -> str:
-    """Tests × models; a failing cell links to its page (``links``: result index → href)."""
+    """Tests × models; a failing cell links to its page (``links``: result index → href).
+    One table per status (a row's worst cell), each in a ``<details>`` that hides or shows
+    it: a filter without a script, the worst first."""
     tests = list(dict.fromkeys(r.test for r in results))
     models = list(dict.fromkeys(r.model for r in results))
     cells: dict[tuple[str, str], str] = {}
+    worst: dict[str, str] = {}
     for number, result in enumerate(results):
         cell = badge(result.status)
         if number in links:
@@ -41,18 +48,32 @@ def results_table(results: Sequence[TestResult], links: Mapping[int, str]) -> st
             cell += f" <small>{esc(result.detail)}</small>"
         key = (result.test, result.model)
         cells[key] = f"{cells[key]}<br>{cell}" if key in cells else cell
-    rows = [[f"<code>{esc(t)}</code>", *(cells.get((t, m), "") for m in models)] for t in tests]
-    return table(["test", *models], rows)
+        known = worst.get(result.test)
+        if known is None or _rank(result.status) < _rank(known):
+            worst[result.test] = result.status
+    groups = []
+    for status in sorted(set(worst.values()), key=_rank):
+        rows = [[f"<code>{esc(t)}</code>", *(cells.get((t, m), "") for m in models)]
+                for t in tests if worst[t] == status]  # fmt: skip
+        told = plural(len(rows), "test")
+        groups.append(f'<details open class="status"><summary>{badge(status)} {esc(told)}'
+                      f"</summary>\n{table(['test', *models], rows)}\n</details>")  # fmt: skip
+    return "\n".join(groups)
 
 
 _WORST_FIRST = ("ERROR", "FAIL", "INVALID", "PASS")
+
+
+def _rank(status: str) -> int:
+    """Worst first; a status this list does not know after all of them."""
+    return _WORST_FIRST.index(status) if status in _WORST_FIRST else len(_WORST_FIRST)
 
 
 def _counts(results: Sequence[TestResult]) -> str:
     """``3 PASS, 1 FAIL``: one status per cell of the table (a test on a model), the worst of
     its roads, so a test failing on two roads counts once."""
     cells: dict[tuple[str, str], str] = {}
-    rank = _WORST_FIRST.index
+    rank = _rank
     for result in results:
         key = (result.test, result.model)
         known = cells.get(key)
@@ -60,6 +81,18 @@ def _counts(results: Sequence[TestResult]) -> str:
             cells[key] = result.status
     counts = {s: list(cells.values()).count(s) for s in ("PASS", "FAIL", "ERROR", "INVALID")}
     return ", ".join(f"{n} {s}" for s, n in counts.items() if n) or "no lane-keeping test ran"
+
+
+def _failure_card(link: str, result: TestResult) -> str:
+    """A failing road's thumbnail and caption, linking to its page."""
+    assert result.case is not None
+    case = result.case
+    svg = thumbnail_svg(case.road, case.runs, case.colour_map(),
+                        title=f"{result.test} on {result.model}")  # fmt: skip
+    caption = (f"<b>{esc(result.test)}</b> on {esc(result.model)}<br>{badge(result.status)} "
+               f"{esc(result.detail)}")  # fmt: skip
+    return (f'<a href="{esc(link)}"><div class="cell"><div class="thumb">{svg}</div>'
+            f'<div class="caption">{caption}</div></div></a>')  # fmt: skip
 
 
 def write_test_report(
@@ -79,18 +112,27 @@ def write_test_report(
             if result.case is not None:
                 links[number] = write_case(cases, result.case)
     summary = _counts(results)
-    failures = [
-        f'<li><a href="{esc(links[n])}">{esc(r.test)} on {esc(r.model)}</a>: '
-        f"{badge(r.status)} {esc(r.detail)}</li>"
-        for n, r in enumerate(results) if n in links
-    ]  # fmt: skip
+    failures = [_failure_card(links[n], r) for n, r in enumerate(results) if n in links and r.case]
     parts = [
         section("Run", models_table(models), meta_table(meta)),
         section(f"Tests × models ({summary})", results_table(results, links)),
     ]
     if failures:
-        parts.append(section("Failures", "<ul>" + "\n".join(failures) + "</ul>"))
+        colours: dict[str, str] = {}
+        for result in results:
+            if result.case is not None:
+                colours.update({k: v for k, v in result.case.colour_map().items()
+                                if k not in colours})  # fmt: skip
+        parts.append(section("Failures", colour_key(colours),
+                             f'<div class="grid thumbs">{"".join(failures)}</div>',
+                             "<p>Each failing road with every model's trajectory (cross: "
+                             "where it failed, dot: the end of the road). Click one for its "
+                             "page.</p>"))  # fmt: skip
+    elif searches and all(r.status == "PASS" for r in results):
+        call = closest_call(searches, models)
+        if call is not None:
+            parts.append(closest_section(call, out))
     if searches:
-        parts.append(search_section(searches))
+        parts.append(search_section(searches, base=out))
     text = page(title, "\n".join(parts), generated=generated)
     return atomic_write(out / "index.html", text)

@@ -14,10 +14,11 @@ from contextlib import AbstractContextManager
 from typing import Any
 
 import matplotlib as mpl
+from matplotlib.axes import Axes
 from matplotlib.backends.backend_svg import FigureCanvasSVG
 from matplotlib.figure import Figure
 
-__all__ = ["new_figure", "styled", "svg_text"]
+__all__ = ["legend_below", "legend_right", "new_figure", "styled", "svg_text"]
 
 _STYLE: dict[Any, Any] = {
     "font.size": 9.0,
@@ -40,6 +41,24 @@ def styled() -> AbstractContextManager[None]:
 def new_figure(width: float, height: float) -> Figure:
     """A figure of ``width`` × ``height`` inches; build it inside :func:`styled`."""
     return Figure(figsize=(width, height), layout="constrained")
+
+
+def legend_below(ax: Axes, ncols: int = 1, fontsize: float = 7.0) -> None:
+    """``ax``'s legend under the figure's panels, outside every axes (the constrained layout
+    makes room for it): it never covers the road or the data."""
+    handles, labels = ax.get_legend_handles_labels()
+    if handles:
+        figure = ax.get_figure()
+        assert figure is not None
+        figure.legend(handles, labels, loc="outside lower center", ncols=ncols,
+                      fontsize=fontsize)  # fmt: skip
+
+
+def legend_right(ax: Axes, ncols: int = 1, fontsize: float = 7.0) -> None:
+    """The legend right of the axes, top-aligned (panels of a shared time axis)."""
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), ncols=ncols, fontsize=fontsize,
+                  borderaxespad=0.0)  # fmt: skip
 
 
 def svg_text(figure: Figure, key: str) -> str:

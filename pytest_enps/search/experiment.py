@@ -302,7 +302,8 @@ def run_experiment(
     control = straight_control(median_length)
     picks = [Pick("straight", control, "control", 0, 0.0)]
     for index, pick in enumerate(chosen, start=1):
-        name = f"road {index:02d} ({pick.turns} turns, {pick.total_turning_deg:.0f}°)"
+        turns = f"{pick.turns} turn{'' if pick.turns == 1 else 's'}"
+        name = f"road {index:02d} ({turns}, {pick.total_turning_deg:.0f}° total turning)"
         picks.append(Pick(name, pick.road, pick.source, pick.turns, pick.total_turning_deg))
     limits = Limits(oob_tolerance=config.oob_tolerance, record_variables=config.record_variables)
     seeds = [config.seed * 1000 + index for index in range(len(picks))]

@@ -69,3 +69,38 @@ def test_the_plugin_report_and_its_failure_page_load_and_show_both_models(
     assert count_colour(seen.pixels, ROAD_GREY) > 5000, "the road surface is not drawn"
     assert count_colour(seen.pixels, PAPER_COLOURS["m1"]) > 50, "M1's trajectory is missing"
     assert count_colour(seen.pixels, PAPER_COLOURS["m2"]) > 50, "M2's trajectory is missing"
+
+
+PLUGIN_LANE = """
+from pytest_enps.sim.shapes import curved_roads
+from pytest_enps.testing import assert_keeps_lane
+
+def test_curve(drive):
+    assert_keeps_lane(drive(curved_roads(1)[0]))
+"""
+
+
+def test_a_two_model_plugin_report_draws_m1_red_and_m2_green_with_thumbnails(
+    project: pytest.Pytester, tmp_path: Path
+) -> None:
+    """Through the plugin itself (the path that once coloured M1 blue and M2 orange): the
+    failure page and the index's thumbnail show the paper's colours, and the thumbnail
+    links to the page."""
+    project.makepyfile(test_lane=PLUGIN_LANE)
+    result = project.runpytest("--enps-model", "m1.pep", "--enps-model", "m2.pep")
+    result.assert_outcomes(passed=1, failed=1)
+    index = project.path / "reports" / "index.html"
+    (page,) = sorted((project.path / "reports" / "cases").glob("*.html"))
+    text = index.read_text()
+    assert f'<a href="cases/{page.name}"><div class="cell"><div class="thumb"><svg' in text
+    seen = visit(page, tmp_path / "page")
+    assert seen.errors == []
+    for label in ("m1", "m2"):
+        assert count_colour(seen.pixels, PAPER_COLOURS[label]) > 50, f"{label} not in its colour"
+    for other in ("#1f5fd1", "#ff8c00"):  # the palette's first two: the old, wrong colours
+        assert count_colour(seen.pixels, other) < 20
+    seen = visit(index, tmp_path / "index")
+    assert seen.requests == [index.resolve().as_uri()]
+    assert count_colour(seen.pixels, ROAD_GREY) > 2000, "the thumbnail's road is not drawn"
+    assert count_colour(seen.pixels, PAPER_COLOURS["m1"]) > 30, "M1 missing from the thumbnail"
+    assert count_colour(seen.pixels, PAPER_COLOURS["m2"]) > 30, "M2 missing from the thumbnail"

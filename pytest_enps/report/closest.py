@@ -1,0 +1,107 @@
+"""The closest call of a run in which nothing failed: of every road the search campaigns drove,
+the one the robot passed with the least clearance, and where on it that was.
+
+A green report still shows the road that came nearest to breaking the property, so a reader
+sees how much margin the controller had, not only that it passed.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from pytest_enps.report.colours import model_colours
+from pytest_enps.report.page import esc, section
+from pytest_enps.report.searchdata import SearchRun
+from pytest_enps.report.thumbnail import thumbnail_svg
+from pytest_enps.roads import Road
+from pytest_enps.robot.epuck import EPUCK
+from pytest_enps.sim.run import Run
+
+__all__ = ["ClosestCall", "closest_call", "closest_section"]
+
+
+@dataclass(frozen=True)
+class ClosestCall:
+    """The passing road with the least clearance; ``run`` when its model could be driven."""
+
+    campaign: SearchRun
+    test: dict[str, Any]
+    road: Road
+    clearance: float  # m, as the campaign measured it
+    run: Run | None = None
+
+    @property
+    def file(self) -> Path:
+        return self.campaign.folder / f"test.{int(self.test['id']):04d}.json"
+
+    def where(self) -> tuple[float, float, float] | None:
+        """(fraction of the road, x, y) of the pose nearest a border, from the run."""
+        if self.run is None or len(self.run.poses) == 0:
+            return None
+        run = self.run
+        clearance = run.road_width / 2 - np.abs(run.lateral) - EPUCK.body_radius
+        index = int(np.argmin(clearance))
+        x, y = (float(v) for v in run.poses[index, :2])
+        progress = float(self.road.locate(np.array([[x, y]]))[0][0]) / self.road.length
+        return min(max(progress, 0.0), 1.0), x, y
+
+
+def _clearance(test: Mapping[str, Any]) -> float | None:
+    summary = test.get("execution_summary")
+    value = summary.get("min_clearance") if isinstance(summary, dict) else None
+    return float(value) if isinstance(value, int | float) else None
+
+
+def closest_call(campaigns: Sequence[SearchRun], models: Mapping[str, Path]) -> ClosestCall | None:
+    """The closest call over ``campaigns`` (None when no passing road is recorded); the road
+    is driven again with its campaign's settings when ``models`` (label → ``.pep``) holds a
+    file of the campaign's model name."""
+    from pytest_enps.report.search import campaign_road, drive_like_campaign
+
+    best: tuple[float, SearchRun, dict[str, Any]] | None = None
+    for campaign in campaigns:
+        for test in campaign.tests:
+            clearance = _clearance(test)
+            if test.get("test_outcome") != "PASS" or clearance is None:
+                continue
+            if best is None or clearance < best[0]:
+                best = (clearance, campaign, test)
+    if best is None:
+        return None
+    clearance, campaign, test = best
+    road = campaign_road(campaign.folder / f"test.{int(test['id']):04d}.json", test)
+    model = next((p for p in models.values() if Path(p).name == campaign.model), None)
+    run = None
+    if model is not None:
+        seed = int(test.get("sim_seed", 0))
+        run = drive_like_campaign(road, Path(model), seed, campaign.evaluator_settings)
+    return ClosestCall(campaign, test, road, clearance, run)
+
+
+def closest_section(call: ClosestCall, base: Path) -> str:
+    """The index's section: thumbnail, where, badness, the test file (linked from ``base``)."""
+    label = Path(call.campaign.model).stem
+    runs = {label: call.run} if call.run is not None else {}
+    where = call.where()
+    mark = (where[1], where[2]) if where else None
+    svg = thumbnail_svg(call.road, runs, model_colours(runs), size=220, mark=mark,
+                        title=f"closest call: {call.file.name}")  # fmt: skip
+    link = os.path.relpath(call.file, base).replace(os.sep, "/")
+    at = (
+        f" at {where[0]:.0%} of the road (x = {where[1]:.3f} m, y = {where[2]:.3f} m, ringed)"
+        if where else " (pass the model to see where)"
+    )  # fmt: skip
+    badness = call.test.get("badness")
+    told = f"badness {float(badness):.3f}, " if isinstance(badness, int | float) else ""
+    text = (
+        f'<p>Nothing failed. The closest call: <a href="{esc(link)}"><code>'
+        f"{esc(call.file.name)}</code></a> of {esc(call.campaign.label)}, passed with "
+        f"{told}least clearance {1000 * call.clearance:.1f} mm{esc(at)}.</p>"
+    )
+    return section("Closest call", f'<div class="thumb">{svg}</div>', text, anchor="closest")
