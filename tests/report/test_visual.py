@@ -112,7 +112,8 @@ def test_a_thumbnail_is_small_svg_with_each_trajectory_and_the_failure(
     _, road = roads[0]
     pair = {"m1": runs["m1"][0], "m2": runs["m2"][0]}
     svg = thumbnail_svg(road, pair, model_colours(pair), title="t <&>")
-    assert svg.startswith("<svg") and svg.endswith("</svg>")
+    assert svg.startswith("<svg")
+    assert svg.endswith("</svg>")
     assert len(svg) < 12_000
     assert f'stroke="{PAPER_COLOURS["m1"]}" stroke-width="3.4"' in svg
     assert f'stroke="{PAPER_COLOURS["m2"]}" stroke-width="1.3" stroke-dasharray' in svg
