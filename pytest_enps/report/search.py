@@ -117,7 +117,8 @@ def search_section(runs: Sequence[SearchRun], key: str = "search", base: Path | 
     for run in runs:
         count = run.summary.get("distinct_failures", 0)
         parts.append(f"<h3>Distinct failures of {esc(run.label)} ({count})</h3>")
-        parts.append(_distinct_table(run, base=base))
+        parts.append(_distinct_table(run, base=base) if count else "<p>None: every road passed "
+                     "or was invalid.</p>")  # fmt: skip
     return section("Search", *parts, anchor=key)
 
 

@@ -97,6 +97,8 @@ def failures_figure(runs: Sequence[SearchRun]) -> Figure:
                     label=f"{run.label}: distinct")  # fmt: skip
         ax.set_xlabel("evaluations")
         ax.set_ylabel("failures found")
+        ax.set_ylim(bottom=0)  # counts: no negative axis when nothing failed
+        ax.yaxis.set_major_locator(MaxNLocator(integer=True))
         ax.set_title("failures over evaluations")
         legend_below(ax)
     return figure
