@@ -117,7 +117,8 @@ def _run(args: argparse.Namespace, config: Any) -> int:
     for label, row in rates.items():
         print(
             f"{label}: passed {row['passed']}/{row['roads']} roads, "
-            f"{row['curved_passed']}/{row['curved_roads']} curved, straight {row['control']}"
+            f"{row['curved_passed']}/{row['curved_roads']} curved (≥ {CURVED_TURNING_DEG:g}° "
+            f"total turning), straight {row['control']}"
         )
     print(f"report → {index}")
     return 0

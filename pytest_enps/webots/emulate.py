@@ -59,6 +59,7 @@ def run_controller(
 ) -> tuple[controller_api.Simulation, int]:
     """Run ``project``'s controller; the simulation (poses, one per basic time step) and the
     controller's exit status."""
+    project = project.resolve()  # the controller runs in its own folder
     worlds = project / "worlds"
     script = project / "controllers" / DEFAULT_CONTROLLER / CONTROLLER_FILE
     for needed in (worlds / "road.json", worlds / "road.wbt", script):

@@ -87,12 +87,16 @@ def test_the_project_holds_world_controller_model_and_binding(tmp_path: Path) ->
     assert "from controller import Robot" in source
 
 
-def test_the_controller_runs_until_webots_stops_it(tmp_path: Path) -> None:
+def test_the_controller_runs_until_webots_stops_it(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     road = _short([[0, 4.0, 0.0]])
     road_file = write_road(road, tmp_path / "road.json")
     project = tmp_path / "p"
     main(["webots", str(MODELS / "m2.pep"), "--road", str(road_file), "--out", str(project)])
-    simulation, status = run_controller(project, steps=40)
+    monkeypatch.chdir(tmp_path)
+    simulation, status = run_controller(Path("p"), steps=40)  # a relative project folder
+    assert Path.cwd() == tmp_path
     assert status == 0
     assert simulation.done == 40
     assert len(simulation.poses) == 40
