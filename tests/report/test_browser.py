@@ -17,6 +17,7 @@ from tests.report.browser import CHROMIUM, count_colour, visit
 if CHROMIUM is None and os.environ.get("ENPS_REQUIRE_CHROMIUM"):
     pytest.fail("ENPS_REQUIRE_CHROMIUM is set but chromium is not on PATH", pytrace=False)
 pytestmark = pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed")
+pytest_plugins = ["pytester"]
 
 
 def test_index_shows_road_and_trajectories_and_loads_nothing_else(
