@@ -5,8 +5,8 @@ Webots cannot run here, so the controller ``enps webots`` writes is checked by r
 unchanged, with this module standing in for Webots' ``controller`` (see
 :mod:`pytest_enps.webots.emulate`).  The calls behave as Webots documents them, on the world
 of :mod:`pytest_enps.sim`: :meth:`Robot.step` advances the simulation one basic time step per
-32 ms (the wheels turn at the velocities last set, the body moves along the same arc as in
-``enps drive``), then samples every enabled device; a sensor read before its first sample is
+32 ms (the wheels turn at the velocities last set, 0 at first; the body moves along the same
+arc as in ``enps drive``), then samples every enabled device; a sensor read before its first sample is
 nan, as in Webots; IR noise is drawn from the world's random seed, 256 steps at a time, as the
 2D simulator draws it.  Only velocity control is implemented (``setPosition(inf)``), the mode
 the ENPS controllers use; a finite target position is refused rather than ignored.
@@ -55,11 +55,12 @@ class Simulation:
     def advance(self) -> None:
         """One basic time step: move with the current wheel speeds, then sense."""
         x, y, c, s = self.pose
-        if self.done:  # the first step only samples the devices, as Webots' first step
-            left, right = self.speeds
-            x, y, c, s = arc_step(x, y, c, s, left, right, self.world.robot.time_step,
-                                  self.world.robot)  # fmt: skip
-            self.pose = (x, y, c, s)
+        # (the controller's motors stand at 0 until it has read the first sample, so its first
+        # step leaves the robot where it starts, as in Webots)
+        left, right = self.speeds
+        x, y, c, s = arc_step(x, y, c, s, left, right, self.world.robot.time_step,
+                              self.world.robot)  # fmt: skip
+        self.pose = (x, y, c, s)
         k = self.done
         if self._rng is not None and k % 256 == 0:
             block = noise_block(self._rng, len(self.world.robot.sensors))

@@ -32,6 +32,7 @@ CASES = [
     ("m2", _short([[0, 8.0, 0.0], [2, 0.0, 40.0]]), 0, False),
     ("m1", _short([[1, 0.0, 50.0], [0, 6.0, 0.0]]), 7, True),
 ]
+FAST = "cruiseSpeed = 9\n"  # above the motors' 6.28 rad/s: both sides must clamp alike
 
 
 def _drive_json(tmp: Path, model: Path, road: Path, seed: int, weights: Path | None) -> Run:
@@ -63,6 +64,26 @@ def test_the_controller_drives_exactly_as_enps_drive(
     assert np.array_equal(np.array(simulation.poses), expected.poses)  # exact, every pose
     gps = np.loadtxt(project / "controllers" / "enps_controller" / "gps.txt", ndmin=2)
     assert np.array_equal(gps, expected.gps)
+
+
+def test_speeds_above_the_motors_limit_are_clamped_as_enps_drive_clamps_them(
+    tmp_path: Path, capfd: pytest.CaptureFixture[str]
+) -> None:
+    road_file = write_road(_short([[0, 20.0, 0.0], [2, 0.0, 60.0]]), tmp_path / "road.json")
+    weights = tmp_path / "fast.txt"
+    weights.write_text(FAST)
+    model = MODELS / "m1.pep"
+    expected = _drive_json(tmp_path, model, road_file, 0, weights)
+    assert np.abs(expected.wheels).max() == pytest.approx(6.28)  # the limit was reached
+    project = tmp_path / "project"
+    main(["webots", str(model), "--road", str(road_file), "--out", str(project), "--weights",
+          str(weights)])  # fmt: skip
+    capfd.readouterr()
+    simulation, status = run_controller(project, steps=expected.steps + 1)
+    assert status == 0
+    assert np.array_equal(np.array(simulation.poses), expected.poses)
+    # the controller clamps, so Webots never has to (it warns when it does)
+    assert "maxVelocity" not in capfd.readouterr().err
 
 
 def test_the_project_holds_world_controller_model_and_binding(tmp_path: Path) -> None:
