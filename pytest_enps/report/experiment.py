@@ -19,7 +19,7 @@ from pytest_enps.report.roadplot import road_axes
 from pytest_enps.report.search import campaign_times, counterexample_cases, search_section
 from pytest_enps.report.searchdata import load_search_run
 from pytest_enps.report.svg import new_figure, styled, svg_text
-from pytest_enps.report.thumbnail import colour_key
+from pytest_enps.report.thumbnail import card, cards, colour_key
 from pytest_enps.roads import Road
 from pytest_enps.search.experiment import CURVED_TURNING_DEG
 from pytest_enps.sim.run import OUTCOMES, Run
@@ -123,8 +123,8 @@ def write_experiment_report(
             cells.append(_cell(number, label, road, road_runs, colours, link))
         for case in counterexamples:
             link = write_case(pages, case)
-            items.append(f'<li><a href="{esc(link)}">{esc(case.title)}</a> '
-                         f"{badge(case.status)}</li>")  # fmt: skip
+            items.append(card(link, case.road, case.runs, case.colour_map(), case.title,
+                              case.status))  # fmt: skip
     stable, volatile = split_meta(meta)
     parts = [
         section("Roads and trajectories", colour_key(colours),
@@ -139,7 +139,7 @@ def write_experiment_report(
     if campaigns:
         parts.append(search_section(list(campaigns.values()), base=out))
     if items:
-        parts.append(section("Minimal counterexamples", "<ul>" + "\n".join(items) + "</ul>"))
+        parts.append(section("Minimal counterexamples", cards(items, colours)))
     line = generated_line({**volatile, **campaign_times(list(campaigns.values()))})
     text = page("The paper's experiment", "\n".join(parts), generated=line)
     return atomic_write(out / "index.html", text)

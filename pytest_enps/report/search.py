@@ -22,6 +22,7 @@ from pytest_enps.report.page import badge, esc, page, section, table
 from pytest_enps.report.searchdata import SearchRun, load_search_run
 from pytest_enps.report.searchplots import failures_figure, pareto_figure, progress_figure
 from pytest_enps.report.svg import svg_text
+from pytest_enps.report.thumbnail import card, cards
 from pytest_enps.roads import Road
 
 __all__ = [
@@ -245,11 +246,12 @@ def write_search_report(
     with case_folder(out) as pages:
         for case in cases:
             link = write_case(pages, case)
-            note = esc(case.notes[0] if case.notes else "")
-            items.append(f'<li><a href="{esc(link)}">{esc(case.title)}</a> '
-                         f"{badge(case.status)} {note}</li>")  # fmt: skip
+            note = case.notes[0] if case.notes else ""
+            items.append(card(link, case.road, case.runs, case.colour_map(), case.title,
+                              case.status, note))  # fmt: skip
     if items:
-        parts.append(section("Minimal counterexamples", "<ul>" + "\n".join(items) + "</ul>"))
+        colours = {k: v for case in cases for k, v in case.colour_map().items()}
+        parts.append(section("Minimal counterexamples", cards(items, colours)))
     elif not any(run.summary.get("failures") for run in runs):
         call = closest_call(runs, known)
         if call is not None:

@@ -16,7 +16,7 @@ from pytest_enps.report.metadata import meta_table, models_table
 from pytest_enps.report.page import badge, esc, page, plural, section, table
 from pytest_enps.report.search import search_section
 from pytest_enps.report.searchdata import SearchRun
-from pytest_enps.report.thumbnail import colour_key, thumbnail_svg
+from pytest_enps.report.thumbnail import card, cards
 
 __all__ = ["TestResult", "results_table", "write_test_report"]
 
@@ -84,15 +84,10 @@ def _counts(results: Sequence[TestResult]) -> str:
 
 
 def _failure_card(link: str, result: TestResult) -> str:
-    """A failing road's thumbnail and caption, linking to its page."""
     assert result.case is not None
     case = result.case
-    svg = thumbnail_svg(case.road, case.runs, case.colour_map(),
-                        title=f"{result.test} on {result.model}")  # fmt: skip
-    caption = (f"<b>{esc(result.test)}</b> on {esc(result.model)}<br>{badge(result.status)} "
-               f"{esc(result.detail)}")  # fmt: skip
-    return (f'<a href="{esc(link)}"><div class="cell"><div class="thumb">{svg}</div>'
-            f'<div class="caption">{caption}</div></div></a>')  # fmt: skip
+    return card(link, case.road, case.runs, case.colour_map(),
+                f"{result.test} on {result.model}", result.status, result.detail)  # fmt: skip
 
 
 def write_test_report(
@@ -123,8 +118,7 @@ def write_test_report(
             if result.case is not None:
                 colours.update({k: v for k, v in result.case.colour_map().items()
                                 if k not in colours})  # fmt: skip
-        parts.append(section("Failures", colour_key(colours),
-                             f'<div class="grid thumbs">{"".join(failures)}</div>',
+        parts.append(section("Failures", cards(failures, colours),
                              "<p>Each failing road with every model's trajectory (cross: "
                              "where it failed, dot: the end of the road). Click one for its "
                              "page.</p>"))  # fmt: skip

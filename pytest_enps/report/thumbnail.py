@@ -13,12 +13,12 @@ import numpy as np
 import shapely
 
 from pytest_enps.report.colours import ROAD_BORDER, ROAD_GREY
-from pytest_enps.report.page import esc
+from pytest_enps.report.page import badge, esc
 from pytest_enps.report.roadplot import failure_index
 from pytest_enps.roads import Road
 from pytest_enps.sim.run import Run
 
-__all__ = ["colour_key", "thumbnail_svg"]
+__all__ = ["card", "cards", "colour_key", "thumbnail_svg"]
 
 _MAX_POINTS = 120  # per trajectory, after simplification: plenty at thumbnail size
 _MARGIN = 0.04  # of the drawing's larger side, around the road
@@ -105,3 +105,18 @@ def thumbnail_svg(
                      f'stroke-width="1.5"/>')  # fmt: skip
     parts.append("</svg>")
     return "".join(p for p in parts if p)
+
+
+def card(link: str, road: Road, runs: Mapping[str, Run], colours: Mapping[str, str],
+         title: str, status: str, detail: str = "") -> str:  # fmt: skip
+    """A road's thumbnail and caption (``title``, the status badge, ``detail``), linking to
+    its page."""
+    svg = thumbnail_svg(road, runs, colours, title=title)
+    caption = f"<b>{esc(title)}</b><br>{badge(status)} {esc(detail)}"
+    return (f'<a href="{esc(link)}"><div class="cell"><div class="thumb">{svg}</div>'
+            f'<div class="caption">{caption}</div></div></a>')  # fmt: skip
+
+
+def cards(items: list[str], colours: Mapping[str, str]) -> str:
+    """Cards in a grid under the models' colour key."""
+    return colour_key(colours) + f'<div class="grid thumbs">{"".join(items)}</div>'

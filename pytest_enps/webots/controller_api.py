@@ -6,10 +6,11 @@ unchanged, with this module standing in for Webots' ``controller`` (see
 :mod:`pytest_enps.webots.emulate`).  The calls behave as Webots documents them, on the world
 of :mod:`pytest_enps.sim`: :meth:`Robot.step` advances the simulation one basic time step per
 32 ms (the wheels turn at the velocities last set, 0 at first; the body moves along the same
-arc as in ``enps drive``), then samples every enabled device; a sensor read before its first sample is
-nan, as in Webots; IR noise is drawn from the world's random seed, 256 steps at a time, as the
-2D simulator draws it.  Only velocity control is implemented (``setPosition(inf)``), the mode
-the ENPS controllers use; a finite target position is refused rather than ignored.
+arc as in ``enps drive``), then samples every enabled device; a sensor read before its first
+sample is nan, as in Webots; IR noise is drawn from the world's random seed, 256 steps at a
+time, as the 2D simulator draws it.  Only velocity control is implemented
+(``setPosition(inf)``), the mode the ENPS controllers use; a finite target position is
+refused rather than ignored.
 """
 
 from __future__ import annotations

@@ -199,3 +199,7 @@ def test_search_tables_link_each_test_file(tmp_path: Path, campaigns: dict[str, 
         target = (index.parent / href).resolve()
         assert target.name == name
         assert target.is_file()
+    # the minimised counterexample as a thumbnail card linking to its page
+    (page,) = (index.parent / "cases").glob("*.html")
+    card = f'<a href="cases/{page.name}"><div class="cell"><div class="thumb"><svg'
+    assert card in index.read_text()
