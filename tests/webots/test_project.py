@@ -155,16 +155,31 @@ def test_weights_and_model_toml_go_into_the_written_binding(tmp_path: Path) -> N
     assert written.constants["weightRight1"] == -3.0
 
 
+def test_an_out_that_is_a_file_is_refused_in_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    road_file = write_road(_short([[0, 4.0, 0.0]]), tmp_path / "road.json")
+    out = tmp_path / "taken"
+    out.write_text("mine")
+    status = main(["webots", str(MODELS / "m1.pep"), "--road", str(road_file), "--out", str(out)])
+    assert status == 2
+    assert capsys.readouterr().err.strip() == f"enps: {out}: not a folder"
+    assert out.read_text() == "mine"
+
+
 @pytest.mark.parametrize(("args", "message"), [
     (["missing.pep"], "missing.pep"),
     (["MODEL", "--seed", "-1"], "seed must be >= 0"),
     (["MODEL", "--road", "nowhere.json"], "nowhere.json"),
+    (["MODEL", "--binding", "BINDING"], "'nope'"),
 ])  # fmt: skip
 def test_bad_input_is_one_line_and_writes_nothing(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], args: list[str], message: str
 ) -> None:
     road_file = write_road(_short([[0, 4.0, 0.0]]), tmp_path / "road.json")
-    words = [str(MODELS / "m1.pep") if a == "MODEL" else a for a in args]
+    (tmp_path / "b.toml").write_text('[motors]\nleft = "nope"\n')  # m1 has no variable nope
+    known = {"MODEL": str(MODELS / "m1.pep"), "BINDING": str(tmp_path / "b.toml")}
+    words = [known.get(a, a) for a in args]
     if "--road" not in words:
         words += ["--road", str(road_file)]
     assert main(["webots", *words, "--out", str(tmp_path / "p")]) == 2
