@@ -18,6 +18,7 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from pytest_enps.errors import EnpsInputError
+from pytest_enps.files import read_input_text
 from pytest_enps.roads import read_road
 from pytest_enps.roads.formats.webots import DEFAULT_CONTROLLER
 from pytest_enps.sim import Limits
@@ -32,7 +33,7 @@ _SEED = re.compile(r"^\s*randomSeed\s+(\d+)\s*$", flags=re.MULTILINE)
 
 def world_seed(world_file: Path) -> int:
     """``WorldInfo.randomSeed`` of a ``.wbt`` file (Webots' default 0 when absent)."""
-    found = _SEED.search(world_file.read_text(encoding="utf-8"))
+    found = _SEED.search(read_input_text(world_file))
     return int(found.group(1)) if found else 0
 
 

@@ -13,7 +13,7 @@ from pathlib import Path
 
 from controller import Robot  # type: ignore[import-not-found]  # Webots' Python API
 
-from pytest_enps.report.files import atomic_write
+from pytest_enps.files import atomic_write
 from pytest_enps.webots.runtime import SENSOR_NAMES, EnpsController, NonFiniteSpeedError
 
 # Filled in by ``enps webots`` (file names are beside this controller):

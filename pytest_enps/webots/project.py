@@ -19,7 +19,8 @@ from importlib import resources
 from pathlib import Path
 
 from pytest_enps.errors import EnpsInputError
-from pytest_enps.report.files import atomic_write, check_folder
+from pytest_enps.files import atomic_write, read_input_bytes
+from pytest_enps.report.files import check_folder
 from pytest_enps.roads.formats import road_text
 from pytest_enps.roads.formats.webots import DEFAULT_CONTROLLER, vrml_comment, webots_world
 from pytest_enps.roads.road import Road
@@ -77,7 +78,7 @@ def write_project(out: Path, model: Path, road: Road, binding: Binding, seed: in
     check_folder(out)
     world = webots_world(road, random_seed=seed)  # refuses a bad name before any write
     controllers = out / "controllers" / DEFAULT_CONTROLLER
-    source = model.read_bytes()
+    source = read_input_bytes(model)
     atomic_write(controllers / model.name, source)
     atomic_write(controllers / "binding.toml", binding_toml(binding))
     atomic_write(controllers / CONTROLLER_FILE, controller_source(model.name, seed))
