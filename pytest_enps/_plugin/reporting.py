@@ -283,7 +283,7 @@ class ReportWriter:
                 if original
                 else None
             ),
-            colours=model_colours([*self.settings.model_ids, *runs]),
+            colours=model_colours(dict.fromkeys([*self.settings.model_ids, *runs])),
             verdict=verdict,
         )  # fmt: skip
         return TestResult(row, case["model"], status, detail, page)
