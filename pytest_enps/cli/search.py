@@ -111,7 +111,7 @@ def register(subparsers: Any) -> None:
         help="share of the robot allowed off the road, in [0, 1) (default %(default)s)",
     )
     add_backend_options(parser)
-    parser.add_argument("--resume", action="store_true", help="continue from DIR/checkpoint.pkl")
+    parser.add_argument("--resume", action="store_true", help="continue from DIR/checkpoint.json")
     parser.set_defaults(handler=run)
 
 

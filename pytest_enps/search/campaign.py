@@ -46,6 +46,7 @@ from typing import Any
 from deap import base, tools
 
 from pytest_enps.errors import EnpsInputError
+from pytest_enps.search.checkpoint import CHECKPOINT_VERSION
 from pytest_enps.search.evaluation import (
     BatchTask,
     Evaluation,
@@ -67,6 +68,7 @@ from pytest_enps.search.objectives import (
 from pytest_enps.search.outputs import (
     SUMMARY,
     check_out_folder,
+    check_tests_present,
     drop_tests_from,
     load_checkpoint,
     save_checkpoint,
@@ -90,7 +92,6 @@ ALGORITHMS = ("nsga2", "random")
 #: joins (its generation's other roads and the generation before: NSGA-II's parents, random
 #: search's previous draws), as AmbieGen does.
 NOVELTY_BASES = ("archive", "population")
-CHECKPOINT_VERSION = 4
 
 
 class RoadFitness(base.Fitness):  # type: ignore[misc]
@@ -573,11 +574,6 @@ def _check_resumable(
     out: Path, state: dict[str, Any], config: SearchConfig, evaluator: Evaluator
 ) -> None:
     """A one-line error, naming what differs, unless ``state`` continues this campaign."""
-    if state["version"] != CHECKPOINT_VERSION:
-        raise EnpsInputError(
-            f"{out}: the checkpoint is of format {state['version']}, this version of "
-            f"pytest-enps resumes format {CHECKPOINT_VERSION}; cannot resume"
-        )
     saved = {"novelty": "archive", **state["config"]}  # checkpoints from before the setting
     if saved != config.resumable_fields():
         differ = _differences(saved, config.resumable_fields())
@@ -672,6 +668,7 @@ def search(
         # which may already have written some test files) can be resumed.
         save_checkpoint(out, state)
     else:
+        check_tests_present(out, state["next_test_id"] - 1)
         drop_tests_from(out, state["next_test_id"])
     rng = random.Random()
     rng.setstate(state["rng"])

@@ -2,9 +2,11 @@
 checkpoint.
 
 ``test.NNNN.json`` per evaluated test, ``generation_stats.csv`` (one row per generation, the
-pipeline's columns after a ``generation`` column), ``summary.json`` and ``checkpoint.pkl``.
-Every file is written to a temporary name and renamed, so a killed campaign never leaves a
-half-written file behind for ``--resume`` to trip over.
+pipeline's columns after a ``generation`` column), ``summary.json`` and ``checkpoint.json``
+(plain data: :mod:`.checkpoint`).  Every file is written to a temporary name and renamed, so a
+killed campaign never leaves a half-written file behind for ``--resume`` to trip over; and
+``--resume`` checks that every test file the checkpoint counts is there and whole before it
+continues (a campaign cannot re-create a lost one: its road is not in the checkpoint).
 """
 
 from __future__ import annotations
@@ -12,23 +14,29 @@ from __future__ import annotations
 import csv
 import io
 import json
-import pickle
 import re
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from pytest_enps.errors import EnpsInputError
-from pytest_enps.files import atomic_write
+from pytest_enps.errors import EnpsError, EnpsInputError
+from pytest_enps.files import atomic_write, read_input_text
+from pytest_enps.search.checkpoint import (
+    decode_checkpoint,
+    encode_checkpoint,
+    legacy_checkpoint_line,
+)
 
 __all__ = [
     "CHECKPOINT",
     "COUNTEREXAMPLES",
+    "LEGACY_CHECKPOINT",
     "STATS",
     "STATS_COLUMNS",
     "SUMMARY",
     "campaign_files",
     "check_out_folder",
+    "check_tests_present",
     "drop_tests_from",
     "load_checkpoint",
     "save_checkpoint",
@@ -37,7 +45,9 @@ __all__ = [
     "write_stats",
 ]
 
-CHECKPOINT = "checkpoint.pkl"
+CHECKPOINT = "checkpoint.json"
+#: The pickle checkpoint older versions wrote: refused, never read (it could run code).
+LEGACY_CHECKPOINT = "checkpoint.pkl"
 SUMMARY = "summary.json"
 STATS = "generation_stats.csv"
 #: The minimised failures' folder (``min.NNNN.json``).
@@ -75,33 +85,24 @@ def write_stats(out: Path, rows: Sequence[Mapping[str, Any]]) -> None:
 
 
 def save_checkpoint(out: Path, state: Mapping[str, Any]) -> None:
-    atomic_write(out / CHECKPOINT, pickle.dumps(dict(state), protocol=pickle.HIGHEST_PROTOCOL))
+    atomic_write(out / CHECKPOINT, encode_checkpoint(state))
 
 
 def load_checkpoint(out: Path) -> dict[str, Any] | None:
-    """The saved state, ``None`` without a checkpoint; a one-line error for an unreadable one."""
+    """The saved state, ``None`` without a checkpoint; a one-line error for an unreadable one
+    or for an old pickle checkpoint (never unpickled)."""
     path = out / CHECKPOINT
     if not path.is_file():
+        if (out / LEGACY_CHECKPOINT).exists():
+            raise EnpsInputError(legacy_checkpoint_line(out / LEGACY_CHECKPOINT))
         return None
-    try:
-        with path.open("rb") as handle:
-            state = pickle.load(handle)
-    # A damaged pickle can fail in almost any way (truncated: UnpicklingError or EOFError;
-    # other bytes: ValueError, KeyError, ...): each means the same thing here.
-    except Exception as error:
-        reason = str(error).splitlines()[0] if str(error) else "no detail"
-        raise EnpsInputError(
-            f"{path}: not a readable checkpoint ({type(error).__name__}: {reason})"
-        ) from None
-    if not isinstance(state, dict) or "version" not in state:
-        raise EnpsInputError(f"{path}: not a campaign checkpoint")
-    return state
+    return decode_checkpoint(path)
 
 
 def campaign_files(out: Path) -> list[str]:
     """The files of a campaign already in ``out`` (a fresh campaign there would mix its
     tests with theirs: summaries, plots and reports read every ``test.*.json``)."""
-    names = [SUMMARY, STATS, CHECKPOINT, COUNTEREXAMPLES]
+    names = [SUMMARY, STATS, CHECKPOINT, LEGACY_CHECKPOINT, COUNTEREXAMPLES]
     found = [name for name in names if (out / name).exists()]
     tests = sum(1 for _ in out.glob("test.*.json"))
     return found + ([f"{tests} test.*.json files"] if tests else [])
@@ -122,6 +123,8 @@ def check_out_folder(out: Path, resume: bool) -> None:
             "resume it (--resume) or choose an empty folder"
         )
     if not (out / CHECKPOINT).is_file():
+        if (out / LEGACY_CHECKPOINT).exists():
+            raise EnpsInputError(legacy_checkpoint_line(out / LEGACY_CHECKPOINT))
         raise EnpsInputError(
             f"{out}: holds a campaign ({', '.join(found)}) but no {CHECKPOINT} to resume from"
         )
@@ -138,3 +141,26 @@ def drop_tests_from(out: Path, first: int) -> None:
         match = _TEST_NAME.fullmatch(path.name)
         if match and int(match.group(1)) >= first:
             path.unlink()
+
+
+def check_tests_present(out: Path, count: int) -> None:
+    """Refuse to resume unless ``test.0001.json`` .. ``test.{count}.json`` are all there and
+    readable JSON objects: the summary, the report and the minimiser read them, and a
+    campaign cannot write a lost one again (its road is not in the checkpoint)."""
+    for test_id in range(1, count + 1):
+        path = test_path(out, test_id)
+        try:
+            document = json.loads(read_input_text(path))
+        except EnpsError as error:  # missing, a folder, not UTF-8, ...
+            raise EnpsInputError(f"{error}; {_resume_needs(count)}") from None
+        except (ValueError, RecursionError):
+            raise EnpsInputError(f"{path}: damaged (not JSON); {_resume_needs(count)}") from None
+        if not isinstance(document, dict):
+            raise EnpsInputError(f"{path}: damaged (not a test); {_resume_needs(count)}")
+
+
+def _resume_needs(count: int) -> str:
+    return (
+        f"--resume needs the {count} tests the checkpoint counts: restore the file, "
+        "or start the campaign again in an empty folder"
+    )

@@ -246,7 +246,7 @@ def test_ctrl_c_mid_campaign_is_one_line_and_leaves_no_process(
     assert child.returncode == 130
     assert "Traceback" not in error
     (line,) = error.strip().splitlines()  # nothing from the workers either
-    assert line.startswith(f"enps: interrupted; {out / 'checkpoint.pkl'} holds ")
+    assert line.startswith(f"enps: interrupted; {out / 'checkpoint.json'} holds ")
     assert line.endswith("run the same command with --resume to continue")
     deadline = time.monotonic() + 10
     while (left := _session_processes(child.pid)) and time.monotonic() < deadline:

@@ -123,7 +123,7 @@ def test_a_campaign_stopped_in_generation_0_resumes(tmp_path: Path, synthetic) -
     object.__setattr__(dying, "survive", 0)
     with pytest.raises(_DyingError):
         search(config, dying, tmp_path / "stopped")
-    assert (tmp_path / "stopped" / "checkpoint.pkl").is_file()  # saved before any work
+    assert (tmp_path / "stopped" / "checkpoint.json").is_file()  # saved before any work
     with pytest.raises(EnpsInputError, match="holds another campaign"):
         search(config, synthetic, tmp_path / "stopped")
     search(config, synthetic, tmp_path / "stopped", resume=True)
@@ -138,11 +138,11 @@ def test_tests_of_a_generation_killed_before_its_checkpoint_are_dropped(
     saved: dict[int, bytes] = {}
 
     def keep_checkpoint(state: dict[str, Any]) -> None:
-        saved[state["generation"]] = (tmp_path / "checkpoint.pkl").read_bytes()
+        saved[state["generation"]] = (tmp_path / "checkpoint.json").read_bytes()
 
     search(config, synthetic, tmp_path, on_generation=keep_checkpoint)
     (tmp_path / "summary.json").unlink()
-    (tmp_path / "checkpoint.pkl").write_bytes(saved[2])
+    (tmp_path / "checkpoint.json").write_bytes(saved[2])
     assert len(list(tmp_path.glob("test.*.json"))) == 24
     summary = search(replace(config, generations=2), synthetic, tmp_path, resume=True).summary
     assert summary["evaluations"] == 16

@@ -148,7 +148,7 @@ def _wait_for_generation(process: subprocess.Popen[str], out: Path, generation: 
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline:
         assert process.poll() is None, process.communicate()
-        state = load_checkpoint(out) if (out / "checkpoint.pkl").is_file() else None
+        state = load_checkpoint(out) if (out / "checkpoint.json").is_file() else None
         if state is not None and state["generation"] >= generation:
             return
         time.sleep(0.05)
@@ -164,7 +164,7 @@ def _campaign(out: Path) -> tuple[dict[str, Any], dict[str, bytes]]:
     files = {}
     for path in sorted(out.rglob("*")):
         name = str(path.relative_to(out))
-        if path.is_dir() or name in ("summary.json", "checkpoint.pkl"):
+        if path.is_dir() or name in ("summary.json", "checkpoint.json"):
             continue
         data = path.read_bytes()
         if name == "generation_stats.csv":
@@ -205,7 +205,7 @@ def test_ctrl_c_leaves_one_line_and_a_resumable_checkpoint(tmp_path: Path) -> No
         error,
     )
     assert held is not None, error
-    assert held[1] == str(out / "checkpoint.pkl")
+    assert held[1] == str(out / "checkpoint.json")
     state = load_checkpoint(out)
     assert state is not None
     assert (state["generation"], state["next_test_id"] - 1) == (int(held[2]) + 1, int(held[3]))
