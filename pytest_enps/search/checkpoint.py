@@ -18,11 +18,16 @@ unread.
 
 from __future__ import annotations
 
+import base64
+import binascii
 import json
 import math
+import struct
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any, NoReturn
+
+import numpy as np
 
 from pytest_enps.errors import EnpsInputError
 from pytest_enps.files import read_input_text
@@ -57,6 +62,16 @@ def _number_out(value: float) -> float | str:
     return "nan" if math.isnan(value) else ("inf" if value > 0 else "-inf")
 
 
+def _floats_out(rows: Any) -> str:
+    """Float64 values, little-endian, base64: exact, and ~100x faster to write and read than
+    the 360,000 decimal numbers of a paper-sized campaign's archive."""
+    if rows and isinstance(rows[0], float):  # one descriptor: struct is 3x faster than numpy
+        raw = struct.pack(f"<{len(rows)}d", *rows)
+    else:
+        raw = np.asarray(rows, dtype="<f8").tobytes()
+    return base64.b64encode(raw).decode("ascii")
+
+
 def encode_checkpoint(state: Mapping[str, Any]) -> str:
     """The campaign state (as :mod:`.campaign` keeps it) as strict JSON text."""
     random_version, words, gauss_next = state["rng"]
@@ -80,9 +95,12 @@ def encode_checkpoint(state: Mapping[str, Any]) -> str:
             }
             for genes, values, test_id, crowding, descriptor, nearest in state["population"]
         ],
-        "archive": [list(d) for d in state["archive"]],
+        "archive": {
+            "rows": len(state["archive"]),
+            "float64": _floats_out(state["archive"]),
+        },
         "records": [
-            {**r, "descriptor": None if r["descriptor"] is None else list(r["descriptor"])}
+            {**r, "descriptor": None if r["descriptor"] is None else _floats_out(r["descriptor"])}
             for r in state["records"]
         ],
         "stats": state["stats"],
@@ -111,12 +129,12 @@ class _Reader:
             self.fail(name, "missing")
         return document[key]
 
-    def dict(self, value: Any, key: str) -> dict[str, Any]:
+    def mapping(self, value: Any, key: str) -> dict[str, Any]:
         if not isinstance(value, dict):
             self.fail(key, f"expected an object, got {_shown(value)}")
         return value
 
-    def list(self, value: Any, key: str) -> list[Any]:
+    def array(self, value: Any, key: str) -> list[Any]:
         if not isinstance(value, list):
             self.fail(key, f"expected a list, got {_shown(value)}")
         return value
@@ -142,11 +160,30 @@ class _Reader:
         return value
 
     def numbers(self, value: Any, key: str, *, finite: bool = True) -> tuple[float, ...]:
-        items = self.list(value, key)
+        items = self.array(value, key)
         return tuple(self.number(v, f"{key}[{i}]", finite=finite) for i, v in enumerate(items))
 
+    def float64(self, value: Any, key: str, rows: int | None = None) -> list[Any]:
+        """:func:`_floats_out`'s text as Python floats: ``rows`` tuples, or one flat list."""
+        text = self.text(value, key)
+        try:
+            raw = base64.b64decode(text.encode("ascii"), validate=True)
+        except (binascii.Error, UnicodeEncodeError):
+            self.fail(key, "not base64 text")
+        if len(raw) % 8:
+            self.fail(key, f"{len(raw)} bytes, not a whole number of float64 values")
+        values = np.frombuffer(raw, dtype="<f8")
+        if not np.all(np.isfinite(values)):
+            self.fail(key, "holds a value that is not finite")
+        if rows is None:
+            flat: list[Any] = values.tolist()
+            return flat
+        if rows < 0 or (len(values) % rows if rows else len(values)):
+            self.fail(key, f"{len(values)} values do not make {rows} rows")
+        return [tuple(row) for row in values.reshape(rows, -1).tolist()] if rows else []
+
     def each(self, value: Any, key: str, read: Callable[[Any, str], Any]) -> list[Any]:
-        return [read(item, f"{key}[{i}]") for i, item in enumerate(self.list(value, key))]
+        return [read(item, f"{key}[{i}]") for i, item in enumerate(self.array(value, key))]
 
 
 def _shown(value: Any) -> str:
@@ -156,7 +193,7 @@ def _shown(value: Any) -> str:
 
 def _genes(reader: _Reader, value: Any, key: str) -> list[Any]:
     """Either genome kind's genes: numbers (κ) or lists of numbers (AmbieGen's states)."""
-    genes = reader.list(value, key)
+    genes = reader.array(value, key)
     return [
         list(reader.numbers(gene, f"{key}[{i}]")) if isinstance(gene, list) else
         reader.number(gene, f"{key}[{i}]")
@@ -165,9 +202,9 @@ def _genes(reader: _Reader, value: Any, key: str) -> list[Any]:
 
 
 def _random_state(reader: _Reader, value: Any) -> tuple[Any, ...]:
-    document = reader.dict(value, "random")
+    document = reader.mapping(value, "random")
     version = reader.whole(reader.field(document, "version", "random"), "random.version")
-    words = reader.list(reader.field(document, "state", "random"), "random.state")
+    words = reader.array(reader.field(document, "state", "random"), "random.state")
     if len(words) != _MT_WORDS:
         reader.fail("random.state", f"expected {_MT_WORDS} numbers, got {len(words)}")
     state = tuple(reader.whole(w, f"random.state[{i}]", 0) for i, w in enumerate(words))
@@ -179,7 +216,7 @@ def _random_state(reader: _Reader, value: Any) -> tuple[Any, ...]:
 
 
 def _individual(reader: _Reader, value: Any, key: str) -> tuple[Any, ...]:
-    item = reader.dict(value, key)
+    item = reader.mapping(value, key)
 
     def part(name: str) -> Any:
         return reader.field(item, name, key)
@@ -211,7 +248,7 @@ _OUTCOMES = ("PASS", "FAIL", "ERROR", "INVALID")
 
 
 def _record(reader: _Reader, value: Any, key: str) -> dict[str, Any]:
-    item = reader.dict(value, key)
+    item = reader.mapping(value, key)
     record: dict[str, Any] = {}
     for name, kind in _RECORD_TYPES.items():
         raw = reader.field(item, name, key)
@@ -229,12 +266,18 @@ def _record(reader: _Reader, value: Any, key: str) -> dict[str, Any]:
     if record["outcome"] not in _OUTCOMES:
         reader.fail(f"{key}.outcome", f"expected one of {', '.join(_OUTCOMES)}")
     raw = reader.field(item, "descriptor", key)
-    record["descriptor"] = None if raw is None else reader.numbers(raw, f"{key}.descriptor")
+    record["descriptor"] = None if raw is None else tuple(reader.float64(raw, f"{key}.descriptor"))
     return record
 
 
+def _archive(reader: _Reader, value: Any) -> list[tuple[float, ...]]:
+    archive = reader.mapping(value, "archive")
+    rows = reader.whole(reader.field(archive, "rows", "archive"), "archive.rows", 0)
+    return reader.float64(reader.field(archive, "float64", "archive"), "archive.float64", rows)
+
+
 def _stats_row(reader: _Reader, value: Any, key: str) -> dict[str, Any]:
-    row = reader.dict(value, key)
+    row = reader.mapping(value, key)
     for name, cell in row.items():
         reader.number(cell, f"{key}.{name}")
     return row
@@ -242,7 +285,7 @@ def _stats_row(reader: _Reader, value: Any, key: str) -> dict[str, Any]:
 
 def _settings(reader: _Reader, value: Any, key: str) -> dict[str, Any]:
     """``config`` and ``judge``: flat objects of plain values, compared with this run's."""
-    settings = reader.dict(value, key)
+    settings = reader.mapping(value, key)
     for name, cell in settings.items():
         if isinstance(cell, dict | list):
             reader.fail(f"{key}.{name}", f"expected a plain value, got {_shown(cell)}")
@@ -284,7 +327,7 @@ def decode_checkpoint(path: Path) -> dict[str, Any]:
         "population": reader.each(
             part("population"), "population", lambda v, k: _individual(reader, v, k)
         ),
-        "archive": reader.each(part("archive"), "archive", reader.numbers),
+        "archive": _archive(reader, part("archive")),
         "records": reader.each(part("records"), "records", lambda v, k: _record(reader, v, k)),
         "stats": reader.each(part("stats"), "stats", lambda v, k: _stats_row(reader, v, k)),
         "hypervolume": list(reader.numbers(part("hypervolume"), "hypervolume")),

@@ -116,6 +116,16 @@ def _set(key: str, value: object) -> Callable[[dict[str, Any]], object]:
         (_set("next_test_id", -5), "next_test_id: expected a whole number ≥ 1, got -5"),
         (_set("next_test_id", 3), "next_test_id: 3 does not follow the 24 tests recorded"),
         (lambda d: d.pop("archive"), "archive: missing"),
+        (lambda d: d["archive"].__setitem__("rows", 5), r"archive\.float64: \d+ values do not"),
+        (lambda d: d["archive"].__setitem__("float64", "%%"), "archive.float64: not base64"),
+        (
+            lambda d: d["records"][3].__setitem__("descriptor", "AAAA"),
+            r"records\[3\]\.descriptor: 3 bytes, not a whole number of float64",
+        ),
+        (
+            lambda d: d["records"][3].__setitem__("descriptor", "AAAAAAAA+H8="),
+            r"records\[3\]\.descriptor: holds a value that is not finite",
+        ),
         (lambda d: d["random"]["state"].pop(), "random.state: expected 625 numbers, got 624"),
         (lambda d: d["random"]["state"].__setitem__(0, 2**32), "random.state: not a Mersenne"),
         (lambda d: d["random"].__setitem__("version", "3"), "random.version: expected a whole"),
