@@ -11,8 +11,10 @@ from __future__ import annotations
 import logging
 import multiprocessing
 import os
+import select
 import signal
 import threading
+import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any, Protocol, TypeVar
@@ -78,7 +80,10 @@ class ProcessExecutor:
         methods = multiprocessing.get_all_start_methods()
         context = multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
         self._pool = ProcessPoolExecutor(
-            max_workers=self.workers, mp_context=context, initializer=_ignore_interrupts
+            max_workers=self.workers,
+            mp_context=context,
+            initializer=_worker_setup,
+            initargs=(os.getpid(),),
         )
 
     def map(self, fn: Callable[[T], R], batches: Sequence[T]) -> list[R]:
@@ -86,6 +91,54 @@ class ProcessExecutor:
 
     def close(self) -> None:
         self._pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _worker_setup(campaign_pid: int) -> None:
+    _ignore_interrupts()
+    exit_with(campaign_pid)
+
+
+def exit_with(pid: int) -> threading.Thread:
+    """End this process as soon as process ``pid`` ends, from a daemon thread.
+
+    A pool worker's parent is the forkserver, not the campaign, and killed with ``kill -9`` the
+    campaign cannot shut its pool down: the workers then wait on their task queue for ever, and
+    they hold the forkserver's and the resource tracker's pipes open, so those two stay as well.
+    ``prctl(PR_SET_PDEATHSIG)`` would watch the forkserver, not the campaign; a pidfd watches
+    the campaign itself (readable once it has exited, a zombie included, and immune to the pid
+    being reused).  Without pidfds (not Linux ≥ 5.3) the thread polls the pid twice a second.
+    Once the workers are gone, the forkserver and the tracker see their pipes close and exit.
+    """
+    try:
+        handle: int | None = os.pidfd_open(pid)
+    except ProcessLookupError:  # already gone
+        os._exit(1)
+    except (AttributeError, OSError):  # pragma: no cover - not Linux, or an old kernel
+        handle = None
+    thread = threading.Thread(
+        target=_wait_then_exit, args=(pid, handle), name="enps-exit-with-campaign", daemon=True
+    )
+    thread.start()
+    return thread
+
+
+def _wait_then_exit(pid: int, handle: int | None) -> None:
+    if handle is not None:
+        select.select([handle], [], [])
+    else:  # pragma: no cover - not Linux, or an old kernel
+        while _alive(pid):
+            time.sleep(0.5)
+    os._exit(1)  # no clean-up to do: the campaign that wanted the results is gone
+
+
+def _alive(pid: int) -> bool:  # pragma: no cover - the fallback of old kernels
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
 
 
 def _ignore_interrupts() -> None:
