@@ -4,7 +4,6 @@ evaluations, distinct failures, and a page per minimised counterexample."""
 from __future__ import annotations
 
 import hashlib
-import json
 import shlex
 import time
 from collections.abc import Mapping, Sequence
@@ -17,7 +16,7 @@ from pytest_enps.report.files import atomic_write
 from pytest_enps.report.metadata import meta_table, models_table
 from pytest_enps.report.metaline import generated_line
 from pytest_enps.report.page import badge, esc, page, section, table
-from pytest_enps.report.searchdata import SearchRun, load_search_run
+from pytest_enps.report.searchdata import SearchRun, load_search_run, read_json
 from pytest_enps.report.searchplots import failures_figure, pareto_figure, progress_figure
 from pytest_enps.report.svg import svg_text
 from pytest_enps.roads import Road
@@ -147,11 +146,11 @@ def counterexample_cases(run: SearchRun, model: Path | None) -> list[Case]:
         path = run.folder / "counterexamples" / f"min.{test_id:04d}.json"
         if not path.is_file():
             continue
-        document = json.loads(path.read_text(encoding="utf-8"))
+        document = read_json(path)
         minimal = _road(path, document)
         test_file = run.folder / f"test.{test_id:04d}.json"
         original = _road(test_file, by_id[test_id]) if test_id in by_id else None
-        seed = int(entry.get("seed", document.get("sim_seed", 0)))
+        seed = entry["seed"] if "seed" in entry else _sim_seed(path, document)
         runs = {}
         label = Path(run.model).stem
         replay = []
@@ -171,6 +170,13 @@ def counterexample_cases(run: SearchRun, model: Path | None) -> list[Case]:
             verdict=None if runs else verdict,
         ))  # fmt: skip
     return cases
+
+
+def _sim_seed(path: Path, document: dict[str, Any]) -> int:
+    seed = document.get("sim_seed", 0)
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise EnpsInputError(f"{path}: 'sim_seed' should be a whole number ≥ 0, got {seed!r}")
+    return seed
 
 
 def _drive(road: Road, model: Path, seed: int, settings: Mapping[str, Any]) -> Any:

@@ -7,15 +7,17 @@ hand-edited folder is one line of error rather than a traceback from deep in a p
 from __future__ import annotations
 
 import csv
+import io
 import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from pytest_enps.errors import EnpsInputError
+from pytest_enps.errors import EnpsError, EnpsInputError
+from pytest_enps.files import read_input_text
 
-__all__ = ["SearchRun", "load_search_run"]
+__all__ = ["SearchRun", "load_search_run", "read_json"]
 
 
 @dataclass(frozen=True)
@@ -53,13 +55,18 @@ class SearchRun:
         return [int(t["id"]) for t in self.tests if t.get("test_outcome") == "FAIL"]
 
 
-def _json(path: Path) -> Any:
+def read_json(path: Path) -> Any:
+    """A campaign file's JSON (through the one checked reader: regular files, size cap), or a
+    one-line error naming it: damaged, too deep, or a number Python cannot hold."""
     try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
-        raise EnpsInputError(
-            f"{path}: not a readable JSON file ({error})".splitlines()[0]
-        ) from None
+        return json.loads(read_input_text(path))
+    except EnpsError as error:
+        raise EnpsInputError(str(error).splitlines()[0]) from None
+    except RecursionError:
+        raise EnpsInputError(f"{path}: not a readable JSON file (nested too deeply)") from None
+    except ValueError as error:  # JSONDecodeError; an integer of over 4,300 digits
+        reason = str(error).splitlines()[0]
+        raise EnpsInputError(f"{path}: not a readable JSON file ({reason})") from None
 
 
 def _is_count(value: Any) -> bool:
@@ -113,10 +120,33 @@ def _check_summary(path: Path, summary: Any) -> dict[str, Any]:
         and all(isinstance(e, dict) and _is_count(e.get("test_id")) for e in entries)
     ):
         raise bad("counterexamples", "a list of entries with a test_id")
+    for index, entry in enumerate(entries or []):
+        _check_counterexample(path, index, entry)
     for key in ("config", "timing", "evaluator_settings"):
         if summary.get(key) is not None and not isinstance(summary[key], dict):
             raise bad(key, "an object")
     return summary
+
+
+def _check_counterexample(path: Path, index: int, entry: dict[str, Any]) -> None:
+    """The keys of a ``counterexamples`` entry the report reads (each may be absent)."""
+    checks = (("seed", _is_count, "a simulator seed (a whole number ≥ 0)"),
+              ("runs", _is_count, "a count"),
+              ("failure", lambda v: isinstance(v, str), "a string"),
+              ("description", lambda v: isinstance(v, str), "a string"),
+              ("trail", lambda v: isinstance(v, list) and all(isinstance(s, str) for s in v),
+               "a list of step names"))  # fmt: skip
+    for key, check, expected in checks:
+        if key in entry and not check(entry[key]):
+            raise EnpsInputError(
+                f"{path}: 'counterexamples[{index}].{key}' should be {expected}, "
+                f"got {_shown(entry[key])}"
+            )
+
+
+def _shown(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
 
 
 def _check_test(path: Path, document: Any) -> dict[str, Any]:
@@ -140,13 +170,17 @@ def load_search_run(folder: str | Path, name: str | None = None) -> SearchRun:
         raise EnpsInputError(f"{folder}: no such folder (expected an `enps search --out` folder)")
     if not summary_path.is_file():
         raise EnpsInputError(f"{folder}: no summary.json: not an `enps search --out` folder")
-    summary = _check_summary(summary_path, _json(summary_path))
+    summary = _check_summary(summary_path, read_json(summary_path))
     stats: list[dict[str, str]] = []
     stats_path = folder / "generation_stats.csv"
     if stats_path.is_file():
-        with stats_path.open(encoding="utf-8", newline="") as handle:
-            stats = list(csv.DictReader(handle))
-    tests = [_check_test(path, _json(path)) for path in sorted(folder.glob("test.*.json"))]
+        try:
+            stats = list(csv.DictReader(io.StringIO(read_input_text(stats_path), newline="")))
+        except csv.Error as error:
+            raise EnpsInputError(f"{stats_path}: not a readable CSV file ({error})") from None
+        except EnpsError as error:
+            raise EnpsInputError(str(error).splitlines()[0]) from None
+    tests = [_check_test(path, read_json(path)) for path in sorted(folder.glob("test.*.json"))]
     if len(tests) != summary["evaluations"]:
         raise EnpsInputError(
             f"{folder}: summary.json counts {summary['evaluations']} evaluations but the folder "
