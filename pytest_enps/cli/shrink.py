@@ -12,7 +12,7 @@ import os
 from pathlib import Path
 from typing import Any
 
-from pytest_enps.errors import EnpsFileNotFoundError, EnpsInputError
+from pytest_enps.errors import EnpsError, EnpsFileNotFoundError, EnpsInputError
 
 __all__ = ["register"]
 
@@ -100,6 +100,8 @@ def run(args: argparse.Namespace) -> int:
         raise EnpsInputError(f"{road_path}: {error.one_line}") from None
     try:
         write_json(out, counterexample_document(result, str(args.road)))
+    except EnpsError:  # the atomic writer's own line (EnpsOutputError is an OSError too)
+        raise
     except OSError as error:  # the folder went away or filled up during the runs
         raise EnpsInputError(f"--out {out}: cannot write ({error.strerror})") from None
     before, after = result.before, result.after
