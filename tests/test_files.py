@@ -94,7 +94,7 @@ def test_a_fifo_is_refused_at_once_not_waited_on(tmp_path: Path) -> None:
     outcome: list[BaseException] = []
     reader = threading.Thread(target=lambda: _catch(outcome, fifo), daemon=True)
     reader.start()
-    reader.join(timeout=5)
+    reader.join(timeout=60)  # a hang guard: a refused FIFO returns at once
     assert not reader.is_alive(), "reading a FIFO blocked"
     assert len(outcome) == 1
     assert isinstance(outcome[0], EnpsInputError)

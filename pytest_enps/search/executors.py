@@ -230,11 +230,20 @@ class DaskExecutor:
         return results
 
     def close(self) -> None:
+        # Closing logs WARNINGs that depend on machine speed ("Worker process still alive
+        # after 3.9 seconds, killing" when a loaded machine is slow to stop a worker): noise
+        # after a campaign that has ended or been interrupted, printed after its one line.
+        quiet = logging.getLogger("distributed")
+        level = quiet.level
+        quiet.setLevel(max(level, logging.ERROR))
         try:
             self._client.close()
         finally:  # a client that fails to close must not keep the cluster's workers alive
-            if self._cluster is not None:
-                self._cluster.close()
+            try:
+                if self._cluster is not None:
+                    self._cluster.close()
+            finally:
+                quiet.setLevel(level)
 
 
 def _connect(client_class: Any, address: str, timeout: float) -> Any:

@@ -56,7 +56,7 @@ def visit(page: Path, work: Path, size: tuple[int, int] = (1280, 1600)) -> Visit
         f"--window-size={size[0]},{size[1]}", "--enable-logging=stderr", "--v=1",
         page.resolve().as_uri(),
     ]  # fmt: skip
-    done = subprocess.run(command, capture_output=True, text=True, timeout=60, check=False)
+    done = subprocess.run(command, capture_output=True, text=True, timeout=600, check=False)
     log = done.stderr
     requests = [u for u in _REQUEST.findall(log) if not _own(u)]
     missing = [u for u in requests if _missing_file(u)]

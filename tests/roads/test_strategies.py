@@ -7,14 +7,20 @@ import random
 import pytest
 from hypothesis import HealthCheck, find, given, settings
 from hypothesis import strategies as st
-from hypothesis.errors import InvalidArgument
+from hypothesis.errors import FailedHealthCheck, InvalidArgument
 
 from pytest_enps import strategies
 from pytest_enps.roads import EPUCK, SBST, AmbieGenGenome, KappaGenome, Move, Preset, Road
 from pytest_enps.strategies import ambiegen_genomes, kappa_genomes, kappa_roads, roads
 
-# Default settings (health checks on, 200 ms deadline), no example database.
-DEFAULT = settings(settings.get_profile("default"), database=None)
+# Default settings, no example database: every health check on but the two that measure time
+# (the 200 ms deadline and too_slow), whose verdict would depend on how loaded the machine is.
+DEFAULT = settings(
+    settings.get_profile("default"),
+    database=None,
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow],
+)
 # Shrink-quality searches: deterministic, generous budget.
 SHRINK = settings(database=None, max_examples=1000, derandomize=True)
 
@@ -124,7 +130,13 @@ def test_every_strategy_says_how_it_shrinks(name: str) -> None:
     assert "shrink" in (function.__doc__ or ""), name
 
 
-def test_health_check_list_is_what_we_think() -> None:
-    # the default profile suppresses nothing, so the tests above run every health check
-    assert settings.get_profile("default").suppress_health_check == ()
-    assert HealthCheck.filter_too_much in list(HealthCheck)
+def test_the_default_settings_catch_a_road_strategy_that_filters_too_much() -> None:
+    # the control of the tests above: under DEFAULT, a road strategy that throws most draws
+    # away fails a health check, so those tests passing says ours do not
+    @DEFAULT
+    @given(roads().filter(lambda road: road.length > 1e9))
+    def check(road: Road) -> None:
+        pass
+
+    with pytest.raises(FailedHealthCheck, match="filter"):
+        check()

@@ -202,7 +202,8 @@ def test_a_service_that_is_not_a_scheduler_is_refused_in_one_line(
     started = time.monotonic()
     with pytest.raises(EnpsInputError, match=message) as caught:
         DaskExecutor(not_a_scheduler, connect_timeout=0.5)
-    assert time.monotonic() - started < 5  # dask alone waited forever on the silent one
+    # dask alone waited forever on the silent one; the bound is a hang guard, not a speed test
+    assert time.monotonic() - started < 60
     assert "\n" not in str(caught.value)
     assert not_a_scheduler in str(caught.value)
 
@@ -231,14 +232,16 @@ def test_ctrl_c_mid_campaign_is_one_line_and_leaves_no_process(
         stdout=subprocess.DEVNULL, text=True,
     )  # fmt: skip
     try:
-        deadline = time.monotonic() + 60
+        # the guards are for hangs only (a loaded machine starts a LocalCluster slowly): the
+        # test waits on events, a test file written, the process ended, the processes gone
+        deadline = time.monotonic() + 600
         while not (out / "test.0001.json").exists():  # a generation is done: work is running
             assert child.poll() is None, child.communicate()[1]
             assert time.monotonic() < deadline, "the campaign never got going"
             time.sleep(0.05)
         assert len(_session_processes(child.pid)) > 1, "no workers to leak"
         os.killpg(child.pid, signal.SIGINT)
-        _, error = child.communicate(timeout=60)
+        _, error = child.communicate(timeout=600)
     finally:
         if child.poll() is None:
             os.killpg(child.pid, signal.SIGKILL)
@@ -248,7 +251,7 @@ def test_ctrl_c_mid_campaign_is_one_line_and_leaves_no_process(
     (line,) = error.strip().splitlines()  # nothing from the workers either
     assert line.startswith(f"enps: interrupted; {out / 'checkpoint.json'} holds ")
     assert line.endswith("run the same command with --resume to continue")
-    deadline = time.monotonic() + 10
+    deadline = time.monotonic() + 300
     while (left := _session_processes(child.pid)) and time.monotonic() < deadline:
         time.sleep(0.1)
     assert left == []

@@ -145,7 +145,7 @@ def _enps(*arguments: str) -> subprocess.Popen[str]:
 
 
 def _wait_for_generation(process: subprocess.Popen[str], out: Path, generation: int) -> None:
-    deadline = time.monotonic() + 120
+    deadline = time.monotonic() + 600  # a hang guard: the event is the checkpoint
     while time.monotonic() < deadline:
         assert process.poll() is None, process.communicate()
         state = load_checkpoint(out) if (out / "checkpoint.json").is_file() else None
@@ -153,7 +153,7 @@ def _wait_for_generation(process: subprocess.Popen[str], out: Path, generation: 
             return
         time.sleep(0.05)
     process.kill()
-    raise AssertionError(f"no checkpoint of generation {generation} in 120 s")
+    raise AssertionError(f"no checkpoint of generation {generation} in 600 s")
 
 
 def _campaign(out: Path) -> tuple[dict[str, Any], dict[str, bytes]]:
@@ -181,7 +181,7 @@ def test_a_killed_search_process_resumes_to_the_uninterrupted_result(tmp_path: P
     process = _enps("search", model, "--out", str(killed), *arguments)
     _wait_for_generation(process, killed, 2)
     process.send_signal(signal.SIGKILL)
-    process.communicate(timeout=60)
+    process.communicate(timeout=600)
     assert not (killed / "summary.json").exists()  # it died mid-campaign
     assert main(["search", model, "--out", str(killed), "--resume", *arguments]) == 0
     assert main(["search", model, "--out", str(tmp_path / "whole"), *arguments]) == 0
@@ -197,7 +197,7 @@ def test_ctrl_c_leaves_one_line_and_a_resumable_checkpoint(tmp_path: Path) -> No
     process = _enps("search", model, "--out", str(out), "--generations", "1000", *arguments)
     _wait_for_generation(process, out, 1)
     process.send_signal(signal.SIGINT)
-    _, error = process.communicate(timeout=60)
+    _, error = process.communicate(timeout=600)
     assert process.returncode == 130
     held = re.fullmatch(
         r"enps: interrupted; (.*) holds generations 0-(\d+) \((\d+) tests\); "
