@@ -13,7 +13,7 @@ import pytest
 from pytest_enps.cli import main
 
 
-def _summary(change: Callable[[dict[str, object]], None]) -> Callable[[Path], str]:
+def _summary(change: Callable[[dict[str, object]], object]) -> Callable[[Path], str]:
     def damage(run: Path) -> str:
         path = run / "summary.json"
         document = json.loads(path.read_text())

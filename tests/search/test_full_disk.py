@@ -17,7 +17,6 @@ from pathlib import Path
 
 import pytest
 
-import pytest_enps.files
 from pytest_enps.cli import main
 from pytest_enps.search.outputs import load_checkpoint
 
@@ -25,7 +24,8 @@ MODELS = Path(__file__).parents[2] / "models"
 NO_SPACE = os.strerror(errno.ENOSPC)
 SEARCH = ["--population", "4", "--generations", "2", "--backend", "serial", "--minimise", "0"]
 #: The minimal M1 failure of test_shrink: few shrink runs.
-FAILING = {"genes": [[0, 9.5, 0.0], [2, 0.0, 38.0]], "seed": 3025039489}
+FAILING_GENES = [[0, 9.5, 0.0], [2, 0.0, 38.0]]
+FAILING_SEED = 3025039489
 
 
 def _leftovers(folder: Path) -> list[str]:
@@ -49,7 +49,7 @@ def _full_after(monkeypatch: pytest.MonkeyPatch, writes: int) -> None:
             raise OSError(errno.ENOSPC, NO_SPACE)
         real(fd)
 
-    monkeypatch.setattr(pytest_enps.files.os, "fsync", fsync)
+    monkeypatch.setattr(os, "fsync", fsync)  # the module the atomic writer calls
 
 
 def _one_line(capsys: pytest.CaptureFixture[str], folder: Path) -> str:
@@ -87,11 +87,11 @@ def test_shrink_on_a_full_disk_is_one_line_and_writes_nothing(
     from pytest_enps.roads import AmbieGenGenome
     from pytest_enps.roads.formats import road_text
 
-    road = AmbieGenGenome.from_lists(FAILING["genes"]).decode()
+    road = AmbieGenGenome.from_lists(FAILING_GENES).decode()
     (tmp_path / "failing.json").write_text(road_text(road, "json"))
     out = tmp_path / "min.json"
     _full_after(monkeypatch, 0)
-    arguments = ["--road", str(tmp_path / "failing.json"), "--seed", str(FAILING["seed"])]
+    arguments = ["--road", str(tmp_path / "failing.json"), "--seed", str(FAILING_SEED)]
     assert main(["shrink", str(MODELS / "m1.pep"), *arguments, "--out", str(out)]) == 2
     assert capsys.readouterr().err == f"enps: {out}: cannot write ({NO_SPACE})\n"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["failing.json"]
