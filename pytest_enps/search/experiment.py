@@ -242,11 +242,12 @@ def pass_rates(picks: Sequence[Pick], runs: Mapping[str, Sequence[Run]]) -> dict
 def _candidates(label: str, out: Path) -> list[Pick]:
     """The valid roads of one campaign's test files, with the features they were judged by
     (the files carry them; a file without them gets them computed)."""
+    from pytest_enps.files import read_input_text
     from pytest_enps.search.shrink import road_of_document
 
     picks: list[Pick] = []
     for path in sorted(out.glob("test.*.json")):
-        document = json.loads(path.read_text(encoding="utf-8"))
+        document = json.loads(read_input_text(path))  # this campaign's own test files
         if not document.get("is_valid", False):
             continue
         road = road_of_document(document)

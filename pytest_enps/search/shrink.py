@@ -22,7 +22,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from pytest_enps.errors import EnpsInputError
+from pytest_enps.errors import EnpsInputError, EnpsOutputError
 from pytest_enps.roads import AmbieGenGenome, KappaGenome, Road
 from pytest_enps.search.evaluation import Episode, Evaluator, SimEvaluator
 from pytest_enps.search.genomes import AMBIEGEN, GENOME_KINDS, KAPPA, Genes
@@ -305,6 +305,7 @@ def minimise_failures(
     ``out/counterexamples/min.NNNN.json``."""
     import json
 
+    from pytest_enps.files import os_error_line, read_input_text
     from pytest_enps.roads import preset_named
     from pytest_enps.search.outputs import test_path, write_json
 
@@ -312,10 +313,13 @@ def minimise_failures(
     by_id = {r["test_id"]: r for r in records}
     chosen = sorted(distinct, key=lambda t: (-by_id[t]["badness"], t))[: config.minimise]
     folder = out / "counterexamples"
-    folder.mkdir(exist_ok=True)
+    try:
+        folder.mkdir(exist_ok=True)
+    except OSError as error:  # a full disk (out of inodes), a file in the way
+        raise EnpsOutputError(os_error_line(error, folder)) from None
     reports = []
     for test_id in chosen:
-        document = json.loads(test_path(out, test_id).read_text(encoding="utf-8"))
+        document = json.loads(read_input_text(test_path(out, test_id)))
         road = road_of_document(document, preset)
         result = minimise(road, evaluator, seed=int(document.get("sim_seed", 0)))
         write_json(
