@@ -27,13 +27,15 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 
-SIM = ("tests/sim/test_episode.py", "tests/sim/test_compiled.py", "tests/sim/test_batch.py",
-       "tests/sim/test_border.py")  # fmt: skip
-GENOMES = ("tests/search/test_genomes.py", "tests/search/test_thresholds.py")
-SHRINK = ("tests/search/test_shrink.py", "tests/search/test_thresholds.py")
-CASE = ("tests/report/test_pieces.py", "tests/report/test_case_status.py")
-OBJECTIVES = ("tests/search/test_objectives.py", "tests/search/test_thresholds.py")
-CAMPAIGN = ("tests/search/test_campaign.py", "tests/search/test_thresholds.py")
+# the most specific files first: with -x a caught bug ends the run sooner (the order cannot
+# change whether it is caught)
+SIM = ("tests/sim/test_border.py", "tests/sim/test_episode.py", "tests/sim/test_compiled.py",
+       "tests/sim/test_batch.py")  # fmt: skip
+GENOMES = ("tests/search/test_thresholds.py", "tests/search/test_genomes.py")
+SHRINK = ("tests/search/test_thresholds.py", "tests/search/test_shrink.py")
+CASE = ("tests/report/test_case_status.py", "tests/report/test_pieces.py")
+OBJECTIVES = ("tests/search/test_thresholds.py", "tests/search/test_objectives.py")
+CAMPAIGN = ("tests/search/test_thresholds.py", "tests/search/test_campaign.py")
 ROADS = ("tests/roads/test_validity.py", "tests/roads/test_road.py", "tests/roads/test_genomes.py")
 
 
