@@ -273,3 +273,18 @@ def test_resume_refuses_a_campaign_judged_otherwise(tmp_path: Path, small: Searc
     summary = search(replace(config, generations=2), SimEvaluator.for_model(moved),
                      tmp_path / "out", resume=True).summary  # fmt: skip
     assert summary["generations"] == 2
+
+
+def test_enps_search_resume_of_a_damaged_checkpoint_is_one_line_and_exit_2(
+    tmp_path: Path, two_generations: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from pytest_enps.cli import main
+
+    shutil.copytree(two_generations, tmp_path, dirs_exist_ok=True)
+    _edit(tmp_path / "checkpoint.json", _set("generation", "two"))
+    model = str(MODELS / "m1.pep")
+    assert main(["search", model, "--out", str(tmp_path), "--resume", "--backend", "serial"]) == 2
+    err = capsys.readouterr().err
+    assert err == (
+        f"enps: {tmp_path / 'checkpoint.json'}: generation: expected a whole number, got 'two'\n"
+    )
