@@ -151,11 +151,13 @@ def main() -> int:
         caught = 0
         for bug in bugs:
             started = time.monotonic()
+            stamp = (tree / bug.path).stat()
             original = plant(tree, bug)
             try:
                 passed, line = run_tests(tree, bug.tests, args.timeout)
-            finally:
+            finally:  # the file as it was, to the timestamp: numba's cache then stays valid
                 (tree / bug.path).write_text(original)
+                os.utime(tree / bug.path, ns=(stamp.st_atime_ns, stamp.st_mtime_ns))
             caught += not passed
             verdict = "missed" if passed else "caught"
             print(f"{bug.name:30} {verdict:7} {time.monotonic() - started:6.1f} s  {line}",
