@@ -1,15 +1,18 @@
 """A planted-bug round: plausible one-line bugs in core code (sim, search, report, roads), each
-planted alone in a copy of the repository at a git ref, against the tests that cover it.
+planted alone, against the tests that cover it.
 
-    python bench/planted_bugs.py --ref HEAD          # this branch's tests
+    python bench/planted_bugs.py --ref HEAD          # a copy of HEAD (git archive)
     python bench/planted_bugs.py --ref main          # the same bugs against main's tests
+    python bench/planted_bugs.py --in-place --tests-at main   # this tree, only main's tests
     python bench/planted_bugs.py --ref HEAD --only floor-single novelty-at-threshold
 
-A bug is *caught* when the selected tests fail with it planted.  Each bug names the test files
-that cover its module; a file missing at a ref (a test added later) is left out there, so two
-refs are compared on the same bugs and the same rule.  The copy comes from ``git archive``: the
-working tree is never touched.  The tests must pass on the copy without a bug (``--clean``
-checks that first).
+A bug is *caught* when the selected tests fail with it planted (a run that times out is
+reported as such, not as caught).  Each bug names the test files that cover its module; a file
+missing at a ref (a test added later) is left out there, so two refs are compared on the same
+bugs and the same rule.  A copy comes from ``git archive``; ``--in-place`` plants in this
+working tree instead (its compiled-loop cache is warm: a fresh copy first compiles the numba
+kernel, minutes on a loaded machine) and puts every file back, timestamp included; it refuses
+to start with uncommitted changes.  The tests must pass without a bug (``--clean``).
 """
 
 from __future__ import annotations
@@ -108,9 +111,20 @@ def copy_of(ref: str, into: Path) -> Path:
     return into
 
 
-def run_tests(tree: Path, tests: tuple[str, ...], timeout: float) -> tuple[bool, str]:
-    """(passed, last line of pytest's output) of the ``tests`` that exist in ``tree``."""
+def at_ref(ref: str, path: str) -> bool:
+    done = subprocess.run(["git", "-C", str(ROOT), "cat-file", "-e", f"{ref}:{path}"],
+                          capture_output=True)  # fmt: skip
+    return done.returncode == 0
+
+
+def run_tests(
+    tree: Path, tests: tuple[str, ...], timeout: float, tests_at: str | None = None
+) -> tuple[bool | None, str]:
+    """(passed, last line of pytest's output) of the ``tests`` that exist in ``tree`` (and at
+    ``tests_at``); passed is None when the run timed out."""
     present = [t for t in tests if (tree / t).is_file()]
+    if tests_at is not None:
+        present = [t for t in present if at_ref(tests_at, t)]
     environment = {**os.environ, "PYTHONPATH": str(tree), "PYTHONDONTWRITEBYTECODE": "1"}
     command = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *present]
     try:
@@ -118,7 +132,7 @@ def run_tests(tree: Path, tests: tuple[str, ...], timeout: float) -> tuple[bool,
             command, cwd=tree, env=environment, capture_output=True, text=True, timeout=timeout
         )
     except subprocess.TimeoutExpired:
-        return False, f"timed out after {timeout:g} s"
+        return None, f"timed out after {timeout:g} s"
     lines = [line for line in done.stdout.splitlines() if line.strip()]
     return done.returncode == 0, (lines[-1] if lines else done.stderr.strip()[-200:])
 
@@ -138,31 +152,42 @@ def main() -> int:
     parser.add_argument("--only", nargs="*", default=None, help="bug names")
     parser.add_argument("--clean", action="store_true", help="run every selection bug-free first")
     parser.add_argument("--timeout", type=float, default=900.0)
+    parser.add_argument("--in-place", action="store_true", help="plant in this working tree")
+    parser.add_argument("--tests-at", default=None, help="run only test files present at REF")
     args = parser.parse_args()
     bugs = [b for b in BUGS if args.only is None or b.name in args.only]
+    if args.in_place:
+        dirty = subprocess.run(["git", "-C", str(ROOT), "status", "--porcelain", "--",
+                                "pytest_enps"], capture_output=True, text=True).stdout  # fmt: skip
+        if dirty.strip():
+            raise SystemExit("uncommitted changes under pytest_enps/: commit them first")
     with tempfile.TemporaryDirectory(prefix="planted-") as folder:
-        tree = copy_of(args.ref, Path(folder))
+        tree = ROOT if args.in_place else copy_of(args.ref, Path(folder))
+        label = f"{'this tree' if args.in_place else args.ref}" + (
+            f", tests of {args.tests_at}" if args.tests_at else ""
+        )
         if args.clean:
             selection = tuple(sorted({t for bug in bugs for t in bug.tests}))
-            passed, line = run_tests(tree, selection, args.timeout)
+            passed, line = run_tests(tree, selection, args.timeout, args.tests_at)
             print(f"clean: {'pass' if passed else 'FAIL'} ({line})", flush=True)
             if not passed:
                 return 1
-        caught = 0
+        caught = timed_out = 0
         for bug in bugs:
             started = time.monotonic()
             stamp = (tree / bug.path).stat()
             original = plant(tree, bug)
             try:
-                passed, line = run_tests(tree, bug.tests, args.timeout)
+                passed, line = run_tests(tree, bug.tests, args.timeout, args.tests_at)
             finally:  # the file as it was, to the timestamp: numba's cache then stays valid
                 (tree / bug.path).write_text(original)
                 os.utime(tree / bug.path, ns=(stamp.st_atime_ns, stamp.st_mtime_ns))
-            caught += not passed
-            verdict = "missed" if passed else "caught"
+            caught += passed is False
+            timed_out += passed is None
+            verdict = {True: "missed", False: "caught", None: "timeout"}[passed]
             print(f"{bug.name:30} {verdict:7} {time.monotonic() - started:6.1f} s  {line}",
                   flush=True)  # fmt: skip
-        print(f"{args.ref}: {caught} of {len(bugs)} planted bugs caught")
+        print(f"{label}: {caught} of {len(bugs)} planted bugs caught ({timed_out} timed out)")
     return 0
 
 
