@@ -105,8 +105,8 @@ def test_webots_world_has_road_epuck_gps_and_controller(tmp_path: Path, road: Ro
     ("name", "content", "message"),
     [
         ("bad.json", '{"road_points": [[1, 2], [3, 4]', "bad.json:1:"),
-        ("nan.json", '{"road_points": [[1, 2], [NaN, 4]]}', "not finite"),
-        ("inf.txt", "1 2\n3 inf\n", "inf.txt:2:3: coordinate inf is not finite"),
+        ("nan.json", '{"road_points": [[1, 2], [NaN, 4]]}', "nan.json:1:27: NaN is not a JSON"),
+        ("inf.txt", "1 2\n3 inf\n", "inf.txt:2:3: not a number: 'inf'"),
         ("one.json", '{"road_points": [[1, 2]]}', "1 point(s); a road needs at least 2"),
         ("one.txt", "1 2\n", "1 point(s)"),
         ("word.txt", "1 2\n3 x\n", "word.txt:2:3: not a number: 'x'"),

@@ -1,5 +1,10 @@
 """Shared checks for road files: every problem becomes a one-line :class:`EnpsRoadError`
-naming the file (and, for syntax errors, the line and column)."""
+naming the file (and, for syntax errors, the line and column).
+
+Coordinates are finite and at most :data:`MAX_COORDINATE` in size (a road beyond it is no road
+any preset can drive, and a spline through 1e300 asks NumPy for more points than exist); a
+road is at least :data:`MIN_ROAD_WIDTH` wide, the E-puck's body.
+"""
 
 from __future__ import annotations
 
@@ -8,38 +13,55 @@ import math
 from pathlib import Path
 from typing import Any
 
-from pytest_enps.errors import EnpsFileNotFoundError, EnpsRoadError, Location
+from pytest_enps.errors import EnpsInputError, EnpsRoadError
+from pytest_enps.files import read_input_text
+from pytest_enps.jsonfiles import parse_json_text
+from pytest_enps.roads.formats.webots import EPUCK_RADIUS
 
-__all__ = ["UNITS", "check_points", "check_type", "load_json", "read_text"]
+__all__ = [
+    "MAX_COORDINATE",
+    "MIN_ROAD_WIDTH",
+    "UNITS",
+    "check_points",
+    "check_type",
+    "check_width",
+    "load_json",
+    "read_text",
+]
 
 #: ``metres``: coordinates already in the preset's metres; ``ambiegen``: raw AmbieGen /
 #: competition units, scaled by the preset's factor.
 UNITS = ("metres", "ambiegen")
+#: Largest coordinate (in the file's units) read: 1,000 km, far beyond any preset's map.
+MAX_COORDINATE = 1e6
+#: Narrowest road (m): the E-puck's body (2 x 0.037 m, robot/epuck.py) must fit between the
+#: borders.  Roads sit below the robot in the layering, hence the Webots export's own radius.
+MIN_ROAD_WIDTH = 2 * EPUCK_RADIUS
 
 
 def read_text(path: Path) -> str:
-    """The file's text, or an :class:`EnpsFileNotFoundError` / :class:`EnpsRoadError`."""
+    """The file's text (a regular UTF-8 file under the size cap), or one error line."""
     try:
-        return path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise EnpsFileNotFoundError(str(path)) from None
-    except IsADirectoryError:
-        raise EnpsFileNotFoundError(str(path), "is a directory") from None
-    except PermissionError:
-        raise EnpsFileNotFoundError(str(path), "permission denied") from None
-    except UnicodeDecodeError as error:
-        raise EnpsRoadError(f"{path}: not a UTF-8 text file ({error.reason})") from None
+        return read_input_text(path).removeprefix("\ufeff")  # a BOM is no part of the text
+    except EnpsInputError as error:
+        raise EnpsRoadError(error.one_line) from None
 
 
 def load_json(path: Path, text: str) -> Any:
-    """Parsed JSON, with syntax errors located at their line and column."""
-    try:
-        return json.loads(text)
-    except json.JSONDecodeError as error:
-        lines = text.splitlines()
-        source = lines[error.lineno - 1] if 0 < error.lineno <= len(lines) else ""
-        location = Location(str(path), error.lineno, error.colno, source)
-        raise EnpsRoadError(f"invalid JSON: {error.msg}", location) from None
+    """Parsed JSON, through the package's one JSON reader (errors located, as roads')."""
+    return parse_json_text(text, str(path), error=EnpsRoadError)
+
+
+def check_width(path: Path, width: float) -> float:
+    """``width`` (m), if the robot fits on such a road and the number is sane."""
+    if not math.isfinite(width) or width < MIN_ROAD_WIDTH:
+        raise EnpsRoadError(
+            f"{path}: road width {width:g} m is narrower than the E-puck's body: a road is at "
+            f"least {MIN_ROAD_WIDTH:g} m wide"
+        )
+    if width > MAX_COORDINATE:
+        raise EnpsRoadError(f"{path}: road width {width:g} m is beyond {MAX_COORDINATE:g} m")
+    return width
 
 
 def check_type(path: Path, name: str, value: Any, expected: type | tuple[type, ...]) -> None:
@@ -71,15 +93,23 @@ def check_points(
     for index, item in enumerate(value):
         where = f"{path}: {name}[{index}]"
         if not isinstance(item, list) or not 2 <= len(item) <= 4:
-            raise EnpsRoadError(f"{where} must be an [x, y] pair, not {json.dumps(item)}")
+            raise EnpsRoadError(f"{where} must be an [x, y] pair, not {_shown(item)}")
         for coordinate in item[:2]:
             if isinstance(coordinate, bool) or not isinstance(coordinate, int | float):
-                raise EnpsRoadError(f"{where}: coordinate {json.dumps(coordinate)} is not a number")
-            if not math.isfinite(coordinate):
-                raise EnpsRoadError(f"{where}: coordinate {coordinate} is not finite")
+                raise EnpsRoadError(f"{where}: coordinate {_shown(coordinate)} is not a number")
+            if not abs(coordinate) <= MAX_COORDINATE:
+                raise EnpsRoadError(
+                    f"{where}: coordinate {coordinate:g} is beyond {MAX_COORDINATE:g} in size"
+                )
         points.append((float(item[0]), float(item[1])))
     if len(points) < min_points:
         raise EnpsRoadError(
             f"{path}: {name} has {len(points)} point(s); a road needs at least {min_points}"
         )
     return points
+
+
+def _shown(value: Any) -> str:
+    """``value`` as JSON, cut short: a message stays one readable line."""
+    text = json.dumps(value)
+    return text if len(text) <= 60 else text[:57] + "..."

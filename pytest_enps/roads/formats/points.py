@@ -1,15 +1,17 @@
 """Point text files: one ``x y`` pair per line, the format of the paper's road files.
 
-Blank lines and ``#`` comments are skipped; commas may separate the two numbers.
+Blank lines and ``#`` comments are skipped; commas may separate the two numbers.  Numbers are
+plain decimals (:mod:`pytest_enps.numbers`: no ``1_0``, no non-ASCII digits, no ``nan``), at
+most :data:`~pytest_enps.roads.formats._checks.MAX_COORDINATE` in size.
 """
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 from pytest_enps.errors import EnpsRoadError, Location
-from pytest_enps.roads.formats._checks import read_text
+from pytest_enps.numbers import plain_float
+from pytest_enps.roads.formats._checks import MAX_COORDINATE, read_text
 from pytest_enps.roads.road import Road
 
 __all__ = ["parse_points_text", "points_text"]
@@ -31,14 +33,15 @@ def parse_points_text(path: Path) -> list[tuple[float, float]]:
         pair = []
         for field in fields:
             column = line.index(field) + 1
+            location = Location(str(path), number, column, line if len(line) <= 200 else "")
+            shown = field if len(field) <= 30 else field[:27] + "..."
             try:
-                value = float(field)
-            except ValueError:
-                location = Location(str(path), number, column, line)
-                raise EnpsRoadError(f"not a number: {field!r}", location) from None
-            if not math.isfinite(value):
-                location = Location(str(path), number, column, line)
-                raise EnpsRoadError(f"coordinate {field} is not finite", location)
+                value = plain_float(field)
+            except ValueError as error:
+                raise EnpsRoadError(f"not a number: {shown!r} ({error})", location) from None
+            if abs(value) > MAX_COORDINATE:
+                message = f"coordinate {shown} is beyond {MAX_COORDINATE:g} in size"
+                raise EnpsRoadError(message, location)
             pair.append(value)
         points.append((pair[0], pair[1]))
     if len(points) < 2:

@@ -4,24 +4,46 @@
 "genome": null | {"type": "ambiegen", "states": [[t, l, a]...]} | {"type": "kappa", "kappas": [...],
 "step": ...}, "source": ..., "validity": ..., "features": ...}``.  ``validity`` and ``features``
 are written for readers' convenience and recomputed, not trusted, on reading.  Being our own format
-it is read strictly: unknown fields and wrong types are errors.
+it is read strictly: unknown fields and wrong types are errors, a genome's numbers are finite and
+sane, and a genome must give the file's points (decoded in the file's preset, within
+:data:`GENOME_TOLERANCE`): a file whose genome and points disagree is refused rather than guessed
+at, since shrinking works on the genome and reporting on the points.
 """
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from pytest_enps.errors import EnpsRoadError
 from pytest_enps.roads.ambiegen import AmbieGenGenome
-from pytest_enps.roads.formats._checks import check_points, check_type
+from pytest_enps.roads.formats._checks import (
+    MAX_COORDINATE,
+    check_points,
+    check_type,
+    check_width,
+)
 from pytest_enps.roads.kappa import KappaGenome
 from pytest_enps.roads.preset import Preset, preset_named
 from pytest_enps.roads.road import Road
 
-__all__ = ["FORMAT_TAG", "is_project_document", "project_document", "project_road"]
+__all__ = [
+    "FORMAT_TAG",
+    "GENOME_TOLERANCE",
+    "is_project_document",
+    "project_document",
+    "project_road",
+]
 
 FORMAT_TAG = "pytest-enps-road"
+#: Largest difference (in the file's metres) between a point and the genome's decoding of it:
+#: far above float noise of a JSON round trip, far below a change anyone would make on purpose.
+GENOME_TOLERANCE = 1e-6
+#: Most genes or curvatures read: AmbieGen genomes have tens, a shrunk one fewer.
+_MAX_GENES = 10_000
 _FIELDS: dict[str, type | tuple[type, ...]] = {
     "format": str,
     "version": int,
@@ -52,14 +74,69 @@ def _genome(path: Path, document: dict[str, Any] | None) -> AmbieGenGenome | Kap
     if document is None:
         return None
     kind = document.get("type")
-    try:
-        if kind == "ambiegen":
-            return AmbieGenGenome.from_lists(document["states"])
-        if kind == "kappa":
-            return KappaGenome.of(document["kappas"], float(document.get("step", 10.0)))
-    except (KeyError, TypeError, ValueError) as error:
-        raise EnpsRoadError(f"{path}: malformed {kind} genome: {error}") from None
-    raise EnpsRoadError(f"{path}: unknown genome type {kind!r} (known: ambiegen, kappa)")
+    fields = {"ambiegen": {"type", "states"}, "kappa": {"type", "kappas", "step"}}.get(kind)
+    if fields is None:
+        shown = repr(kind)[:40]
+        raise EnpsRoadError(f"{path}: unknown genome type {shown} (known: ambiegen, kappa)")
+    unknown = sorted(set(document) - fields)
+    if unknown:
+        raise EnpsRoadError(f"{path}: unknown field {unknown[0][:40]!r} in the {kind} genome")
+    if kind == "ambiegen":
+        genes = _list(path, "genome.states", document.get("states"))
+        for index, gene in enumerate(genes):
+            where = f"genome.states[{index}]"
+            if not isinstance(gene, list) or len(gene) != 3:
+                raise EnpsRoadError(f"{path}: {where} must be [0|1|2, length, angle]")
+            for value in gene:
+                _number(path, where, value)
+        return AmbieGenGenome.from_lists(genes)
+    kappas = [
+        _number(path, "genome.kappas", k)
+        for k in _list(path, "genome.kappas", document.get("kappas"))
+    ]
+    step = _number(path, "genome.step", document.get("step", 10.0))
+    if not step > 0:
+        raise EnpsRoadError(f"{path}: genome.step must be positive, got {step:g}")
+    return KappaGenome.of(kappas, step)
+
+
+def _list(path: Path, where: str, value: Any) -> list[Any]:
+    if not isinstance(value, list):
+        raise EnpsRoadError(f"{path}: {where} must be a list")
+    if len(value) > _MAX_GENES:
+        raise EnpsRoadError(f"{path}: {where} has {len(value):,} items; at most {_MAX_GENES:,}")
+    return value
+
+
+def _number(path: Path, where: str, value: Any) -> float:
+    """A finite JSON number (not a string, not a boolean) of sane size."""
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        shown = repr(value) if len(repr(value)) <= 40 else repr(value)[:37] + "..."
+        raise EnpsRoadError(f"{path}: {where} must hold numbers, not {shown}")
+    if not (math.isfinite(value) and abs(value) <= MAX_COORDINATE):
+        raise EnpsRoadError(f"{path}: {where}: {value:g} is beyond {MAX_COORDINATE:g} in size")
+    return float(value)
+
+
+def _check_genome_gives_points(
+    path: Path,
+    genome: AmbieGenGenome | KappaGenome,
+    preset: Preset,
+    points: list[tuple[float, float]],
+) -> None:
+    decoded = genome.decode(preset).points
+    if len(decoded) != len(points):
+        raise EnpsRoadError(
+            f"{path}: the genome gives {len(decoded)} points, the file has {len(points)}: "
+            "the two disagree (drop the genome, or rewrite the points from it)"
+        )
+    offsets = np.hypot(*(np.asarray(decoded) - np.asarray(points)).T)
+    worst = int(np.argmax(offsets)) if len(offsets) else 0
+    if len(offsets) and offsets[worst] > GENOME_TOLERANCE:
+        raise EnpsRoadError(
+            f"{path}: the genome puts point {worst} {offsets[worst]:.3g} m from the file's: the "
+            "two disagree (drop the genome, or rewrite the points from it)"
+        )
 
 
 def project_document(road: Road) -> dict[str, Any]:
@@ -94,10 +171,11 @@ def project_road(path: Path, document: Any, preset: Preset | None, scale: float)
     chosen = preset or named
     # The file's width belongs to the file's preset; another preset brings its own width.
     width = document.get("width") if chosen.name == named.name else None
+    if width is not None:
+        width = check_width(path, float(width) * scale)
+    genome = _genome(path, document.get("genome"))
+    if genome is not None:
+        _check_genome_gives_points(path, genome, named, points)
     return Road.from_points(
-        [(x * scale, y * scale) for x, y in points],
-        chosen,
-        None if width is None else float(width) * scale,
-        genome=_genome(path, document.get("genome")),
-        source=str(path),
+        [(x * scale, y * scale) for x, y in points], chosen, width, genome=genome, source=str(path)
     )
