@@ -10,6 +10,7 @@ TOML file (see :func:`read_binding`).
 from __future__ import annotations
 
 import math
+import re
 import tomllib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
@@ -20,7 +21,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from pytest_enps.errors import EnpsBindingError, EnpsFileNotFoundError
+from pytest_enps.errors import EnpsBindingError, EnpsInputError, Location
+from pytest_enps.files import read_input_text
+from pytest_enps.numbers import plain_float
 from pytest_enps.robot.epuck import IR_SENSORS, sensor_index
 from pytest_enps.robot.ir import proximity, proximity_one, quantise_distance, quantise_one
 
@@ -85,6 +88,23 @@ class Binding:
                 raise EnpsBindingError(
                     f"{self.source}: variable {variable!r} reads unknown sensor {sensor!r}"
                 )
+        if not self.sensors:
+            raise EnpsBindingError(f"{self.source}: no sensor is bound: the robot would be blind")
+        if self.left == self.right:
+            raise EnpsBindingError(
+                f"{self.source}: both motors are bound to {self.left!r}: the robot cannot steer"
+            )
+        inputs = set(self.input_names)
+        for side, motor in (("left", self.left), ("right", self.right)):
+            if motor in inputs:
+                raise EnpsBindingError(
+                    f"{self.source}: the {side} motor reads {motor!r}, which a sensor writes"
+                )
+            if motor in names:
+                raise EnpsBindingError(
+                    f"{self.source}: the {side} motor is bound to the sensor {motor!r}; bind it "
+                    "to the model variable that holds the wheel speed"
+                )
 
     @cached_property
     def sensor_columns(self) -> NDArray[np.intp]:
@@ -131,30 +151,68 @@ class Binding:
                 raise EnpsBindingError(
                     f"{self.source}: names variable {name!r}, which model {model} does not have"
                 )
+        enzyme_names = set(enzymes)
+        wired = [("the left motor", self.left), ("the right motor", self.right)]
+        wired += [(f"sensor {sensor}", variable) for variable, sensor in self.sensors]
+        for what, name in wired:
+            if name in enzyme_names:
+                raise EnpsBindingError(
+                    f"{self.source}: {what} is bound to {name!r}, an enzyme of model {model} "
+                    "(bind a variable)"
+                )
 
     def enzymes_to_set(self, enzymes: Sequence[str]) -> list[str]:
         return [e for e in enzymes if e not in self.excluded_enzymes and e not in self.constants]
 
 
 def read_weights(path: str | Path) -> dict[str, float]:
-    """A ``Weights.txt``-format file: ``name = value`` lines; other lines (name lists) ignored."""
+    """A ``Weights.txt``-format file, read strictly.
+
+    Each line is blank, a ``#`` comment, a comma-separated list of names (the authors' files
+    start with three) or ``name = value`` with a plain decimal value (:mod:`pytest_enps.numbers`).
+    Anything else (a file that is not a weights file at all), a name given twice, or a value
+    that is not a plain finite number is one error line naming the file and line.
+    """
     file = Path(path)
-    try:
-        text = file.read_text(encoding="utf-8")
-    except OSError as error:
-        raise EnpsFileNotFoundError(str(file), error.strerror or "cannot read") from error
+    text = _read_text(file)
     values: dict[str, float] = {}
-    for number, line in enumerate(text.splitlines(), 1):
-        if "=" not in line:
+    lines: dict[str, int] = {}
+    for number, line in enumerate(text.split("\n"), 1):
+        content = line.split("#", 1)[0].strip()
+        where = f"{file}:{number}"
+        if not content:
             continue
-        name, _, value = (part.strip() for part in line.partition("="))
+        if "=" not in content:
+            if not all(_NAME.fullmatch(n.strip()) for n in content.split(",")):
+                raise EnpsBindingError(
+                    f"{where}: {_shown(content)} is neither `name = value` nor a list of names "
+                    "(is this a Weights.txt file?)"
+                )
+            continue
+        name, _, value = (part.strip() for part in content.partition("="))
+        if not _NAME.fullmatch(name):
+            raise EnpsBindingError(f"{where}: {_shown(name)} is not a variable name")
         try:
-            values[name] = float(value)
-        except ValueError:
-            raise EnpsBindingError(f"{file}:{number}: {name} = {value!r} is not a number") from None
-        if not name.isidentifier() or not math.isfinite(values[name]):
-            raise EnpsBindingError(f"{file}:{number}: bad weight line {line.strip()!r}")
+            values[name] = plain_float(value)
+        except ValueError as error:
+            raise EnpsBindingError(f"{where}: {name} = {_shown(value)}: {error}") from None
+        if name in lines:
+            raise EnpsBindingError(f"{where}: {name} is given twice (first on line {lines[name]})")
+        lines[name] = number
     return values
+
+
+def _read_text(file: Path) -> str:
+    try:
+        return read_input_text(file).removeprefix("\ufeff").replace("\r\n", "\n")
+    except EnpsInputError as error:
+        if isinstance(error, EnpsBindingError):
+            raise
+        raise EnpsBindingError(error.one_line) from None
+
+
+def _shown(text: str) -> str:
+    return repr(text) if len(text) <= 40 else repr(text[:37] + "...")
 
 
 def read_binding(path: str | Path) -> Binding:
@@ -172,49 +230,127 @@ def read_binding(path: str | Path) -> Binding:
     [enzymes]
     value = 1000
     exclude = ["eds"]
+
+    Read strictly: every value has its one type (no string read as a list of characters, no
+    ``true`` read as 1.0), numbers are plain finite decimals (no ``1_0``, ``0x10``, ``inf``),
+    unknown keys are errors at every level, and the wiring must make sense (see
+    :class:`Binding`).
     """
     file = Path(path)
+    text = _read_text(file)
+    _check_plain_numbers(file, text)
     try:
-        data = tomllib.loads(file.read_text(encoding="utf-8"))
-    except OSError as error:
-        raise EnpsFileNotFoundError(str(file), error.strerror or "cannot read") from error
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
-        raise EnpsBindingError(f"{file}: {error}") from None
-    known = {"conversion", "weights", "sensors", "motors", "constants", "enzymes"}
-    unknown = sorted(set(data) - known)
-    if unknown:
-        raise EnpsBindingError(
-            f"{file}: unknown key {unknown[0]!r} (known: {', '.join(sorted(known))})"
-        )
+        raise EnpsBindingError(*_toml_error(file, text, error)) from None
+    except RecursionError:  # tomllib recurses once per nested array or inline table
+        raise EnpsBindingError(f"{file}: TOML nests too deep to read") from None
+    _keys(file, "the binding", data, _TOP_KEYS)
     options: dict[str, Any] = {"source": str(file)}
-    try:
-        if "sensors" in data:
-            options["sensors"] = tuple((str(k), str(v)) for k, v in _table(data, "sensors").items())
-        if "conversion" in data:
-            options["conversion"] = str(data["conversion"])
-        motors = _table(data, "motors")
-        options.update({k: str(motors[k]) for k in ("left", "right") if k in motors})
-        constants = dict(AUTHORS_WEIGHTS)
-        if "weights" in data:
-            constants.update(read_weights(file.parent / str(data["weights"])))
-        constants.update({str(k): float(v) for k, v in _table(data, "constants").items()})
-        options["constants"] = constants
-        enzymes = _table(data, "enzymes")
-        if "value" in enzymes:
-            options["enzyme_value"] = float(enzymes["value"])
-        if "exclude" in enzymes:
-            options["excluded_enzymes"] = frozenset(str(e) for e in enzymes["exclude"])
-    except (TypeError, ValueError) as error:
-        if isinstance(error, EnpsBindingError):
-            raise
-        raise EnpsBindingError(f"{file}: {error}") from None
+    if "sensors" in data:
+        sensors = _table(file, data, "sensors")
+        options["sensors"] = tuple(
+            (k, _string(file, f"sensors.{k}", v)) for k, v in sensors.items()
+        )
+    if "conversion" in data:
+        options["conversion"] = _string(file, "conversion", data["conversion"])
+    motors = _table(file, data, "motors")
+    _keys(file, "[motors]", motors, ("left", "right"))
+    options.update(
+        {k: _string(file, f"motors.{k}", motors[k]) for k in ("left", "right") if k in motors}
+    )
+    constants = dict(AUTHORS_WEIGHTS)
+    if "weights" in data:
+        constants.update(read_weights(file.parent / _string(file, "weights", data["weights"])))
+    for key, value in _table(file, data, "constants").items():
+        constants[key] = _number(file, f"constants.{key}", value)
+    options["constants"] = constants
+    enzymes = _table(file, data, "enzymes")
+    _keys(file, "[enzymes]", enzymes, ("value", "exclude"))
+    if "value" in enzymes:
+        options["enzyme_value"] = _number(file, "enzymes.value", enzymes["value"])
+    if "exclude" in enzymes:
+        exclude = enzymes["exclude"]
+        if not isinstance(exclude, list):
+            raise EnpsBindingError(f"{file}: enzymes.exclude must be a list of enzyme names")
+        options["excluded_enzymes"] = frozenset(
+            _string(file, "enzymes.exclude", e) for e in exclude
+        )
     return Binding(**options)
 
 
-def _table(data: dict[str, Any], key: str) -> dict[str, Any]:
+_TOP_KEYS = ("conversion", "weights", "sensors", "motors", "constants", "enzymes")
+_NAME = re.compile(r"[^\W\d]\w*")
+# TOML's numbers that are not plain decimals: 1_000, 0x1F, 0o17, 0b101 (tomllib reads them all).
+_NOT_PLAIN = re.compile(r"(?<![\w.])[+-]?(?:[0-9][0-9_]*_[0-9]|0[xob])", re.ASCII)
+_TOML_STRING = re.compile(
+    r'"""[\s\S]*?"""|\'\'\'[\s\S]*?\'\'\'|"(?:[^"\\\n]|\\.)*"|\'[^\'\n]*\'|#[^\n]*'
+)
+_TOML_WHERE = re.compile(r"^(.*) \(at line (\d+), column (\d+)\)$")
+
+
+def _check_plain_numbers(file: Path, text: str) -> None:
+    bare = _TOML_STRING.sub(lambda m: " " * len(m.group()), text)  # positions kept
+    match = _NOT_PLAIN.search(bare)
+    if match is not None:
+        line = text.count("\n", 0, match.start()) + 1
+        start = text.rfind("\n", 0, match.start()) + 1
+        source = text[start : text.find("\n", start) if "\n" in text[start:] else len(text)]
+        raise EnpsBindingError(
+            "not a plain decimal number: write digits without `_` (and not hexadecimal, octal "
+            "or binary)",
+            Location(str(file), line, match.start() - start + 1, source[:200]),
+        )
+
+
+def _toml_error(
+    file: Path, text: str, error: tomllib.TOMLDecodeError
+) -> tuple[str, Location | None]:
+    found = _TOML_WHERE.match(str(error))
+    if found is None:
+        return f"{file}: {error}", None
+    line, column = int(found.group(2)), int(found.group(3))
+    lines = text.split("\n")
+    source = lines[line - 1] if 0 < line <= len(lines) else ""
+    return f"invalid TOML: {found.group(1)}", Location(str(file), line, column, source[:200])
+
+
+def _keys(file: Path, where: str, table: Mapping[str, Any], known: Sequence[str]) -> None:
+    unknown = sorted(set(table) - set(known))
+    if unknown:
+        raise EnpsBindingError(
+            f"{file}: unknown key {_shown(unknown[0])} in {where} (known: {', '.join(known)})"
+        )
+
+
+def _string(file: Path, key: str, value: Any) -> str:
+    if not isinstance(value, str):
+        raise EnpsBindingError(f"{file}: {key} must be a string, not {_toml_kind(value)}")
+    return value
+
+
+def _number(file: Path, key: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise EnpsBindingError(f"{file}: {key} must be a number, not {_toml_kind(value)}")
+    if not math.isfinite(value) or abs(value) > _MAX_VALUE:
+        raise EnpsBindingError(f"{file}: {key} = {value:g} is not a finite number of sane size")
+    return float(value)
+
+
+#: Largest constant or enzyme value read: the float range, less room to compute with.
+_MAX_VALUE = 1e300
+
+
+def _toml_kind(value: Any) -> str:
+    kinds = {bool: "a boolean", str: "a string", int: "an integer", float: "a number"}
+    kinds |= {list: "a list", dict: "a table"}
+    return kinds.get(type(value), f"a {type(value).__name__}")
+
+
+def _table(file: Path, data: dict[str, Any], key: str) -> dict[str, Any]:
     value = data.get(key, {})
     if not isinstance(value, dict):
-        raise EnpsBindingError(f"[{key}] must be a table")
+        raise EnpsBindingError(f"{file}: [{key}] must be a table, not {_toml_kind(value)}")
     return value
 
 
