@@ -42,7 +42,14 @@ class Location:
         if not self.source_line:
             return ""
         text = self.source_line.rstrip("\r\n").expandtabs(1)
-        return f"    {text}\n    {' ' * (self.column - 1)}^"
+        caret = self.column - 1
+        if len(text) > _EXCERPT:  # a megabyte line: show the part around the column
+            start = max(0, min(caret - _EXCERPT // 2, len(text) - _EXCERPT))
+            text, caret = text[start : start + _EXCERPT], caret - start
+        return f"    {text}\n    {' ' * caret}^"
+
+
+_EXCERPT = 160  # characters of a source line shown under an error
 
 
 class EnpsError(Exception):

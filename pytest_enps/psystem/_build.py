@@ -187,11 +187,13 @@ def _program(
 ) -> Program:
     name = m.name.text
     label = f"membrane `{name}` program {index}"
+    # A misspelt name is most often one of the membrane's own (issue 13: suggest those first)
+    own = [t.text for t in (*(m.variables or ()), *(m.enzymes or ()))]
     for ref in iter_refs(raw.production):
-        _require_declared(ref.name, ref.location, "production function", by_name)
+        _require_declared(ref.name, ref.location, "production function", by_name, own)
     enzyme = raw.enzyme.text if raw.enzyme else None
     if raw.enzyme is not None:
-        _require_declared(raw.enzyme.text, raw.enzyme.location, "enzyme", by_name)
+        _require_declared(raw.enzyme.text, raw.enzyme.location, "enzyme", by_name, own)
         if not m.enzymes:
             warnings.append(
                 Diagnostic(
@@ -212,7 +214,7 @@ def _program(
     rules: list[Rule] = []
     near = {name, *children[name]} | ({parents[name]} if parents[name] else set())
     for coefficient, coef_tok, target in raw.rules:
-        _require_declared(target.text, target.location, "repartition protocol", by_name)
+        _require_declared(target.text, target.location, "repartition protocol", by_name, own)
         home = by_name[target.text].membrane
         if home not in near:
             warnings.append(
@@ -240,9 +242,12 @@ def _program(
 
 
 def _require_declared(
-    name: str, location: Location, where: str, by_name: dict[str, Declaration]
+    name: str,
+    location: Location,
+    where: str,
+    by_name: dict[str, Declaration],
+    own: list[str],
 ) -> None:
     if name not in by_name:
-        raise EnpsModelError(
-            f"undeclared identifier `{name}` in the {where}{suggest(name, by_name)}", location
-        )
+        hint = suggest(name, by_name, own)
+        raise EnpsModelError(f"undeclared identifier `{name}` in the {where}{hint}", location)

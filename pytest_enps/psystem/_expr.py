@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import difflib
 import math
+import sys
 from collections.abc import Iterable
 from dataclasses import dataclass
 
@@ -30,20 +31,35 @@ class _OpItem:
 _OPEN = "("
 
 
-def suggest(name: str, candidates: Iterable[str]) -> str:
+def suggest(name: str, candidates: Iterable[str], preferred: Iterable[str] = ()) -> str:
     """`` (did you mean `x`?)`` when a close spelling exists, else ``""``.
 
-    A transposition (``sing`` for ``sign``) beats difflib's closest match (``sin``).
+    Names in ``preferred`` (the membrane's own) are tried first.  A transposition (``sing``
+    for ``sign``) beats difflib's closest match (``sin``).  The cost is bounded: a name longer
+    than :data:`_MAX_SUGGESTED` gets no suggestion, and only candidates of about its length
+    (at most :data:`_MAX_POOL` of them) are compared.
     """
-    pool = list(candidates)
-    swapped = [c for c in pool if sorted(c) == sorted(name) and c != name]
-    matches = swapped or difflib.get_close_matches(name, pool, n=1, cutoff=0.6)
-    return f" (did you mean `{matches[0]}`?)" if matches else ""
+    if len(name) > _MAX_SUGGESTED:
+        return ""
+    slack = max(2, len(name) // 2)
+    for group in (preferred, candidates):
+        pool = [c for c in group if abs(len(c) - len(name)) <= slack and c != name][:_MAX_POOL]
+        key = sorted(name)
+        swapped = [c for c in pool if len(c) == len(name) and sorted(c) == key]
+        matches = swapped or difflib.get_close_matches(name, pool, n=1, cutoff=0.6)
+        if matches:
+            return f" (did you mean `{matches[0]}`?)"
+    return ""
+
+
+_MAX_SUGGESTED = 64  # longer names are not typos of a name anyone wrote
+_MAX_POOL = 5_000  # difflib compares each: ~10 µs apiece
+_LONGEST_FUNCTION = max(len(name) for name in FUNCTIONS)
 
 
 def _pep_prefix(name: str) -> Operator | None:
     """The function PeP's tokenizer would see at the start of ``name`` (longest match)."""
-    for length in range(len(name) - 1, 2, -1):
+    for length in range(min(len(name) - 1, _LONGEST_FUNCTION), 2, -1):
         op = FUNCTIONS.get(name[:length])
         if op is not None:
             return op
@@ -165,17 +181,25 @@ def _juxtaposition_allowed(stack: list[_OpItem | Token], previous: Token) -> boo
 
 
 def parse_number(tok: Token) -> int | float:
-    """A NUMBER token's value, or a located error for one that no Python number holds."""
+    """A NUMBER token's value, or a located error for one beyond the float range.
+
+    PeP keeps integers exact, but crashes (OverflowError) as soon as one of 309 digits meets a
+    float or a division; the compiled and batched engines compute in float64 throughout.  So a
+    literal must fit in a float64, integer or not.
+    """
     if len(tok.text) > _MAX_DIGITS:
         raise EnpsSyntaxError(
-            f"number with {len(tok.text)} digits: at most {_MAX_DIGITS} are supported",
+            f"number with {len(tok.text):,} digits: at most {_MAX_DIGITS} are supported",
             tok.location,
         )
-    if "." not in tok.text:
-        return int(tok.text)
-    value = float(tok.text)
-    if math.isinf(value):
-        raise EnpsSyntaxError(f"number `{tok.text[:20]}...` is too large for a float", tok.location)
+    value: int | float = int(tok.text) if "." not in tok.text else float(tok.text)
+    # An int is compared exactly (no conversion); a float too large is already inf.
+    if value > sys.float_info.max if isinstance(value, int) else math.isinf(value):
+        raise EnpsSyntaxError(
+            f"number `{tok.text[:20]}...` ({len(tok.text.split('.')[0])} digits) is beyond the "
+            "float range (about 1.8e308)",
+            tok.location,
+        )
     return value
 
 

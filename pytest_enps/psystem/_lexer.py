@@ -2,18 +2,26 @@
 
 Unlike PeP's tokenizer, identifiers are whole words: ``cost`` or ``min_a`` are identifiers, not
 a function name followed by a stray suffix.  Numbers are PeP's: ``\\d+`` or ``\\d+.\\d+``, no
-sign, no exponent.  Anything else is an error at its exact line and column.
+sign, no exponent, and ASCII digits only: PeP's Python 3 tokenizer reads ``٣`` (Arabic-Indic
+three) or ``３`` (full-width) as 3, its Python 2 branch (the one pep_controller runs on the
+robot) rejects them, so a file's meaning would depend on the PeP it meets.  Identifiers are at
+most :data:`MAX_NAME_LENGTH` characters, so every message quoting one stays one short line.
+Anything else is an error at its exact line and column.
 """
 
 from __future__ import annotations
 
 import re
+import unicodedata
 from dataclasses import dataclass
 from enum import Enum
 
 from pytest_enps.errors import EnpsSyntaxError, Location
 
-__all__ = ["Kind", "Token", "tokenize"]
+__all__ = ["MAX_NAME_LENGTH", "Kind", "Token", "tokenize"]
+
+#: Longest identifier read: the authors' longest is 12 characters.
+MAX_NAME_LENGTH = 200
 
 
 class Kind(Enum):
@@ -30,7 +38,9 @@ class Token:
     location: Location
 
     def describe(self) -> str:
-        return "end of file" if self.kind is Kind.END else f"`{self.text}`"
+        if self.kind is Kind.END:
+            return "end of file"
+        return f"`{self.text}`" if len(self.text) <= 40 else f"`{self.text[:30]}...`"
 
 
 _TOKEN = re.compile(
@@ -38,13 +48,14 @@ _TOKEN = re.compile(
     (?P<space>[ \t\r\f\v]+)
   | (?P<newline>\n)
   | (?P<comment>\#[^\n]*)
-  | (?P<number>\d+(?:\.\d+)?)
+  | (?P<number>[0-9]+(?:\.[0-9]+)?)
   | (?P<name>[^\W\d]\w*)
   | (?P<symbol>->|==|!=|<=|>=|[=<>+\-~*/^|;,(){}\[\]])
     """,
     re.VERBOSE,
 )
 _WORD_CHAR = re.compile(r"[\w.]")
+_MALFORMED = re.compile(r"[\w.]{1,40}")
 
 
 def tokenize(text: str, file: str) -> list[Token]:
@@ -59,6 +70,13 @@ def tokenize(text: str, file: str) -> list[Token]:
         match = _TOKEN.match(text, pos)
         if match is None:
             char = text[pos]
+            if unicodedata.category(char) == "Nd":
+                raise EnpsSyntaxError(
+                    f"{char!r} ({unicodedata.name(char, 'a digit')}) is not an ASCII digit: PeP "
+                    "reads it as a number only under Python 3 (pep_controller's Python 2 PeP "
+                    "cannot read it); write 0-9",
+                    location(pos),
+                )
             raise EnpsSyntaxError(f"unexpected character {char!r}", location(pos))
         kind = match.lastgroup
         end = match.end()
@@ -66,7 +84,7 @@ def tokenize(text: str, file: str) -> list[Token]:
             line, line_start = line + 1, end
         elif kind == "number":
             if end < len(text) and _WORD_CHAR.match(text, end):
-                bad = re.match(r"[\w.]+", text[pos:])
+                bad = _MALFORMED.match(text, pos)
                 word = bad.group(0) if bad else text[pos:end]
                 raise EnpsSyntaxError(
                     f"malformed number `{word}`: PeP numbers are digits with an optional "
@@ -75,6 +93,12 @@ def tokenize(text: str, file: str) -> list[Token]:
                 )
             tokens.append(Token(Kind.NUMBER, match.group(), location(pos)))
         elif kind == "name":
+            if end - pos > MAX_NAME_LENGTH:
+                raise EnpsSyntaxError(
+                    f"identifier `{text[pos : pos + 30]}...` is {end - pos:,} characters long: "
+                    f"at most {MAX_NAME_LENGTH}",
+                    location(pos),
+                )
             tokens.append(Token(Kind.NAME, match.group(), location(pos)))
         elif kind == "symbol":
             tokens.append(Token(Kind.SYMBOL, match.group(), location(pos)))

@@ -148,14 +148,22 @@ class _Parser:
     def name_list(self, what: str) -> list[Token]:
         names: list[Token] = []
         closer = self.open_list()
+        separated = True  # at the start and after a `,`: an item may come
         while True:
             tok = self.tok
             if tok.kind is Kind.NAME:
                 if tok.text in _LIST_KEYWORDS and self.peek().text == "=":
                     break  # a statement follows: the `;` is missing
+                if not separated:
+                    self.missing_comma(names[-1], tok, what, "names")
                 names.append(self.advance())
+                separated = False
             elif tok.kind is Kind.SYMBOL and tok.text == ",":
+                if separated:
+                    # PeP skips the empty item; names do not shift, so it reads what was meant
+                    self.warnings.append((f"empty item in the `{what}` list", tok.location))
                 self.advance()
+                separated = True
             elif tok.kind is Kind.NUMBER:
                 raise EnpsSyntaxError(
                     f"expected a name in the `{what}` list, found the number `{tok.text}`",
@@ -168,29 +176,51 @@ class _Parser:
         return names
 
     def value_list(self, what: str) -> list[tuple[Number, Token]]:
+        """Initial values: literal numbers, separated by `,`.  PeP collects every number up to
+        the `;` and negates one directly after `-`, so `(1 - 2, 0)` is three values to it and
+        `(1,,2)` is two: where that shifts values off the variables they look meant for, this
+        is an error."""
         values: list[tuple[Number, Token]] = []
         closer = self.open_list()
+        separated = True
         while True:
             tok = self.tok
-            if tok.kind is Kind.NUMBER:
-                values.append((parse_number(tok), self.advance()))
-            elif self.at("-") and self.peek().kind is Kind.NUMBER:
-                self.advance()
+            if tok.kind is Kind.NUMBER or (self.at("-") and self.peek().kind is Kind.NUMBER):
+                if not separated and tok.text == "-":
+                    raise EnpsSyntaxError(
+                        f"`{values[-1][1].text} - {self.peek().text}` in `{what}`: initial values "
+                        "are literal numbers, not expressions (PeP reads two values, "
+                        f"{values[-1][1].text} and -{self.peek().text}); separate them with `,`",
+                        tok.location,
+                    )
+                if not separated:
+                    self.missing_comma(values[-1][1], tok, what, "values")
+                sign = -1 if self.at("-") else 1
+                if sign < 0:
+                    self.advance()
                 num = self.advance()
-                values.append((-parse_number(num), num))
+                values.append((sign * parse_number(num), num))
+                separated = False
             elif self.at("~"):
                 raise EnpsSyntaxError(
                     f"write negative initial values with `-` in `{what}` (PeP reads `~3` as 3)",
                     tok.location,
                 )
             elif self.at(","):
+                if separated:
+                    raise EnpsSyntaxError(
+                        f"empty item in `{what}`: PeP skips it, so every later value would "
+                        "land on the variable before the one it is written for",
+                        tok.location,
+                    )
                 self.advance()
+                separated = True
             elif tok.kind is Kind.NAME:
                 if tok.text in _LIST_KEYWORDS and self.peek().text == "=":
                     break
                 raise EnpsSyntaxError(
-                    f"expected a number in `{what}`, found `{tok.text}` (initial values are "
-                    "literal numbers)",
+                    f"expected a number in `{what}`, found `{_shown(tok.text)}` (initial values "
+                    "are literal numbers)",
                     tok.location,
                 )
             else:
@@ -198,6 +228,16 @@ class _Parser:
         self.close_list(closer, what)
         self.expect_semicolon(f"the `{what}` list")
         return values
+
+    def missing_comma(self, before: Token, after: Token, what: str, items: str) -> None:
+        """PeP reads `{a b}` as `{a, b}`: the same list, so a warning, not an error."""
+        self.warnings.append(
+            (
+                f"missing `,` between `{_shown(before.text)}` and `{_shown(after.text)}` in the "
+                f"`{what}` list (PeP reads them as two {items})",
+                after.location,
+            )
+        )
 
     def open_list(self) -> str | None:
         for opener, closer in (("{", "}"), ("(", ")")):
@@ -361,6 +401,11 @@ class _Parser:
                 self.tok.location,
             )
         return rules
+
+
+def _shown(text: str) -> str:
+    """A name or number as quoted in a message: a 10 MB identifier is not printed whole."""
+    return text if len(text) <= 40 else f"{text[:30]}... ({len(text):,} characters)"
 
 
 def _declared_names(tokens: list[Token]) -> frozenset[str]:

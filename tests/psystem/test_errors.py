@@ -928,7 +928,7 @@ def test_float_literal_rounding_to_infinity() -> None:
 
 def test_infinite_initial_value_is_rejected_at_load() -> None:
     source = one_membrane("a", a=1.5).replace("(1.5,", "(" + "9" * 400 + ".5,")
-    with pytest.raises(EnpsSyntaxError, match="too large for a float") as info:
+    with pytest.raises(EnpsSyntaxError, match="beyond the float range") as info:
         loads(source, file="big.pep")
     assert info.value.location is not None
     assert info.value.location.line == 7
