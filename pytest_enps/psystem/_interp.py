@@ -12,7 +12,7 @@ from collections.abc import MutableMapping
 
 from pytest_enps.psystem.model import Call, Expr, Model, Num, Program
 
-__all__ = ["active_programs", "evaluate", "reference_step"]
+__all__ = ["active_programs", "evaluate", "is_active", "reference_step"]
 
 Number = int | float
 
@@ -26,7 +26,7 @@ def evaluate(expr: Expr, values: MutableMapping[str, Number]) -> Number:
     return values[expr.name]
 
 
-def _is_active(program: Program, values: MutableMapping[str, Number]) -> bool:
+def is_active(program: Program, values: MutableMapping[str, Number]) -> bool:
     if program.enzyme is None or not program.inputs:
         return True  # PeP: a program whose function has no P objects is always active
     return values[program.enzyme] > min(values[name] for name in program.inputs)
@@ -42,7 +42,7 @@ def active_programs(
         if not programs:
             continue
         if membrane.enzymatic:
-            chosen.extend(p for p in programs if _is_active(p, values))
+            chosen.extend(p for p in programs if is_active(p, values))
         elif len(programs) == 1:
             chosen.append(programs[0])
         else:

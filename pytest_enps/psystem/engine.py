@@ -4,17 +4,17 @@ from __future__ import annotations
 
 import math
 import random
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from types import TracebackType
 from typing import Literal
 
 from pytest_enps.errors import EnpsInputError, EnpsRuntimeError
 from pytest_enps.psystem._codegen import Nonfinite, compile_model
 from pytest_enps.psystem._expr import suggest
-from pytest_enps.psystem._interp import active_programs, evaluate
+from pytest_enps.psystem._interp import active_programs, evaluate, is_active
 from pytest_enps.psystem.model import Model, Program
 
-__all__ = ["Engine", "Number", "check_value"]
+__all__ = ["Engine", "Number", "check_value", "step_fault"]
 
 Number = int | float
 ErrorMode = Literal["raise", "nan"]
@@ -209,9 +209,7 @@ class Engine:
     def _runtime_error(
         self, error: BaseException, program: Program | None, step: int
     ) -> EnpsRuntimeError:
-        kind = _ERROR_KIND.get(type(error), type(error).__name__)
-        if isinstance(error, OverflowError) or "too large" in str(error):
-            kind = "overflow"
+        kind = _error_kind(error)
         if program is None:
             return EnpsRuntimeError(f"{self.model.path}: {kind} at step {step}")
         return EnpsRuntimeError(
@@ -242,29 +240,12 @@ class Engine:
             )
             self._values[:] = before
             self.steps -= 1
-            culprit = self._first_nonfinite_program(before, rng_before)
-            if culprit is not None:
-                raise EnpsRuntimeError(
-                    f"overflow in {culprit.label} `{culprit.source}` at step {self.steps + 1} "
-                    "(the result is not finite)",
-                    culprit.location,
-                )
-            sender = next(p for p in self.model.programs if any(r.target == bad for r in p.rules))
-            raise EnpsRuntimeError(
-                f"overflow at step {self.steps + 1}: the shares sent to `{bad}` sum beyond the "
-                f"float range ({sender.label} `{sender.source}` sends to it)",
-                sender.location,
-            )
-
-    def _first_nonfinite_program(self, before: list[Number], rng_state: object) -> Program | None:
-        env = dict(zip(self.model.names, before, strict=True))
-        rng = random.Random()
-        if rng_state is not None:
-            rng.setstate(rng_state)  # type: ignore[arg-type]
-        for program in active_programs(self.model, env, rng):
-            if not _finite(evaluate(program.production, env)):
-                return program
-        return None
+            rng = random.Random()
+            if rng_before is not None:
+                rng.setstate(rng_before)
+            env = dict(zip(self.model.names, before, strict=True))
+            programs = active_programs(self.model, env, rng)
+            raise step_fault(self.model, before, self.steps + 1, bad, programs)
 
     def _note_nonfinite(self) -> None:
         if _all_finite(self._values):
@@ -272,6 +253,66 @@ class Engine:
         for name, value in zip(self.model.names, self._values, strict=True):
             if not _finite(value) and name not in self.nonfinite:
                 self.nonfinite[name] = self.steps
+
+
+def step_fault(
+    model: Model,
+    before: Sequence[Number],
+    step: int,
+    bad: str,
+    programs: Sequence[Program] | None = None,
+) -> EnpsRuntimeError:
+    """The error of a step that left a value not finite, from the state ``before`` it.
+
+    Names the first of ``programs`` (default: every program that can run from ``before``, a
+    random membrane's all, since the batch draws its own choices) whose production raises in
+    Python (as PeP and ``enps run`` would) or is not finite; failing that (every production
+    finite, their shares overflowing a sum) the first program sending to ``bad``, the first
+    value that is not finite after the step.
+    The one message every path reports, so ``enps run`` and every ``drive`` agree.
+    """
+    env = dict(zip(model.names, before, strict=True))
+    if programs is None:
+        programs = _could_run(model, env)
+    for program in programs:
+        try:
+            value = evaluate(program.production, env)
+        except (ArithmeticError, ValueError, TypeError) as error:
+            kind = _error_kind(error)
+            return EnpsRuntimeError(
+                f"{kind} in {program.label} `{program.source}` at step {step}", program.location
+            )
+        if not _finite(value):
+            return EnpsRuntimeError(
+                f"overflow in {program.label} `{program.source}` at step {step} "
+                "(the result is not finite)",
+                program.location,
+            )
+    senders = [p for p in model.programs if any(r.target == bad for r in p.rules)]
+    if not senders:
+        return EnpsRuntimeError(f"{model.path}: a value is not finite after step {step}")
+    sender = senders[0]
+    return EnpsRuntimeError(
+        f"overflow at step {step}: the shares sent to `{bad}` sum beyond the float range "
+        f"({sender.label} `{sender.source}` sends to it)",
+        sender.location,
+    )
+
+
+def _error_kind(error: BaseException) -> str:
+    if isinstance(error, OverflowError) or "too large" in str(error):
+        return "overflow"
+    return _ERROR_KIND.get(type(error), type(error).__name__)
+
+
+def _could_run(model: Model, env: dict[str, Number]) -> list[Program]:
+    chosen: list[Program] = []
+    for membrane in model.membranes:
+        if membrane.enzymatic:
+            chosen.extend(p for p in membrane.programs if is_active(p, env))
+        else:
+            chosen.extend(membrane.programs)
+    return chosen
 
 
 def _finite(value: Number) -> bool:

@@ -34,6 +34,7 @@ from pytest_enps.robot.kinematics import COS_SERIES, SIN_SERIES, check_time_step
 from pytest_enps.sim._geometry import track
 from pytest_enps.sim._kernel import (
     BEST,
+    ERROR,
     FRAC_IN,
     LAT,
     MIN_CLEAR,
@@ -43,8 +44,6 @@ from pytest_enps.sim._kernel import (
     OFF,
     PASS,
     PROG,
-    RAW_LEFT,
-    RAW_RIGHT,
     SEG,
     STUCK,
     TIMEOUT,
@@ -60,6 +59,7 @@ from pytest_enps.sim.episode import (
     NOISE_BLOCK,
     Limits,
     finish_run,
+    model_fault,
     percent_along,
     start_segment,
 )
@@ -138,7 +138,7 @@ def drive_compiled(
     columns = np.array([int(i) for i in binding.sensor_columns], dtype=np.int64)
     runs = []
     for world, seed in zip(worlds, seeds, strict=True):
-        runs.append(_one(world, flat, binding, limits, seed, start_values, names, in_slots,
+        runs.append(_one(world, model, flat, binding, limits, seed, start_values, in_slots,
                          columns))  # fmt: skip
     return runs
 
@@ -158,9 +158,10 @@ def _start_values(model: Model, binding: Binding) -> FloatArray:
 
 
 def _one(
-    world: World, flat: Flat, binding: Binding, limits: Limits, seed: int,
-    start_values: FloatArray, names: tuple[str, ...], in_slots: IntArray, columns: IntArray,
+    world: World, model: Model, flat: Flat, binding: Binding, limits: Limits, seed: int,
+    start_values: FloatArray, in_slots: IntArray, columns: IntArray,
 ) -> Run:  # fmt: skip
+    names = model.names
     robot = world.robot
     dt = robot.time_step
     check_time_step(robot, dt)
@@ -211,12 +212,13 @@ def _one(
     variables = np.empty((max_steps if limits.record_variables else 0, len(names)))
     rng = np.random.default_rng(seed) if limits.noise else None
     noise = _draw(rng, max_steps, 0, n_sensors)
+    before = np.empty_like(v)
     while True:
         status = episode(
             v, flat.ints, flat.layout, flat.consts, flat.shares, *work, tables.segs,
             tables.grid_f, tables.keys, tables.table, tables.count, tables.spine, frames,
             ir_table, *series, columns, in_slots, params, iparams, fst, ist, seen, noise,
-            trace, reads, wheels, variables,
+            trace, reads, wheels, variables, before,
         )  # fmt: skip
         if status == NEED_NOISE:
             ist[NOISE_BASE] = ist[K]
@@ -227,7 +229,10 @@ def _one(
             break
     k = int(ist[K])
     prog = float(fst[PROG])
-    outcome, description = _verdict(status, k, fst, prog, length, binding, limits, dt)
+    if status == ERROR:  # a value of the state is not finite: the program that made it
+        outcome, description = "ERROR", model_fault(model, before, v, k)
+    else:
+        outcome, description = _verdict(status, k, prog, length, limits, dt)
     return finish_run(
         world, trace[: k + 1], reads[:k], wheels[:k], outcome, description, prog,
         float(fst[MIN_CLEAR]), seed, names, variables[:k] if limits.record_variables else None,
@@ -245,10 +250,9 @@ def _draw(rng: np.random.Generator | None, max_steps: int, k: int, sensors: int)
 
 
 def _verdict(
-    status: int, k: int, fst: FloatArray, prog: float, length: float, binding: Binding,
-    limits: Limits, dt: float,
-) -> tuple[str, str]:  # fmt: skip
-    """The single path's outcome and description for the kernel's verdict."""
+    status: int, k: int, prog: float, length: float, limits: Limits, dt: float
+) -> tuple[str, str]:
+    """The single path's outcome and description for the kernel's verdict (not ERROR)."""
     where = percent_along(prog, length)
     if status == PASS:
         return "PASS", "reached the end of the road"
@@ -258,9 +262,7 @@ def _verdict(
         return "FAIL", f"stuck at {where}: no progress for {limits.stuck_time:g} s"
     if status == TIMEOUT:
         return "FAIL", f"timeout at {where} after {k * dt:g} s"
-    left, right = float(fst[RAW_LEFT]), float(fst[RAW_RIGHT])
-    name, value = (binding.left, left) if not math.isfinite(left) else (binding.right, right)
-    return "ERROR", f"non-finite speed {name} = {value} at step {k}"
+    raise AssertionError(f"the episode kernel stopped with status {status}")  # a bug of ours
 
 
 def plan(model: Model) -> Flat | None:

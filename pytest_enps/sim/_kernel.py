@@ -224,10 +224,13 @@ def episode(
     v: F, ints: I, layout: I, consts: F, shares: F, produced: F, active: B, stack: F, segs: F,
     grid_f: F, keys: I, table: I, count: I, spine: F, frames: F, ir_table: F, sin_c: F,
     cos_c: F, edges: F, bins: F, columns: I, in_slots: I, params: F, iparams: I, fst: F,
-    ist: I, seen: I, noise: F, trace: F, reads: F, wheels: F, variables: F,
+    ist: I, seen: I, noise: F, trace: F, reads: F, wheels: F, variables: F, before: F,
 ) -> int:  # fmt: skip  # pragma: no cover - compiled
     """Run the episode on from the state in ``fst``/``ist`` until a verdict, or until it needs
-    Python (the OOB fraction of this step's pose, or more noise rows); returns why it stopped."""
+    Python (the OOB fraction of this step's pose, or more noise rows); returns why it stopped.
+
+    ``before`` holds the P system's state at the start of the last step: on ERROR (a value of
+    the state, not only a motor's, stopped being finite) Python names the failing program."""
     x, y, c, s = fst[X], fst[Y], fst[C], fst[S]
     prog, lat, min_clear, best = fst[PROG], fst[LAT], fst[MIN_CLEAR], fst[BEST]
     seg, best_step, k, n_seen = ist[SEG], ist[BEST_STEP], ist[K], ist[N_SEEN]
@@ -263,13 +266,19 @@ def episode(
                    has_noise, out)  # fmt: skip
             for q in range(len(in_slots)):
                 v[in_slots[q]] = _convert(out[columns[q]], conversion, edges, bins)
+            before[:] = v
             enps_step(v, ints, layout, consts, shares, produced, active, stack)
             k += 1
             if record:
                 variables[k - 1] = v
             left = v[left_slot]
             right = v[right_slot]
-            if not (math.isfinite(left) and math.isfinite(right)):
+            finite = True
+            for q in range(len(v)):
+                if not math.isfinite(v[q]):
+                    finite = False
+                    break
+            if not finite:
                 wheels[k - 1, 0] = math.nan
                 wheels[k - 1, 1] = math.nan
                 trace[k, 0], trace[k, 1], trace[k, 2], trace[k, 3] = x, y, c, s

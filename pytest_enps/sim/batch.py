@@ -36,6 +36,7 @@ from pytest_enps.sim.episode import (
     finish_run,
     invalid_run,
     make_world,
+    model_fault,
     resume,
     start_segment,
 )
@@ -235,14 +236,15 @@ def _lockstep(
         readings = ir.noisy(d_eff, rows)
         values = binding.convert(readings)
         state[in_rows] = values.T  # column j is episode ep[j]: the engine keeps running ones
+        before = state.copy()  # to name the failing program of an episode that ERRORs
         engine.step()
         k += 1
         if limits.record_variables:
             logs_vars.append(state[name_rows].T.copy())
         raw = state.take(speed_rows, axis=0)
-        finite = np.isfinite(raw)
-        bad = ~(finite[0] & finite[1])
-        raw_left, raw_right = raw
+        # Every value, not only the motors': a runtime error anywhere is an ERROR, as on the
+        # single path and the compiled loop.  (The state's rows are the model's names.)
+        bad = ~np.isfinite(state).all(axis=0)
         speeds = np.minimum(np.maximum(raw, -vmax), vmax)
         left, right = speeds
         any_bad = np.count_nonzero(bad) > 0
@@ -298,10 +300,15 @@ def _lockstep(
         if np.count_nonzero(ended):
             for j in ended.nonzero()[0].tolist():
                 e = int(ep[j])
-                final[e] = (*_verdict(j, k, bad, off, hit, passed, stuck, late, raw_left,
-                                      raw_right, binding, float(prog[j]) / float(length[e]),
-                                      limits, dt),
-                            float(prog[j]), float(min_clear[j]))  # fmt: skip
+                if bad[j]:
+                    verdict = (
+                        "ERROR",
+                        model_fault(engine.model, before[name_rows, j], state[name_rows, j], k),
+                    )
+                else:
+                    verdict = _verdict(j, k, off, hit, passed, stuck, late,
+                                       float(prog[j]) / float(length[e]), limits, dt)  # fmt: skip
+                final[e] = (*verdict, float(prog[j]), float(min_clear[j]))
             keep = ~ended
             running = keep.nonzero()[0]
             if len(running):
@@ -358,17 +365,12 @@ def _keep_where(bad: NDArray[np.bool_], old: tuple[Any, ...], new: tuple[Any, ..
 
 
 def _verdict(
-    i: int, k: int, bad: NDArray[np.bool_], off: NDArray[np.bool_], hit: NDArray[np.bool_],
-    passed: NDArray[np.bool_], stuck: NDArray[np.bool_], late: NDArray[np.bool_],
-    left: FloatArray, right: FloatArray, binding: Binding, fraction: float, limits: Limits,
+    i: int, k: int, off: NDArray[np.bool_], hit: NDArray[np.bool_], passed: NDArray[np.bool_],
+    stuck: NDArray[np.bool_], late: NDArray[np.bool_], fraction: float, limits: Limits,
     dt: float,
 ) -> tuple[str, str]:  # fmt: skip
-    """Outcome and description of robot ``i``, checking in the single path's order."""
+    """Outcome and description of robot ``i`` (not an ERROR), in the single path's order."""
     p = f"{100.0 * min(max(fraction, 0.0), 1.0):.0f} %"
-    if bad[i]:
-        name, value = (binding.left, left[i]) if not math.isfinite(left[i]) else (
-            binding.right, right[i])  # fmt: skip
-        return "ERROR", f"non-finite speed {name} = {float(value)} at step {k}"
     if off[i]:
         return "FAIL", f"drove off the road at {p}"
     if hit[i]:

@@ -31,6 +31,7 @@ __all__ = [
     "finish_run",
     "invalid_run",
     "make_world",
+    "model_fault",
     "noise_block",
     "resume",
     "start_segment",
@@ -236,6 +237,9 @@ def resume(
 
     raw: Any = getattr(engine, "raw", None)
     fast = isinstance(raw, list) and hasattr(engine, "slot")
+    # A model's engine: every value is checked after each step, not only the motors', so a
+    # runtime error anywhere is an ERROR as under `enps run` (and in the compiled loop).
+    model = getattr(engine, "model", None) if fast else None
     inputs = binding.input_names
     if fast:
         in_slots = [engine.slot(n) for n in inputs]
@@ -258,6 +262,7 @@ def resume(
         if fast:
             for slot, value in zip(in_slots, values, strict=True):
                 raw[slot] = value
+            before = list(raw) if model is not None else raw
             engine.step()
             left, right = raw[left_slot], raw[right_slot]
         else:
@@ -270,11 +275,15 @@ def resume(
             variables_log.append(list(raw) if fast else [engine.get(n) for n in names])
         readings_log.append(readings)
         bad = [(n, v) for n, v in ((binding.left, left), (binding.right, right)) if not _finite(v)]
-        if bad:
+        fault = model is not None and not _all_finite(raw)
+        if bad or fault:
             wheels_log.append((math.nan, math.nan))
             trace.append((x, y, c, s, lat, 0.0))
             outcome = "ERROR"
-            description = f"non-finite speed {bad[0][0]} = {bad[0][1]} at step {k}"
+            if fault:
+                description = model_fault(model, before, raw, k)
+            else:
+                description = f"non-finite speed {bad[0][0]} = {bad[0][1]} at step {k}"
             break
         left = min(max(float(left), -vmax), vmax)
         right = min(max(float(right), -vmax), vmax)
@@ -320,6 +329,27 @@ def resume(
     at.x, at.y, at.c, at.s, at.seg, at.prog, at.lat = x, y, c, s, seg, prog, lat
     at.min_clear, at.best, at.best_step, at.k, at.noise = min_clear, best, best_step, k, noise
     return outcome, description
+
+
+def model_fault(model: Any, before: Any, after: Any, step: int) -> str:
+    """The ERROR description of a step after which a value of ``model`` is not finite: the
+    message ``enps run`` gives for it, with the failing program's ``file:line:column`` at the
+    end (failure kinds compare what comes before `` at ``).  Every path (this one, the
+    compiled loop, the lockstep) reports a runtime error with it."""
+    from pytest_enps.psystem.engine import step_fault
+
+    bad = next(n for n, v in zip(model.names, after, strict=True) if not math.isfinite(v))
+    error = step_fault(model, [float(v) for v in before], step, bad)
+    return f"{error.message} ({error.location})" if error.location else error.message
+
+
+def _all_finite(values: list[float]) -> bool:
+    try:  # one C-level pass; inf or nan anywhere makes the sum so
+        if math.isfinite(sum(values)):
+            return True
+    except OverflowError:  # an int too large for a float sum
+        pass
+    return all(math.isfinite(v) for v in values)
 
 
 def _rows(block: np.ndarray | None) -> list[list[float]] | None:

@@ -121,7 +121,7 @@ def test_lockstep_equals_single_runs_on_random_bends(
         _same(drive(world, model, seed=seed, compiled=False), run)
 
 
-def test_lockstep_error_names_the_unclipped_speed(
+def test_lockstep_error_names_the_failing_program(
     tmp_path: Path, straight: World, compiled: bool
 ) -> None:
     from pytest_enps.sim import Binding
@@ -134,7 +134,10 @@ def test_lockstep_error_names_the_unclipped_speed(
     binding = Binding(sensors=(("s1", "ps7"),), constants={})
     (run,) = drive_many([straight], model, binding=binding, compiled=compiled)
     assert run.outcome == "ERROR"
-    assert run.description == "non-finite speed lw = inf at step 1"
+    assert run.description == (
+        "division by zero in membrane `a` program 1 `1 / s1 + 0 * (lw + rw) -> 1|lw` at step 1"
+        f" ({model}:1:68)"
+    )
     _same(run, drive(straight, model, binding=binding, compiled=False))
 
 

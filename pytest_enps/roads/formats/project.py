@@ -74,7 +74,8 @@ def _genome(path: Path, document: dict[str, Any] | None) -> AmbieGenGenome | Kap
     if document is None:
         return None
     kind = document.get("type")
-    fields = {"ambiegen": {"type", "states"}, "kappa": {"type", "kappas", "step"}}.get(kind)
+    known = {"ambiegen": {"type", "states"}, "kappa": {"type", "kappas", "step"}}
+    fields = known.get(kind) if isinstance(kind, str) else None
     if fields is None:
         shown = repr(kind)[:40]
         raise EnpsRoadError(f"{path}: unknown genome type {shown} (known: ambiegen, kappa)")
