@@ -5,7 +5,8 @@ from __future__ import annotations
 import hashlib
 from pathlib import Path
 
-from pytest_enps.errors import EnpsFileNotFoundError, EnpsModelError, EnpsSyntaxError, Location
+from pytest_enps.errors import EnpsModelError, EnpsSyntaxError, Location
+from pytest_enps.files import read_input_bytes
 from pytest_enps.psystem._build import build_model
 from pytest_enps.psystem._lexer import tokenize
 from pytest_enps.psystem._parser import parse_tokens
@@ -19,19 +20,11 @@ def load(path: str | Path, *, strict: bool = False) -> Model:
 
     Raises :class:`~pytest_enps.errors.EnpsSyntaxError` or
     :class:`~pytest_enps.errors.EnpsModelError` naming ``file:line:column``, or
-    :class:`~pytest_enps.errors.EnpsFileNotFoundError`.  With ``strict``, warnings are errors.
+    :class:`~pytest_enps.errors.EnpsFileNotFoundError` / :class:`~pytest_enps.errors.EnpsInputError`
+    (missing, a FIFO or device, over the size cap).  With ``strict``, warnings are errors.
     """
     path = Path(path)
-    try:
-        data = path.read_bytes()
-    except FileNotFoundError:
-        raise EnpsFileNotFoundError(str(path)) from None
-    except IsADirectoryError:
-        raise EnpsFileNotFoundError(str(path), "is a directory, not a .pep file") from None
-    except OSError as error:
-        raise EnpsFileNotFoundError(str(path), error.strerror or "cannot be read") from None
-    except ValueError:  # e.g. a NUL byte in the path
-        raise EnpsFileNotFoundError(repr(str(path)), "is not a valid path") from None
+    data = read_input_bytes(path)  # a regular file under the size cap, or one error line
     return loads(data, file=str(path), strict=strict)
 
 
