@@ -9,7 +9,6 @@ TOML file (see :func:`read_binding`).
 
 from __future__ import annotations
 
-import math
 import re
 import tomllib
 from collections.abc import Mapping, Sequence
@@ -245,6 +244,8 @@ def read_binding(path: str | Path) -> Binding:
         raise EnpsBindingError(*_toml_error(file, text, error)) from None
     except RecursionError:  # tomllib recurses once per nested array or inline table
         raise EnpsBindingError(f"{file}: TOML nests too deep to read") from None
+    except ValueError as error:  # a number Python will not convert (the scan should stop it)
+        raise EnpsBindingError(f"{file}: {str(error)[:100]}") from None
     _keys(file, "the binding", data, _TOP_KEYS)
     options: dict[str, Any] = {"source": str(file)}
     if "sensors" in data:
@@ -283,6 +284,7 @@ _TOP_KEYS = ("conversion", "weights", "sensors", "motors", "constants", "enzymes
 _NAME = re.compile(r"[^\W\d]\w*")
 # TOML's numbers that are not plain decimals: 1_000, 0x1F, 0o17, 0b101 (tomllib reads them all).
 _NOT_PLAIN = re.compile(r"(?<![\w.])[+-]?(?:[0-9][0-9_]*_[0-9]|0[xob])", re.ASCII)
+_LONG_NUMBER = re.compile(r"[0-9]{309,}", re.ASCII)
 _TOML_STRING = re.compile(
     r'"""[\s\S]*?"""|\'\'\'[\s\S]*?\'\'\'|"(?:[^"\\\n]|\\.)*"|\'[^\'\n]*\'|#[^\n]*'
 )
@@ -290,17 +292,24 @@ _TOML_WHERE = re.compile(r"^(.*) \(at line (\d+), column (\d+)\)$")
 
 
 def _check_plain_numbers(file: Path, text: str) -> None:
+    """Numbers are plain decimals of at most 308 digits (the float range): found in the text,
+    outside strings and comments, since tomllib reads ``1_0`` as 10 and a 5,000-digit
+    integer raises ValueError."""
     bare = _TOML_STRING.sub(lambda m: " " * len(m.group()), text)  # positions kept
-    match = _NOT_PLAIN.search(bare)
-    if match is not None:
-        line = text.count("\n", 0, match.start()) + 1
-        start = text.rfind("\n", 0, match.start()) + 1
-        source = text[start : text.find("\n", start) if "\n" in text[start:] else len(text)]
-        raise EnpsBindingError(
-            "not a plain decimal number: write digits without `_` (and not hexadecimal, octal "
-            "or binary)",
-            Location(str(file), line, match.start() - start + 1, source[:200]),
-        )
+    for pattern, message in (
+        (_NOT_PLAIN, "not a plain decimal number: write digits without `_` (and not "
+                     "hexadecimal, octal or binary)"),
+        (_LONG_NUMBER, "a number of more than 308 digits: beyond the float range"),
+    ):  # fmt: skip
+        match = pattern.search(bare)
+        if match is not None:
+            line = text.count("\n", 0, match.start()) + 1
+            start = text.rfind("\n", 0, match.start()) + 1
+            end = text.find("\n", start)
+            source = text[start : end if end >= 0 else len(text)]
+            column = match.start() - start + 1
+            where = Location(str(file), line, column, source if len(source) <= 200 else "")
+            raise EnpsBindingError(message, where)
 
 
 def _toml_error(
@@ -332,8 +341,9 @@ def _string(file: Path, key: str, value: Any) -> str:
 def _number(file: Path, key: str, value: Any) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise EnpsBindingError(f"{file}: {key} must be a number, not {_toml_kind(value)}")
-    if not math.isfinite(value) or abs(value) > _MAX_VALUE:
-        raise EnpsBindingError(f"{file}: {key} = {value:g} is not a finite number of sane size")
+    if not abs(value) <= _MAX_VALUE:  # an int is compared exactly, nan fails too
+        shown = f"{value:g}" if isinstance(value, float) else f"{str(value)[:12]}..."
+        raise EnpsBindingError(f"{file}: {key} = {shown} is not a finite number of sane size")
     return float(value)
 
 
