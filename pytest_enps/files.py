@@ -20,12 +20,14 @@ from contextlib import contextmanager, suppress
 from pathlib import Path
 from typing import BinaryIO, Literal, TextIO, overload
 
-from pytest_enps.errors import EnpsFileNotFoundError, EnpsInputError, EnpsOutputError
+from pytest_enps.errors import EnpsError, EnpsFileNotFoundError, EnpsInputError, EnpsOutputError
 
 __all__ = [
     "MAX_INPUT_BYTES",
     "atomic_write",
     "atomic_writer",
+    "check_input_file",
+    "check_output_path",
     "os_error_line",
     "read_input_bytes",
     "read_input_text",
@@ -123,16 +125,12 @@ def read_input_bytes(path: Path | str, *, max_bytes: int = MAX_INPUT_BYTES) -> b
     except ValueError:  # a NUL byte in the name
         raise EnpsFileNotFoundError(repr(name), "is not a valid path") from None
     info = os.fstat(fd)
-    if not stat.S_ISREG(info.st_mode):
+    try:
+        _refuse_unreadable(name, info, max_bytes)
+    except EnpsError:
         os.close(fd)
-        if stat.S_ISDIR(info.st_mode):
-            raise EnpsFileNotFoundError(name, "is a folder, not a file")
-        raise EnpsInputError(f"{name}: {_kind(info.st_mode)}, not a regular file")
+        raise
     with os.fdopen(fd, "rb") as handle:
-        if info.st_size > max_bytes:
-            raise EnpsInputError(
-                f"{name}: {info.st_size:,} bytes, more than the {max_bytes:,} read at most"
-            )
         try:
             data = handle.read(max_bytes + 1)
         except OSError as error:
@@ -152,6 +150,87 @@ def read_input_text(path: Path | str, *, max_bytes: int = MAX_INPUT_BYTES) -> st
         raise EnpsInputError(
             f"{path}: not a UTF-8 text file (byte {error.start}: {error.reason})"
         ) from None
+
+
+def _refuse_unreadable(name: str, info: os.stat_result, max_bytes: int) -> None:
+    """The one-line error for a file that is not a regular file of at most ``max_bytes``."""
+    if stat.S_ISDIR(info.st_mode):
+        raise EnpsFileNotFoundError(name, "is a folder, not a file")
+    if not stat.S_ISREG(info.st_mode):
+        raise EnpsInputError(f"{name}: {_kind(info.st_mode)}, not a regular file")
+    if info.st_size > max_bytes:
+        raise EnpsInputError(
+            f"{name}: {info.st_size:,} bytes, more than the {max_bytes:,} read at most"
+        )
+
+
+def check_input_file(path: Path | str, *, max_bytes: int = MAX_INPUT_BYTES) -> Path:
+    """Refuse ``path`` as :func:`read_input_bytes` would, without opening it (``stat`` only,
+    so a FIFO is not even opened): for checking every input before any work starts."""
+    name = _shown_path(str(path))
+    try:
+        info = os.stat(path)
+        if not os.access(path, os.R_OK):
+            raise PermissionError
+    except FileNotFoundError:
+        raise EnpsFileNotFoundError(name) from None
+    except PermissionError:
+        raise EnpsFileNotFoundError(name, "permission denied") from None
+    except OSError as error:
+        raise EnpsFileNotFoundError(name, error.strerror or "cannot be read") from None
+    except ValueError:  # a NUL byte in the name
+        raise EnpsFileNotFoundError(repr(name), "is not a valid path") from None
+    _refuse_unreadable(name, info, max_bytes)
+    return Path(path)
+
+
+def check_output_path(path: Path | str, *, folder: bool = False) -> Path:
+    """Refuse an output path that cannot be created, without creating anything: empty, a
+    name longer than the file system takes, a folder where a file is wanted (or a file where
+    a folder is), a file where one of its parent folders should be.  For checking every
+    output before the work whose results it would lose."""
+    name = _shown_path(str(path))
+    if not name or "\0" in name:
+        raise EnpsInputError(f"{name!r}: not a usable path")
+    target = Path(path)
+    ancestor = next((p for p in target.absolute().parents if _exists(p)), Path("/"))
+    limit = _name_max(ancestor)
+    for part in target.parts:
+        if len(os.fsencode(part)) > limit:
+            raise EnpsInputError(
+                f"{name}: a name of {len(os.fsencode(part))} bytes; this file system "
+                f"takes at most {limit}"
+            )
+    if _exists(target) and target.is_dir() != folder:
+        what = "is a folder; name the file to write" if target.is_dir() else "not a folder"
+        raise EnpsInputError(f"{name}: {what}")
+    for parent in target.parents:
+        if _exists(parent):
+            if not parent.is_dir():
+                raise EnpsInputError(f"{name}: {parent} is a file, not a folder")
+            break
+    return target
+
+
+def _shown_path(name: str, limit: int = 100) -> str:
+    """A path as a one-line message shows it: a name too long to use is cut (what is wrong
+    with it follows, and must stay on the line)."""
+    return name if len(name) <= limit else f"{name[: limit - 20]}…{name[-19:]}"
+
+
+def _exists(path: Path) -> bool:
+    try:
+        os.stat(path)
+    except OSError:
+        return False
+    return True
+
+
+def _name_max(folder: Path) -> int:
+    try:
+        return os.pathconf(folder, "PC_NAME_MAX")
+    except (OSError, ValueError):  # not a POSIX system, or the folder went away
+        return 255
 
 
 def _kind(mode: int) -> str:

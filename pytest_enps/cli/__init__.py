@@ -15,25 +15,20 @@ import sys
 from collections.abc import Sequence
 
 from pytest_enps import __version__
-from pytest_enps.errors import EnpsError, EnpsInputError, EnpsRuntimeError
+from pytest_enps.cli._options import EXIT_BAD_INPUT, Parser, print_error
+from pytest_enps.errors import EnpsError, EnpsRuntimeError
+from pytest_enps.files import os_error_line
 
-__all__ = ["main"]
+__all__ = ["EXIT_BAD_INPUT", "EXIT_INTERRUPTED", "EXIT_RUNTIME_ERROR", "build_parser", "main"]
 
-EXIT_BAD_INPUT = 2
 EXIT_RUNTIME_ERROR = 1  # the model itself failed while running
 EXIT_INTERRUPTED = 130  # 128 + SIGINT, what a shell reports for a job stopped by Ctrl-C
 
 
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> None:  # type: ignore[override]
-        # argparse's own exit status for usage errors is 2 as well; keep its one-line style.
-        self.exit(EXIT_BAD_INPUT, f"enps: error: {message}\n")
-
-
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="enps", description=__doc__.splitlines()[0] if __doc__ else None)
+    parser = Parser(prog="enps", description=__doc__.splitlines()[0] if __doc__ else None)
     parser.add_argument("--version", action="version", version=f"pytest-enps {__version__}")
-    subparsers = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    subparsers = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
     for info in sorted(pkgutil.iter_modules(__path__), key=lambda info: info.name):
         if not info.name.startswith("_"):
             importlib.import_module(f"{__name__}.{info.name}").register(subparsers)
@@ -48,21 +43,30 @@ def _pep_style(argv: list[str]) -> list[str]:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``enps`` with ``argv``; every expected failure becomes one line here.
+
+    Bad input (an option, a file: :class:`~pytest_enps.errors.EnpsError`) is ``enps: FILE:
+    message`` and exit status 2; a model failing while it runs is status 1; a file the system
+    refuses (a full disk, permissions) is one line naming it, status 2.
+    """
     args_list = _pep_style(list(sys.argv[1:] if argv is None else argv))
-    args = build_parser().parse_args(args_list)
     try:
+        try:
+            args = build_parser().parse_args(args_list)
+        except SystemExit as stop:  # a usage error (printed) or --help: its status, returned
+            return stop.code if isinstance(stop.code, int) else EXIT_BAD_INPUT
         status: int = args.handler(args)
-    except EnpsInputError as error:
-        print(f"enps: {error.one_line}", file=sys.stderr)
-        return EXIT_BAD_INPUT
     except EnpsRuntimeError as error:
-        print(f"enps: {error.one_line}", file=sys.stderr)
+        print_error(error.one_line)
         return EXIT_RUNTIME_ERROR
     except EnpsError as error:
-        print(f"enps: {error}".splitlines()[0], file=sys.stderr)
+        print_error(getattr(error, "one_line", str(error)))
         return EXIT_BAD_INPUT
     except BrokenPipeError:  # `enps run ... | head` is fine
         return 0
+    except OSError as error:  # a file the system refused, read or written outside files.py
+        print_error(os_error_line(error, "enps"))
+        return EXIT_BAD_INPUT
     except KeyboardInterrupt:  # Ctrl-C: the handlers' `finally` blocks have closed executors
         print("enps: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED

@@ -6,16 +6,35 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+from pytest_enps.cli._options import number, number_help, scheduler_address
 from pytest_enps.errors import EnpsInputError
+from pytest_enps.values import WORKERS
 
 __all__ = ["add_backend_options", "backend_of"]
 
 
 def add_backend_options(parser: Any) -> None:
-    parser.add_argument("--backend", choices=("serial", "process", "dask"), default=None)
+    parser.add_argument(
+        "--backend",
+        choices=("serial", "process", "dask"),
+        default=None,
+        help="where the runs go: this process, a process pool, dask (default: dask with "
+        "--scheduler or --workers alone, else a process pool)",
+    )
     where = parser.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=int, default=None, metavar="N")
-    where.add_argument("--scheduler", metavar="ADDR", help="dask scheduler, e.g. tcp://host:8786")
+    where.add_argument(
+        "--workers",
+        type=number(WORKERS),
+        default=None,
+        metavar="N",
+        help=number_help("worker processes (default: one per core)", WORKERS),
+    )
+    where.add_argument(
+        "--scheduler",
+        metavar="ADDR",
+        type=scheduler_address,
+        help="dask scheduler, e.g. tcp://host:8786 (default: none, a local pool)",
+    )
 
 
 def backend_of(args: argparse.Namespace) -> str:

@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 from typing import Any
 
-from pytest_enps.errors import EnpsFileNotFoundError
+from pytest_enps.cli._options import input_file, number, number_help, output_file
 from pytest_enps.files import atomic_write
+from pytest_enps.values import FRACTION, SEED
 
 __all__ = ["register"]
 
@@ -16,17 +16,53 @@ def register(subparsers: Any) -> None:
     parser = subparsers.add_parser(
         "drive", help="drive the E-puck with a P-system controller along a road"
     )
-    parser.add_argument("model", metavar="MODEL.pep")
-    parser.add_argument("--road", required=True, help="road file (SBST JSON, points, .wbt, ...)")
-    parser.add_argument("--weights", metavar="W.txt", help="Weights.txt-format constants")
+    parser.add_argument("model", metavar="MODEL.pep", type=input_file, help="the controller")
     parser.add_argument(
-        "--binding", metavar="B.toml", help="TOML binding (default: MODEL.toml if present)"
+        "--road",
+        required=True,
+        type=input_file,
+        metavar="ROAD",
+        help="road file (SBST JSON, points, .wbt, ...)",
     )
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--oob-tolerance", type=float, default=0.0, metavar="T")
+    parser.add_argument(
+        "--weights",
+        metavar="W.txt",
+        type=input_file,
+        help="Weights.txt-format constants (default: the binding's)",
+    )
+    parser.add_argument(
+        "--binding",
+        metavar="B.toml",
+        type=input_file,
+        help="TOML binding (default: MODEL.toml if present)",
+    )
+    parser.add_argument(
+        "--seed",
+        type=number(SEED),
+        default=0,
+        metavar="N",
+        help=number_help("simulator seed (IR noise)", SEED),
+    )
+    parser.add_argument(
+        "--oob-tolerance",
+        type=number(FRACTION),
+        default=0.0,
+        metavar="T",
+        help=number_help("share of the robot allowed off the road", FRACTION),
+    )
     parser.add_argument("--no-noise", action="store_true", help="switch IR noise off")
-    parser.add_argument("--json", metavar="OUT.json")
-    parser.add_argument("--plot", metavar="OUT.svg")
+    parser.add_argument(
+        "--json",
+        metavar="OUT.json",
+        type=output_file,
+        help="also write the run as JSON here (default: none)",
+    )
+    parser.add_argument(
+        "--plot",
+        metavar="OUT.svg",
+        type=output_file,
+        help="also draw the road and the trajectory here (default: none)",
+    )
     parser.set_defaults(handler=run)
 
 
@@ -38,16 +74,19 @@ def run(args: argparse.Namespace) -> int:
     from pytest_enps.sim.episode import make_world
     from pytest_enps.sim.plot import write_svg
 
-    model_path = Path(args.model)
-    if not model_path.is_file():
-        raise EnpsFileNotFoundError(str(model_path))
+    model_path = args.model
     model = load(model_path)
     binding = binding_for(model_path, args.binding, args.weights)
     road = read_road(args.road)
     limits = Limits(oob_tolerance=args.oob_tolerance, noise=not args.no_noise)
     world = make_world(road)
-    result = drive(world if not isinstance(world, str) else road, model, binding=binding,
-                   seed=args.seed, limits=limits)  # fmt: skip
+    result = drive(
+        world if not isinstance(world, str) else road,
+        model,
+        binding=binding,
+        seed=args.seed,
+        limits=limits,
+    )
     print(result)
     if args.json:
         atomic_write(args.json, result.to_json())

@@ -10,9 +10,15 @@ from pathlib import Path
 from typing import Any
 
 from pytest_enps.cli._backend import add_backend_options, backend_of
+from pytest_enps.cli._options import input_file, number, number_help, output_folder
+from pytest_enps.cli.search import GENERATIONS, POPULATION
 from pytest_enps.errors import EnpsError, EnpsInputError
+from pytest_enps.values import FRACTION, SEED, Whole
 
 __all__ = ["register"]
+
+#: Roads an experiment drives every model on: each is a page of the report.
+PICKS = Whole(1, 1_000)
 
 
 def register(subparsers: Any) -> None:
@@ -22,18 +28,57 @@ def register(subparsers: Any) -> None:
     parser = subparsers.add_parser(
         "experiment", help="reproduce the paper's experiment as a report (search, pick, drive)"
     )
-    parser.add_argument("--models", nargs="+", required=True, metavar="MODEL.pep")
-    parser.add_argument("--out", required=True, metavar="DIR", help="report directory")
-    parser.add_argument("--seed", type=int, default=0)
     parser.add_argument(
-        "--preset", default="quick", help=f"search size, population × generations ({presets})"
+        "--models",
+        nargs="+",
+        required=True,
+        metavar="MODEL.pep",
+        type=input_file,
+        help="the controllers to compare",
     )
-    parser.add_argument("--population", type=int, default=None, help="override the preset's")
-    parser.add_argument("--generations", type=int, default=None, help="override the preset's")
     parser.add_argument(
-        "--roads", type=int, default=12, help="diverse roads to pick (plus a straight one)"
+        "--out", required=True, metavar="DIR", type=output_folder, help="report folder"
     )
-    parser.add_argument("--oob-tolerance", type=float, default=0.0, metavar="T")
+    parser.add_argument(
+        "--seed",
+        type=number(SEED),
+        default=0,
+        metavar="N",
+        help=number_help("seed of the searches and the drives", SEED),
+    )
+    parser.add_argument(
+        "--preset",
+        default="quick",
+        help=f"search size, population × generations ({presets})",
+    )
+    parser.add_argument(
+        "--population",
+        type=number(POPULATION),
+        default=None,
+        metavar="P",
+        help=number_help("a multiple of 4", POPULATION) + " (default: the preset's)",
+    )
+    parser.add_argument(
+        "--generations",
+        type=number(GENERATIONS),
+        default=None,
+        metavar="G",
+        help=number_help("generations", GENERATIONS) + " (default: the preset's)",
+    )
+    parser.add_argument(
+        "--roads",
+        type=number(PICKS),
+        default=12,
+        metavar="N",
+        help=number_help("diverse roads to pick (plus a straight one)", PICKS),
+    )
+    parser.add_argument(
+        "--oob-tolerance",
+        type=number(FRACTION),
+        default=0.0,
+        metavar="T",
+        help=number_help("share of the robot allowed off the road", FRACTION),
+    )
     add_backend_options(parser)
     parser.set_defaults(handler=run)
 
@@ -53,7 +98,7 @@ def model_labels(paths: list[str]) -> dict[str, Path]:
 
 def _command(args: argparse.Namespace) -> str:
     """The command that reproduces this report (defaults spelt out)."""
-    words = ["enps", "experiment", "--models", *args.models, "--out", args.out]
+    words = ["enps", "experiment", "--models", *map(str, args.models), "--out", str(args.out)]
     words += ["--seed", str(args.seed), "--preset", args.preset, "--roads", str(args.roads)]
     for name in ("population", "generations"):
         if getattr(args, name) is not None:

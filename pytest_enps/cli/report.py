@@ -6,7 +6,8 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from pytest_enps.errors import EnpsError, EnpsFileNotFoundError, EnpsInputError
+from pytest_enps.cli._options import input_file, output_folder
+from pytest_enps.errors import EnpsError, EnpsInputError
 
 __all__ = ["register"]
 
@@ -18,14 +19,25 @@ def register(subparsers: Any) -> None:
         description="Write DIR/index.html for one or several `enps search --out` folders (e.g. "
         "an NSGA-II and a random campaign of one model: their plots are compared).",
     )
-    parser.add_argument("runs", nargs="+", type=Path, metavar="RUN_DIR")
-    parser.add_argument("--out", type=Path, default=Path("reports"), metavar="DIR",
-                        help="report folder (default: reports)")  # fmt: skip
     parser.add_argument(
-        "--model", action="append", default=[], type=Path, metavar="MODEL.pep",
+        "runs", nargs="+", type=Path, metavar="RUN_DIR", help="an `enps search --out` folder"
+    )
+    parser.add_argument(
+        "--out",
+        type=output_folder,
+        default=Path("reports"),
+        metavar="DIR",
+        help="report folder (default: reports)",
+    )
+    parser.add_argument(
+        "--model",
+        action="append",
+        default=[],
+        type=input_file,
+        metavar="MODEL.pep",
         help="the campaigns' model, to drive their minimal counterexamples again and plot the "
-        "runs (repeat for several models)",
-    )  # fmt: skip
+        "runs (repeat for several models; default: the runs are not driven again)",
+    )
     parser.set_defaults(handler=run)
 
 
@@ -34,9 +46,6 @@ def run(args: argparse.Namespace) -> int:
     from pytest_enps.report.files import check_folder, os_error_line
 
     check_folder(args.out)  # before any work: a file there would lose the report at the end
-    for model in args.model:
-        if not model.is_file():
-            raise EnpsFileNotFoundError(str(model))
     models = {model.name: model for model in args.model}
     try:  # the campaigns and models are checked before anything is written
         index = write_search_report(args.out, args.runs, models=models)

@@ -4,27 +4,41 @@ from __future__ import annotations
 
 import argparse
 import json
+import shutil
 import sys
 from pathlib import Path
 from typing import Any
 
+from pytest_enps.cli._options import (
+    input_file,
+    number,
+    number_help,
+    output_file,
+    output_folder,
+)
 from pytest_enps.files import atomic_write
 from pytest_enps.roads import FORMATS, PRESETS, Road, preset_named, read_road, write_road
 from pytest_enps.roads.formats import UNITS
 from pytest_enps.roads.generate import GENOME_KINDS, random_roads
 from pytest_enps.roads.plot import road_svg
+from pytest_enps.values import SEED, Whole
 
 __all__ = ["register"]
 
+#: Roads one ``enps road generate`` writes: each takes milliseconds; a million is a typo.
+ROADS = Whole(1, 100_000)
+
 
 def _add_input(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("road", type=Path, help="road file (SBST JSON, point text, project JSON)")
+    parser.add_argument(
+        "road", type=input_file, help="road file (SBST JSON, point text, project JSON)"
+    )
     _add_preset(parser)
     parser.add_argument(
         "--units",
         choices=UNITS,
         default="metres",
-        help="coordinates in the preset's metres (default) or raw AmbieGen units",
+        help="coordinates in the preset's metres or raw AmbieGen units (default: %(default)s)",
     )
 
 
@@ -33,7 +47,7 @@ def _add_preset(parser: argparse.ArgumentParser, default: str | None = None) -> 
         "--preset",
         choices=sorted(PRESETS),
         default=default,
-        help="world of the road (default: the file's own, else epuck)",
+        help=f"world of the road (default: {default or 'the file’s own, else epuck'})",
     )
 
 
@@ -78,12 +92,24 @@ def _plot(args: argparse.Namespace) -> int:
 
 def _generate(args: argparse.Namespace) -> int:
     preset = preset_named(args.preset)
-    args.out.mkdir(parents=True, exist_ok=True)
     suffix = {"json": "json", "sbst": "json", "points": "txt", "wbt": "wbt"}[args.format]
-    for index, road in enumerate(random_roads(args.genome, args.n, args.seed, preset), start=1):
-        path = args.out / f"road_{index:04d}.{suffix}"
-        options: dict[str, Any] = {"test_id": index} if args.format == "sbst" else {}
-        write_road(road, path, args.format, **options)
+    made_folder = not args.out.exists()
+    written: list[Path] = []
+    try:
+        args.out.mkdir(parents=True, exist_ok=True)
+        roads = random_roads(args.genome, args.n, args.seed, preset)
+        for index, road in enumerate(roads, start=1):
+            path = args.out / f"road_{index:04d}.{suffix}"
+            options: dict[str, Any] = {"test_id": index} if args.format == "sbst" else {}
+            if not path.exists():
+                written.append(path)
+            write_road(road, path, args.format, **options)
+    except BaseException:  # a full disk or Ctrl-C half-way: no half set of roads is left
+        for path in written:
+            path.unlink(missing_ok=True)
+        if made_folder:
+            shutil.rmtree(args.out, ignore_errors=True)
+        raise
     print(
         f"wrote {args.n} valid {args.genome} roads ({preset.name}) to {args.out}", file=sys.stderr
     )
@@ -93,7 +119,9 @@ def _generate(args: argparse.Namespace) -> int:
 def register(subparsers: Any) -> None:
     """Add ``enps road`` and its subcommands."""
     road = subparsers.add_parser("road", help="check, convert, plot and generate roads")
-    commands = road.add_subparsers(dest="road_command", required=True)
+    commands = road.add_subparsers(
+        dest="road_command", required=True, metavar="{check,convert,plot,generate}"
+    )
 
     check = commands.add_parser("check", help="print VALID or INVALID: <reason> and the features")
     _add_input(check)
@@ -103,7 +131,7 @@ def register(subparsers: Any) -> None:
     convert = commands.add_parser("convert", help="write a road in another format")
     _add_input(convert)
     convert.add_argument("--to", choices=FORMATS, required=True, help="output format")
-    convert.add_argument("-o", "--output", type=Path, required=True, help="output file")
+    convert.add_argument("-o", "--output", type=output_file, required=True, help="output file")
     convert.add_argument(
         "--controller", default="enps_controller", help="E-puck controller name (wbt)"
     )
@@ -111,14 +139,28 @@ def register(subparsers: Any) -> None:
 
     plot = commands.add_parser("plot", help="draw a road as SVG")
     _add_input(plot)
-    plot.add_argument("-o", "--output", type=Path, required=True, help="output .svg file")
+    plot.add_argument("-o", "--output", type=output_file, required=True, help="output .svg file")
     plot.set_defaults(handler=_plot)
 
     generate = commands.add_parser("generate", help="write N valid random roads")
-    generate.add_argument("--genome", choices=GENOME_KINDS, default="ambiegen")
-    generate.add_argument("--seed", type=int, default=0, help="random seed (reproducible)")
-    generate.add_argument("-n", type=int, default=10, help="number of roads")
-    generate.add_argument("--out", type=Path, required=True, help="output directory")
+    generate.add_argument("--genome", choices=GENOME_KINDS, default="ambiegen", help="road genome")
+    generate.add_argument(
+        "--seed",
+        type=number(SEED),
+        default=0,
+        metavar="N",
+        help=number_help("random seed (reproducible)", SEED),
+    )
+    generate.add_argument(
+        "-n",
+        type=number(ROADS),
+        default=10,
+        metavar="N",
+        help=number_help("number of roads", ROADS),
+    )
+    generate.add_argument(
+        "--out", type=output_folder, required=True, metavar="DIR", help="output folder (created)"
+    )
     generate.add_argument("--format", choices=FORMATS, default="json", help="file format")
     _add_preset(generate, default="epuck")
     generate.set_defaults(handler=_generate)

@@ -1,4 +1,4 @@
-"""``enps run``: run a ``.pep`` model and write its trace; also PeP's own command line.
+"""enps run: run a .pep model and write its trace; also PeP's own command line.
 
 ``enps MODEL.pep -n 10 --csv`` behaves as ``pep.py MODEL.pep -n 10 --csv`` (a timestamped
 CSV in the current folder), so scripts can switch over.  Unlike PeP, the number of steps
@@ -14,6 +14,7 @@ from contextlib import ExitStack, suppress
 from pathlib import Path
 from typing import TextIO
 
+from pytest_enps.cli._options import input_file, number, number_help, output_file
 from pytest_enps.errors import EnpsInputError, EnpsRuntimeError
 from pytest_enps.files import atomic_writer
 from pytest_enps.psystem import load
@@ -21,11 +22,17 @@ from pytest_enps.psystem.batch import BatchEngine
 from pytest_enps.psystem.engine import Engine
 from pytest_enps.psystem.model import Model
 from pytest_enps.psystem.trace import TraceWriter
+from pytest_enps.values import SEED, Whole
 
 __all__ = ["register"]
 
-_PEP_CSV = "<pep-timestamped>"
+_PEP_CSV = Path("<pep-timestamped>")  # not a str: argparse would check it as a path
 EXIT_RUNTIME_ERROR = 1
+#: A step costs microseconds to milliseconds: a billion steps is hours of trace, the most a
+#: run is meant to take.
+STEPS = Whole(0, 1_000_000_000)
+#: Instances run together: each holds a row of every variable.
+BATCH = Whole(1, 100_000)
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -34,28 +41,45 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         help="run a .pep model and write its trace",
         description=__doc__.splitlines()[0] if __doc__ else None,
     )
-    p.add_argument("model", help="the .pep file")
-    p.add_argument("--steps", "-n", type=_steps, help="number of steps (required)")
+    p.add_argument("model", type=input_file, help="the .pep file")
+    p.add_argument(
+        "--steps",
+        "-n",
+        type=number(STEPS),
+        metavar="N",
+        help=number_help("number of steps (required: PeP runs forever without)", STEPS),
+    )
     p.add_argument(
         "--csv",
         nargs="?",
         const=_PEP_CSV,
         metavar="OUT.csv",
-        help="write the trace here (without a file name: PeP's pep_DD-MM-YYYY_HH-MM-SS.csv); "
-        "default: standard output",
+        type=output_file,
+        help="write the trace here (without a file name: PeP's pep_DD-MM-YYYY_HH-MM-SS.csv; "
+        "default: standard output)",
     )
     p.add_argument(
         "--format",
         choices=("csv", "pep"),
         default="csv",
-        help="csv: step,<variables>,<enzymes> with repr floats; pep: PeP's own layout",
+        help="csv: step,<variables>,<enzymes> with repr floats; pep: PeP's own layout "
+        "(default: %(default)s)",
     )
-    p.add_argument("--seed", type=int, default=0, help="seed of the random program choices")
+    p.add_argument(
+        "--seed",
+        type=number(SEED),
+        default=0,
+        metavar="N",
+        help=number_help("seed of the random program choices", SEED),
+    )
     p.add_argument(
         "--batch",
-        type=_positive,
+        type=number(BATCH),
         metavar="B",
-        help="run B independent instances together (adds an instance column)",
+        help=number_help(
+            "run B independent instances together (adds an instance column; default: one instance)",
+            BATCH,
+        ),
     )
     p.add_argument("--strict", action="store_true", help="treat model warnings as errors")
     p.add_argument(
@@ -63,7 +87,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         choices=("raise", "nan"),
         default="raise",
         help="raise: stop at division by zero, overflow, domain errors; "
-        "nan: let nan/inf propagate and report them",
+        "nan: let nan/inf propagate and report them (default: %(default)s)",
     )
     p.add_argument(
         "--step",
@@ -76,25 +100,6 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         "-v0", "--error", action="store_true", dest="quiet", help="print errors only (no warnings)"
     )
     p.set_defaults(handler=run)
-
-
-def _steps(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"expected a whole number of steps, got {text!r}"
-        ) from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"steps must be >= 0, got {value}")
-    return value
-
-
-def _positive(text: str) -> int:
-    value = _steps(text)
-    if value < 1:
-        raise argparse.ArgumentTypeError("the batch size must be at least 1")
-    return value
 
 
 def run(args: argparse.Namespace) -> int:

@@ -15,71 +15,102 @@ from typing import Any
 
 from pytest_enps.cli import EXIT_INTERRUPTED
 from pytest_enps.cli._backend import add_backend_options, backend_of
+from pytest_enps.cli._options import input_file, number, number_help, output_folder
 from pytest_enps.errors import EnpsInputError
+from pytest_enps.values import EVALUATIONS, FRACTION, RATE, SEED, Real, Whole
 
-__all__ = ["register"]
+__all__ = ["GENERATIONS", "MINIMISE", "POPULATION", "SECONDS", "register"]
+
+# Sizes past these are typos: the paper's campaign is 100 × 75 (7,500 evaluations), and
+# EVALUATIONS bounds any budget at ten million.
+POPULATION = Whole(4, 100_000)
+GENERATIONS = Whole(1, 1_000_000)
+MINIMISE = Whole(0, 1_000)
+#: A time budget: a millisecond to a year of wall time.
+SECONDS = Real(0.001, 365 * 24 * 3600.0)
 
 
 def register(subparsers: Any) -> None:
     parser = subparsers.add_parser(
         "search", help="search for roads the controller fails on (NSGA-II or random search)"
     )
-    parser.add_argument("model", metavar="MODEL.pep")
+    parser.add_argument("model", metavar="MODEL.pep", type=input_file, help="the controller")
     parser.add_argument(
-        "--out", required=True, metavar="DIR", help="the campaign's folder (its tests, summary)"
+        "--out",
+        required=True,
+        metavar="DIR",
+        type=output_folder,
+        help="the campaign's folder (its tests, summary)",
     )
     parser.add_argument(
         "--algorithm", choices=("nsga2", "random"), default="nsga2", help="default: %(default)s"
     )
     parser.add_argument(
         "--population",
-        type=int,
+        type=number(POPULATION),
         default=100,
         metavar="P",
-        help="a multiple of 4 (default %(default)s)",
+        help=number_help("a multiple of 4", POPULATION) + " (default %(default)s)",
     )
     parser.add_argument(
         "--generations",
-        type=int,
+        type=number(GENERATIONS),
         default=None,
         metavar="G",
-        help="including generation 0 (default 75 unless another budget is given)",
+        help=number_help("including generation 0", GENERATIONS)
+        + " (default 75 unless another budget is given)",
     )
     parser.add_argument(
-        "--budget-evals", type=int, default=None, metavar="N", help="stop after N evaluations"
+        "--budget-evals",
+        type=number(EVALUATIONS),
+        default=None,
+        metavar="N",
+        help=number_help("stop after N evaluations", EVALUATIONS) + " (default: no such limit)",
     )
     parser.add_argument(
         "--time-budget",
-        type=float,
+        type=number(SECONDS),
         default=None,
         metavar="S",
-        help="stop after the generation that passes S wall seconds",
+        help=number_help("stop after the generation that passes S wall seconds", SECONDS)
+        + " (default: no such limit)",
     )
-    parser.add_argument("--seed", type=int, default=0, help="≥ 0 (default %(default)s)")
+    parser.add_argument(
+        "--seed", type=number(SEED), default=0, metavar="N", help=number_help("campaign seed", SEED)
+    )
     parser.add_argument(
         "--genome", choices=("ambiegen", "kappa"), default="ambiegen", help="default: %(default)s"
     )
     parser.add_argument(
-        "--mutation-rate", type=float, default=0.4, metavar="R", help="default %(default)s"
+        "--mutation-rate",
+        type=number(RATE),
+        default=0.4,
+        metavar="R",
+        help=number_help("probability that a child is mutated", RATE),
     )
     parser.add_argument(
-        "--crossover-rate", type=float, default=1.0, metavar="R", help="default %(default)s"
+        "--crossover-rate",
+        type=number(RATE),
+        default=1.0,
+        metavar="R",
+        help=number_help("probability that two parents are crossed", RATE),
     )
     parser.add_argument(
         "--duplicate-threshold",
-        type=float,
+        type=number(FRACTION),
         default=0.2,
         metavar="D",
         help="AmbieGen's duplicate elimination: children whose state novelty to the population "
-        "or to each other is below D are bred again (0: only equal genes; default %(default)s)",
+        "or to each other is below D are bred again (0: only equal genes; a number in "
+        "[0, 1); default %(default)s)",
     )
     parser.add_argument(
         "--immigrants",
-        type=float,
+        type=number(FRACTION),
         default=0.5,
         metavar="F",
         help="share of each NSGA-II generation's children that are fresh random roads "
-        "(0: AmbieGen's plain NSGA-II; default %(default)s)",
+        "(0: AmbieGen's plain NSGA-II; a number in [0, 1); default %(default)s)",
     )
     parser.add_argument(
         "--novelty",
@@ -97,21 +128,28 @@ def register(subparsers: Any) -> None:
     )
     parser.add_argument(
         "--minimise",
-        type=int,
+        type=number(MINIMISE),
         default=3,
         metavar="K",
-        help="minimise the K worst distinct failures (default %(default)s)",
+        help=number_help("minimise the K worst distinct failures", MINIMISE)
+        + " (default %(default)s)",
     )
-    parser.add_argument("--binding", metavar="B.toml", help="default: MODEL.toml if there is one")
+    parser.add_argument(
+        "--binding",
+        metavar="B.toml",
+        type=input_file,
+        help="TOML binding (default: MODEL.toml if there is one)",
+    )
     parser.add_argument(
         "--oob-tolerance",
-        type=float,
+        type=number(FRACTION),
         default=0.0,
         metavar="T",
-        help="share of the robot allowed off the road, in [0, 1) (default %(default)s)",
+        help=number_help("share of the robot allowed off the road", FRACTION)
+        + " (default %(default)s)",
     )
     add_backend_options(parser)
-    parser.add_argument("--resume", action="store_true", help="continue from DIR/checkpoint.pkl")
+    parser.add_argument("--resume", action="store_true", help="continue from DIR's checkpoint")
     parser.set_defaults(handler=run)
 
 

@@ -12,7 +12,10 @@ import os
 from pathlib import Path
 from typing import Any
 
-from pytest_enps.errors import EnpsFileNotFoundError, EnpsInputError
+from pytest_enps.cli._options import input_file, number, number_help, output_file
+from pytest_enps.errors import EnpsInputError
+from pytest_enps.files import read_input_text
+from pytest_enps.values import FRACTION, SEED
 
 __all__ = ["register"]
 
@@ -21,22 +24,42 @@ def register(subparsers: Any) -> None:
     parser = subparsers.add_parser(
         "shrink", help="minimise a failing road (drop, shorten, straighten segments)"
     )
-    parser.add_argument("model", metavar="MODEL.pep")
+    parser.add_argument("model", metavar="MODEL.pep", type=input_file, help="the controller")
     parser.add_argument(
         "--road",
         required=True,
+        type=input_file,
         metavar="FAILING.json",
         help="a road file: a campaign's test.NNNN.json, a corpus file, SBST, project JSON, points",
     )
-    parser.add_argument("--out", required=True, metavar="MIN.json")
+    parser.add_argument(
+        "--out",
+        required=True,
+        metavar="MIN.json",
+        type=output_file,
+        help="where the minimal road goes (SBST JSON with its genome)",
+    )
     parser.add_argument(
         "--seed",
-        type=int,
+        type=number(SEED),
+        metavar="N",
         default=None,
-        help="simulator seed (default: the file's sim_seed, a corpus file's s<seed>, or 0)",
+        help=number_help("simulator seed", SEED)
+        + " (default: the file's sim_seed, a corpus file's s<seed>, or 0)",
     )
-    parser.add_argument("--binding", metavar="B.toml")
-    parser.add_argument("--oob-tolerance", type=float, default=0.0, metavar="T")
+    parser.add_argument(
+        "--binding",
+        metavar="B.toml",
+        type=input_file,
+        help="TOML binding (default: MODEL.toml if present)",
+    )
+    parser.add_argument(
+        "--oob-tolerance",
+        type=number(FRACTION),
+        default=0.0,
+        metavar="T",
+        help=number_help("share of the robot allowed off the road", FRACTION),
+    )
     parser.set_defaults(handler=run)
 
 
@@ -46,15 +69,13 @@ def _road_and_seed(path: Path) -> tuple[Any, int | None]:
     from pytest_enps.roads import read_road
     from pytest_enps.search.shrink import check_seed, road_of_document
 
-    if path.is_dir():
-        raise EnpsInputError(f"{path}: is a folder, not a road file")
-    if not path.is_file():
-        raise EnpsFileNotFoundError(str(path))
     document: Any = None
     if path.suffix.lower() == ".json":
         try:
-            document = json.loads(path.read_text(encoding="utf-8"))
-        except (UnicodeDecodeError, json.JSONDecodeError) as error:
+            document = json.loads(read_input_text(path))
+        except RecursionError:
+            raise EnpsInputError(f"{path}: not JSON (nested too deeply)") from None
+        except ValueError as error:  # a syntax error, or an integer of thousands of digits
             raise EnpsInputError(f"{path}: not JSON ({error})") from None
     if isinstance(document, dict) and "genome" in document and "road_points" in document:
         road = road_of_document(document)  # a test of ours: its genome, repaired as it ran

@@ -26,19 +26,22 @@ MODELS = ROOT / "models"
     ("arguments", "message"),
     [
         (["--population", "10"], "multiple of 4"),
-        (["--budget-evals", "-3"], "budget-evals must be positive"),
-        (["--time-budget", "nan"], "time-budget must be positive and finite, got nan"),
-        (["--time-budget", "inf"], "time-budget must be positive and finite, got inf"),
-        (["--seed", "-1"], "seed must be ≥ 0, got -1"),
-        (["--out", ""], "--out: an empty path"),
+        (["--budget-evals", "-3"], "--budget-evals: expected a whole number from 1 to"),
+        (["--time-budget", "nan"], "--time-budget: expected a decimal number in [0.001, "),
+        (["--time-budget", "inf"], "expected a decimal number in [0.001, 3.1536e+07], got 'inf'"),
+        (["--seed", "-1"], "--seed: expected a whole number from 0 to 4294967295, got '-1'"),
+        (["--out", ""], "--out: '': not a usable path"),
         (["--scheduler", "tcp://127.0.0.1:1"], "cannot reach dask scheduler tcp://127.0.0.1:1"),
         # backends: contradicting or malformed options
         (["--backend", "serial", "--scheduler", "tcp://127.0.0.1:1"], "contradicts --backend"),
         (["--backend", "process", "--scheduler", "tcp://127.0.0.1:1"], "contradicts --backend"),
         (["--backend", "serial", "--workers", "3"], "--workers does not apply"),
-        (["--workers", "0"], "--workers must be at least 1, got 0"),
-        (["--scheduler", "http://127.0.0.1:8786"], "unknown address scheme 'http'"),
-        (["--scheduler", "127.0.0.1"], "missing port number"),
+        (["--workers", "0"], "--workers: expected a whole number from 1 to 1024, got '0'"),
+        (
+            ["--scheduler", "http://127.0.0.1:8786"],
+            "--scheduler: expected a dask scheduler address",
+        ),
+        (["--scheduler", "127.0.0.1"], "a port from 1 to 65535), got '127.0.0.1'"),
     ],
 )
 def test_bad_arguments_fail_in_one_line_before_any_work(

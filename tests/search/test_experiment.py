@@ -254,8 +254,14 @@ def test_an_unreachable_scheduler_keeps_the_earlier_experiment(
     [
         (["--preset", "huge"], "unknown preset 'huge'"),
         (["--population", "6"], "multiple of 4"),
-        (["--population", "0", "--generations", "0"], "--population must be at least 1"),
-        (["--oob-tolerance", "-1"], "--oob-tolerance must be a fraction between 0 and 1"),
+        (
+            ["--population", "0", "--generations", "0"],
+            "--population: expected a whole number from 4 to 100000, got '0'",
+        ),
+        (
+            ["--oob-tolerance", "-1"],
+            "--oob-tolerance: expected a decimal number in [0, 1), got '-1'",
+        ),
         (["--models", "nope.pep"], "nope.pep: no such file"),
         (["--models", "models/m1.pep", "models/m1.pep"], "two models are both called 'm1'"),
     ],

@@ -190,12 +190,12 @@ def _bad_inputs(tmp: Path) -> list[tuple[list[str], str]]:
     straight = [[0, 25.0, 0.0], [0, 25.0, 0.0]]  # M1 drives a straight road to its end
     cases = [
         (["--road", str(tmp / "nothere.json")], "nothere.json: no such file"),
-        (["--road", str(tmp)], "is a folder, not a road file"),
+        (["--road", str(tmp)], "is a folder, not a file"),
         (["--road", str(tmp / "not.json")], "not.json: not JSON"),
         (["--road", str(tmp / "list.json")], "list.json: JSON without 'road_points'"),
         (["--road", str(_test_document(tmp / "g.json", MINIMAL_FAILING, 1, [[0, "x", 0]]))],
          "genes do not decode"),
-        (["--road", str(good), "--seed", "-1"], "--seed must be a whole number >= 0, got -1"),
+        (["--road", str(good), "--seed", "-1"], "--seed: expected a whole number from 0 to"),
         (["--road", str(_test_document(tmp / "s.json", MINIMAL_FAILING, -5))], "got -5"),
         (["--road", str(_test_document(tmp / "p.json", straight, 0))],
          "does not fail at simulator seed 0"),

@@ -1,0 +1,118 @@
+"""How every ``enps`` option is parsed and described: the one place that turns a bad value
+into a one-line usage error (exit status 2) before any work starts.
+
+Subcommands declare their arguments with the types here: :func:`number` (plain decimal
+numbers in a stated range, read by :mod:`pytest_enps.values` as the plugin reads its own),
+:func:`input_file` (a regular, readable file of at most 64 MiB: a FIFO, a device or a folder
+is refused without being opened), :func:`output_file` and :func:`output_folder` (a path that
+can be created).  :class:`Parser` prints a usage error as one line and :class:`HelpFormatter`
+ends every option's help with its default.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import sys
+from collections.abc import Callable
+from typing import Any, NoReturn
+
+from pytest_enps.errors import EnpsError
+from pytest_enps.files import check_input_file, check_output_path
+from pytest_enps.values import Real, Whole, check_scheduler_address
+
+__all__ = [
+    "EXIT_BAD_INPUT",
+    "HelpFormatter",
+    "Parser",
+    "input_file",
+    "number",
+    "number_help",
+    "one_line",
+    "output_file",
+    "output_folder",
+    "print_error",
+    "scheduler_address",
+]
+
+EXIT_BAD_INPUT = 2
+#: The longest message printed: a 10 MB option value must not become a 10 MB error line.
+MAX_MESSAGE_CHARS = 300
+
+# argparse says "argument --seed: <message>" (for a positional, its metavar): the option is
+# kept, a positional's name dropped when the message names its file anyway
+_ARGUMENT = re.compile(r"argument (\S+): (.*)", re.DOTALL)
+
+
+def one_line(message: str) -> str:
+    """``message``'s first line, cut to :data:`MAX_MESSAGE_CHARS` characters."""
+    lines = message.strip().splitlines() or [""]
+    line = lines[0]
+    return line if len(line) <= MAX_MESSAGE_CHARS else line[: MAX_MESSAGE_CHARS - 1] + "…"
+
+
+class Parser(argparse.ArgumentParser):
+    """An argument parser whose usage errors are one line (``enps: --seed: expected ...``),
+    exit status 2, without the usage block argparse prints first; help ends with defaults."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        kwargs.setdefault("formatter_class", HelpFormatter)
+        super().__init__(*args, **kwargs)
+
+    def error(self, message: str) -> NoReturn:
+        match = _ARGUMENT.fullmatch(message)
+        if match:
+            name, rest = match.groups()
+            message = rest if not name.startswith("-") else f"{name}: {rest}"
+        self.exit(EXIT_BAD_INPUT, f"enps: {one_line(message)}\n")
+
+
+class HelpFormatter(argparse.HelpFormatter):
+    """Each option's help ends with its default (``(default: 0)``, ``(default: off)`` for a
+    flag) unless the text already says what it is or the option is required."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        if "default" in text or action.default is argparse.SUPPRESS or not action.option_strings:
+            return text
+        if action.required:
+            return f"{text} (required)"
+        if action.nargs == 0:  # a flag: store_true and kin
+            return f"{text} (default: off)"
+        if action.default is None or action.default == []:
+            return text  # the text must say what happens without it; a test checks
+        return f"{text} (default: %(default)s)"
+
+
+def _argparse_type(name: str, check: Callable[[str], Any]) -> Callable[[str], Any]:
+    """``check`` as an argparse ``type``: its one-line error becomes argparse's message."""
+
+    def convert(text: str) -> Any:
+        try:
+            return check(text)
+        except EnpsError as error:
+            raise argparse.ArgumentTypeError(one_line(str(error))) from None
+
+    convert.__name__ = name
+    return convert
+
+
+def number(spec: Whole | Real) -> Callable[[str], Any]:
+    """The ``type`` of a numeric option: a plain decimal number within ``spec``'s range."""
+    return _argparse_type("number", spec.parse)
+
+
+def number_help(text: str, spec: Whole | Real) -> str:
+    """``text`` with the accepted range appended: ``random seed (0-4294967295)``."""
+    return f"{text} ({spec.range_text()})"
+
+
+input_file = _argparse_type("input_file", check_input_file)
+output_file = _argparse_type("output_file", check_output_path)
+output_folder = _argparse_type("output_folder", lambda text: check_output_path(text, folder=True))
+scheduler_address = _argparse_type("scheduler_address", check_scheduler_address)
+
+
+def print_error(message: str) -> None:
+    """``enps: message`` on stderr, as one line."""
+    print(f"enps: {one_line(message)}", file=sys.stderr)
