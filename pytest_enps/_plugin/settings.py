@@ -18,7 +18,18 @@ from typing import Any
 import pytest
 
 from pytest_enps.errors import EnpsError, EnpsInputError
+from pytest_enps.files import check_input_file, check_output_path, read_input_bytes
 from pytest_enps.psystem import Model, load
+from pytest_enps.values import (
+    EVALUATIONS,
+    FRACTION,
+    SEED,
+    WORKERS,
+    Real,
+    Whole,
+    check_scheduler_address,
+    shown,
+)
 
 __all__ = [
     "BUDGET_PRESETS",
@@ -101,7 +112,8 @@ class EnpsSettings:
 
 def add_options(parser: pytest.Parser) -> None:
     group = parser.getgroup("enps", "lane-keeping tests of ENPS controllers (pytest-enps)")
-    for option, ini, help_text, kind in _OPTIONS:
+    for option, ini, text, kind in _OPTIONS:
+        help_text = f"{text} ({_NUMBERS[kind].range_text()})" if kind in _NUMBERS else text
         if kind == "paths":
             group.addoption(option, action="append", default=[], dest=_dest(ini, kind),
                             metavar="PATH", help=help_text)  # fmt: skip
@@ -177,66 +189,54 @@ def _suites(config: pytest.Config, paths: list[Path], ids: tuple[str, ...]) -> d
     new = [p for p in suites if p not in known]
     all_ids = model_ids([*paths, *new], config.invocation_params.dir)
     known.update(zip(new, all_ids[len(paths) :], strict=True))
-    return {p: (known[p], hashlib.sha256(p.read_bytes()).hexdigest()[:12]) for p in suites}
+    return {p: (known[p], _digest(p)) for p in suites}
+
+
+def _digest(path: Path) -> str:
+    try:
+        return hashlib.sha256(read_input_bytes(path)).hexdigest()[:12]
+    except EnpsError as error:
+        raise pytest.UsageError(f"pytest-enps: {error}") from None
 
 
 def budget_of(value: int | str) -> tuple[int, str]:
-    """A budget as (evaluations, name): a preset name or a positive number of evaluations."""
+    """A budget as (evaluations, name): a preset name or a plain decimal number of
+    evaluations in :data:`~pytest_enps.values.EVALUATIONS`' range."""
     if isinstance(value, str) and value in BUDGET_PRESETS:
         return BUDGET_PRESETS[value], value
-    count = None if isinstance(value, bool | float) else _integer(str(value))
-    if count is None or count < 1:
-        presets = ", ".join(BUDGET_PRESETS)
+    text = str(value) if isinstance(value, int | str) and not isinstance(value, bool) else ""
+    try:
+        count = EVALUATIONS.parse(text)
+    except EnpsInputError:
         raise EnpsInputError(
-            f"expected a positive number of evaluations or one of {presets}, got {value!r}"
-        )
+            f"expected {EVALUATIONS.describe()} (evaluations) or one of "
+            f"{', '.join(BUDGET_PRESETS)}, got {shown(str(value))}"
+        ) from None
     return count, str(count)
 
 
-# kind -> (what is expected, the check); a tolerance of 1 would let the whole robot leave
-# the road unnoticed, and NaN fails every comparison
-_NUMBERS: dict[str, tuple[str, Any]] = {
-    "seed": ("a whole number ≥ 0", lambda v: v >= 0),
-    "workers": ("a whole number ≥ 1", lambda v: v >= 1),
-    "fraction": ("a fraction in [0, 1)", lambda v: 0.0 <= v < 1.0),
-}
+# kind -> the numbers it takes, read as `enps` reads its options (pytest_enps.values)
+_NUMBERS: dict[str, Whole | Real] = {"seed": SEED, "workers": WORKERS, "fraction": FRACTION}
 
 
 def _convert(kind: str, text: str, source: str, base: Path) -> Any:
-    """The typed value of option (or ini key) ``source``; relative paths against ``base``."""
-    if kind == "budget":
-        try:
+    """The typed value of option (or ini key) ``source``; relative paths against ``base``.
+    Every check here is the one ``enps`` makes of its own options, so a value means the
+    same in both; files are checked without being opened (a FIFO would block)."""
+    try:
+        if kind == "budget":
             return budget_of(text)
-        except EnpsInputError as error:
-            raise pytest.UsageError(f"{source}: {error.message}") from None
-    if kind in _NUMBERS:
-        expected, valid = _NUMBERS[kind]
-        value = _float(text) if kind == "fraction" else _integer(text)
-        if value is None or not valid(value):
-            raise pytest.UsageError(f"{source}: expected {expected}, got {text!r}")
-        return value
-    if kind == "str":
-        return text
-    path = base / text
-    if kind == "file" and not path.is_file():
-        raise pytest.UsageError(f"{source}: {path}: no such file")
-    if kind == "folder" and path.exists() and not path.is_dir():
-        raise pytest.UsageError(f"{source}: {path} is a file, not a folder")
-    return path
-
-
-def _integer(text: str) -> int | None:
-    try:
-        return int(text)
-    except ValueError:
-        return None
-
-
-def _float(text: str) -> float | None:
-    try:
-        return float(text)
-    except ValueError:
-        return None
+        if kind in _NUMBERS:
+            return _NUMBERS[kind].parse(text)
+        if kind == "str":
+            return check_scheduler_address(text)
+        path = base / text
+        if kind == "file":
+            return check_input_file(path)
+        return check_output_path(path, folder=True)
+    except EnpsError as error:
+        message = getattr(error, "one_line", str(error))
+        raise pytest.UsageError(f"{source}: {message}") from None
 
 
 def _check_binding(model: Model, raw: dict[str, Any]) -> None:
@@ -254,7 +254,7 @@ def _check_binding(model: Model, raw: dict[str, Any]) -> None:
 
 def _load(path: Path) -> Model:
     try:
-        return load(path)
+        return load(check_input_file(path))
     except EnpsError as error:
         message = getattr(error, "one_line", str(error))
         raise pytest.UsageError(f"pytest-enps: {message}") from None

@@ -235,10 +235,10 @@ def test_search_uses_a_process_pool_outside_xdist(
     [
         (
             'budget="fast"',
-            "*budget=...): expected a positive number of evaluations or one of "
+            "*budget=...): expected a whole number from 1 to 10000000 (evaluations) or one of "
             "quick, thorough, paper, got 'fast'",
         ),
-        ("budget=0", "*budget=...): expected a positive number of evaluations*got 0"),
+        ("budget=0", "*budget=...): expected a whole number from 1 to*got '0'"),
         ('algorithm="genetic"', "*algorithm=...): expected one of nsga2, random, got 'genetic'"),
         ("counterexamples=0", "*counterexamples=...): expected a whole number ≥ 1, got 0"),
     ],

@@ -94,9 +94,13 @@ def test_malformed_model_is_a_usage_error_with_position(project: pytest.Pytester
 @pytest.mark.parametrize(
     ("option", "value", "message"),
     [
-        ("--enps-seed", "x", "expected a whole number ≥ 0, got 'x'"),
-        ("--enps-oob-tolerance", "2", "expected a fraction in [[]0, 1), got '2'"),
-        ("--enps-search-budget", "huge", "expected a positive number of evaluations"),
+        ("--enps-seed", "x", "expected a whole number from 0 to 4294967295, got 'x'"),
+        ("--enps-oob-tolerance", "2", "expected a decimal number in [[]0, 1), got '2'"),
+        (
+            "--enps-search-budget",
+            "huge",
+            "expected a whole number from 1 to 10000000 (evaluations) or one of*",
+        ),
     ],
 )
 def test_bad_option_values_are_usage_errors(
@@ -110,14 +114,23 @@ def test_bad_option_values_are_usage_errors(
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (["--enps-seed", "-1"], "ERROR: --enps-seed: expected a whole number ≥ 0, got '-1'"),
-        (["--enps-workers", "0"], "ERROR: --enps-workers: expected a whole number ≥ 1, got '0'"),
-        (["--enps-workers", "-3"], "ERROR: --enps-workers: expected a whole number ≥ 1, got '-3'"),
-        (["--enps-oob-tolerance", "nan"], "ERROR: --enps-oob-tolerance: expected a fraction*"),
-        (["--enps-oob-tolerance", "1"], "ERROR: --enps-oob-tolerance: expected a fraction*"),
+        (["--enps-seed", "-1"], "ERROR: --enps-seed: expected a whole number from 0 to*, got '-1'"),
+        (
+            ["--enps-workers", "0"],
+            "ERROR: --enps-workers: expected a whole number from 1 to 1024, got '0'",
+        ),
+        (
+            ["--enps-workers", "-3"],
+            "ERROR: --enps-workers: expected a whole number from 1 to*, got '-3'",
+        ),
+        (
+            ["--enps-oob-tolerance", "nan"],
+            "ERROR: --enps-oob-tolerance: expected a decimal number in*",
+        ),
+        (["--enps-oob-tolerance", "1"], "ERROR: --enps-oob-tolerance: expected a decimal*"),
         (["--enps-weights", "none.txt"], "ERROR: --enps-weights: */none.txt: no such file"),
         (["--enps-binding", "none.toml"], "ERROR: --enps-binding: */none.toml: no such file"),
-        (["--enps-corpus", "afile"], "ERROR: --enps-corpus: */afile is a file, not a folder"),
+        (["--enps-corpus", "afile"], "ERROR: --enps-corpus: */afile: not a folder"),
         (["--enps-weights", "bad.txt"], "ERROR: pytest-enps: *bad.txt:2: cruiseSpeed = 'fast'*"),
         (["--enps-binding", "bad.toml"], "ERROR: pytest-enps: *bad.toml: *"),
     ],
