@@ -22,6 +22,7 @@ from pytest_enps._plugin.corpus import (
 from pytest_enps._plugin.driver import Driver, DriveRecord, DriveState, test_prefix
 from pytest_enps._plugin.reporting import ReportWriter, case_data, html_extras, report_dir
 from pytest_enps._plugin.settings import EnpsSettings, add_options, read_settings
+from pytest_enps.errors import EnpsError
 from pytest_enps.psystem import Model
 
 if TYPE_CHECKING:
@@ -261,21 +262,28 @@ class _CorpusWriter:
     def __init__(self, config: pytest.Config) -> None:
         self.config = config
         self.written: list[tuple[str, str]] = []
+        self.problems: list[str] = []  # files that could not be written (a full disk, say)
 
     def pytest_runtest_logreport(self, report: pytest.TestReport) -> None:
         if report.when != "call":
             return
         for path, road_json in getattr(report, "enps_roads", []):
-            write_corpus_file(Path(path), road_json)
+            try:
+                write_corpus_file(Path(path), road_json)
+            except EnpsError as error:  # one line in the summary, not an INTERNALERROR
+                self.problems.append(f"{report.nodeid}: corpus road not written: {error}")
+                continue
             if (report.nodeid, path) not in self.written:
                 self.written.append((report.nodeid, path))
 
     def pytest_terminal_summary(self, terminalreporter: Any) -> None:
-        if not self.written:
+        if not self.written and not self.problems:
             return
         terminalreporter.section("pytest-enps")
         for nodeid, path in self.written:
             terminalreporter.write_line(f"{nodeid}: minimal failing road written to {path}")
+        for line in self.problems:
+            terminalreporter.write_line(line, red=True)
 
 
 @pytest.fixture(scope="session")

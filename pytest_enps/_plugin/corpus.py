@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Any
 
 import pytest
 
-from pytest_enps.files import atomic_write
+from pytest_enps.files import atomic_write, check_input_file, read_input_text
 
 if TYPE_CHECKING:
     from pytest_enps.roads import Road
@@ -72,7 +72,7 @@ def read_corpus(corpus: Path) -> list[CorpusRoad]:
                 ".json); rename or remove it"
             )
         try:
-            road = read_road(path)
+            road = read_road(check_input_file(path))  # a FIFO named x.json is not opened
         except EnpsError as error:
             message = getattr(error, "one_line", str(error))
             where = "" if str(path) in message else f"{path}: "
@@ -83,7 +83,7 @@ def read_corpus(corpus: Path) -> list[CorpusRoad]:
 
 def write_corpus_file(path: Path, road_json: str) -> bool:
     """Write ``road_json`` atomically; False when an identical file is already there."""
-    if path.is_file() and path.read_text(encoding="utf-8") == road_json:
+    if path.is_file() and read_input_text(path) == road_json:
         return False
     atomic_write(path, road_json)
     return True

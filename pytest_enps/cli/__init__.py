@@ -9,6 +9,7 @@ becomes one line (``enps: interrupted``; ``enps search`` says how to resume) and
 from __future__ import annotations
 
 import argparse
+import functools
 import importlib
 import pkgutil
 import sys
@@ -35,6 +36,13 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+@functools.cache
+def _parser() -> argparse.ArgumentParser:
+    # built once per process: parsing keeps no state in the parser, and a test calling
+    # main() hundreds of times would otherwise spend most of its time building it
+    return build_parser()
+
+
 def _pep_style(argv: list[str]) -> list[str]:
     """``enps MODEL.pep -n 5`` (PeP's own calling convention) means ``enps run MODEL.pep -n 5``."""
     if argv and argv[0].endswith(".pep"):
@@ -52,7 +60,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args_list = _pep_style(list(sys.argv[1:] if argv is None else argv))
     try:
         try:
-            args = build_parser().parse_args(args_list)
+            args = _parser().parse_args(args_list)
         except SystemExit as stop:  # a usage error (printed) or --help: its status, returned
             return stop.code if isinstance(stop.code, int) else EXIT_BAD_INPUT
         status: int = args.handler(args)

@@ -15,6 +15,7 @@ import argparse
 import re
 import sys
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any, NoReturn
 
 from pytest_enps.errors import EnpsError
@@ -23,6 +24,7 @@ from pytest_enps.values import Real, Whole, check_scheduler_address
 
 __all__ = [
     "EXIT_BAD_INPUT",
+    "ArgumentType",
     "HelpFormatter",
     "Parser",
     "input_file",
@@ -84,22 +86,29 @@ class HelpFormatter(argparse.HelpFormatter):
         return f"{text} (default: %(default)s)"
 
 
-def _argparse_type(name: str, check: Callable[[str], Any]) -> Callable[[str], Any]:
-    """``check`` as an argparse ``type``: its one-line error becomes argparse's message."""
+class ArgumentType:
+    """A check as an argparse ``type``: its one-line error becomes argparse's message.
 
-    def convert(text: str) -> Any:
+    ``kind`` (``number``, ``input_file``, ...) and ``spec`` (a number's range) say what the
+    option takes, for the help and for the tests that walk every option with bad values."""
+
+    def __init__(
+        self, kind: str, check: Callable[[str], Any], spec: Whole | Real | None = None
+    ) -> None:
+        self.kind = self.__name__ = kind
+        self.spec = spec
+        self._check = check
+
+    def __call__(self, text: str) -> Any:
         try:
-            return check(text)
+            return self._check(text)
         except EnpsError as error:
             raise argparse.ArgumentTypeError(one_line(str(error))) from None
 
-    convert.__name__ = name
-    return convert
 
-
-def number(spec: Whole | Real) -> Callable[[str], Any]:
+def number(spec: Whole | Real) -> ArgumentType:
     """The ``type`` of a numeric option: a plain decimal number within ``spec``'s range."""
-    return _argparse_type("number", spec.parse)
+    return ArgumentType("number", spec.parse, spec)
 
 
 def number_help(text: str, spec: Whole | Real) -> str:
@@ -107,10 +116,14 @@ def number_help(text: str, spec: Whole | Real) -> str:
     return f"{text} ({spec.range_text()})"
 
 
-input_file = _argparse_type("input_file", check_input_file)
-output_file = _argparse_type("output_file", check_output_path)
-output_folder = _argparse_type("output_folder", lambda text: check_output_path(text, folder=True))
-scheduler_address = _argparse_type("scheduler_address", check_scheduler_address)
+def _output_folder(text: str) -> Path:
+    return check_output_path(text, folder=True)
+
+
+input_file = ArgumentType("input_file", check_input_file)
+output_file = ArgumentType("output_file", check_output_path)
+output_folder = ArgumentType("output_folder", _output_folder)
+scheduler_address = ArgumentType("scheduler_address", check_scheduler_address)
 
 
 def print_error(message: str) -> None:
