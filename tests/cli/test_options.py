@@ -10,7 +10,7 @@ import pytest
 
 from pytest_enps.cli import build_parser, main
 from pytest_enps.cli._options import HelpFormatter
-from tests.cli.walk import Option, bad_files, invoke, number_mutations, options, subcommands
+from tests.cli.walk import Option, bad_files, invoke, options, subcommands
 
 OPTIONS = options()
 DESTS = {option.action.dest for option in OPTIONS}
@@ -86,7 +86,8 @@ def test_bad_values_are_one_line_naming_the_option_exit_2(
         result = invoke(option.argv(value), capsys)
         assert result.status == 2, (label, result)
         assert result.out == ""
-        assert result.err.startswith("enps: ") and result.err.count("\n") == 1, (label, result)
+        assert result.err.startswith("enps: "), (label, result)
+        assert result.err.count("\n") == 1, (label, result)
         assert option.flag is None or option.flag in result.err, (label, result.err)
         assert "Traceback" not in result.err
     assert sorted(tmp_path.rglob("*")) == before  # nothing created
@@ -110,7 +111,10 @@ def test_every_typed_option_of_a_kind_is_checked() -> None:
         (["road", "generate", "-n", "-1", "--out", "o"], "enps: -n: expected a whole number"),
         (["run", "m.pep", "-n", "1_0"], "enps: --steps/-n: expected a whole number from 0"),
         (["search", "m.pep", "--out", "o", "--workers", "10**21"], "enps: --workers: expected"),
-        (["search", "m.pep", "--out", "o", "--budget-evals", "1" + "0" * 30], "enps: --budget-evals: expected"),
+        (
+            ["search", "m.pep", "--out", "o", "--budget-evals", "1" + "0" * 30],
+            "enps: --budget-evals: expected",
+        ),
     ],
 )
 def test_the_issue_reproducers(
@@ -126,12 +130,15 @@ def test_the_issue_reproducers(
     assert main(argv) == 2
     assert sorted(p.name for p in tmp_path.iterdir()) == ["m.pep", "r.json"]
     error = capsys.readouterr().err
-    assert error.startswith(message) and error.count("\n") == 1
+    assert error.startswith(message)
+    assert error.count("\n") == 1
 
 
 def test_help_exits_zero_and_states_ranges(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["search", "--help"]) == 0
     text = capsys.readouterr().out
-    assert "--workers N" in text and "(1-1024)" in text
-    assert "--seed N" in text and "(0-4294967295)" in text
+    assert "--workers N" in text
+    assert "(1-1024)" in text
+    assert "--seed N" in text
+    assert "(0-4294967295)" in text
     assert build_parser().prog == "enps"

@@ -64,7 +64,8 @@ class Option:
         return [*self.command, f"{self.flag}={value}"]
 
     def __str__(self) -> str:
-        return f"enps {' '.join(self.command)} {self.flag or self.action.metavar or self.action.dest}"
+        name = self.flag or self.action.metavar or self.action.dest
+        return f"enps {' '.join(self.command)} {name}"
 
 
 def subcommands(
@@ -154,17 +155,17 @@ class Invocation:
     err: str
 
 
-class Hang(Exception):
+class HangError(Exception):
     """A case that ran past its deadline."""
 
 
 @contextmanager
 def deadline(seconds: float) -> Iterator[None]:
-    """Raise :class:`Hang` in the main thread after ``seconds`` (a blocked ``open`` of a
+    """Raise :class:`HangError` in the main thread after ``seconds`` (a blocked ``open`` of a
     FIFO is interrupted too): a case that would hang fails instead."""
 
     def expire(signum: int, frame: FrameType | None) -> None:
-        raise Hang(f"still running after {seconds:g} s")
+        raise HangError(f"still running after {seconds:g} s")
 
     previous = signal.signal(signal.SIGALRM, expire)
     signal.setitimer(signal.ITIMER_REAL, seconds)
