@@ -146,7 +146,9 @@ def read_settings(config: pytest.Config) -> EnpsSettings:
         source, base = option, config.invocation_params.dir
         if value is None:
             value, source, base = config.getini(ini), ini, default_base(config)
-        raw[ini] = None if value in (None, "") else _convert(kind, str(value), source, base)
+        # an empty ini value is unset; an empty option (`--enps-seed=$UNSET`) is refused
+        unset = value is None or (value == "" and source == ini)
+        raw[ini] = None if unset else _convert(kind, str(value), source, base)
     models = tuple(_load(path) for path in raw["enps_models"])
     for model in models:
         _check_binding(model, raw)
@@ -223,6 +225,8 @@ def _convert(kind: str, text: str, source: str, base: Path) -> Any:
     """The typed value of option (or ini key) ``source``; relative paths against ``base``.
     Every check here is the one ``enps`` makes of its own options, so a value means the
     same in both; files are checked without being opened (a FIFO would block)."""
+    if not text:
+        raise pytest.UsageError(f"{source}: an empty value")
     try:
         if kind == "budget":
             return budget_of(text)

@@ -116,7 +116,13 @@ def number_mutations(spec: Whole | Real) -> list[str]:
         "1e999",
         "",
         "x",
-        "--",
+        f"{good},0",  # a decimal comma
+        f"1 {good}",  # a thousands blank
+        f"\u2212{good}",  # a typographic minus
+        f"\t{good}",
+        "0b1",
+        "1__0",
+        f"{good}{good}".replace(digit, chr(0x0660 + int(digit))),
         "٣",
         str(spec.minimum - 1) if isinstance(spec, Whole) else f"{spec.minimum - 1:g}",
     ]
