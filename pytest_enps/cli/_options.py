@@ -12,9 +12,12 @@ ends every option's help with its default.
 from __future__ import annotations
 
 import argparse
+import os
 import re
+import shutil
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Iterable, Iterator
+from contextlib import contextmanager, suppress
 from pathlib import Path
 from typing import Any, NoReturn
 
@@ -27,6 +30,7 @@ __all__ = [
     "ArgumentType",
     "HelpFormatter",
     "Parser",
+    "all_or_nothing",
     "input_file",
     "number",
     "number_help",
@@ -124,6 +128,25 @@ input_file = ArgumentType("input_file", check_input_file)
 output_file = ArgumentType("output_file", check_output_path)
 output_folder = ArgumentType("output_folder", _output_folder)
 scheduler_address = ArgumentType("scheduler_address", check_scheduler_address)
+
+
+@contextmanager
+def all_or_nothing(paths: Iterable[Path], folder: Path | None = None) -> Iterator[None]:
+    """Outputs of one command: when the block fails (a full disk at the third of five files,
+    Ctrl-C), the files of ``paths`` it created are removed again, and ``folder`` too when the
+    block created it, so a failed command leaves no half set of files behind.  (Each file is
+    written atomically already; a file that existed before is left as the block left it.)"""
+    new = [path for path in paths if not os.path.lexists(path)]
+    made_folder = folder is not None and not os.path.lexists(folder)
+    try:
+        yield
+    except BaseException:
+        for path in new:
+            with suppress(OSError):
+                path.unlink()
+        if made_folder and folder is not None:
+            shutil.rmtree(folder, ignore_errors=True)
+        raise
 
 
 def print_error(message: str) -> None:

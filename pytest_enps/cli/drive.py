@@ -5,7 +5,13 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from pytest_enps.cli._options import input_file, number, number_help, output_file
+from pytest_enps.cli._options import (
+    all_or_nothing,
+    input_file,
+    number,
+    number_help,
+    output_file,
+)
 from pytest_enps.files import atomic_write
 from pytest_enps.values import FRACTION, SEED
 
@@ -87,9 +93,11 @@ def run(args: argparse.Namespace) -> int:
         seed=args.seed,
         limits=limits,
     )
+    # the files first, the verdict after: a full disk is then the command's only line
+    with all_or_nothing(path for path in (args.json, args.plot) if path):
+        if args.json:
+            atomic_write(args.json, result.to_json())
+        if args.plot:
+            write_svg(args.plot, road, result, label=model_path.stem)
     print(result)
-    if args.json:
-        atomic_write(args.json, result.to_json())
-    if args.plot:
-        write_svg(args.plot, road, result, label=model_path.stem)
     return 0 if result.passed else 1

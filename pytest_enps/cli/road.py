@@ -4,12 +4,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import shutil
 import sys
-from pathlib import Path
 from typing import Any
 
 from pytest_enps.cli._options import (
+    all_or_nothing,
     input_file,
     number,
     number_help,
@@ -93,23 +92,13 @@ def _plot(args: argparse.Namespace) -> int:
 def _generate(args: argparse.Namespace) -> int:
     preset = preset_named(args.preset)
     suffix = {"json": "json", "sbst": "json", "points": "txt", "wbt": "wbt"}[args.format]
-    made_folder = not args.out.exists()
-    written: list[Path] = []
-    try:
+    paths = [args.out / f"road_{index:04d}.{suffix}" for index in range(1, args.n + 1)]
+    with all_or_nothing(paths, args.out):  # a full disk half-way leaves no half set of roads
         args.out.mkdir(parents=True, exist_ok=True)
         roads = random_roads(args.genome, args.n, args.seed, preset)
-        for index, road in enumerate(roads, start=1):
-            path = args.out / f"road_{index:04d}.{suffix}"
+        for index, (path, road) in enumerate(zip(paths, roads, strict=True), start=1):
             options: dict[str, Any] = {"test_id": index} if args.format == "sbst" else {}
-            if not path.exists():
-                written.append(path)
             write_road(road, path, args.format, **options)
-    except BaseException:  # a full disk or Ctrl-C half-way: no half set of roads is left
-        for path in written:
-            path.unlink(missing_ok=True)
-        if made_folder:
-            shutil.rmtree(args.out, ignore_errors=True)
-        raise
     print(
         f"wrote {args.n} valid {args.genome} roads ({preset.name}) to {args.out}", file=sys.stderr
     )

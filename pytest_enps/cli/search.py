@@ -10,13 +10,14 @@ from __future__ import annotations
 
 import argparse
 import sys
+from contextlib import suppress
 from pathlib import Path
 from typing import Any
 
 from pytest_enps.cli import EXIT_INTERRUPTED
 from pytest_enps.cli._backend import add_backend_options, backend_of
 from pytest_enps.cli._options import input_file, number, number_help, output_folder
-from pytest_enps.errors import EnpsInputError
+from pytest_enps.errors import EnpsInputError, EnpsOutputError
 from pytest_enps.values import EVALUATIONS, FRACTION, RATE, SEED, Real, Whole
 
 __all__ = ["GENERATIONS", "MINIMISE", "POPULATION", "SECONDS", "register"]
@@ -177,6 +178,7 @@ def run(args: argparse.Namespace) -> int:
     evaluator = SimEvaluator.for_model(args.model, args.binding, oob_tolerance=args.oob_tolerance)
     executor = make_executor(backend_of(args), args.workers, args.scheduler)
     progress = _Progress(config, sys.stderr.isatty())
+    made = not Path(args.out).exists()
     try:
         result = search(
             config,
@@ -190,6 +192,11 @@ def run(args: argparse.Namespace) -> int:
         progress.close()
         print(f"enps: interrupted; {_where(Path(args.out))}", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except EnpsOutputError:  # a full disk before the first checkpoint: no empty folder left
+        if made:
+            with suppress(OSError):
+                Path(args.out).rmdir()  # only if empty: a checkpoint written is resumable
+        raise
     finally:
         progress.close()
         executor.close()

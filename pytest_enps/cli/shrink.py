@@ -119,10 +119,8 @@ def run(args: argparse.Namespace) -> int:
         if str(road_path) in error.one_line:
             raise
         raise EnpsInputError(f"{road_path}: {error.one_line}") from None
-    try:
-        write_json(out, counterexample_document(result, str(args.road)))
-    except OSError as error:  # the folder went away or filled up during the runs
-        raise EnpsInputError(f"--out {out}: cannot write ({error.strerror})") from None
+    # the folder went away or filled up during the runs: one line naming the file (main's)
+    write_json(out, counterexample_document(result, str(args.road)))
     before, after = result.before, result.after
     print(
         f"{result.failure}: {before['segments']:g} → {after['segments']:g} segments, "
