@@ -11,12 +11,14 @@ tests whose only strategy is ``road``, by the search before it searches for
 from __future__ import annotations
 
 import re
+from contextlib import suppress
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import pytest
 
+from pytest_enps.errors import EnpsOutputError
 from pytest_enps.files import atomic_write, check_input_file, read_input_text
 
 if TYPE_CHECKING:
@@ -85,7 +87,14 @@ def write_corpus_file(path: Path, road_json: str) -> bool:
     """Write ``road_json`` atomically; False when an identical file is already there."""
     if path.is_file() and read_input_text(path) == road_json:
         return False
-    atomic_write(path, road_json)
+    made = not path.parent.exists()
+    try:
+        atomic_write(path, road_json)
+    except EnpsOutputError:  # a full disk: no empty corpus folder left either
+        if made:
+            with suppress(OSError):
+                path.parent.rmdir()
+        raise
     return True
 
 
