@@ -230,6 +230,8 @@ def test_mutated_ini_values_are_one_line_usage_errors_naming_the_key(
         (["--enps-model", "pipe.pep"], "*pipe.pep: a named pipe (FIFO), not a regular file"),
         (["--enps-model", "/dev/zero"], "*/dev/zero: a device, not a regular file"),
         (["--enps-seed", "1_0"], "--enps-seed: expected a whole number from 0 to *, got '1_0'"),
+        (["--enps-seed="], "--enps-seed: an empty value"),  # `--enps-seed=$UNSET`
+        (["--enps-report="], "--enps-report: an empty value"),
     ],
 )
 def test_a_whole_pytest_run_with_a_bad_option_is_one_usage_error_line(
