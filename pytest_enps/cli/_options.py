@@ -23,7 +23,7 @@ from typing import Any, NoReturn
 
 from pytest_enps.errors import EnpsError
 from pytest_enps.files import check_input_file, check_output_path
-from pytest_enps.values import Real, Whole, check_scheduler_address
+from pytest_enps.values import FRACTION, Real, Whole, check_scheduler_address
 
 __all__ = [
     "EXIT_BAD_INPUT",
@@ -128,6 +128,23 @@ input_file = ArgumentType("input_file", check_input_file)
 output_file = ArgumentType("output_file", check_output_path)
 output_folder = ArgumentType("output_folder", _output_folder)
 scheduler_address = ArgumentType("scheduler_address", check_scheduler_address)
+
+
+def add_model_options(parser: Any, *, binding: bool = True) -> None:
+    """The options every subcommand that drives a controller shares: ``MODEL.pep``,
+    ``--binding`` (when it takes one) and ``--oob-tolerance``."""
+    parser.add_argument("model", metavar="MODEL.pep", type=input_file, help="the controller")
+    if binding:
+        parser.add_argument("--binding", metavar="B.toml", type=input_file,
+                            help="TOML binding (default: MODEL.toml if present)")  # fmt: skip
+    add_oob_tolerance(parser)
+
+
+def add_oob_tolerance(parser: Any) -> None:
+    parser.add_argument(
+        "--oob-tolerance", type=number(FRACTION), default=0.0, metavar="T",
+        help=number_help("share of the robot allowed off the road", FRACTION),
+    )  # fmt: skip
 
 
 @contextmanager

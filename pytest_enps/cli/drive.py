@@ -6,6 +6,7 @@ import argparse
 from typing import Any
 
 from pytest_enps.cli._options import (
+    add_model_options,
     all_or_nothing,
     input_file,
     number,
@@ -13,7 +14,7 @@ from pytest_enps.cli._options import (
     output_file,
 )
 from pytest_enps.files import atomic_write
-from pytest_enps.values import FRACTION, SEED
+from pytest_enps.values import SEED
 
 __all__ = ["register"]
 
@@ -22,7 +23,7 @@ def register(subparsers: Any) -> None:
     parser = subparsers.add_parser(
         "drive", help="drive the E-puck with a P-system controller along a road"
     )
-    parser.add_argument("model", metavar="MODEL.pep", type=input_file, help="the controller")
+    add_model_options(parser)
     parser.add_argument(
         "--road",
         required=True,
@@ -37,24 +38,11 @@ def register(subparsers: Any) -> None:
         help="Weights.txt-format constants (default: the binding's)",
     )
     parser.add_argument(
-        "--binding",
-        metavar="B.toml",
-        type=input_file,
-        help="TOML binding (default: MODEL.toml if present)",
-    )
-    parser.add_argument(
         "--seed",
         type=number(SEED),
         default=0,
         metavar="N",
         help=number_help("simulator seed (IR noise)", SEED),
-    )
-    parser.add_argument(
-        "--oob-tolerance",
-        type=number(FRACTION),
-        default=0.0,
-        metavar="T",
-        help=number_help("share of the robot allowed off the road", FRACTION),
     )
     parser.add_argument("--no-noise", action="store_true", help="switch IR noise off")
     parser.add_argument(

@@ -10,10 +10,16 @@ from pathlib import Path
 from typing import Any
 
 from pytest_enps.cli._backend import add_backend_options, backend_of
-from pytest_enps.cli._options import input_file, number, number_help, output_folder
+from pytest_enps.cli._options import (
+    add_oob_tolerance,
+    input_file,
+    number,
+    number_help,
+    output_folder,
+)
 from pytest_enps.cli.search import GENERATIONS, POPULATION
 from pytest_enps.errors import EnpsError, EnpsInputError
-from pytest_enps.values import FRACTION, SEED, Whole
+from pytest_enps.values import SEED, Whole
 
 __all__ = ["register"]
 
@@ -72,13 +78,7 @@ def register(subparsers: Any) -> None:
         metavar="N",
         help=number_help("diverse roads to pick (plus a straight one)", PICKS),
     )
-    parser.add_argument(
-        "--oob-tolerance",
-        type=number(FRACTION),
-        default=0.0,
-        metavar="T",
-        help=number_help("share of the robot allowed off the road", FRACTION),
-    )
+    add_oob_tolerance(parser)
     add_backend_options(parser)
     parser.set_defaults(handler=run)
 

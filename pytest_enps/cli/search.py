@@ -16,7 +16,12 @@ from typing import Any
 
 from pytest_enps.cli import EXIT_INTERRUPTED
 from pytest_enps.cli._backend import add_backend_options, backend_of
-from pytest_enps.cli._options import input_file, number, number_help, output_folder
+from pytest_enps.cli._options import (
+    add_model_options,
+    number,
+    number_help,
+    output_folder,
+)
 from pytest_enps.errors import EnpsInputError, EnpsOutputError
 from pytest_enps.values import EVALUATIONS, FRACTION, RATE, SEED, Real, Whole
 
@@ -35,7 +40,7 @@ def register(subparsers: Any) -> None:
     parser = subparsers.add_parser(
         "search", help="search for roads the controller fails on (NSGA-II or random search)"
     )
-    parser.add_argument("model", metavar="MODEL.pep", type=input_file, help="the controller")
+    add_model_options(parser)
     parser.add_argument(
         "--out",
         required=True,
@@ -133,20 +138,6 @@ def register(subparsers: Any) -> None:
         default=3,
         metavar="K",
         help=number_help("minimise the K worst distinct failures", MINIMISE)
-        + " (default %(default)s)",
-    )
-    parser.add_argument(
-        "--binding",
-        metavar="B.toml",
-        type=input_file,
-        help="TOML binding (default: MODEL.toml if there is one)",
-    )
-    parser.add_argument(
-        "--oob-tolerance",
-        type=number(FRACTION),
-        default=0.0,
-        metavar="T",
-        help=number_help("share of the robot allowed off the road", FRACTION)
         + " (default %(default)s)",
     )
     add_backend_options(parser)

@@ -12,10 +12,10 @@ import os
 from pathlib import Path
 from typing import Any
 
-from pytest_enps.cli._options import input_file, number, number_help, output_file
+from pytest_enps.cli._options import add_model_options, input_file, number, number_help, output_file
 from pytest_enps.errors import EnpsInputError
 from pytest_enps.files import read_input_text
-from pytest_enps.values import FRACTION, SEED
+from pytest_enps.values import SEED
 
 __all__ = ["register"]
 
@@ -24,7 +24,7 @@ def register(subparsers: Any) -> None:
     parser = subparsers.add_parser(
         "shrink", help="minimise a failing road (drop, shorten, straighten segments)"
     )
-    parser.add_argument("model", metavar="MODEL.pep", type=input_file, help="the controller")
+    add_model_options(parser)
     parser.add_argument(
         "--road",
         required=True,
@@ -46,19 +46,6 @@ def register(subparsers: Any) -> None:
         default=None,
         help=number_help("simulator seed", SEED)
         + " (default: the file's sim_seed, a corpus file's s<seed>, or 0)",
-    )
-    parser.add_argument(
-        "--binding",
-        metavar="B.toml",
-        type=input_file,
-        help="TOML binding (default: MODEL.toml if present)",
-    )
-    parser.add_argument(
-        "--oob-tolerance",
-        type=number(FRACTION),
-        default=0.0,
-        metavar="T",
-        help=number_help("share of the robot allowed off the road", FRACTION),
     )
     parser.set_defaults(handler=run)
 
