@@ -112,18 +112,8 @@ def read_input_bytes(path: Path | str, *, max_bytes: int = MAX_INPUT_BYTES) -> b
     file is opened without blocking, so a FIFO with no writer is refused, not waited on.
     """
     name = str(path)
-    try:
+    with _unreadable_as(name):
         fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
-    except FileNotFoundError:
-        raise EnpsFileNotFoundError(name) from None
-    except IsADirectoryError:
-        raise EnpsFileNotFoundError(name, "is a folder, not a file") from None
-    except PermissionError:
-        raise EnpsFileNotFoundError(name, "permission denied") from None
-    except OSError as error:
-        raise EnpsFileNotFoundError(name, error.strerror or "cannot be read") from None
-    except ValueError:  # a NUL byte in the name
-        raise EnpsFileNotFoundError(repr(name), "is not a valid path") from None
     info = os.fstat(fd)
     try:
         _refuse_unreadable(name, info, max_bytes)
@@ -152,6 +142,23 @@ def read_input_text(path: Path | str, *, max_bytes: int = MAX_INPUT_BYTES) -> st
         ) from None
 
 
+@contextmanager
+def _unreadable_as(name: str) -> Iterator[None]:
+    """The OS's refusal to open or stat ``name`` as one :class:`EnpsFileNotFoundError`."""
+    try:
+        yield
+    except FileNotFoundError:
+        raise EnpsFileNotFoundError(name) from None
+    except IsADirectoryError:
+        raise EnpsFileNotFoundError(name, "is a folder, not a file") from None
+    except PermissionError:
+        raise EnpsFileNotFoundError(name, "permission denied") from None
+    except OSError as error:
+        raise EnpsFileNotFoundError(name, error.strerror or "cannot be read") from None
+    except ValueError:  # a NUL byte in the name
+        raise EnpsFileNotFoundError(repr(name), "is not a valid path") from None
+
+
 def _refuse_unreadable(name: str, info: os.stat_result, max_bytes: int) -> None:
     """The one-line error for a file that is not a regular file of at most ``max_bytes``."""
     if stat.S_ISDIR(info.st_mode):
@@ -168,18 +175,10 @@ def check_input_file(path: Path | str, *, max_bytes: int = MAX_INPUT_BYTES) -> P
     """Refuse ``path`` as :func:`read_input_bytes` would, without opening it (``stat`` only,
     so a FIFO is not even opened): for checking every input before any work starts."""
     name = _shown_path(str(path))
-    try:
+    with _unreadable_as(name):
         info = os.stat(path)
         if not os.access(path, os.R_OK):
             raise PermissionError
-    except FileNotFoundError:
-        raise EnpsFileNotFoundError(name) from None
-    except PermissionError:
-        raise EnpsFileNotFoundError(name, "permission denied") from None
-    except OSError as error:
-        raise EnpsFileNotFoundError(name, error.strerror or "cannot be read") from None
-    except ValueError:  # a NUL byte in the name
-        raise EnpsFileNotFoundError(repr(name), "is not a valid path") from None
     _refuse_unreadable(name, info, max_bytes)
     return Path(path)
 
