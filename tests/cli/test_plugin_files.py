@@ -42,6 +42,19 @@ def test_a_corpus_entry_that_is_not_a_file_is_a_usage_error(
     assert "INTERNALERROR" not in result.stdout.str() + result.stderr.str()
 
 
+def test_a_fifo_named_on_the_command_line_is_not_opened(
+    project: pytest.Pytester,  # noqa: F811
+) -> None:
+    os.mkfifo(project.path / "pipe.pep")
+    with deadline(60):
+        result = project.runpytest("pipe.pep", "--enps-report", "none")
+    # the plugin's configure (the suites of `pytest MODEL.pep`, hashed) must not open it;
+    # pytest itself then refuses an argument that is not a file or folder
+    assert result.ret == pytest.ExitCode.USAGE_ERROR
+    result.stderr.fnmatch_lines(["ERROR: not found: *pipe.pep"])
+    assert "INTERNALERROR" not in result.stdout.str() + result.stderr.str()
+
+
 def test_a_full_disk_under_corpus_and_report_is_one_line_each(
     project: pytest.Pytester,  # noqa: F811
     monkeypatch: pytest.MonkeyPatch,
