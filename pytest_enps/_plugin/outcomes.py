@@ -17,6 +17,7 @@ from pytest_enps._plugin.corpus import write_corpus_file
 from pytest_enps._plugin.driver import DriveRecord
 from pytest_enps._plugin.reporting import case_data, html_extras
 from pytest_enps._plugin.session import STATE, model_of_item, rerun_command
+from pytest_enps.errors import EnpsError
 
 __all__ = [
     "NO_MODEL",
@@ -170,22 +171,29 @@ class CorpusWriter:
     def __init__(self, config: pytest.Config) -> None:
         self.config = config
         self.written: list[tuple[str, str, bool]] = []  # (test, file, newly written)
+        self.problems: list[str] = []  # files that could not be written (a full disk, say)
 
     def pytest_runtest_logreport(self, report: pytest.TestReport) -> None:
         if report.when != "call":
             return
         for path, road_json in getattr(report, "enps_roads", []):
-            new = write_corpus_file(Path(path), road_json)
+            try:
+                new = write_corpus_file(Path(path), road_json)
+            except EnpsError as error:  # one line in the summary, not an INTERNALERROR
+                self.problems.append(f"{report.nodeid}: corpus road not written: {error}")
+                continue
             if not any(w[:2] == (report.nodeid, path) for w in self.written):
                 self.written.append((report.nodeid, path, new))
 
     def pytest_terminal_summary(self, terminalreporter: Any) -> None:
-        if not self.written:
+        if not self.written and not self.problems:
             return
         terminalreporter.section("pytest-enps")
         for nodeid, path, new in self.written:
             what = "failing road written to" if new else "failed again: replayed"
             terminalreporter.write_line(f"{nodeid}: {what} {path}")
+        for line in self.problems:
+            terminalreporter.write_line(line, red=True)
 
 
 class SkipCounter:

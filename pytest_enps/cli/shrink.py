@@ -12,7 +12,10 @@ import os
 from pathlib import Path
 from typing import Any
 
-from pytest_enps.errors import EnpsError, EnpsFileNotFoundError, EnpsInputError
+from pytest_enps.cli._options import add_model_options, input_file, number, number_help, output_file
+from pytest_enps.errors import EnpsInputError
+from pytest_enps.files import read_input_text
+from pytest_enps.values import SEED
 
 __all__ = ["register"]
 
@@ -21,22 +24,29 @@ def register(subparsers: Any) -> None:
     parser = subparsers.add_parser(
         "shrink", help="minimise a failing road (drop, shorten, straighten segments)"
     )
-    parser.add_argument("model", metavar="MODEL.pep")
+    add_model_options(parser)
     parser.add_argument(
         "--road",
         required=True,
+        type=input_file,
         metavar="FAILING.json",
         help="a road file: a campaign's test.NNNN.json, a corpus file, SBST, project JSON, points",
     )
-    parser.add_argument("--out", required=True, metavar="MIN.json")
+    parser.add_argument(
+        "--out",
+        required=True,
+        metavar="MIN.json",
+        type=output_file,
+        help="where the minimal road goes (SBST JSON with its genome)",
+    )
     parser.add_argument(
         "--seed",
-        type=int,
+        type=number(SEED),
+        metavar="N",
         default=None,
-        help="simulator seed (default: the file's sim_seed, a corpus file's s<seed>, or 0)",
+        help=number_help("simulator seed", SEED)
+        + " (default: the file's sim_seed, a corpus file's s<seed>, or 0)",
     )
-    parser.add_argument("--binding", metavar="B.toml")
-    parser.add_argument("--oob-tolerance", type=float, default=0.0, metavar="T")
     parser.set_defaults(handler=run)
 
 
@@ -46,15 +56,13 @@ def _road_and_seed(path: Path) -> tuple[Any, int | None]:
     from pytest_enps.roads import read_road
     from pytest_enps.search.shrink import check_seed, road_of_document
 
-    if path.is_dir():
-        raise EnpsInputError(f"{path}: is a folder, not a road file")
-    if not path.is_file():
-        raise EnpsFileNotFoundError(str(path))
     document: Any = None
     if path.suffix.lower() == ".json":
         try:
-            document = json.loads(path.read_text(encoding="utf-8"))
-        except (UnicodeDecodeError, json.JSONDecodeError) as error:
+            document = json.loads(read_input_text(path))
+        except RecursionError:
+            raise EnpsInputError(f"{path}: not JSON (nested too deeply)") from None
+        except ValueError as error:  # a syntax error, or an integer of thousands of digits
             raise EnpsInputError(f"{path}: not JSON ({error})") from None
     if isinstance(document, dict) and "genome" in document and "road_points" in document:
         road = road_of_document(document)  # a test of ours: its genome, repaired as it ran
@@ -98,12 +106,8 @@ def run(args: argparse.Namespace) -> int:
         if str(road_path) in error.one_line:
             raise
         raise EnpsInputError(f"{road_path}: {error.one_line}") from None
-    try:
-        write_json(out, counterexample_document(result, str(args.road)))
-    except EnpsError:  # the atomic writer's own line (EnpsOutputError is an OSError too)
-        raise
-    except OSError as error:  # the folder went away or filled up during the runs
-        raise EnpsInputError(f"--out {out}: cannot write ({error.strerror})") from None
+    # the folder went away or filled up during the runs: one line naming the file (main's)
+    write_json(out, counterexample_document(result, str(args.road)))
     before, after = result.before, result.after
     print(
         f"{result.failure}: {before['segments']:g} → {after['segments']:g} segments, "
