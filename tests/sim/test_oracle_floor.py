@@ -15,12 +15,13 @@ from pytest_enps.sim.shapes import straight_spine, world_from_spine
 RADIUS = 0.037  # the e-puck's body radius
 # Both wheels at 3 rad/s for ever (one program: their sum shared equally back), so the robot
 # drives straight along the spine and its clearance is the same (half the width minus its
-# radius) at every step; one program, no random choice, so the compiled loop covers it.
+# radius) at every step; one program, no random choice, so the compiled loop covers it.  It
+# reads one sensor (a binding must bind one) into a variable no program uses.
 STRAIGHT = loads(
-    "m = { H = {s}; structure = [s ]s; s = { var = {lw, rw}; pr = {lw + rw -> 1|lw + 1|rw}; "
-    "var0 = (3, 3); }; }"
+    "m = { H = {s}; structure = [s ]s; s = { var = {lw, rw, s1}; "
+    "pr = {lw + rw -> 1|lw + 1|rw}; var0 = (3, 3, 0); }; }"
 )
-NO_SENSORS = Binding(sensors=(), constants={})
+ONE_UNUSED_SENSOR = Binding(sensors=(("s1", "ps0"),), constants={})
 
 
 def _floor_depth() -> float:
@@ -34,16 +35,16 @@ def _floor_depth() -> float:
 
 def test_the_straight_driver_runs_on_the_compiled_loop_too() -> None:
     world = world_from_spine(straight_spine(0.2))
-    assert _compiled.covers(world, NO_SENSORS)
+    assert _compiled.covers(world, ONE_UNUSED_SENSOR)
     assert _compiled.plan(STRAIGHT) is not None
 
 
 def _every_path(depth: float) -> list[Run]:
     world = world_from_spine(straight_spine(0.2), width=2 * (RADIUS - depth))
     return [
-        drive(world, STRAIGHT, binding=NO_SENSORS, compiled=False),
-        drive(world, STRAIGHT, binding=NO_SENSORS),
-        *drive_many([world], STRAIGHT, binding=NO_SENSORS, compiled=False, tail=0),
+        drive(world, STRAIGHT, binding=ONE_UNUSED_SENSOR, compiled=False),
+        drive(world, STRAIGHT, binding=ONE_UNUSED_SENSOR),
+        *drive_many([world], STRAIGHT, binding=ONE_UNUSED_SENSOR, compiled=False, tail=0),
     ]
 
 
