@@ -3,10 +3,10 @@
 A controller that drives dead straight (equal constant wheel speeds, no noise) runs along a road
 whose spine jogs sideways, so that on the second straight its body passes the right border at a
 chosen clearance: just inside (+1 µm) passes, touching (clearance 0 to rounding) passes, just
-outside (−1 µm, far beyond any floor for rounding noise) fails.  Rotated by half the angle
-between two vertices of the polygonised body disc, the border faces an edge of the polygon and
-the overlap shows no area at all: the exact distance alone must say the robot left the road
-(the floor that turns a touch the polygon misses into an OOB fraction > 0)."""
+outside (−1 µm, far beyond any floor for rounding noise) fails.  Turned so that the border
+faces the middle of an edge of the polygonised body disc, the overlap shows no area at all:
+the exact distance alone must say the robot left the road (the floor that turns a touch the
+polygon misses into an OOB fraction > 0, kept in three copies: single, compiled, lockstep)."""
 
 from __future__ import annotations
 
@@ -31,8 +31,10 @@ STRAIGHT_AHEAD = (
     " b = { var = {s2, rw}; pr = {2 + 0 * s2 + 0 * rw -> 1|rw}; var0 = (0, 0); }; }"
 )
 BINDING = Binding(sensors=(("s1", "ps7"), ("s2", "ps0")), constants={})
-#: Half the angle between two vertices of the body disc (``World.oob_fraction``: 128 sides).
-FACING_AN_EDGE = math.pi / 128
+#: A road direction in which the border faces the middle of an edge of the polygonised body
+#: disc (``World.oob_fraction``: 128 sides, so any odd multiple of π/128), chosen so that the
+#: polygon overlap at the first pose over the border is exactly 0.0, not 1e-16 of rounding.
+FACING_AN_EDGE = 3 * math.pi / 128
 
 Path_ = Callable[[World, Path], Run]
 PATHS: dict[str, Path_] = {
@@ -93,10 +95,12 @@ def test_a_robot_a_micrometre_over_the_border_fails(ahead: Path, path: str, angl
     assert run.max_oob > 0.0
 
 
-def test_facing_an_edge_the_polygon_shows_no_overlap() -> None:
-    # the premise of the facing-an-edge case: only the exact distance sees this touch
+def test_facing_an_edge_the_polygon_shows_no_overlap(ahead: Path) -> None:
+    # the premise of the facing-an-edge case: at the pose where the robot is judged off the
+    # road only the exact distance sees the touch; the polygon's overlap is exactly nothing
     world = grazing_world(-1e-6, FACING_AN_EDGE)
-    x, y = 0.6 * math.cos(FACING_AN_EDGE), 0.6 * math.sin(FACING_AN_EDGE)
+    run = PATHS["single"](world, ahead)
+    x, y = (float(v) for v in run.poses[-1][:2])
     border, _ = world.nearby_one(x, y, world.nearby(x, y))
     assert border - ROBOT.body_radius == pytest.approx(-1e-6, abs=1e-12)
     assert world.oob_fraction(x, y) == 0.0
