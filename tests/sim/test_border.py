@@ -88,11 +88,24 @@ def test_a_robot_that_stays_on_the_road_or_touches_its_border_passes(
 @pytest.mark.parametrize("path", list(PATHS))
 @pytest.mark.parametrize("angle", [0.0, FACING_AN_EDGE], ids=["at-a-vertex", "facing-an-edge"])
 def test_a_robot_a_micrometre_over_the_border_fails(ahead: Path, path: str, angle: float) -> None:
-    run = PATHS[path](grazing_world(-1e-6, angle), ahead)
+    world = grazing_world(-1e-6, angle)
+    run = PATHS[path](world, ahead)
     assert run.outcome == "FAIL"
     assert run.description.startswith("drove off the road at ")
     assert run.min_clearance == pytest.approx(-1e-6, abs=1e-12)
     assert run.max_oob > 0.0
+    # judged at its first pose over the border, not at a later one the polygon happens to see
+    clearances = [_clearance(world, float(x), float(y)) for x, y in run.poses[:, :2]]
+    assert clearances[-1] == pytest.approx(-1e-6, abs=1e-12)
+    assert min(clearances[:-1]) > -1e-7
+
+
+def _clearance(world: World, x: float, y: float) -> float:
+    near = world.nearby(x, y)
+    if not near:
+        return math.inf
+    border, _ = world.nearby_one(x, y, near)
+    return float(border - ROBOT.body_radius)
 
 
 def test_facing_an_edge_the_polygon_shows_no_overlap(ahead: Path) -> None:
