@@ -167,3 +167,19 @@ def test_a_builtin_failure_is_one_line_in_the_short_summary_even_on_ci(
     capsys.readouterr()
     assert main(shlex.split(command)[1:]) == 1
     assert capsys.readouterr().out.startswith("FAIL: drove off the road")
+
+
+def test_a_builtin_search_failure_replays_with_enps_drive(
+    project: pytest.Pytester, capsys: pytest.CaptureFixture[str]
+) -> None:
+    result = project.runpytest(
+        "m1.pep", "--enps-search-budget", "12", "--enps-workers", "1", "-k", "search"
+    )
+    result.assert_outcomes(failed=1)
+    result.stdout.fnmatch_lines(["*12 valid roads break the lane-keeping property;*"])
+    commands = [x.removeprefix("replay: ") for x in result.stdout.lines if x.startswith("replay: ")]
+    assert commands
+    for command in commands:  # each counterexample, pasted as printed
+        capsys.readouterr()
+        assert main(shlex.split(command)[1:]) == 1
+        assert capsys.readouterr().out.startswith("FAIL: ")
