@@ -123,7 +123,7 @@ def test_a_hypothesis_property_replays_its_corpus_road_first(project: pytest.Pyt
     again.assert_outcomes(failed=1)
     node = "test_given.py::test_keeps_lane[m1]"
     assert _message(again, node) == _message(result, node)
-    escaped = node.replace("[", "[[]").replace("]", "[]]").replace("[[][]]]", "[[]")
+    escaped = "".join(f"[{c}]" if c in "[]*?" else c for c in node)  # literal for fnmatch
     again.stdout.fnmatch_lines([f"{escaped}: failed again: replayed *enps-corpus/test_given--*"])
 
 
@@ -139,7 +139,7 @@ def test_a_search_counts_the_roads_breaking_the_named_property(
     assert counts is not None
     assert counts[1] == counts[2]  # no m2 drive is under a second
     # the traceback ends at the property's own line, not in the search
-    result.stdout.fnmatch_lines(["test_searched.py:6: LaneKeepingError"])
+    result.stdout.fnmatch_lines(["test_searched.py:5: LaneKeepingError"])
     assert "pytest_enps/_plugin" not in text
     replay = _line(result, "replay: ")
     assert replay.startswith("pytest 'test_searched.py::test_under_a_second[m2]' --enps-model")
