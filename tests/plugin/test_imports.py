@@ -19,6 +19,7 @@ PUBLIC = [
     "pytest_enps",
     "pytest_enps.cli",
     "pytest_enps.errors",
+    "pytest_enps.files",
     "pytest_enps.plugin",
     "pytest_enps.psystem",
     "pytest_enps.report",
@@ -109,7 +110,6 @@ KNOWN_UPWARD = {
     ("roads.plot", "report.roadplot"),
     ("roads.plot", "report.svg"),
     ("sim.plot", "report.colours"),
-    ("sim.plot", "report.files"),
     ("sim.plot", "report.roadplot"),
     ("sim.plot", "report.svg"),
 }
