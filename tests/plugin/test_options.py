@@ -176,7 +176,8 @@ def test_every_path_option_and_ini_key_is_read_and_resolved(
     root = project.path
     monkeypatch.chdir(project.mkdir("sub"))
     # Run from a sub-folder: ini values stay relative to the ini file's folder...
-    result = project.runpytest("--enps-builtin", "no", "-s", str(root))
+    # (the folder named holds the models: their suites are not what this test is about)
+    result = project.runpytest("--enps-collect-pep", "no", "-s", str(root))
     result.stdout.fnmatch_lines(
         [
             f"*WEIGHTS {root}/conf/w.txt BINDING {root}/conf/b.toml",
@@ -186,7 +187,7 @@ def test_every_path_option_and_ini_key_is_read_and_resolved(
     )
     # ... and options are relative to the invocation folder, and win.
     (root / "sub" / "w2.txt").write_text("cruiseSpeed = 1.0\n")
-    options = project.runpytest("--enps-builtin", "no",
+    options = project.runpytest("--enps-collect-pep", "no",
         "-s", str(root), "--enps-workers", "1", "--enps-corpus", "c", "--enps-report", "r",
         "--enps-weights", "w2.txt", "--enps-scheduler", "tcp://10.0.0.1:1",
     )  # fmt: skip
