@@ -123,7 +123,7 @@ def test_a_hypothesis_property_replays_its_corpus_road_first(project: pytest.Pyt
     again.assert_outcomes(failed=1)
     node = "test_given.py::test_keeps_lane[m1]"
     assert _message(again, node) == _message(result, node)
-    escaped = node.replace("[", "[[]").replace("]", "[]]").replace("[[][]]]", "[[]")
+    escaped = "".join(f"[{c}]" if c in "[]*?" else c for c in node)  # literal for fnmatch
     again.stdout.fnmatch_lines([f"{escaped}: failed again: replayed *enps-corpus/test_given--*"])
 
 
@@ -139,7 +139,7 @@ def test_a_search_counts_the_roads_breaking_the_named_property(
     assert counts is not None
     assert counts[1] == counts[2]  # no m2 drive is under a second
     # the traceback ends at the property's own line, not in the search
-    result.stdout.fnmatch_lines(["test_searched.py:6: LaneKeepingError"])
+    result.stdout.fnmatch_lines(["test_searched.py:5: LaneKeepingError"])
     assert "pytest_enps/_plugin" not in text
     replay = _line(result, "replay: ")
     assert replay.startswith("pytest 'test_searched.py::test_under_a_second[m2]' --enps-model")
@@ -167,3 +167,19 @@ def test_a_builtin_failure_is_one_line_in_the_short_summary_even_on_ci(
     capsys.readouterr()
     assert main(shlex.split(command)[1:]) == 1
     assert capsys.readouterr().out.startswith("FAIL: drove off the road")
+
+
+def test_a_builtin_search_failure_replays_with_enps_drive(
+    project: pytest.Pytester, capsys: pytest.CaptureFixture[str]
+) -> None:
+    result = project.runpytest(
+        "m1.pep", "--enps-search-budget", "12", "--enps-workers", "1", "-k", "search"
+    )
+    result.assert_outcomes(failed=1)
+    result.stdout.fnmatch_lines(["*12 valid roads break the lane-keeping property;*"])
+    commands = [x.removeprefix("replay: ") for x in result.stdout.lines if x.startswith("replay: ")]
+    assert commands
+    for command in commands:  # each counterexample, pasted as printed
+        capsys.readouterr()
+        assert main(shlex.split(command)[1:]) == 1
+        assert capsys.readouterr().out.startswith("FAIL: ")
