@@ -288,7 +288,7 @@ def test_a_report_that_cannot_be_written_at_the_end_is_one_warning_line(
     problems = [line for line in result.outlines if "could not write the HTML report" in line]
     assert problems == [
         f"pytest-enps: could not write the HTML report: {project.path / 'out' / 'index.html'}"
-        ": Is a directory"
+        ": cannot write (Is a directory)"
     ]
     assert "Traceback" not in result.stdout.str()
     assert "INTERNALERROR" not in result.stdout.str()
