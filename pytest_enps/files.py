@@ -211,7 +211,7 @@ def check_output_path(path: Path | str, *, folder: bool = False) -> Path:
     return target
 
 
-def _shown_path(name: str, limit: int = 100) -> str:
+def _shown_path(name: str, limit: int = 200) -> str:
     """A path as a one-line message shows it: a name too long to use is cut (what is wrong
     with it follows, and must stay on the line)."""
     return name if len(name) <= limit else f"{name[: limit - 20]}…{name[-19:]}"

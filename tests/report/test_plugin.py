@@ -253,7 +253,7 @@ def test_a_report_folder_that_cannot_be_written_is_a_usage_error(
     result = project.runpytest("--enps-model", "m2.pep", "--enps-report", where)
     assert result.ret == pytest.ExitCode.USAGE_ERROR
     (line,) = [line for line in result.stderr.lines if line.strip()]
-    assert line.startswith("ERROR: pytest-enps: report folder: ")
+    assert line.startswith("ERROR: --enps-report: ")  # checked with the other options
     assert str(project.path / where) in line
     assert "collected" not in result.stdout.str()  # stopped before any test ran
 
