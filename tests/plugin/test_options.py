@@ -119,7 +119,7 @@ def test_bad_option_values_are_usage_errors(
         (["--enps-binding", "none.toml"], "ERROR: --enps-binding: */none.toml: no such file"),
         (["--enps-corpus", "afile"], "ERROR: --enps-corpus: */afile is a file, not a folder"),
         (["--enps-weights", "bad.txt"], "ERROR: pytest-enps: *bad.txt:2: cruiseSpeed = 'fast'*"),
-        (["--enps-binding", "bad.toml"], "ERROR: pytest-enps: *bad.toml: *"),
+        (["--enps-binding", "bad.toml"], "ERROR: pytest-enps: *bad.toml:1:8: invalid TOML*"),
     ],
 )
 def test_bad_files_and_numbers_are_one_line_usage_errors(
