@@ -20,6 +20,7 @@ PUBLIC = [
     "pytest_enps.cli",
     "pytest_enps.errors",
     "pytest_enps.files",
+    "pytest_enps.jsonfiles",
     "pytest_enps.plugin",
     "pytest_enps.psystem",
     "pytest_enps.report",
@@ -29,6 +30,9 @@ PUBLIC = [
     "pytest_enps.sim",
     "pytest_enps.strategies",
     "pytest_enps.testing",
+    "pytest_enps.tune",
+    "pytest_enps.values",
+    "pytest_enps.webots",
 ]
 
 # The modules whose import involves Hypothesis's entry point (the others are in no cycle with
