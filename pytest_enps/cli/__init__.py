@@ -40,10 +40,13 @@ class _Parser(argparse.ArgumentParser):
         # A command group given without its command (`enps road`): its help, not argparse's
         # "arguments are required: road_command", which names an internal variable.
         for action in self._actions:
-            if isinstance(action, argparse._SubParsersAction) and action.dest in message:
+            if not isinstance(action, argparse._SubParsersAction) or action.dest not in message:
+                continue
+            if "required" in message:
                 self.print_help(sys.stderr)
                 choices = ", ".join(action.choices or ())
                 self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: choose a command ({choices})\n")
+            message = message.replace(action.dest, "COMMAND")  # an unknown command
         # argparse's own exit status for usage errors is 2 as well; keep its one-line style.
         self.exit(EXIT_BAD_INPUT, f"enps: error: {message}\n")
 

@@ -78,3 +78,16 @@ def test_the_package_docstring_points_to_where_to_start() -> None:
     for needed in ("--enps-model", "``drive``", "``enps_model``", "pytest_enps.testing",
                    "pytest_enps.strategies", "enps --help", "assert_keeps_lane"):  # fmt: skip
         assert needed in doc, needed
+
+
+@pytest.mark.parametrize("words", [["road", "chek"], ["bogus"]])
+def test_an_unknown_command_is_one_line_naming_no_variable(
+    words: list[str], capsys: pytest.CaptureFixture[str]
+) -> None:
+    with pytest.raises(SystemExit) as done:
+        main(words)
+    assert done.value.code == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1
+    assert "invalid choice" in err
+    assert "_command" not in err
