@@ -59,7 +59,8 @@ def test_index_has_grid_pass_rates_metadata_and_search(
 ) -> None:
     _, files, _ = written
     index = files["index.html"]
-    assert index.count('<div class="cell">') == 2
+    grid = index.split("<h2>Minimal counterexamples")[0]  # counterexamples are cards too
+    assert grid.count('<div class="cell">') == 2
     rows = re.findall(r"<tr><td><b>(m\d)</b></td><td class=\"num\">(\d) / 2</td>", index)
     assert rows == [("m1", "0"), ("m2", "2")]  # M1 fails the curved roads, M2 keeps the lane
     assert PAPER_COLOURS["m1"] in index
