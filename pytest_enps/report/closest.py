@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from pytest_enps.report.campaignruns import campaign_road, drive_like_campaign
 from pytest_enps.report.colours import model_colours
 from pytest_enps.report.page import esc, section
 from pytest_enps.report.searchdata import SearchRun
@@ -62,8 +63,6 @@ def closest_call(campaigns: Sequence[SearchRun], models: Mapping[str, Path]) -> 
     """The closest call over ``campaigns`` (None when no passing road is recorded); the road
     is driven again with its campaign's settings when ``models`` (label → ``.pep``) holds a
     file of the campaign's model name."""
-    from pytest_enps.report.search import campaign_road, drive_like_campaign
-
     best: tuple[float, SearchRun, dict[str, Any]] | None = None
     for campaign in campaigns:
         for test in campaign.tests:

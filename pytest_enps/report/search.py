@@ -11,7 +11,8 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from pytest_enps.errors import EnpsError, EnpsInputError
+from pytest_enps.errors import EnpsInputError
+from pytest_enps.report.campaignruns import campaign_road, drive_like_campaign, sim_seed
 from pytest_enps.report.case import Case, Shrink, case_folder, case_slug, write_case
 from pytest_enps.report.closest import closest_call, closest_section
 from pytest_enps.report.files import atomic_write
@@ -22,13 +23,10 @@ from pytest_enps.report.searchdata import SearchRun, load_search_run, read_json
 from pytest_enps.report.searchplots import failures_figure, pareto_figure, progress_figure
 from pytest_enps.report.svg import svg_text
 from pytest_enps.report.thumbnail import card, cards
-from pytest_enps.roads import Road
 
 __all__ = [
-    "campaign_road",
     "campaign_times",
     "counterexample_cases",
-    "drive_like_campaign",
     "search_section",
     "write_search_report",
 ]
@@ -122,20 +120,6 @@ def search_section(runs: Sequence[SearchRun], key: str = "search", base: Path | 
     return section("Search", *parts, anchor=key)
 
 
-def campaign_road(path: Path, document: Any) -> Road:
-    """The road of a test or counterexample document; errors name the file."""
-    from pytest_enps.search.shrink import road_of_document
-
-    if not isinstance(document, dict):
-        raise EnpsInputError(f"{path}: not a road document (a JSON object)")
-    try:
-        return road_of_document(document)
-    except EnpsError as error:
-        raise EnpsInputError(f"{path}: {str(error).splitlines()[0]}") from None
-    except (ValueError, TypeError, KeyError) as error:  # genes of the wrong shape or type
-        raise EnpsInputError(f"{path}: not a road ({error})") from None
-
-
 def replay_command(model: Path, road: Path, seed: int, settings: Mapping[str, Any]) -> str:
     """``enps drive`` with the campaign's binding, weights, tolerance and noise: the same
     verdict the campaign (and the page) gave."""
@@ -167,7 +151,7 @@ def counterexample_cases(run: SearchRun, model: Path | None) -> list[Case]:
         minimal = campaign_road(path, document)
         test_file = run.folder / f"test.{test_id:04d}.json"
         original = campaign_road(test_file, by_id[test_id]) if test_id in by_id else None
-        seed = entry["seed"] if "seed" in entry else _sim_seed(path, document)
+        seed = entry["seed"] if "seed" in entry else sim_seed(path, document)
         runs = {}
         label = Path(run.model).stem
         replay = []
@@ -187,29 +171,6 @@ def counterexample_cases(run: SearchRun, model: Path | None) -> list[Case]:
             verdict=None if runs else verdict,
         ))  # fmt: skip
     return cases
-
-
-def _sim_seed(path: Path, document: dict[str, Any]) -> int:
-    seed = document.get("sim_seed", 0)
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise EnpsInputError(f"{path}: 'sim_seed' should be a whole number ≥ 0, got {seed!r}")
-    return seed
-
-
-def drive_like_campaign(road: Road, model: Path, seed: int, settings: Mapping[str, Any]) -> Any:
-    """``road`` driven with ``model`` as the campaign judged (binding, weights, tolerance,
-    noise), recording P-system variables."""
-    from pytest_enps.sim import Binding, Limits, drive, read_binding
-
-    binding = read_binding(settings["binding_path"]) if settings.get("binding_path") else None
-    if settings.get("weights_path"):
-        binding = (binding or Binding()).with_weights(settings["weights_path"])
-    limits = Limits(
-        oob_tolerance=float(settings.get("oob_tolerance", 0.0)),
-        noise=bool(settings.get("noise", True)),
-        record_variables=True,
-    )
-    return drive(road, model, binding=binding, seed=seed, limits=limits)
 
 
 def match_models(runs: Sequence[SearchRun], models: Mapping[str, Path]) -> dict[str, Path]:

@@ -21,6 +21,7 @@ PUBLIC = [
     "pytest_enps.errors",
     "pytest_enps.files",
     "pytest_enps.jsonfiles",
+    "pytest_enps.numbers",
     "pytest_enps.plugin",
     "pytest_enps.psystem",
     "pytest_enps.report",
@@ -91,12 +92,12 @@ def test_public_modules_are_the_packages_public_names() -> None:
 
 # The layers, lowest first: a module may import its own layer's modules and lower ones.
 LAYERS = {
-    "errors": 0, "files": 0,
+    "errors": 0, "files": 0, "jsonfiles": 0, "numbers": 0, "values": 0,
     "psystem": 1, "roads": 1,
     "robot": 2,
     "sim": 3,
-    "search": 4, "report": 4, "strategies": 4,
-    "_plugin": 5,
+    "search": 4, "report": 4, "strategies": 4, "webots": 4,
+    "_plugin": 5, "tune": 5,
     "testing": 6,
     "plugin": 7, "cli": 7,
     "__main__": 8,
@@ -107,8 +108,6 @@ LAYERS = {
 # cycle or upward import anywhere fails, and so does one of these once it is removed.
 KNOWN_CYCLES = [
     {"sim._compiled", "sim.episode"},
-    {"roads.ambiegen", "roads.features", "roads.genome_points", "roads.kappa", "roads.road",
-     "roads.validity"},
 ]  # fmt: skip
 KNOWN_UPWARD = {
     ("roads.plot", "report.roadplot"),
