@@ -17,6 +17,7 @@ import re
 from dataclasses import dataclass
 
 from pytest_enps.errors import EnpsInputError
+from pytest_enps.numbers import PLAIN_DECIMAL
 
 __all__ = [
     "EVALUATIONS",
@@ -32,7 +33,6 @@ __all__ = [
 ]
 
 _WHOLE = re.compile(r"[+-]?[0-9]+")
-_REAL = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
 # far longer than any number in range; checked before the pattern, so a megabyte of digits
 # costs nothing (and never reaches int()'s 4,300-digit limit)
 _MAX_NUMBER_CHARS = 40
@@ -86,7 +86,7 @@ class Real:
         return f"[{self.minimum:g}, {self.maximum:g}{')' if self.open_maximum else ']'}"
 
     def parse(self, text: str) -> float:
-        if len(text) <= _MAX_NUMBER_CHARS and _REAL.fullmatch(text):
+        if len(text) <= _MAX_NUMBER_CHARS and PLAIN_DECIMAL.fullmatch(text):
             value = float(text)
             above = value >= self.maximum if self.open_maximum else value > self.maximum
             if math.isfinite(value) and value >= self.minimum and not above:
