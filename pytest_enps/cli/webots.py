@@ -6,7 +6,9 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from pytest_enps.errors import EnpsFileNotFoundError
+from pytest_enps.cli._options import input_file, number, number_help, output_folder
+from pytest_enps.errors import EnpsInputError
+from pytest_enps.values import SEED
 
 __all__ = ["register"]
 
@@ -21,34 +23,38 @@ def register(subparsers: Any) -> None:
         "gps.txt). Open worlds/road.wbt in Webots R2023b or later, with pytest-enps installed "
         "in the Python Webots runs.",
     )
-    parser.add_argument("model", metavar="MODEL.pep", help="the controller model")
-    parser.add_argument("--road", required=True, help="road file (SBST JSON, project JSON, points)")
+    parser.add_argument("model", metavar="MODEL.pep", type=input_file, help="the controller")
+    parser.add_argument("--road", required=True, type=input_file, metavar="ROAD",
+                        help="road file (SBST JSON, project JSON, points)")  # fmt: skip
     parser.add_argument(
-        "--out", required=True, type=Path, metavar="DIR",
+        "--out", required=True, type=output_folder, metavar="DIR",
         help="project folder (created; files of the same names are replaced)",
     )  # fmt: skip
-    parser.add_argument("--weights", metavar="W.txt", help="Weights.txt-format constants")
+    parser.add_argument("--weights", metavar="W.txt", type=input_file,
+                        help="Weights.txt-format constants (default: the binding's)")  # fmt: skip
+    parser.add_argument("--binding", metavar="B.toml", type=input_file,
+                        help="TOML binding (default: MODEL.toml if present)")  # fmt: skip
     parser.add_argument(
-        "--binding", metavar="B.toml", help="TOML binding (default: MODEL.toml if present)"
-    )
-    parser.add_argument("--seed", type=int, default=0,
-                        help="engine seed and the world's randomSeed (default: 0)")  # fmt: skip
+        "--seed", type=number(SEED), default=0, metavar="N",
+        help=number_help("engine seed and the world's randomSeed", SEED),
+    )  # fmt: skip
     parser.set_defaults(handler=run)
 
 
 def run(args: argparse.Namespace) -> int:
     from pytest_enps.psystem import load
-    from pytest_enps.roads import read_road
+    from pytest_enps.roads import read_road, validate
     from pytest_enps.sim.bindings import binding_for
     from pytest_enps.webots.project import write_project
 
     model_path = Path(args.model)
-    if not model_path.is_file():
-        raise EnpsFileNotFoundError(str(model_path))
     model = load(model_path)  # a broken model is refused here, not in Webots
     binding = binding_for(model_path, args.binding, args.weights)
     binding.check(model.variable_names, model.enzyme_names, str(model_path))
     road = read_road(args.road)
+    validity = validate(road)
+    if not validity.valid:  # Webots would build it, but no run on it could be judged
+        raise EnpsInputError(f"{args.road}: not a valid road ({validity})")
     world = write_project(args.out, model_path, road, binding, seed=args.seed)
     print(f"wrote {world} (open it in Webots)")
     return 0

@@ -29,8 +29,8 @@ def _short(genes: list[list[float]]) -> Road:
 # (model, road, seed, weights?): M1 leaving a curve, M2 on a short bend, M1 faster (weights)
 CASES = [
     ("m1", curved_roads(1)[0], 3, False),
-    ("m2", _short([[0, 8.0, 0.0], [2, 0.0, 40.0]]), 0, False),
-    ("m1", _short([[1, 0.0, 50.0], [0, 6.0, 0.0]]), 7, True),
+    ("m2", _short([[0, 8.0, 0.0], [2, 0.0, 40.0], [0, 4.0, 0.0]]), 0, False),
+    ("m1", _short([[1, 0.0, 50.0], [0, 6.0, 0.0], [0, 4.0, 0.0]]), 7, True),
 ]
 FAST = "cruiseSpeed = 9\n"  # above the motors' 6.28 rad/s: both sides must clamp alike
 
@@ -108,10 +108,24 @@ def test_the_project_holds_world_controller_model_and_binding(tmp_path: Path) ->
     assert "from controller import Robot" in source
 
 
+def test_an_invalid_road_is_refused_in_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    road_file = write_road(_short([[0, 4.0, 0.0]]), tmp_path / "road.json")  # one point
+    project = tmp_path / "p"
+    status = main(["webots", str(MODELS / "m2.pep"), "--road", str(road_file),
+                   "--out", str(project)])  # fmt: skip
+    assert status == 2
+    assert capsys.readouterr().err == (
+        f"enps: {road_file}: not a valid road (INVALID: Not enough road points.)\n"
+    )
+    assert not project.exists()
+
+
 def test_the_controller_runs_until_webots_stops_it(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    road = _short([[0, 4.0, 0.0]])
+    road = _short([[0, 20.0, 0.0], [0, 4.0, 0.0]])
     road_file = write_road(road, tmp_path / "road.json")
     project = tmp_path / "p"
     main(["webots", str(MODELS / "m2.pep"), "--road", str(road_file), "--out", str(project)])
@@ -144,7 +158,7 @@ def test_weights_and_model_toml_go_into_the_written_binding(tmp_path: Path) -> N
     model.write_bytes((MODELS / "m1.pep").read_bytes())
     (tmp_path / "W.txt").write_text(WEIGHTS)
     (tmp_path / "m1.toml").write_text("[constants]\nweightRight1 = -3.0\n")
-    road_file = write_road(_short([[0, 4.0, 0.0]]), tmp_path / "road.json")
+    road_file = write_road(_short([[0, 20.0, 0.0], [0, 4.0, 0.0]]), tmp_path / "road.json")
     project = tmp_path / "p"
     main(["webots", str(model), "--road", str(road_file), "--out", str(project), "--weights",
           str(tmp_path / "W.txt")])  # fmt: skip
@@ -158,25 +172,25 @@ def test_weights_and_model_toml_go_into_the_written_binding(tmp_path: Path) -> N
 def test_an_out_that_is_a_file_is_refused_in_one_line(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    road_file = write_road(_short([[0, 4.0, 0.0]]), tmp_path / "road.json")
+    road_file = write_road(_short([[0, 20.0, 0.0], [0, 4.0, 0.0]]), tmp_path / "road.json")
     out = tmp_path / "taken"
     out.write_text("mine")
     status = main(["webots", str(MODELS / "m1.pep"), "--road", str(road_file), "--out", str(out)])
     assert status == 2
-    assert capsys.readouterr().err.strip() == f"enps: {out}: not a folder"
+    assert capsys.readouterr().err.strip() == f"enps: --out: {out}: not a folder"
     assert out.read_text() == "mine"
 
 
 @pytest.mark.parametrize(("args", "message"), [
     (["missing.pep"], "missing.pep"),
-    (["MODEL", "--seed", "-1"], "seed must be >= 0"),
+    (["MODEL", "--seed", "-1"], "--seed: expected a whole number from 0 to 4294967295"),
     (["MODEL", "--road", "nowhere.json"], "nowhere.json"),
     (["MODEL", "--binding", "BINDING"], "'nope'"),
 ])  # fmt: skip
 def test_bad_input_is_one_line_and_writes_nothing(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], args: list[str], message: str
 ) -> None:
-    road_file = write_road(_short([[0, 4.0, 0.0]]), tmp_path / "road.json")
+    road_file = write_road(_short([[0, 20.0, 0.0], [0, 4.0, 0.0]]), tmp_path / "road.json")
     (tmp_path / "b.toml").write_text('[motors]\nleft = "nope"\n')  # m1 has no variable nope
     known = {"MODEL": str(MODELS / "m1.pep"), "BINDING": str(tmp_path / "b.toml")}
     words = [known.get(a, a) for a in args]
