@@ -8,8 +8,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import shapely
 
 from pytest_enps.roads import EPUCK, SBST, AmbieGenGenome, Road, validate
+from pytest_enps.roads.official import edge_points, quads, quads_are_valid
 from pytest_enps.roads.validity import (
     NOT_ENOUGH_POINTS,
     NOT_INSIDE_MAP,
@@ -69,6 +71,17 @@ def test_a_road_wholly_outside_the_map_is_invalid() -> None:
 def test_minimum_length() -> None:
     assert reason([(50.0, 50.0), (60.0, 50.0)]) == NOT_LONG_ENOUGH
     assert reason([(50.0, 50.0), (71.0, 50.0)]) is None
+
+
+def test_minimum_length_is_measured_on_the_road_interpolated_again() -> None:
+    # upstream measures _interpolate(interpolated_points), not the interpolated points: this
+    # bend's spine is 20.000015 m long, interpolated once more 19.99909 m
+    t = 0.830575
+    bend = [(50.0, 50.0), (50.0 + 10 * t, 50.0 + 6 * t), (50.0 + 20 * t, 50.0)]
+    assert Road.from_points(bend, SBST).length > SBST.min_length
+    assert reason(bend) == NOT_LONG_ENOUGH
+    longer = [(x * 1.0001, y) for x, y in bend]  # long enough: the next rule decides
+    assert reason(longer) == TOO_SHARP
 
 
 def test_turn_radius_limit_is_about_fourteen_point_three_three() -> None:
@@ -175,3 +188,23 @@ def _hairpin_beside_itself(gap: float) -> np.ndarray:
 def test_a_road_running_beside_itself_overlaps() -> None:
     assert reason(_hairpin_beside_itself(6.0)) == SELF_INTERSECTING  # 8 m road, 6 m apart
     assert reason(_hairpin_beside_itself(10.0)) is None
+
+
+@pytest.mark.parametrize("radius", [2.5, 3.0, 3.5, 4.0, 4.5, 6.0, 10.0])
+def test_the_quads_shortcuts_agree_with_geos(radius: float) -> None:
+    # quads_are_valid settles most pairs with exact side tests before asking GEOS; where it
+    # settles them, GEOS must agree (tight arcs fold the inner edge, so both answers occur)
+    from pytest_enps.roads.official import _clearly_apart, _clearly_meet_in_their_edge
+
+    road = Road.from_points(arc(radius, 150.0), SBST)
+    left, right = edge_points(road.spine_points, SBST.width)
+    segments = quads(left, right)
+    valid = shapely.is_valid(segments)
+    meets = _clearly_meet_in_their_edge(left, right)
+    for index in np.flatnonzero(meets & valid[:-1] & valid[1:]):
+        shape = segments[index].intersection(segments[index + 1])
+        assert isinstance(shape, shapely.LineString), index
+    first, later = np.nonzero(np.triu(np.ones((len(segments),) * 2, dtype=bool), 2))
+    apart = _clearly_apart(left, right, first, later)
+    assert not shapely.intersects(segments[first[apart]], segments[later[apart]]).any()
+    assert quads_are_valid(left, right) == (radius > SBST.width / 2)
