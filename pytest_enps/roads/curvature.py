@@ -36,20 +36,29 @@ def menger_curvature(points: FloatArray) -> FloatArray:
 
 
 def window_radii(points: FloatArray, window: int = 5, det_epsilon: float = 1e-6) -> FloatArray:
-    """Circumradius through nodes ``i, i + (w−1)/2, i + w − 1`` for ``i < len − w`` (upstream's
-    range, which skips the last window); ``inf`` where the three nodes are (nearly) collinear,
-    i.e. where ``|det| < det_epsilon`` (upstream uses 1e-6 in its own metres)."""
+    """The competition's ``find_circle`` through nodes ``i, i + (w−1)/2, i + w − 1`` for
+    ``i < len − w`` (upstream's range, which skips the last window), with upstream's arithmetic:
+    the centre from the perpendicular bisectors, the radius its distance to the first node;
+    ``inf`` where the three nodes are (nearly) collinear, i.e. where ``|det| < det_epsilon``
+    (upstream uses 1e-6 in its own metres)."""
     count = len(points) - window
     if count <= 0:
         return np.empty(0)
-    a = points[:count]
-    b = points[(window - 1) // 2 : (window - 1) // 2 + count]
-    c = points[window - 1 : window - 1 + count]
-    det = (a[:, 0] - b[:, 0]) * (b[:, 1] - c[:, 1]) - (b[:, 0] - c[:, 0]) * (a[:, 1] - b[:, 1])
-    sides = np.hypot(*(a - b).T) * np.hypot(*(b - c).T) * np.hypot(*(c - a).T)
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        radii = np.where(np.abs(det) < det_epsilon, np.inf, sides / (2 * np.abs(det)))
-    return radii
+    p1 = points[:count]
+    p2 = points[(window - 1) // 2 : (window - 1) // 2 + count]
+    p3 = points[window - 1 : window - 1 + count]
+    temp = p2[:, 0] * p2[:, 0] + p2[:, 1] * p2[:, 1]
+    bc = (p1[:, 0] * p1[:, 0] + p1[:, 1] * p1[:, 1] - temp) / 2
+    cd = (temp - p3[:, 0] * p3[:, 0] - p3[:, 1] * p3[:, 1]) / 2
+    det = (p1[:, 0] - p2[:, 0]) * (p2[:, 1] - p3[:, 1]) - (p2[:, 0] - p3[:, 0]) * (
+        p1[:, 1] - p2[:, 1]
+    )
+    flat = np.abs(det) < det_epsilon
+    safe = np.where(flat, 1.0, det)
+    cx = (bc * (p2[:, 1] - p3[:, 1]) - cd * (p1[:, 1] - p2[:, 1])) / safe
+    cy = ((p1[:, 0] - p2[:, 0]) * cd - (p2[:, 0] - p3[:, 0]) * bc) / safe
+    radius = np.sqrt((cx - p1[:, 0]) ** 2 + (cy - p1[:, 1]) ** 2)
+    return np.where(flat, np.inf, radius)
 
 
 def min_window_radius(points: FloatArray, window: int = 5, det_epsilon: float = 1e-6) -> float:

@@ -5,9 +5,10 @@ interpolated node by half the width along the direction to the next node
 (``RoadPoints.calc_point_edges``; the last node looks back at the one before), joins the edges into
 one quad per segment and into an outline, the left edge then the right one backwards
 (``RoadPolygon``), and measures sharpness with its own
-circumradius formula (``validation.py::find_circle``).  These functions compute the same shapes
-with the same arithmetic, vectorised; ``tests/roads/test_conformance.py`` checks them against the
-official validator's verdicts on 1,317 roads.
+circumradius formula (``validation.py::find_circle``, which
+:func:`~pytest_enps.roads.curvature.window_radii` computes for every preset).  These functions
+compute the same shapes with the same arithmetic, vectorised; ``tests/roads/test_conformance.py``
+checks them against the official validator's verdicts on 1,317 roads.
 """
 
 from __future__ import annotations
@@ -24,7 +25,6 @@ __all__ = [
     "outline_meets_boundary",
     "quads",
     "quads_are_valid",
-    "window_circumradii",
 ]
 
 BoolArray = NDArray[np.bool_]
@@ -147,27 +147,3 @@ def quads_are_valid(left: FloatArray, right: FloatArray) -> bool:
         unclear = np.flatnonzero(~_clearly_meet_in_their_edge(left, right))
         meeting = shapely.intersection(segments[unclear], segments[unclear + 1])
     return bool(np.all(np.isin(shapely.get_type_id(meeting), _LINE_TYPES)))
-
-
-def window_circumradii(nodes: FloatArray, window: int = 5, det_epsilon: float = 1e-6) -> FloatArray:
-    """``find_circle`` through nodes ``i, i + (w−1)/2, i + w − 1`` for ``i < len − w``: the
-    circle's centre from the perpendicular bisectors, the radius its distance to the first node;
-    ``inf`` where ``|det| < det_epsilon`` (upstream: 1e-6 in its metres)."""
-    count = len(nodes) - window
-    if count <= 0:
-        return np.empty(0)
-    p1 = nodes[:count]
-    p2 = nodes[(window - 1) // 2 : (window - 1) // 2 + count]
-    p3 = nodes[window - 1 : window - 1 + count]
-    temp = p2[:, 0] * p2[:, 0] + p2[:, 1] * p2[:, 1]
-    bc = (p1[:, 0] * p1[:, 0] + p1[:, 1] * p1[:, 1] - temp) / 2
-    cd = (temp - p3[:, 0] * p3[:, 0] - p3[:, 1] * p3[:, 1]) / 2
-    det = (p1[:, 0] - p2[:, 0]) * (p2[:, 1] - p3[:, 1]) - (p2[:, 0] - p3[:, 0]) * (
-        p1[:, 1] - p2[:, 1]
-    )
-    flat = np.abs(det) < det_epsilon
-    safe = np.where(flat, 1.0, det)
-    cx = (bc * (p2[:, 1] - p3[:, 1]) - cd * (p1[:, 1] - p2[:, 1])) / safe
-    cy = ((p1[:, 0] - p2[:, 0]) * cd - (p2[:, 0] - p3[:, 0]) * bc) / safe
-    radius = np.sqrt((cx - p1[:, 0]) ** 2 + (cy - p1[:, 1]) ** 2)
-    return np.where(flat, np.inf, radius)

@@ -32,14 +32,13 @@ from weakref import WeakKeyDictionary
 import numpy as np
 import shapely
 
-from pytest_enps.roads.curvature import min_window_radius
+from pytest_enps.roads.curvature import min_window_radius, window_radii
 from pytest_enps.roads.official import (
     edge_points,
     has_repeated_nodes,
     outline_meets_boundary,
     quads_are_valid,
 )
-from pytest_enps.roads.official import window_circumradii as official_radii
 from pytest_enps.roads.preset import FEET_PER_METRE, Validator
 from pytest_enps.roads.road import Road
 from pytest_enps.roads.spline import drop_unparametrisable, splprep_spine
@@ -128,7 +127,7 @@ def _official_verdict(road: Road) -> Validity:
     again = splprep_spine(nodes, preset.unit, decimals=preset.round_decimals)
     if not float(shapely.length(shapely.linestrings(again))) > preset.min_length:
         return Validity(False, NOT_LONG_ENOUGH)
-    radii = official_radii(nodes, det_epsilon=1e-6 * preset.unit**2)
+    radii = window_radii(nodes, det_epsilon=1e-6 * preset.unit**2)
     smallest = float(np.min(radii)) if len(radii) else np.inf
     feet = 0.0 if np.isinf(smallest) else smallest / preset.unit * FEET_PER_METRE
     limit = preset.min_radius / preset.unit * FEET_PER_METRE * (1 - preset.radius_rtol)
