@@ -38,9 +38,11 @@ _MIN_TURN_DEG = 5.0
 
 def direction_coverage(points: FloatArray, bins: int = DIRECTION_BINS) -> float:
     """Fraction of ``bins`` equal direction sectors of [−π, π] that some segment points into."""
-    if len(points) < 2:
+    delta = np.diff(points, axis=0)
+    moving = np.any(delta != 0, axis=1)  # a zero-length segment points nowhere
+    if not moving.any():
         return 0.0
-    sector = np.floor((headings(points) + math.pi) / (2 * math.pi) * bins).astype(int)
+    sector = np.floor((headings(points)[moving] + math.pi) / (2 * math.pi) * bins).astype(int)
     return len(np.unique(np.clip(sector, 0, bins - 1))) / bins
 
 

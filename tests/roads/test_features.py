@@ -45,3 +45,9 @@ def test_features_are_a_fresh_dict() -> None:
     road_features(road)["length"] = -1.0
     assert road_features(road)["length"] == pytest.approx(100.0)
     assert np.isfinite(list(road_features(road).values())).all()
+
+
+def test_a_one_point_road_points_nowhere() -> None:
+    features = road_features(Road.from_points([(50.0, 50.0)], SBST))
+    assert features["DIR_COV"] == 0.0
+    assert features["length"] == 0.0
