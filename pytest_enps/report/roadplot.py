@@ -60,7 +60,10 @@ def ir_fan(road: Road, pose: np.ndarray) -> list[tuple[np.ndarray, np.ndarray, b
 def draw_road(ax: Axes, road: Road) -> None:
     for piece in shapely.get_parts(road.polygon):
         rings = [piece.exterior, *piece.interiors]
-        vertices = [shapely.get_coordinates(ring) for ring in rings]
+        # an empty or degenerate ring (a road of one point has no area) has no path to draw
+        vertices = [v for v in map(shapely.get_coordinates, rings) if len(v) >= 3]
+        if not vertices:
+            continue
         codes = [
             [MplPath.MOVETO] + [MplPath.LINETO] * (len(v) - 2) + [MplPath.CLOSEPOLY]
             for v in vertices

@@ -28,7 +28,7 @@ def test_keeps_lane(drive, road):
 def test_straight_clearance(drive):
     from pytest_enps.roads import EPUCK, AmbieGenGenome
     from pytest_enps.testing import assert_min_clearance
-    run = drive(AmbieGenGenome.from_lists([[0, 30, 0]]).decode(EPUCK))
+    run = drive(AmbieGenGenome.from_lists([[0, 30, 0], [0, 1, 0]]).decode(EPUCK))
     assert run.passed and run.max_lateral < 0.05     # a property on Run fields
     assert_min_clearance(run, 0.001)
 """
