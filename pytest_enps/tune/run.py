@@ -161,6 +161,18 @@ def _settings(plan: Plan, config: TuneConfig) -> dict[str, Any]:
     }
 
 
+_SETTING_NAMES = {
+    "model_sha256": "model file",
+    "constants": "binding or weights",
+    "train": "training suite (corpus, campaigns or random roads)",
+    "held_out": "held-out suite",
+    "search_budget": "search budget",
+    "train_random": "number of random training roads",
+    "campaign_limit": "campaign limit",
+    "oob_tolerance": "OOB tolerance",
+}
+
+
 def _resumed(out: Path, plan: Plan, config: TuneConfig) -> dict[str, Any] | None:
     state = load_checkpoint(out)
     if state is None:
@@ -173,8 +185,9 @@ def _resumed(out: Path, plan: Plan, config: TuneConfig) -> dict[str, Any] | None
             differs = key
             if key == "config":
                 differs = next(k for k in value if saved.get(key, {}).get(k) != value[k])
+            name = _SETTING_NAMES.get(differs, differs)
             raise EnpsInputError(
-                f"{out / 'checkpoint.json'}: made with another {differs.replace('_', ' ')}; "
+                f"{out / 'checkpoint.json'}: made with another {name}; "
                 "run the same command as the checkpoint's, or choose an empty folder"
             )
     return state
