@@ -121,7 +121,9 @@ def _rounds_and_outputs(
     summary = _summary(plan, config, state, held)
     summary["timing"] = {
         "wall_seconds": state["elapsed"],
-        "cpu_seconds": state["main_cpu"] + state["worker_cpu"],
+        # a serial executor's tasks ran in this process: their CPU is in main_cpu already
+        "cpu_seconds": state["main_cpu"]
+        + (0.0 if isinstance(executor, SerialExecutor) else state["worker_cpu"]),
         "search_wall_seconds": sum(r["search"]["wall_seconds"] for r in state["rounds"]),
     }
     _write_outputs(out, plan, config, state, summary, chosen)
