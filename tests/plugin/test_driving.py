@@ -418,7 +418,7 @@ import pytest
 from pytest_enps.roads import EPUCK, AmbieGenGenome
 from pytest_enps.sim.episode import make_world
 
-STRAIGHT = AmbieGenGenome.from_lists([[0, 30, 0]]).decode(EPUCK)
+STRAIGHT = AmbieGenGenome.from_lists([[0, 30, 0], [0, 1, 0]]).decode(EPUCK)
 
 def test_world_is_refused(drive):
     with pytest.raises(TypeError, match="drive\\\\(\\\\) takes a Road, got World"):

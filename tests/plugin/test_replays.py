@@ -17,7 +17,7 @@ PLAIN = """
 from pytest_enps.roads import EPUCK, AmbieGenGenome
 from pytest_enps.testing import assert_max_time
 
-STRAIGHT = AmbieGenGenome.from_lists([[0, 30, 0]]).decode(EPUCK)
+STRAIGHT = AmbieGenGenome.from_lists([[0, 30, 0], [0, 1, 0]]).decode(EPUCK)
 
 def test_quick(drive):
     run = drive(STRAIGHT)
