@@ -69,13 +69,16 @@ class Parser(argparse.ArgumentParser):
         # A command group given without its command (`enps road`): its help, not argparse's
         # "arguments are required: road_command", which names an internal variable.
         for action in self._actions:
-            if not isinstance(action, argparse._SubParsersAction) or action.dest not in message:
+            if not isinstance(action, argparse._SubParsersAction):
+                continue
+            listed = "{" + ",".join(action.choices or ()) + "}"  # argparse's name without a dest
+            if action.dest not in message and listed not in message:
                 continue
             if "required" in message:
                 self.print_help(sys.stderr)
                 choices = ", ".join(action.choices or ())
                 self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: choose a command ({choices})\n")
-            message = message.replace(action.dest, "COMMAND")  # an unknown command
+            message = message.replace(action.dest, "COMMAND").replace(listed, "COMMAND")
         match = _ARGUMENT.fullmatch(message)
         if match:
             name, rest = match.groups()

@@ -14,7 +14,20 @@ from typing import Any
 
 from pytest_enps.cli import EXIT_INTERRUPTED
 from pytest_enps.cli._backend import add_backend_options, backend_of
+from pytest_enps.cli._options import (
+    add_oob_tolerance,
+    input_file,
+    number,
+    number_help,
+    output_folder,
+)
+from pytest_enps.cli.search import POPULATION
 from pytest_enps.errors import EnpsInputError
+from pytest_enps.values import EVALUATIONS, RATE, SEED, Whole
+
+ROUNDS = Whole(1, 1_000)
+SUITE = Whole(0, 100_000)
+GRID = Whole(0, 1_000)
 
 __all__ = ["register"]
 
@@ -26,100 +39,63 @@ def register(subparsers: Any) -> None:
     parser = subparsers.add_parser(
         "tune", help="tune a model's constants (weights, cruise speed) from its test results"
     )
-    parser.add_argument("model", metavar="MODEL.pep")
-    parser.add_argument("--out", required=True, metavar="DIR", help="the run's folder")
-    parser.add_argument("--weights", metavar="W.txt", help="starting constants (Weights.txt)")
-    parser.add_argument("--binding", metavar="B.toml", help="default: MODEL.toml if there is one")
+    parser.add_argument("model", metavar="MODEL.pep", type=input_file,
+                        help="the controller whose constants are tuned")  # fmt: skip
+    parser.add_argument("--out", required=True, metavar="DIR", type=output_folder,
+                        help="the run's folder")  # fmt: skip
+    parser.add_argument("--weights", metavar="W.txt", type=input_file,
+                        help="starting constants (default: the binding's)")  # fmt: skip
+    parser.add_argument("--binding", metavar="B.toml", type=input_file,
+                        help="TOML binding (default: MODEL.toml if present)")  # fmt: skip
     parser.add_argument(
-        "--params",
-        nargs="+",
-        metavar="NAME=LO:HI",
+        "--params", nargs="+", metavar="NAME=LO:HI",
         help="constants to tune and their ranges (default: every constant the binding sets, "
         "from 0 to 5 times its value)",
-    )
+    )  # fmt: skip
     parser.add_argument(
-        "--objectives",
-        nargs="+",
-        default=["badness"],
-        metavar="NAME",
+        "--objectives", nargs="+", default=["badness"], metavar="NAME",
         help=f"of {', '.join(OBJECTIVES)}; one: CMA-ES, several: NSGA-II (default: badness)",
-    )
+    )  # fmt: skip
     parser.add_argument(
-        "--budget",
-        type=int,
-        default=DEFAULT_BUDGET,
-        metavar="N",
-        help="candidate evaluations per round (default %(default)s)",
-    )
+        "--budget", type=number(EVALUATIONS), default=DEFAULT_BUDGET, metavar="N",
+        help=number_help("candidate evaluations per round", EVALUATIONS),
+    )  # fmt: skip
     parser.add_argument(
-        "--population",
-        type=int,
-        default=None,
-        metavar="P",
-        help="candidates per generation (default 12 CMA-ES, 24 NSGA-II)",
-    )
-    parser.add_argument("--seed", type=int, default=0, help="≥ 0 (default %(default)s)")
+        "--population", type=number(POPULATION), default=None, metavar="P",
+        help=number_help("candidates per generation (default 12 CMA-ES, 24 NSGA-II)", POPULATION),
+    )  # fmt: skip
+    parser.add_argument("--seed", type=number(SEED), default=0, metavar="N",
+                        help=number_help("tuning and suite seed", SEED))  # fmt: skip
+    parser.add_argument("--rounds", type=number(ROUNDS), default=1, metavar="K",
+                        help=number_help("tune-then-search rounds", ROUNDS))  # fmt: skip
     parser.add_argument(
-        "--rounds",
-        type=int,
-        default=1,
-        metavar="K",
-        help="tune-then-search rounds (default %(default)s)",
-    )
+        "--search-budget", type=number(EVALUATIONS), default=200, metavar="N",
+        help=number_help("roads each round's search tries", EVALUATIONS),
+    )  # fmt: skip
     parser.add_argument(
-        "--search-budget",
-        type=int,
-        default=200,
-        metavar="N",
-        help="roads each round's search tries (default %(default)s)",
-    )
+        "--train-random", type=number(SUITE), default=40, metavar="N",
+        help=number_help("random curved roads in the training suite", SUITE),
+    )  # fmt: skip
     parser.add_argument(
-        "--train-random",
-        type=int,
-        default=40,
-        metavar="N",
-        help="random curved roads in the training suite (default %(default)s)",
-    )
+        "--held-out", type=number(SUITE), default=200, metavar="N",
+        help=number_help("random curved roads in the held-out suite", SUITE),
+    )  # fmt: skip
     parser.add_argument(
-        "--held-out",
-        type=int,
-        default=200,
-        metavar="N",
-        help="random curved roads in the held-out suite (default %(default)s)",
-    )
-    parser.add_argument(
-        "--corpus",
-        metavar="DIR",
-        default=None,
+        "--corpus", metavar="DIR", default=None,
         help="failing roads of this model to train on (default: enps-corpus/ if it exists)",
-    )
+    )  # fmt: skip
     parser.add_argument(
-        "--campaign",
-        action="append",
-        default=[],
-        metavar="DIR",
-        help="an enps search folder whose distinct failures join the training suite (repeatable)",
-    )
+        "--campaign", action="append", default=[], metavar="DIR",
+        help="an enps search folder whose distinct failures join the training suite "
+        "(repeatable; default: none)",
+    )  # fmt: skip
     parser.add_argument(
-        "--sigma",
-        type=float,
-        default=0.3,
-        help="CMA-ES's initial step, a share of each range (default %(default)s)",
-    )
-    parser.add_argument(
-        "--oob-tolerance",
-        type=float,
-        default=0.0,
-        metavar="T",
-        help="share of the robot allowed off the road, in [0, 1)",
-    )
-    parser.add_argument(
-        "--grid",
-        type=int,
-        default=8,
-        metavar="K",
-        help="held-out roads in the report's grid (default %(default)s)",
-    )
+        "--sigma", type=number(RATE), default=0.3, metavar="S",
+        help=number_help("CMA-ES's initial step, a share of each range", RATE),
+    )  # fmt: skip
+    add_oob_tolerance(parser)
+    parser.add_argument("--grid", type=number(GRID), default=8, metavar="K",
+                        help=number_help("held-out roads in the report's grid", GRID))  # fmt: skip
     add_backend_options(parser)
     parser.add_argument("--resume", action="store_true", help="continue from DIR/checkpoint.json")
     parser.set_defaults(handler=run)

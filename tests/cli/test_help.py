@@ -31,9 +31,7 @@ def _commands() -> dict[str, argparse.ArgumentParser]:
 def test_bare_enps_prints_the_help_and_succeeds(capsys: pytest.CaptureFixture[str]) -> None:
     assert main([]) == 0
     bare = capsys.readouterr().out
-    with pytest.raises(SystemExit) as done:
-        main(["--help"])
-    assert done.value.code == 0
+    assert main(["--help"]) == 0
     assert capsys.readouterr().out == bare
 
 
@@ -62,9 +60,7 @@ def test_no_help_has_rest_markup_or_internal_names(
 def test_a_group_without_its_command_shows_its_commands_not_a_variable(
     capsys: pytest.CaptureFixture[str],
 ) -> None:
-    with pytest.raises(SystemExit) as done:
-        main(["road"])
-    assert done.value.code == 2
+    assert main(["road"]) == 2
     err = capsys.readouterr().err
     assert "road_command" not in err
     assert err.strip().splitlines()[-1] == (
@@ -84,9 +80,7 @@ def test_the_package_docstring_points_to_where_to_start() -> None:
 def test_an_unknown_command_is_one_line_naming_no_variable(
     words: list[str], capsys: pytest.CaptureFixture[str]
 ) -> None:
-    with pytest.raises(SystemExit) as done:
-        main(words)
-    assert done.value.code == 2
+    assert main(words) == 2
     err = capsys.readouterr().err
     assert len(err.strip().splitlines()) == 1
     assert "invalid choice" in err

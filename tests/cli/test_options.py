@@ -55,9 +55,9 @@ def test_a_missing_road_subcommand_names_the_choices_not_a_variable(
     capsys: pytest.CaptureFixture[str],
 ) -> None:
     assert main(["road"]) == 2
-    assert capsys.readouterr().err == (
-        "enps: the following arguments are required: {check,convert,plot,generate}\n"
-    )
+    err = capsys.readouterr().err  # the group's help, then one line naming its commands
+    assert err.endswith("enps road: error: choose a command (check, convert, plot, generate)\n")
+    assert "road_command" not in err
 
 
 def _bad_values(option: Option, tmp: Path) -> dict[str, str]:
