@@ -20,7 +20,6 @@ from typing import TYPE_CHECKING, Any
 
 from pytest_enps._plugin.settings import EnpsSettings
 from pytest_enps.errors import EnpsError
-from pytest_enps.roads import road_features
 
 if TYPE_CHECKING:
     from pytest_enps._plugin.assertions import RunContext
@@ -260,6 +259,8 @@ def _check_road(road: object) -> None:
 
 def _summary(road: Road) -> str:
     """One line about a road, for failure messages and notes."""
+    from pytest_enps.roads import road_features  # not at import: `pytest --help` loads this
+
     features = road_features(road)
     return (
         f"road: {len(road.points)} points, {road.length:.2f} m, "

@@ -287,7 +287,7 @@ def _convert(kind: str, text: str, source: str, base: Path) -> Any:
             return check_scheduler_address(text)
         if kind in ("switch", "flag"):
             if text.lower() not in _SWITCH:
-                raise EnpsInputError(f"expected yes or no, got {text!r}")
+                raise EnpsInputError(f"expected yes or no, got {shown(text)}")
             return _SWITCH[text.lower()]
         path = base / text
         if kind == "file":

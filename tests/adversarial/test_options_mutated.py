@@ -148,6 +148,10 @@ def _plugin_values(kind: str, tmp: Path) -> list[str]:
         return [address for address in ADDRESSES if address]  # empty means "not given"
     if kind in ("file", "paths"):
         return [v for v in bad_files(tmp, "input_file").values() if v and "\0" not in v]
+    if kind == "switch":
+        return ["maybe", "ja", "2", "y e s", "yes" * 200, "\u0131yes"]
+    if kind == "flag":
+        return []  # takes no value on the command line; its ini values are checked as switches
     return [v for v in bad_files(tmp, "output_folder").values() if v]
 
 
@@ -195,7 +199,7 @@ def test_mutated_plugin_options_are_one_line_usage_errors(project: pytest.Pytest
     # ...and a share of them (each option's first values) through a real pytest configure
     cases = _plugin_cases(project.path)
     sample = [case for i, case in enumerate(cases) if i % 3 == 0]
-    assert {option for option, _, _ in sample} == {option for option, *_ in _OPTIONS}
+    assert {option for option, _, _ in sample} == {o for o, _, _, k in _OPTIONS if k != "flag"}
     before = _listing(project.path)
     for option, _, value in sample:
         message = _usage_error(project, f"{option}={value}")

@@ -18,7 +18,7 @@ FAILING = """
 from pytest_enps.roads import EPUCK, AmbieGenGenome
 
 def test_leaves_the_lane(drive):
-    road = AmbieGenGenome.from_lists([[0, 9.5, 0.0], [2, 0.0, 38.0]]).decode(EPUCK)
+    road = AmbieGenGenome.from_lists([[0, 9.5, 0.0], [2, 0.0, 38.0], [0, 5.0, 0.0]]).decode(EPUCK)
     assert drive(road).passed
 """
 SEED = "3025039489"  # M1 leaves this road at this simulator seed
@@ -35,7 +35,9 @@ def test_a_corpus_entry_that_is_not_a_file_is_a_usage_error(
     os.mkfifo(entry) if kind == "fifo" else entry.mkdir()
     project.makepyfile(test_x=FAILING)
     with deadline(60):
-        result = project.runpytest("--enps-model", "m1.pep", "--enps-report", "none")
+        result = project.runpytest(
+            "--enps-builtin", "no", "--enps-model", "m1.pep", "--enps-report", "none"
+        )
     assert result.ret == pytest.ExitCode.USAGE_ERROR
     what = "a named pipe (FIFO), not a regular file" if kind == "fifo" else "is a folder"
     result.stderr.fnmatch_lines([f"ERROR: pytest-enps: corpus file *{entry.name}*{what}*"])
@@ -66,8 +68,8 @@ def test_a_full_disk_under_corpus_and_report_is_one_line_each(
 
     monkeypatch.setattr(os, "fsync", no_space)
     with deadline(120):
-        result = project.runpytest("--enps-model", "m1.pep", "--enps-seed", SEED,
-                                   "--enps-report", "rep")  # fmt: skip
+        result = project.runpytest("--enps-builtin", "no", "--enps-model", "m1.pep",
+                                   "--enps-seed", SEED, "--enps-report", "rep")  # fmt: skip
     text = result.stdout.str() + result.stderr.str()
     assert "INTERNALERROR" not in text
     result.assert_outcomes(failed=1)

@@ -331,7 +331,7 @@ def test_suite_replays_a_corpus_road_at_its_seed_into_its_own_file(
     from pytest_enps._plugin.driver import corpus_json
     from pytest_enps.roads import EPUCK, AmbieGenGenome
 
-    road = AmbieGenGenome.from_lists([[2, 0.0, 37.0], [0, 9.0, 0.0]]).decode(EPUCK)
+    road = AmbieGenGenome.from_lists([[2, 0.0, 37.0], [0, 9.0, 0.0], [0, 5.0, 0.0]]).decode(EPUCK)
     road_file = project.mkdir("enps-corpus") / "keeps_lane--m1--s7--0123456789ab.json"
     road_file.write_text(corpus_json(road))
     result = project.runpytest("m1.pep", "-k", "corpus")

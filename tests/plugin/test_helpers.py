@@ -26,7 +26,7 @@ from pytest_enps.testing import (
 
 MODELS = Path(__file__).parents[2] / "models"
 STRAIGHT = AmbieGenGenome.from_lists([[0, 30, 0], [0, 1, 0]]).decode(EPUCK)
-CURVE = AmbieGenGenome.from_lists([[2, 0.0, 37.0], [0, 9.0, 0.0]]).decode(EPUCK)
+CURVE = AmbieGenGenome.from_lists([[2, 0.0, 37.0], [0, 9.0, 0.0], [0, 5.0, 0.0]]).decode(EPUCK)
 
 
 @pytest.fixture(scope="module")

@@ -21,7 +21,8 @@ def test_report_compares_campaigns_and_drives_counterexamples_again(
     index = (out / "index.html").read_text()
     assert "nsga2 on m1.pep" in index
     assert "random on m1.pep" in index
-    assert index.count("<svg") == 3  # progress, Pareto front, failures over evaluations
+    # progress, Pareto front, failures over evaluations, and the counterexample's thumbnail
+    assert index.count("<svg") == 4
     pages = list((out / "cases").glob("*.html"))
     assert len(pages) == 1  # the one minimised counterexample (random search minimised none)
     page = pages[0].read_text()

@@ -24,7 +24,7 @@ MODELS = Path(__file__).parents[2] / "models"
 NO_SPACE = os.strerror(errno.ENOSPC)
 SEARCH = ["--population", "4", "--generations", "2", "--backend", "serial", "--minimise", "0"]
 #: The minimal M1 failure of test_shrink: few shrink runs.
-FAILING_GENES = [[0, 9.5, 0.0], [2, 0.0, 38.0]]
+FAILING_GENES = [[0, 9.5, 0.0], [2, 0.0, 38.0], [0, 5.0, 0.0]]  # the last gene is not drawn
 FAILING_SEED = 3025039489
 
 
