@@ -88,7 +88,9 @@ def test_a_two_model_plugin_report_draws_m1_red_and_m2_green_with_thumbnails(
     failure page and the index's thumbnail show the paper's colours, and the thumbnail
     links to the page."""
     project.makepyfile(test_lane=PLUGIN_LANE)
-    result = project.runpytest("--enps-model", "m1.pep", "--enps-model", "m2.pep")
+    result = project.runpytest(
+        "--enps-builtin", "no", "--enps-model", "m1.pep", "--enps-model", "m2.pep"
+    )
     result.assert_outcomes(passed=1, failed=1)
     index = project.path / "reports" / "index.html"
     (page,) = sorted((project.path / "reports" / "cases").glob("*.html"))
