@@ -51,12 +51,13 @@ def inputs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, str]:
     assert main(["road", "generate", "-n", "1", "--seed", "3", "--out", str(folder)]) == 0
     # a road M1 leaves at the simulator seed it is stored with: shrink's minimal case
     failing = folder / "failing.json"
+    from pytest_enps.roads import road_features
     from pytest_enps.roads.formats.sbst import sbst_document
     from pytest_enps.search.genomes import AmbieGenGenome
 
-    genes = [[0, 9.5, 0.0], [2, 0.0, 38.0]]
+    genes = [[0, 9.5, 0.0], [2, 0.0, 38.0], [0, 5.0, 0.0]]  # the last gene is not drawn
     road = AmbieGenGenome.from_lists(genes).decode()
-    document = sbst_document(road, 5, "FAIL", "drove off the road", road.features())
+    document = sbst_document(road, 5, "FAIL", "drove off the road", road_features(road))
     document.update(genome={"type": "ambiegen", "genes": genes}, sim_seed=3025039489)
     failing.write_text(json.dumps(document), encoding="utf-8")
     return {"road": str(folder / "road_0001.json"), "failing": str(failing)}
