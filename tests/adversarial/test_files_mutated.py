@@ -16,13 +16,10 @@ from __future__ import annotations
 import json
 import random
 import re
-import signal
 import sys
 from collections.abc import Iterator
-from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from types import FrameType
 
 import pytest
 
@@ -30,6 +27,7 @@ from pytest_enps.cli import main
 from pytest_enps.roads import EPUCK, AmbieGenGenome, Road
 from pytest_enps.roads.formats import road_text
 from pytest_enps.sim.bindings import AUTHORS_SENSORS, AUTHORS_WEIGHTS
+from tests.cli.walk import HangError, deadline
 
 pytestmark = pytest.mark.skipif(sys.platform == "win32", reason="SIGALRM")
 
@@ -144,24 +142,6 @@ def _cases() -> list[Case]:
 CASES = _cases()
 
 
-class _Hang(Exception):  # noqa: N818 (raised by the alarm, reported as a failure)
-    pass
-
-
-@contextmanager
-def _deadline(seconds: float) -> Iterator[None]:
-    def expire(signum: int, frame: FrameType | None) -> None:
-        raise _Hang(f"no verdict after {seconds} s")
-
-    previous = signal.signal(signal.SIGALRM, expire)
-    signal.setitimer(signal.ITIMER_REAL, seconds)
-    try:
-        yield
-    finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, previous)
-
-
 @pytest.fixture(scope="module")
 def road_file(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A short straight road for the drive cases (an episode of ~600 steps)."""
@@ -201,7 +181,7 @@ def test_a_damaged_file_is_one_line_and_leaves_nothing_behind(
 ) -> None:
     argv, output = _command(case, tmp_path, road_file)
     before = set(tmp_path.iterdir())
-    with _deadline(CASE_SECONDS):
+    with deadline(CASE_SECONDS):
         status = _run(argv)
     out, err = capsys.readouterr()
     shown = f"enps {' '.join(argv)}\n--- stdout\n{out[-500:]}\n--- stderr\n{err[-2000:]}"
@@ -238,5 +218,5 @@ def _spin_forever() -> None:
 
 
 def test_the_deadline_interrupts_a_hang() -> None:
-    with _deadline(0.05), pytest.raises(_Hang):
+    with deadline(0.05), pytest.raises(HangError):
         _spin_forever()
