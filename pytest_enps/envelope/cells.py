@@ -1,0 +1,124 @@
+"""Judging points of a map: each point's episode, batched through ``drive_many``.
+
+A :class:`Runner` holds one model with its binding, seed and oracle.  :meth:`Runner.run` takes
+points (full sets of parameter values), builds each one's road and world
+(:func:`~.turn.setup_of`; an invalid road is an INVALID cell, never driven), and drives the
+valid ones with :func:`~pytest_enps.sim.drive_many`, one call per set of binding constants,
+so every episode runs on the compiled loop when it covers the model.  Each point becomes a
+:class:`Cell`: its values, verdict, figures and the command that replays it.
+"""
+
+from __future__ import annotations
+
+import shlex
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+from pytest_enps.envelope.parameters import PARAMETERS
+from pytest_enps.envelope.turn import setup_of
+from pytest_enps.roads import validate
+from pytest_enps.search.objectives import run_badness
+from pytest_enps.sim import Limits, drive_many
+from pytest_enps.sim.bindings import Binding
+from pytest_enps.sim.episode import invalid_run
+from pytest_enps.sim.run import Run
+from pytest_enps.sim.world import World
+
+__all__ = ["Cell", "Runner", "cell_of_run"]
+
+GRID, PROBE = "grid", "probe"
+
+
+@dataclass(frozen=True)
+class Cell:
+    """One judged point: ``kind`` (``grid``, or ``probe`` for a bisection midpoint), every
+    parameter's value, the verdict and its description, the run's figures (progress as a
+    fraction of the road, clearance and lateral offset in m, OOB as a fraction of the body,
+    simulated s, the search's badness) and the command replaying it."""
+
+    kind: str
+    values: Mapping[str, float]
+    outcome: str
+    description: str
+    progress: float
+    min_clearance: float
+    max_oob: float
+    max_lateral: float
+    sim_time: float
+    badness: float
+    replay: str
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "kind": self.kind, "values": dict(self.values), "outcome": self.outcome,
+            "description": self.description, "progress": self.progress,
+            "min_clearance": self.min_clearance, "max_oob": self.max_oob,
+            "max_lateral": self.max_lateral, "sim_time": self.sim_time,
+            "badness": self.badness, "replay": self.replay,
+        }  # fmt: skip
+
+
+def cell_of_run(kind: str, values: Mapping[str, float], run: Run, replay: str) -> Cell:
+    return Cell(
+        kind, dict(values), run.outcome, run.description, float(run.progress),
+        float(run.min_clearance), float(run.max_oob), float(run.max_lateral),
+        float(run.sim_time), float(run_badness(run)), replay,
+    )  # fmt: skip
+
+
+@dataclass
+class Runner:
+    """One model's episodes.  ``model_arg`` and ``options`` are the model and the options as
+    the replay command gives them (``--binding B.toml``, ...); ``shown`` the parameters every
+    replay command names even at their default (the map's axes)."""
+
+    model: Any
+    model_arg: str
+    binding: Binding = field(default_factory=Binding)
+    seed: int = 0
+    limits: Limits = field(default_factory=Limits)
+    options: Sequence[str] = ()
+    shown: Sequence[str] = ()
+
+    def replay_command(self, values: Mapping[str, float]) -> str:
+        """The ``enps envelope --cell`` command that drives this point again."""
+        words = [f"{name}={values[name]!r}" for name in PARAMETERS
+                 if name in self.shown or values[name] != PARAMETERS[name].default]  # fmt: skip
+        argv = ["enps", "envelope", self.model_arg, "--cell", *words, "--seed", str(self.seed)]
+        if self.limits.oob_tolerance:
+            argv += ["--oob-tolerance", repr(self.limits.oob_tolerance)]
+        return shlex.join([*argv, *self.options])
+
+    def check(self) -> None:
+        """Refuse, before any episode, a binding the model cannot take with the parameters'
+        constants (a model without ``cruiseSpeed``, say)."""
+        constants = setup_of({}).constants
+        bound = replace(self.binding, constants={**self.binding.constants, **constants})
+        bound.check(self.model.variable_names, self.model.enzyme_names, str(self.model.path))
+
+    def run(self, points: Sequence[Mapping[str, float]], kind: str = GRID) -> list[Cell]:
+        """A cell per point (values of the parameters not given: their defaults)."""
+        full = [{name: float(p.get(name, q.default)) for name, q in PARAMETERS.items()}
+                for p in points]  # fmt: skip
+        runs: list[Run | None] = [None] * len(full)
+        groups: dict[tuple[tuple[str, float], ...], list[tuple[int, World]]] = {}
+        for index, values in enumerate(full):
+            setup = setup_of(values)
+            verdict = validate(setup.road)
+            if not verdict.valid:
+                runs[index] = invalid_run(str(verdict.reason), self.seed)
+                continue
+            world = World.from_road(setup.road, **setup.world_options)
+            groups.setdefault(tuple(sorted(setup.constants.items())), []).append((index, world))
+        for constants, members in groups.items():
+            binding = replace(self.binding, constants={**self.binding.constants, **dict(constants)})
+            done = drive_many([w for _, w in members], self.model, binding=binding,
+                              seeds=self.seed, limits=self.limits)  # fmt: skip
+            for (index, _), run in zip(members, done, strict=True):
+                runs[index] = run
+        return [
+            cell_of_run(kind, values, run, self.replay_command(values))
+            for values, run in zip(full, runs, strict=True)
+            if run is not None
+        ]
