@@ -55,27 +55,40 @@ def register(subparsers: Any) -> None:
         "envelope", help="map PASS/FAIL over two test parameters (where a controller breaks)",
         description=__doc__, epilog=EXAMPLES, formatter_class=_Formatter,
     )  # fmt: skip
-    parser.add_argument("models", nargs="*", metavar="MODEL.pep", type=input_file,
-                        help="the controllers (one map each, side by side on the page)")  # fmt: skip
+    parser.add_argument(
+        "models", nargs="*", metavar="MODEL.pep", type=input_file,
+        help="the controllers (one map each, side by side on the page)",
+    )  # fmt: skip
     parser.add_argument("--x", metavar="PARAM", type=_parameter,
                         help="the parameter along x (see --list); required for a map")  # fmt: skip
     parser.add_argument("--y", metavar="PARAM", type=_parameter,
                         help="the parameter along y; required for a map")  # fmt: skip
     parser.add_argument("--grid", metavar="N", type=number(GRID), default=12,
                         help=number_help("values per axis", GRID))  # fmt: skip
-    parser.add_argument("--range-x", metavar="LO:HI",
-                        help="the range along x (default: the parameter's own, see --list)")
-    parser.add_argument("--range-y", metavar="LO:HI",
-                        help="the range along y (default: the parameter's own)")
-    parser.add_argument("--refine", metavar="K", type=number(ROUNDS), default=4,
-                        help=number_help("bisection rounds per boundary crossing", ROUNDS))  # fmt: skip
-    parser.add_argument("--set", nargs="+", metavar="PARAM=VALUE", default=[],
-                        help="hold other parameters at these values (default: their defaults)")  # fmt: skip
-    parser.add_argument("--cell", nargs="+", metavar="PARAM=VALUE",
-                        help="drive one cell and print its verdict (default: map the grid)")  # fmt: skip
-    parser.add_argument("--seed", type=number(SEED), default=0, metavar="N",
-                        help=number_help("simulator seed (IR noise), the same for every cell",
-                                         SEED))  # fmt: skip
+    parser.add_argument(
+        "--range-x",
+        metavar="LO:HI",
+        help="the range along x (default: the parameter's own, see --list)",
+    )
+    parser.add_argument(
+        "--range-y", metavar="LO:HI", help="the range along y (default: the parameter's own)"
+    )
+    parser.add_argument(
+        "--refine", metavar="K", type=number(ROUNDS), default=4,
+        help=number_help("bisection rounds per boundary crossing", ROUNDS),
+    )  # fmt: skip
+    parser.add_argument(
+        "--set", nargs="+", metavar="PARAM=VALUE", default=[],
+        help="hold other parameters at these values (default: their defaults)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--cell", nargs="+", metavar="PARAM=VALUE",
+        help="drive one cell and print its verdict (default: map the grid)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--seed", type=number(SEED), default=0, metavar="N",
+        help=number_help("simulator seed (IR noise), the same for every cell", SEED),
+    )  # fmt: skip
     add_oob_tolerance(parser)
     parser.add_argument("--binding", metavar="B.toml", type=input_file,
                         help="TOML binding (default: MODEL.toml if present)")  # fmt: skip
@@ -103,10 +116,14 @@ def _listing() -> str:
     return "\n".join(lines)
 
 
+def _can_write(folder: Path) -> bool:
+    return os.access(folder, os.W_OK | os.X_OK)
+
+
 def _writable(out: Path) -> None:
     """Refuse an output folder this process cannot write into, before any work."""
     target = out if out.exists() else next(p for p in out.absolute().parents if p.exists())
-    if not os.access(target, os.W_OK | os.X_OK):
+    if not _can_write(target):
         raise EnpsInputError(f"--out: {out}: {target} is not writable")
 
 

@@ -135,9 +135,7 @@ def refine(
     return crossings
 
 
-def boundary_segments(
-    shape: tuple[int, int], crossings: Sequence[Crossing]
-) -> list[Segment]:
+def boundary_segments(shape: tuple[int, int], crossings: Sequence[Crossing]) -> list[Segment]:
     """The boundary as line segments: in each square of four neighbouring cells, its two
     crossings joined (four crossings, a saddle: the corner ``(i, j)`` cut off, and the one
     opposite).  A square with one or three crossings (an INVALID corner) draws none."""

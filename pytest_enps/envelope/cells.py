@@ -15,7 +15,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
 
-from pytest_enps.envelope.parameters import PARAMETERS
+from pytest_enps.envelope.parameters import PARAMETERS, Target
 from pytest_enps.envelope.turn import setup_of
 from pytest_enps.roads import validate
 from pytest_enps.search.objectives import run_badness
@@ -28,6 +28,7 @@ from pytest_enps.sim.world import World
 __all__ = ["Cell", "Runner", "cell_of_run"]
 
 GRID, PROBE = "grid", "probe"
+CRUISE = "cruise"
 
 
 @dataclass(frozen=True)
@@ -81,10 +82,32 @@ class Runner:
     options: Sequence[str] = ()
     shown: Sequence[str] = ()
 
+    @property
+    def defaults(self) -> dict[str, float]:
+        """Each parameter's value where a map does not set it: its registry default, or for a
+        binding constant the binding's own value (a ``--weights`` file's cruise speed)."""
+        return {
+            name: float(self.binding.constants.get(p.key, p.default))
+            if p.target is Target.BINDING else p.default
+            for name, p in PARAMETERS.items()
+        }  # fmt: skip
+
+    def limits_for(self, values: Mapping[str, float]) -> Limits:
+        """The oracle for these values: a cruise speed below the binding's stretches the time
+        limit by as much (the limit is 3x the time at the binding's cruise speed), so a slow
+        robot is judged on the lane, not on a clock set for a faster one."""
+        base = self.defaults[CRUISE]
+        stretch = max(1.0, base / values[CRUISE]) if values[CRUISE] > 0 < base else 1.0
+        if stretch == 1.0:
+            return self.limits
+        return replace(self.limits, seconds_per_metre=self.limits.seconds_per_metre * stretch,
+                       min_time_limit=self.limits.min_time_limit * stretch)  # fmt: skip
+
     def replay_command(self, values: Mapping[str, float]) -> str:
         """The ``enps envelope --cell`` command that drives this point again."""
+        defaults = self.defaults
         words = [f"{name}={values[name]!r}" for name in PARAMETERS
-                 if name in self.shown or values[name] != PARAMETERS[name].default]  # fmt: skip
+                 if name in self.shown or values[name] != defaults[name]]  # fmt: skip
         argv = ["enps", "envelope", self.model_arg, "--cell", *words, "--seed", str(self.seed)]
         if self.limits.oob_tolerance:
             argv += ["--oob-tolerance", repr(self.limits.oob_tolerance)]
@@ -99,10 +122,11 @@ class Runner:
 
     def run(self, points: Sequence[Mapping[str, float]], kind: str = GRID) -> list[Cell]:
         """A cell per point (values of the parameters not given: their defaults)."""
-        full = [{name: float(p.get(name, q.default)) for name, q in PARAMETERS.items()}
-                for p in points]  # fmt: skip
+        defaults = self.defaults
+        full = [{**defaults, **{name: float(v) for name, v in p.items()}} for p in points]
         runs: list[Run | None] = [None] * len(full)
-        groups: dict[tuple[tuple[str, float], ...], list[tuple[int, World]]] = {}
+        # one drive_many per binding and oracle: the constants and time limit differ by cell
+        groups: dict[tuple[Any, ...], list[tuple[int, World]]] = {}
         for index, values in enumerate(full):
             setup = setup_of(values)
             verdict = validate(setup.road)
@@ -110,11 +134,12 @@ class Runner:
                 runs[index] = invalid_run(str(verdict.reason), self.seed)
                 continue
             world = World.from_road(setup.road, **setup.world_options)
-            groups.setdefault(tuple(sorted(setup.constants.items())), []).append((index, world))
-        for constants, members in groups.items():
+            key = (tuple(sorted(setup.constants.items())), self.limits_for(values))
+            groups.setdefault(key, []).append((index, world))
+        for (constants, limits), members in groups.items():
             binding = replace(self.binding, constants={**self.binding.constants, **dict(constants)})
             done = drive_many([w for _, w in members], self.model, binding=binding,
-                              seeds=self.seed, limits=self.limits)  # fmt: skip
+                              seeds=self.seed, limits=limits)  # fmt: skip
             for (index, _), run in zip(members, done, strict=True):
                 runs[index] = run
         return [

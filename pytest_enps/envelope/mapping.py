@@ -190,13 +190,15 @@ class _Reader:
         return Axis(name, self.number(raw, "low", key), self.number(raw, "high", key), count)
 
     def cell(self, data: Any, where: str) -> Cell:
-        text = [self.get(data, k, str, where) for k in ("kind", "outcome", "description")]
-        figures = [self.number(data, k, where) for k in
-                   ("progress", "min_clearance", "max_oob", "max_lateral", "sim_time",
-                    "badness")]  # fmt: skip
-        values = self.values(data, where)
-        return Cell(text[0], values, text[1], text[2], *figures,
-                    self.get(data, "replay", str, where))  # fmt: skip
+        kind, outcome, description, replay = (
+            self.get(data, k, str, where) for k in ("kind", "outcome", "description", "replay")
+        )
+        progress, clearance, oob, lateral, sim_time, badness = (
+            self.number(data, k, where)
+            for k in ("progress", "min_clearance", "max_oob", "max_lateral", "sim_time", "badness")
+        )
+        return Cell(kind, self.values(data, where), outcome, description, progress, clearance,
+                    oob, lateral, sim_time, badness, replay)  # fmt: skip
 
     def crossing(self, data: Any, where: str) -> Crossing:
         axis = self.get(data, "axis", str, where)
@@ -236,4 +238,3 @@ def read_envelope(path: Path | str) -> tuple[EnvelopeSpec, list[ModelMap]]:
         maps.append(ModelMap(r.get(raw, "model", str, where), r.get(raw, "label", str, where),
                              cells, crossings, (shape[0], shape[1])))  # fmt: skip
     return spec, maps
-

@@ -13,6 +13,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 
 import numpy as np
+from matplotlib.artist import Artist
 from matplotlib.collections import LineCollection
 from matplotlib.colors import BoundaryNorm, ListedColormap
 from matplotlib.lines import Line2D
@@ -68,7 +69,9 @@ def heat_map_svg(spec: EnvelopeSpec, model_map: ModelMap) -> str:
         failed = counts.get("FAIL", 0) + counts.get("ERROR", 0)
         ax.set_title(f"{model_map.label}: {failed} of {len(xs) * len(ys)} cells fail")
         shown = [o for o in _ORDER if counts.get(o)]
-        handles = [Patch(facecolor=COLOURS[o], edgecolor="#888888", label=o) for o in shown]
+        handles: list[Artist] = [
+            Patch(facecolor=COLOURS[o], edgecolor="#888888", label=o) for o in shown
+        ]
         handles.append(Line2D([], [], color="#111111", linewidth=1.8, marker="o",
                               markersize=2.6, label="boundary (bisected)"))  # fmt: skip
         figure.legend(handles=handles, loc="outside lower center", ncols=len(handles),
@@ -143,5 +146,7 @@ def envelope_page(
     for m in maps:
         body.append(section(f"{m.label}: failing cells", _failures(m, (x.name, y.name)),
                             _closest(m), anchor=f"failures-{m.label}"))  # fmt: skip
-    style = "<style>.envelope { grid-template-columns: repeat(auto-fill, minmax(420px, 1fr)); }</style>"
+    style = (
+        "<style>.envelope { grid-template-columns: repeat(auto-fill, minmax(420px, 1fr)); }</style>"
+    )
     return page(title, style + "\n" + "\n".join(body), generated=generated)

@@ -18,6 +18,7 @@ PACKAGE = Path(__file__).parents[2] / "pytest_enps"
 PUBLIC = [
     "pytest_enps",
     "pytest_enps.cli",
+    "pytest_enps.envelope",
     "pytest_enps.errors",
     "pytest_enps.files",
     "pytest_enps.jsonfiles",
@@ -97,7 +98,7 @@ LAYERS = {
     "robot": 2,
     "sim": 3,
     "search": 4, "report": 4, "strategies": 4, "webots": 4,
-    "_plugin": 5, "tune": 5,
+    "_plugin": 5, "tune": 5, "envelope": 5,
     "testing": 6,
     "plugin": 7, "cli": 7,
     "__main__": 8,
