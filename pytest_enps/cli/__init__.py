@@ -33,6 +33,7 @@ examples:
   enps search models/m1.pep --out runs/m1          hunt failing roads (NSGA-II)
   enps report runs/m1 --out reports/m1             the HTML report of a search
   enps experiment --models models/m1.pep models/m2.pep --out reports/paper
+  enps envelope models/m2.pep --x radius --y angle --out reports/env   where it breaks
 
 'enps COMMAND --help' describes a command and its options."""
 
