@@ -89,7 +89,7 @@ def test_every_disagreeing_neighbour_pair_is_a_crossing_and_no_other() -> None:
 
 def test_invalid_cells_are_never_a_side_and_an_invalid_midpoint_stops_bisection() -> None:
     def verdict(x: float, y: float) -> str:
-        if y > 1.6:
+        if y > 1.6 or x > 0.9:
             return INVALID
         if 0.3 < x < 0.4:  # a gap of INVALID between PASS and FAIL along y = 0
             return INVALID
@@ -102,6 +102,7 @@ def test_invalid_cells_are_never_a_side_and_an_invalid_midpoint_stops_bisection(
         # the first midpoint 0.375 is INVALID: the bracket stays the whole cell
         assert (c.start, c.end) == (0.25, 0.5)
     assert len(crossings) == 4  # y = 2.0 is INVALID on both sides
+    assert {(c.start_class, c.end_class) for c in crossings} == {(PASS, FAIL)}
 
 
 def test_the_boundary_joins_the_crossings_square_by_square() -> None:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import shlex
 from dataclasses import replace
 from pathlib import Path
@@ -9,8 +10,16 @@ from pathlib import Path
 import pytest
 
 from pytest_enps.cli import main
-from pytest_enps.envelope import Axis, EnvelopeSpec, Runner, map_envelope, read_envelope
+from pytest_enps.envelope import (
+    Axis,
+    EnvelopeSpec,
+    ModelMap,
+    Runner,
+    map_envelope,
+    read_envelope,
+)
 from pytest_enps.envelope.outputs import JSON_FILE, write_envelope
+from pytest_enps.envelope.page import COLOURS, heat_map_svg
 from pytest_enps.errors import EnpsBindingError
 from pytest_enps.psystem import load
 from pytest_enps.sim import Limits
@@ -65,10 +74,17 @@ def test_a_failing_cells_replay_command_reproduces_its_verdict(
     assert capsys.readouterr().out == f"FAIL: {cell.description}\n"
 
 
-def test_the_boundary_of_a_mixed_map_is_bisected_with_probes() -> None:
-    # the width: M2 gets stuck where it sees both borders at once, keeps the lane on 0.19 m
-    spec = EnvelopeSpec(Axis("width", 0.084, 0.19, 2), Axis("angle", 15.0, 30.0, 2), rounds=2)
-    m = map_envelope(Runner(load(M2), str(M2)), spec, "m2")
+# the width: M2 gets stuck where it sees both borders at once, keeps the lane on 0.19 m
+MIXED = EnvelopeSpec(Axis("width", 0.084, 0.19, 2), Axis("angle", 15.0, 30.0, 2), rounds=2)
+
+
+@pytest.fixture(scope="module")
+def mixed() -> ModelMap:
+    return map_envelope(Runner(load(M2), str(M2)), MIXED, "m2")
+
+
+def test_the_boundary_of_a_mixed_map_is_bisected_with_probes(mixed: ModelMap) -> None:
+    m = mixed
     assert m.counts() == {"FAIL": 2, "PASS": 2}
     assert [c.axis for c in m.crossings] == ["x", "x"]
     probes = [c for c in m.cells if c.kind == "probe"]
@@ -83,11 +99,13 @@ def test_the_same_seed_gives_the_same_map(maps: list) -> None:
     assert again == maps[1]
 
 
-def test_envelope_json_round_trips(maps: list, tmp_path: Path) -> None:
+def test_envelope_json_round_trips(maps: list, mixed: ModelMap, tmp_path: Path) -> None:
     write_envelope(tmp_path, SPEC, maps)
     spec, read = read_envelope(tmp_path / JSON_FILE)
     assert spec == SPEC
     assert read == maps
+    write_envelope(tmp_path, MIXED, [mixed])  # with crossings and probes
+    assert read_envelope(tmp_path / JSON_FILE) == (MIXED, [mixed])
 
 
 def test_a_model_the_cruise_speed_cannot_be_set_on_is_refused_before_any_run(
@@ -126,3 +144,21 @@ def test_a_slow_robot_is_judged_on_the_lane_not_on_the_default_clock() -> None:
     fixed = Runner(load(M2), str(M2), limits=Limits())
     fixed.limits_for = lambda values: Limits()  # type: ignore[method-assign]
     assert fixed.run([values])[0].description.startswith("timeout at")
+
+
+def test_a_replay_command_carries_the_seed_the_oracle_and_the_files() -> None:
+    runner = Runner(load(M2), "my models/m2.pep", seed=7, limits=Limits(oob_tolerance=0.1),
+                    options=["--weights", "W.txt"])  # fmt: skip
+    command = runner.replay_command({**runner.defaults, "width": 0.1})
+    assert command == ("enps envelope 'my models/m2.pep' --cell width=0.1 --seed 7 "
+                       "--oob-tolerance 0.1 --weights W.txt")  # fmt: skip
+
+
+def test_the_heat_map_colours_each_cell_by_its_verdict_in_place(mixed: ModelMap) -> None:
+    svg = heat_map_svg(MIXED, mixed)
+    mesh = svg[svg.index('<g id="QuadMesh_1">') : svg.index("</g>", svg.index("QuadMesh_1"))]
+    by_colour = {colour: outcome for outcome, colour in COLOURS.items()}
+    fills = [by_colour[c] for c in re.findall(r"fill: (#[0-9a-f]{6})", mesh)]
+    grid = mixed.grid  # grid[i][j]: x index i (width), y index j (angle)
+    assert fills == [grid[i][j].outcome for j in range(2) for i in range(2)]  # rows along x
+    assert fills == ["FAIL", "PASS", "FAIL", "PASS"]  # the narrow road fails at both angles
