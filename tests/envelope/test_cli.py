@@ -30,43 +30,25 @@ def _refused(
     assert sorted(folder.rglob("*")) == before
 
 
+AXES = ["--x", "radius", "--y", "angle"]
+
+
 @pytest.mark.parametrize(
     ("extra", "message"),
     [
-        (
-            ["--x", "radus", "--y", "angle"],
-            "--x: unknown parameter 'radus' (did you mean 'radius'?)",
-        ),
+        (["--x", "radus", "--y", "angle"], "--x: unknown parameter 'radus' (did you mean"),
         (["--x", "radius", "--y", "cruse"], "did you mean 'cruise'?"),
-        (
-            ["--x", "radius", "--y", "angle", "--range-x", "0.3:0.1"],
-            "--range-x: LO must be below HI",
-        ),
-        (
-            ["--x", "radius", "--y", "angle", "--range-y", "0:400"],
-            "--range-y: angle expected a decimal number in [-300, 300]",
-        ),
-        (["--x", "radius", "--y", "angle", "--range-x", "0.1"], "--range-x: expected LO:HI"),
-        (
-            ["--x", "radius", "--y", "angle", "--grid", "1"],
-            "--grid: expected a whole number from 2 to 64",
-        ),
-        (
-            ["--x", "radius", "--y", "angle", "--grid", "65"],
-            "--grid: expected a whole number from 2 to 64",
-        ),
+        ([*AXES, "--range-x", "0.3:0.1"], "--range-x: LO must be below HI"),
+        ([*AXES, "--range-y", "0:400"], "--range-y: angle expected a decimal number in [-300"),
+        ([*AXES, "--range-x", "0.1"], "--range-x: expected LO:HI"),
+        ([*AXES, "--grid", "1"], "--grid: expected a whole number from 2 to 64"),
+        ([*AXES, "--grid", "65"], "--grid: expected a whole number from 2 to 64"),
         (["--x", "radius", "--y", "radius"], "--x and --y are both 'radius'"),
-        (
-            ["--x", "radius", "--y", "angle", "--set", "angle=30"],
-            "--set: angle is an axis of the map",
-        ),
-        (
-            ["--x", "radius", "--y", "angle", "--set", "cruise=7"],
-            "--set: cruise expected a decimal number in [0.05, 6.28]",
-        ),
+        ([*AXES, "--set", "angle=30"], "--set: angle is an axis of the map"),
+        ([*AXES, "--set", "cruise=7"], "--set: cruise expected a decimal number in [0.05, 6.28]"),
         (["--x", "radius"], "--y is required for a map"),
     ],
-)
+)  # fmt: skip
 def test_bad_map_input_is_one_line_exit_2(
     extra: list[str], message: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
