@@ -79,6 +79,13 @@ def heat_map_svg(spec: EnvelopeSpec, model_map: ModelMap) -> str:
         return svg_text(figure, f"envelope-{model_map.label}")
 
 
+def _command(text: str) -> str:
+    """A command that wraps only between its words (a browser would break ``--seed`` after
+    its first hyphen); copied, it is the same text."""
+    words = " ".join(f'<span class="word">{esc(w)}</span>' for w in text.split(" "))
+    return f"<code>{words}</code>"
+
+
 def _figures(model_map: ModelMap) -> str:
     counts = model_map.counts()
     probes = model_map.counts(PROBE)
@@ -93,7 +100,7 @@ def _failures(model_map: ModelMap, names: Sequence[str]) -> str:
         return "<p>No cell fails.</p>"
     worst = sorted(failing, key=lambda c: -c.badness)[:FAILURES_LISTED]
     rows = [[*(f"{c.values[n]:g}" for n in names), badge(c.outcome), esc(c.description),
-             f"{c.badness:.3f}", f"<code>{esc(c.replay)}</code>"] for c in worst]  # fmt: skip
+             f"{c.badness:.3f}", _command(c.replay)] for c in worst]  # fmt: skip
     head = [PARAMETERS[n].axis_label for n in names]
     note = (f"<p>{len(failing)} failing cells (grid and probes); the {len(worst)} worst by "
             "badness:</p>")  # fmt: skip
@@ -107,7 +114,7 @@ def _closest(model_map: ModelMap) -> str:
     near: Cell = min(passing, key=lambda c: c.min_clearance)
     return (f"<p>Closest pass: {1000 * near.min_clearance:.1f} mm from a border at "
             + ", ".join(f"{n} = {v:g}" for n, v in near.values.items())
-            + f" (<code>{esc(near.replay)}</code>)</p>")  # fmt: skip
+            + f" ({_command(near.replay)})</p>")  # fmt: skip
 
 
 def envelope_page(
@@ -127,10 +134,10 @@ def envelope_page(
     fixed = {n: spec.fixed.get(n, p.default) for n, p in PARAMETERS.items()
              if n not in (x.name, y.name)}  # fmt: skip
     setting_rows = [
-        [f"<b>{esc(a.name)}</b> (axis)", f"{a.low:g} … {a.high:g} {esc(a.parameter.unit)}, "
+        [f"<b>{esc(a.name)}</b> (axis)", f"{a.low:g} … {esc(a.parameter.with_unit(a.high))}, "
          f"{a.count} values", esc(a.parameter.description)] for a in (x, y)
     ] + [
-        [esc(n), f"{v:g} {esc(PARAMETERS[n].unit)}", esc(PARAMETERS[n].description)]
+        [esc(n), esc(PARAMETERS[n].with_unit(v)), esc(PARAMETERS[n].description)]
         for n, v in fixed.items()
     ]  # fmt: skip
     settings = table(["parameter", "value", "what it is"], setting_rows)

@@ -27,6 +27,7 @@ from pytest_enps.values import Real, shown
 
 __all__ = [
     "CRUISE_CONSTANT",
+    "DIMENSIONLESS",
     "PARAMETERS",
     "Parameter",
     "Target",
@@ -36,6 +37,8 @@ __all__ = [
     "parse_range",
 ]
 
+#: The unit of a plain number (a factor): shown in ``--list``, left out of labels.
+DIMENSIONLESS = "1"
 #: The binding constant the paper's models read their cruise speed from (rad/s of a wheel).
 CRUISE_CONSTANT = "cruiseSpeed"
 
@@ -73,7 +76,11 @@ class Parameter:
 
     @property
     def axis_label(self) -> str:
-        return f"{self.label} ({self.unit})"
+        return self.label if self.unit == DIMENSIONLESS else f"{self.label} ({self.unit})"
+
+    def with_unit(self, value: float) -> str:
+        """``0.3 m``; a dimensionless value alone."""
+        return f"{value:g}" if self.unit == DIMENSIONLESS else f"{value:g} {self.unit}"
 
 
 def noisy_robot(scale: float) -> EPuck:
@@ -111,8 +118,8 @@ _REGISTRY = (
         Target.BINDING, CRUISE_CONSTANT,
     ),
     Parameter(
-        "reflection", "border reflection factor", "0-1", DEFAULT_BORDER_REFLECTION, 0.05, 1.0,
-        Real(0.01, 1.0),
+        "reflection", "border reflection factor", DIMENSIONLESS, DEFAULT_BORDER_REFLECTION,
+        0.05, 1.0, Real(0.01, 1.0),
         "how much IR light the road borders reflect (1: white; the calibrated borders 0.25)",
         Target.WORLD, "border_reflection",
     ),
