@@ -74,13 +74,15 @@ def describe(run: Run) -> str:
     """Outcome, progress, where it went wrong, the road and the replay command, on a few
     lines."""
     context = _CONTEXT.get(run)
+    from pytest_enps.report.page import plural
+
     lines = [f"{run.outcome}: {run.description}" if run.description else run.outcome]
     # A PASS ends at the goal line, two body radii before the road's end, so its progress
     # is below 100 % on purpose: say so rather than look like a contradiction.
     goal = " (the goal line: two body radii before the end)" if run.passed else ""
     lines.append(
         f"progress {run.progress:.0%} of {run.road_length:.2f} m{goal} in {run.sim_time:.1f} s "
-        f"({run.steps} steps); max OOB {run.max_oob:.3g}, min clearance "
+        f"({plural(run.steps, 'step')}); max OOB {run.max_oob:.3g}, min clearance "
         f"{run.min_clearance * 1000:.1f} mm, max lateral offset {run.max_lateral * 1000:.1f} mm"
     )
     if len(run.poses):

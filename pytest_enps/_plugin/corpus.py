@@ -111,9 +111,10 @@ def add_corpus_examples(item: pytest.Function, roads: list[CorpusRoad]) -> int:
     if not given_kwargs or set(given_kwargs) != {"road"}:
         others = ", ".join(sorted(set(given_kwargs or {}) - {"road"})) or "positional ones"
         names = ", ".join(r.path.name for r in roads)
+        told = "corpus road" if len(roads) == 1 else "corpus roads"
         item.warn(
             pytest.PytestWarning(
-                f"pytest-enps: corpus road(s) {names} not replayed: @given of {item.originalname}"
+                f"pytest-enps: {told} {names} not replayed: @given of {item.originalname}"
                 f" has strategies besides road= ({others}); replay them with the commands in "
                 "the failure, or add @example(...) with every argument"
             )

@@ -259,12 +259,13 @@ def _check_road(road: object) -> None:
 
 def _summary(road: Road) -> str:
     """One line about a road, for failure messages and notes."""
+    from pytest_enps.report.page import plural
     from pytest_enps.roads import road_features  # not at import: `pytest --help` loads this
 
     features = road_features(road)
     return (
-        f"road: {len(road.points)} points, {road.length:.2f} m, "
-        f"{features.get('turns', 0):.0f} turns, total turning "
+        f"road: {plural(len(road.points), 'point')}, {road.length:.2f} m, "
+        f"{plural(round(features.get('turns', 0)), 'turn')}, total turning "
         f"{features.get('total_turning_deg', 0.0):.0f} deg"
         + (f", genome {road.genome!r}" if road.genome is not None else "")
     )

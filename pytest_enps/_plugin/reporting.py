@@ -305,6 +305,7 @@ class ReportWriter:
     def _write(self, session: pytest.Session) -> Path:
         from pytest_enps.report import load_search_run, write_test_report
         from pytest_enps.report.metaline import generated_line
+        from pytest_enps.report.page import plural
         from pytest_enps.report.search import campaign_times
 
         settings = self.settings
@@ -312,7 +313,7 @@ class ReportWriter:
         meta = {
             "command": " ".join(["pytest", *self.config.invocation_params.args]),
             "seed": settings.seed,
-            "search budget": f"{settings.budget_name} ({settings.budget} evaluations)",
+            "search budget": f"{settings.budget_name} ({plural(settings.budget, 'evaluation')})",
             "OOB tolerance": settings.oob_tolerance,
             "exit status": int(session.exitstatus),
         }

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import functools
 import inspect
+import json
 import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
@@ -33,6 +34,7 @@ from pytest_enps.errors import EnpsInputError
 if TYPE_CHECKING:
     from pytest_enps._plugin.corpus import CorpusRoad
     from pytest_enps._plugin.driver import Driver, DriveRecord
+    from pytest_enps.report.searchdata import PropertyCounts
     from pytest_enps.roads import Road
     from pytest_enps.search import Evaluation, Executor
     from pytest_enps.sim import Run
@@ -144,6 +146,7 @@ class _Breaking:
     seed: int
     badness: float  # as the search saw it (at least 1)
     run_badness: float  # the run's own (below 1 for a run that kept the lane): breaks ties
+    descriptor: tuple[float, ...]  # the road's heading profile: tells near-copies apart
 
 
 class _PropertyCheck:
@@ -198,9 +201,8 @@ class _PropertyCheck:
                 continue
             self.departed_breaking += not run.passed
             badness = max(evaluation.badness, 1.0)
-            self.breaking.append(
-                _Breaking(evaluation.test_id, road, seed, badness, evaluation.badness)
-            )
+            self.breaking.append(_Breaking(evaluation.test_id, road, seed, badness,
+                                           evaluation.badness, evaluation.descriptor))  # fmt: skip
             outcome, description = evaluation.outcome, evaluation.description
             if outcome == "PASS":
                 outcome = "FAIL"
@@ -213,6 +215,20 @@ class _PropertyCheck:
                 document=document,
             )  # fmt: skip
         return [changed.get(e.test_id, e) for e in evaluations]
+
+    def counts(self, name: str) -> PropertyCounts:
+        """What the property said over the campaign: the report's and the message's counts
+        (distinct breaking roads by the search's own rule for distinct failures)."""
+        from pytest_enps.report.searchdata import PropertyCounts
+        from pytest_enps.search import distinct_failures
+
+        breaking = sorted(self.breaking, key=lambda b: b.test_id)
+        records = [{"outcome": "FAIL", "descriptor": b.descriptor or None, "test_id": b.test_id}
+                   for b in breaking]  # fmt: skip
+        return PropertyCounts(
+            name, self.checked, tuple(b.test_id for b in breaking),
+            tuple(distinct_failures(records)), self.departed, self.departed_breaking,
+        )  # fmt: skip
 
 
 def _search(
@@ -290,8 +306,14 @@ def hunt(
             found.append((run_badness(run), run, f"{message}\n(corpus road, replayed first)",
                           drive.last_record))  # fmt: skip
 
+    from pytest_enps.files import atomic_write
+    from pytest_enps.report.page import plural
+    from pytest_enps.report.searchdata import PROPERTY_FILE
+
     out = work / "search"
     check = _search(prop, drive, settings, out, evaluations, algorithm)
+    counts = check.counts(name)
+    atomic_write(out / PROPERTY_FILE, json.dumps(counts.to_document(), indent=2) + "\n")
     drive.state.searches[drive.state.current or "road"] = str(out)  # the report's search part
     breaking = sorted(check.breaking, key=lambda b: (-b.badness, -b.run_badness, b.test_id))
     if not breaking and not found:
@@ -310,8 +332,8 @@ def hunt(
         drive.state.shrinks[record] = (corpus_json(candidate.road), trail)  # the report's history
         steps = ", ".join(trail) or "already minimal"
         found.append((run_badness(run), run, f"{message}\n(minimised from search test "
-                      f"{candidate.test_id} in {len(trail)} steps, {runs} runs: {steps})",
-                      record))  # fmt: skip
+                      f"{candidate.test_id} in {plural(len(trail), 'step')}, "
+                      f"{plural(runs, 'run')}: {steps})", record))  # fmt: skip
     found.sort(key=lambda item: -item[0])
     kept = list(reversed(found))
     drive.keep([item[3] for item in kept], [item[1] for item in kept])  # corpus + report
@@ -319,17 +341,18 @@ def hunt(
     drive.state.messages[drive.state.current or "road"] = {
         item[3]: item[2].splitlines()[0] for item in found
     }
-    departures = ""
+    departures = ""  # said when they are not the very roads breaking the property
     if check.departed != len(breaking) or check.departed_breaking != check.departed:
-        departures = (
-            f" (lane departures apart: {check.departed} of the {check.checked} runs did not "
-            f"pass, {check.departed_breaking} of them breaking it too)"
-        )
+        departures = f" ({counts.departures()})"
     lines = [
-        f"search ({algorithm}, {evaluations} evaluations, seed {settings.seed}, {check.label}): "
-        f"{len(breaking)} of {check.checked} valid roads break {name}{departures}"
-        + (f", and {replayed} of {len(replay)} corpus road(s) replayed first" if replay else "")
-        + f"; {len(found)} distinct counterexample(s), most severe first:"
+        f"search ({algorithm}, {plural(evaluations, 'evaluation')}, seed {settings.seed}, "
+        f"{check.label}): {counts.breaks()}{departures}"
+        + (
+            f", and {replayed} of {plural(len(replay), 'corpus road')} replayed first"
+            if replay
+            else ""
+        )
+        + f"; {plural(len(found), 'distinct counterexample')}, most severe first:"
     ]
     entries = [
         f"\n{number}. (badness {badness:.4f}) {message}\n   road file: {record.corpus_file}"

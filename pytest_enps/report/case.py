@@ -20,7 +20,7 @@ from pathlib import Path
 
 from pytest_enps.report.colours import model_colours
 from pytest_enps.report.files import atomic_write, swap_folder
-from pytest_enps.report.page import badge, esc, page, section, table
+from pytest_enps.report.page import badge, esc, page, plural, section, table
 from pytest_enps.report.roadplot import road_axes, road_figure
 from pytest_enps.report.series import series_figure
 from pytest_enps.report.svg import new_figure, styled, svg_text
@@ -111,7 +111,8 @@ def _shrink_figure(shrink: Shrink, minimal: Road) -> str:
         before, after = figure.subplots(1, 2)
         for ax, road, name in ((before, shrink.original, "original"), (after, minimal, "minimal")):
             road_axes(ax, road, {}, {}, legend=False)
-            ax.set_title(f"{name}: {len(road.points)} points, {road.length:.2f} m", fontsize=9)
+            ax.set_title(f"{name}: {plural(len(road.points), 'point')}, {road.length:.2f} m",
+                         fontsize=9)  # fmt: skip
     return svg_text(figure, "shrink")
 
 
@@ -199,7 +200,7 @@ def write_case(cases: Path, case: Case, *, index: str = "../index.html") -> str:
     files.append(("road.svg", "road plot"))
     if case.shrink is not None:
         steps = ", ".join(case.shrink.steps)
-        told = f"{len(case.shrink.steps)} steps: {steps}" if steps else case.shrink.how
+        told = f"{plural(len(case.shrink.steps), 'step')}: {steps}" if steps else case.shrink.how
         atomic_write(folder / "original.json", road_text(case.shrink.original, "json"))
         files.append(("original.json", "original road"))
         parts.append(section(

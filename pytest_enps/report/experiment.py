@@ -14,7 +14,7 @@ from pytest_enps.report.colours import model_colours
 from pytest_enps.report.files import atomic_write
 from pytest_enps.report.metadata import meta_table, models_table
 from pytest_enps.report.metaline import generated_line, split_meta
-from pytest_enps.report.page import badge, esc, page, section, table
+from pytest_enps.report.page import badge, esc, page, plural, section, table
 from pytest_enps.report.roadplot import road_axes
 from pytest_enps.report.search import campaign_times, counterexample_cases, search_section
 from pytest_enps.report.searchdata import load_search_run
@@ -33,7 +33,8 @@ def _check(roads: Sequence[tuple[str, Road]], runs: Mapping[str, Sequence[Run]])
     for label, model_runs in runs.items():
         if len(model_runs) != len(roads):
             raise EnpsInputError(
-                f"model {label}: {len(model_runs)} runs for {len(roads)} roads (one per road)"
+                f"model {label}: {plural(len(model_runs), 'run')} for "
+                f"{plural(len(roads), 'road')} (one per road)"
             )
 
 

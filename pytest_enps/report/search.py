@@ -18,7 +18,7 @@ from pytest_enps.report.closest import closest_call, closest_section
 from pytest_enps.report.files import atomic_write
 from pytest_enps.report.metadata import meta_table, models_table
 from pytest_enps.report.metaline import generated_line
-from pytest_enps.report.page import badge, esc, page, section, table
+from pytest_enps.report.page import badge, esc, page, plural, section, table
 from pytest_enps.report.searchdata import SearchRun, load_search_run, read_json
 from pytest_enps.report.searchplots import failures_figure, pareto_figure, progress_figure
 from pytest_enps.report.svg import svg_text
@@ -32,6 +32,15 @@ __all__ = [
 ]
 
 
+def _runs(count: Any) -> str:
+    """``1 run``, ``12 runs``; ``? runs`` when the summary does not say."""
+    return plural(count, "run") if isinstance(count, int) else "? runs"
+
+
+def _or_blank(value: Any) -> str:
+    return "" if value is None else str(value)
+
+
 def _or_dash(value: Any) -> str:
     return "–" if value is None else str(value)
 
@@ -43,8 +52,9 @@ def _summary_table(runs: Sequence[SearchRun]) -> str:
         hv = s.get("final_hypervolume")
         best = s.get("best_badness")
         rows.append([
-            esc(run.label), str(s.get("evaluations", "")), str(s.get("failures", "")),
-            str(s.get("distinct_failures", "")), str(s.get("errors", "")),
+            esc(run.label), str(s.get("evaluations", "")), _or_blank(run.failures),
+            _or_blank(run.distinct_count),
+            str(s.get("errors", "")),
             str(s.get("invalid", "")), "–" if best is None else f"{best:.4f}",
             "–" if hv is None else f"{hv:.4f}",
             _or_dash(s.get("evaluations_to_first_failure")),
@@ -81,7 +91,7 @@ def _file_link(file: Path, base: Path | None) -> str:
 def _distinct_table(run: SearchRun, limit: int = 30, base: Path | None = None) -> str:
     by_id = {int(t["id"]): t for t in run.tests}
     rows = []
-    for test_id in run.summary.get("distinct_failure_tests", [])[:limit]:
+    for test_id in run.distinct_failure_tests[:limit]:
         test = by_id.get(int(test_id))
         if test is None:
             continue
@@ -108,16 +118,28 @@ def search_section(runs: Sequence[SearchRun], key: str = "search", base: Path | 
     ]
     parts = [
         _summary_table(runs),
+        *(_property_note(run) for run in runs if run.property_counts is not None),
         f'<div class="figure">{figures[0]}</div>',
         f'<div class="figure" style="display:flex;flex-wrap:wrap;gap:8px">{figures[1]}'
         f"{figures[2]}</div>",
     ]
     for run in runs:
-        count = run.summary.get("distinct_failures", 0)
-        parts.append(f"<h3>Distinct failures of {esc(run.label)} ({count})</h3>")
-        parts.append(_distinct_table(run, base=base) if count else "<p>None: every road passed "
-                     "or was invalid.</p>")  # fmt: skip
+        count = run.distinct_count or 0
+        if run.property_counts is not None:
+            what, none = f"roads breaking {run.property_counts.name}", "no road broke the property"
+        else:
+            what, none = "failures", "every road passed or was invalid"
+        parts.append(f"<h3>Distinct {esc(what)} of {esc(run.label)} ({count})</h3>")
+        parts.append(_distinct_table(run, base=base) if count else f"<p>None: {none}.</p>")
     return section("Search", *parts, anchor=key)
+
+
+def _property_note(run: SearchRun) -> str:
+    """A property search's counts in words: the failures it counts are the property's."""
+    counts = run.property_counts
+    assert counts is not None
+    return (f"<p>{esc(run.label)}: {esc(counts.breaks())}; {esc(counts.departures())}. Its "
+            "failures and distinct columns count the roads breaking the property.</p>")  # fmt: skip
 
 
 def replay_command(model: Path, road: Path, seed: int, settings: Mapping[str, Any]) -> str:
@@ -160,7 +182,7 @@ def counterexample_cases(run: SearchRun, model: Path | None) -> list[Case]:
             replay.append(replay_command(model, path, seed, settings))
         verdict = str(entry.get("failure", "FAIL")).split(":")[0]
         notes = [f"the campaign's verdict: {verdict}, {entry.get('description', '')}; "
-                 f"minimised in {entry.get('runs', '?')} runs from test {test_id}"]  # fmt: skip
+                 f"minimised in {_runs(entry.get('runs'))} from test {test_id}"]  # fmt: skip
         if model is None:
             notes.append("Pass --model to `enps report` to drive it again and plot the run.")
         cases.append(Case(
@@ -219,7 +241,7 @@ def write_search_report(
     if items:
         colours = {k: v for case in cases for k, v in case.colour_map().items()}
         parts.append(section("Minimal counterexamples", cards(items, colours)))
-    elif not any(run.summary.get("failures") for run in runs):
+    elif not any(run.failures for run in runs):
         call = closest_call(runs, known)
         if call is not None:
             parts.append(closest_section(call, out))

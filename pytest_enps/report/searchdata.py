@@ -10,14 +10,82 @@ import csv
 import io
 import json
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from pytest_enps.errors import EnpsError, EnpsInputError
 from pytest_enps.files import read_input_text
+from pytest_enps.report.page import plural
 
-__all__ = ["SearchRun", "load_search_run", "read_json"]
+__all__ = ["PROPERTY_FILE", "PropertyCounts", "SearchRun", "load_search_run", "read_json"]
+
+PROPERTY_FILE = "property.json"
+"""Written by ``@search_roads`` beside the campaign's files: what the property said."""
+
+
+@dataclass(frozen=True)
+class PropertyCounts:
+    """A property search's own counts (``@search_roads``): the roads breaking the test's
+    property, apart from the runs that did not pass.  The campaign's ``failures`` count both
+    (a road breaking the property is a failure for the search's fitness, and so is a lane
+    departure that keeps it), so the report and the test's message read these instead."""
+
+    name: str  # the property: the test's name
+    checked: int  # valid roads driven and given to the property
+    breaking: tuple[int, ...]  # test ids of the roads breaking it, in test order
+    distinct: tuple[int, ...]  # of those, the ones that are no near-copy of an earlier one
+    departed: int  # runs that did not pass (left the lane, stuck, out of time, error)
+    departed_breaking: int  # of those, the ones breaking the property too
+
+    def breaks(self) -> str:
+        """``12 of 200 valid roads break test_x``."""
+        verb = "breaks" if len(self.breaking) == 1 else "break"
+        return f"{len(self.breaking)} of {plural(self.checked, 'valid road')} {verb} {self.name}"
+
+    def departures(self) -> str:
+        """``lane departures apart: 5 of the 200 runs did not pass, 3 of them breaking it too``."""
+        return (
+            f"lane departures apart: {self.departed} of the {plural(self.checked, 'run')} did "
+            f"not pass, {self.departed_breaking} of them breaking it too"
+        )
+
+    def to_document(self) -> dict[str, Any]:
+        return {"property": self.name, "checked": self.checked, "breaking": list(self.breaking),
+                "distinct": list(self.distinct), "departed": self.departed,
+                "departed_breaking": self.departed_breaking}  # fmt: skip
+
+
+def _property_counts(path: Path, document: Any) -> PropertyCounts:
+    """``property.json`` checked key by key; a one-line error naming the file and key."""
+    if not isinstance(document, dict):
+        raise EnpsInputError(f"{path}: not a property search's counts (a JSON object)")
+    checks: tuple[tuple[str, Callable[[Any], bool], str], ...] = (
+              ("property", _is_text, "a string"),
+              ("checked", _is_count, "a count"), ("departed", _is_count, "a count"),
+              ("departed_breaking", _is_count, "a count"),
+              ("breaking", _is_ids, "a list of test ids"),
+              ("distinct", _is_ids, "a list of test ids"))  # fmt: skip
+    for key, check, expected in checks:
+        if key not in document:
+            raise EnpsInputError(f"{path}: no {key!r}: not a property search's counts")
+        if not check(document[key]):
+            raise EnpsInputError(
+                f"{path}: {key!r} should be {expected}, got {_shown(document[key])}"
+            )
+    return PropertyCounts(
+        document["property"], document["checked"], tuple(document["breaking"]),
+        tuple(document["distinct"]), document["departed"], document["departed_breaking"],
+    )  # fmt: skip
+
+
+def _is_text(value: Any) -> bool:
+    return isinstance(value, str)
+
+
+def _is_ids(value: Any) -> bool:
+    return isinstance(value, list) and all(map(_is_count, value))
 
 
 @dataclass(frozen=True)
@@ -30,6 +98,7 @@ class SearchRun:
     stats: list[dict[str, str]]
     tests: list[dict[str, Any]]
     name: str | None = None  # shown instead of the folder's name
+    property_counts: PropertyCounts | None = None  # a property search's own counts
 
     @property
     def algorithm(self) -> str:
@@ -50,6 +119,27 @@ class SearchRun:
         written before the summary recorded it, or by other evaluators."""
         settings = self.summary.get("evaluator_settings")
         return settings if isinstance(settings, dict) else {}
+
+    @property
+    def failures(self) -> Any:
+        """The failures the report counts: the roads breaking the property of a property
+        search, else the summary's (None when it has none)."""
+        if self.property_counts is not None:
+            return len(self.property_counts.breaking)
+        return self.summary.get("failures")
+
+    @property
+    def distinct_count(self) -> Any:
+        """How many of :attr:`failures` are distinct (None when the summary does not say)."""
+        if self.property_counts is not None:
+            return len(self.property_counts.distinct)
+        return self.summary.get("distinct_failures")
+
+    @property
+    def distinct_failure_tests(self) -> list[int]:
+        if self.property_counts is not None:
+            return list(self.property_counts.distinct)
+        return list(self.summary.get("distinct_failure_tests") or [])
 
     def failure_ids(self) -> list[int]:
         return [int(t["id"]) for t in self.tests if t.get("test_outcome") == "FAIL"]
@@ -187,4 +277,8 @@ def load_search_run(folder: str | Path, name: str | None = None) -> SearchRun:
             f"holds {len(tests)} test.*.json files (another campaign's files mixed in?)"
         )
     tests.sort(key=lambda t: int(t["id"]))
-    return SearchRun(folder, summary, stats, tests, name)
+    counts_path = folder / PROPERTY_FILE
+    counts = None
+    if counts_path.is_file():
+        counts = _property_counts(counts_path, read_json(counts_path))
+    return SearchRun(folder, summary, stats, tests, name, counts)

@@ -76,7 +76,7 @@ class ProcessExecutor:
 
     def __init__(self, workers: int | None = None) -> None:
         self.workers = workers or default_workers()
-        self.label = f"process pool ({self.workers} workers)"
+        self.label = f"process pool ({self.workers} worker{'' if self.workers == 1 else 's'})"
         methods = multiprocessing.get_all_start_methods()
         context = multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
         self._pool = ProcessPoolExecutor(
@@ -198,7 +198,7 @@ class DaskExecutor:
             except BaseException:  # the cluster's worker processes must not outlive us
                 self._cluster.close()
                 raise
-            self.label = f"dask LocalCluster ({count} workers)"
+            self.label = f"dask LocalCluster ({count} worker{'' if count == 1 else 's'})"
         else:
             self._client = _connect(Client, address, connect_timeout)
             self.label = f"dask scheduler {address}"

@@ -28,8 +28,10 @@ EXECUTION_DATA_FIELDS = (
 
 TRAJECTORY_COLUMNS = ("t", "x", "y", "theta", "gps_x", "gps_y")
 
+_REPR_VERDICT = 80  # characters of the verdict a repr keeps (a description can be long)
 
-@dataclass(frozen=True, eq=False)
+
+@dataclass(frozen=True, eq=False, repr=False)
 class Run:
     """One episode's result.  Arrays have one row per step (``steps + 1`` for poses: row 0 is
     the start).  ``progress`` is a fraction of the road length; distances are metres."""
@@ -60,6 +62,19 @@ class Run:
 
     def __str__(self) -> str:
         return self.outcome if self.outcome == "PASS" else f"{self.outcome}: {self.description}"
+
+    def __repr__(self) -> str:
+        """The verdict and key figures on one short line: tracebacks and Hypothesis's
+        explanations print runs, and the default repr would dump every array (megabytes)."""
+        verdict = str(self)
+        if len(verdict) > _REPR_VERDICT:
+            verdict = verdict[: _REPR_VERDICT - 1] + "…"
+        return (
+            f"Run({verdict!r}, {self.steps} steps, progress {self.progress:.1%}, "
+            f"max OOB {self.max_oob:.3g}, min clearance {self.min_clearance * 1000:.1f} mm, "
+            f"max lateral {self.max_lateral * 1000:.1f} mm, {self.sim_time:.2f} s, "
+            f"seed {self.seed})"
+        )
 
     @property
     def trajectory(self) -> FloatArray:

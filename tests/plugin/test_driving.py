@@ -179,7 +179,7 @@ def test_search_as_a_test_reports_minimal_counterexamples_most_severe_first(
             "*test_no_road_breaks_it[[]m2[]] PASSED*",
             "*search (nsga2, 20 evaluations, seed 0, *): * of * valid roads break "
             "test_no_road_breaks_it; "
-            "* distinct counterexample(s), most severe first:",
+            "* distinct counterexample*, most severe first:",
             "*1. (badness *) the failure above (minimised from search test *",
             "*(minimised from search test * in * steps, * runs: *",
         ]
@@ -205,7 +205,8 @@ def test_search_as_a_test_reports_minimal_counterexamples_most_severe_first(
         "--enps-builtin", "no", "--enps-model", "m1.pep", "--enps-workers", "1"
     )
     again.assert_outcomes(failed=1)
-    again.stdout.fnmatch_lines([f"*and {len(written)} of {len(written)} corpus road(s) "
+    roads = "corpus road" if len(written) == 1 else "corpus roads"
+    again.stdout.fnmatch_lines([f"*and {len(written)} of {len(written)} {roads} "
                                 "replayed first;*", "*(corpus road, replayed first)*"])  # fmt: skip
     assert sorted((project.path / "enps-corpus").iterdir()) == written  # nothing new
 
@@ -320,7 +321,7 @@ def test_given_with_other_strategies_warns_instead_of_breaking(project: pytest.P
     )  # was a permanent InvalidArgument error
     again.assert_outcomes(failed=1, warnings=1)
     again.stdout.fnmatch_lines(
-        [f"*corpus road(s) {road_file.name} not replayed: @given of test_keeps_lane has "
+        [f"*corpus road {road_file.name} not replayed: @given of test_keeps_lane has "
          "strategies besides road= (seed)*"]
     )  # fmt: skip
 

@@ -114,3 +114,44 @@ def test_a_pass_explains_why_its_progress_is_below_100_percent(m2_on_straight: R
     text = describe(m2_on_straight)
     assert text.startswith("PASS")
     assert "(the goal line: two body radii before the end)" in text
+
+
+def test_a_runs_repr_is_one_short_line_of_its_verdict_and_figures(
+    m1_on_curve: Run, m2_on_straight: Run
+) -> None:
+    # tracebacks and Hypothesis explanations print runs: no arrays, whatever the run's length
+    assert m2_on_straight.steps > 100
+    shown = repr(m2_on_straight)
+    assert shown.startswith("Run('PASS', ")
+    assert f"{m2_on_straight.steps} steps, progress {m2_on_straight.progress:.1%}" in shown
+    assert f"seed {m2_on_straight.seed})" in shown
+    failed = repr(m1_on_curve)
+    assert failed.startswith("Run('FAIL: drove off the road at ")
+    assert f"min clearance {m1_on_curve.min_clearance * 1000:.1f} mm" in failed
+    long = Run(**{**vars(m1_on_curve), "description": "x" * 500})
+    for text in (shown, failed, repr(long)):
+        assert "\n" not in text
+        assert "array" not in text
+        assert len(text) <= 220
+    assert "Run('FAIL: " + "x" * 73 + "…', " in repr(long)  # the verdict cut at 80 characters
+
+
+def test_counts_in_messages_are_singular_at_one_and_plural_at_two(m2_on_straight: Run) -> None:
+    from dataclasses import replace
+
+    from pytest_enps._plugin.driver import _summary
+    from pytest_enps.report.searchdata import PropertyCounts
+
+    two = AmbieGenGenome.from_lists([[2, 0.0, 37.0], [0, 9.0, 0.0], [1, 0.0, 40.0], [0, 5, 0]])
+    assert ", 1 turn, total turning " in _summary(CURVE)
+    assert ", 2 turns, total turning " in _summary(two.decode(EPUCK))
+    assert ", 0 turns, " in _summary(STRAIGHT)
+    assert " (1 step); " in describe(replace(m2_on_straight, steps=1))
+    assert " (2 steps); " in describe(replace(m2_on_straight, steps=2))
+    one = PropertyCounts("test_x", 1, (3,), (3,), 1, 1)
+    assert one.breaks() == "1 of 1 valid road breaks test_x"
+    assert one.departures() == "lane departures apart: 1 of the 1 run did not pass, 1 of them "\
+        "breaking it too"  # fmt: skip
+    many = PropertyCounts("test_x", 2, (3, 4), (3,), 2, 0)
+    assert many.breaks() == "2 of 2 valid roads break test_x"
+    assert many.departures().startswith("lane departures apart: 2 of the 2 runs did not pass")

@@ -50,7 +50,31 @@ def _stats(run: Path) -> str:
     return f"{run / 'generation_stats.csv'}: not a UTF-8 text file (byte 11"
 
 
+def _counts(text: str, expected: str) -> Callable[[Path], str]:
+    """A property search's ``property.json`` (``@search_roads`` writes it) as ``text``."""
+
+    def damage(run: Path) -> str:
+        (run / "property.json").write_text(text)
+        return f"{run / 'property.json'}: {expected}"
+
+    return damage
+
+
+COUNTS = {"property": "test_x", "checked": 8, "breaking": [1], "distinct": [1], "departed": 2,
+          "departed_breaking": 1}  # fmt: skip
 DAMAGES: dict[str, Callable[[Path], str]] = {
+    "counts-not-an-object": _counts("[]", "not a property search's counts (a JSON object)"),
+    "counts-missing-key": _counts(
+        json.dumps(COUNTS).replace('"checked": 8, ', ""),
+        "no 'checked': not a property search's counts",
+    ),
+    "counts-bad-ids": _counts(
+        json.dumps({**COUNTS, "breaking": [1, -2]}),
+        "'breaking' should be a list of test ids, got [1, -2]",
+    ),
+    "counts-bad-count": _counts(
+        json.dumps({**COUNTS, "departed": True}), "'departed' should be a count, got True"
+    ),
     "min-truncated": _minimal('{"road_points": [[0, 0], ', "not a readable JSON file ("),
     "min-empty": _minimal("", "not a readable JSON file (Expecting value"),
     "min-deep": _minimal("[" * 50_000, "not a readable JSON file (nested too deeply)"),

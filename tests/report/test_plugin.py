@@ -160,27 +160,54 @@ def test_report_can_be_switched_off_and_is_not_written_without_lane_tests(
 
 
 SEARCH = """
-from pytest_enps.testing import assert_keeps_lane, search_roads
+from pytest_enps.testing import search_roads
 
-@search_roads(budget=8, candidates=2, counterexamples=1)
+@search_roads(budget=12, candidates=1, counterexamples=1)
 def test_search(run):
-    assert_keeps_lane(run)
+    assert run.sim_time < 12.0, f"took {run.sim_time:.1f} s"
 """
 
 
-def test_search_tests_add_their_campaign_to_the_index(project: pytest.Pytester) -> None:
+def test_search_tests_add_their_campaign_to_the_index_counting_the_property(
+    project: pytest.Pytester,
+) -> None:
+    # M1 leaves the lane on most roads, early (under 12 s: the property holds), and passes a
+    # few slowly: the property's breaks and the lane departures are two different counts
     project.makepyfile(test_search=SEARCH)
-    result = project.runpytest_subprocess(
-        "--enps-builtin", "no", "--enps-model", "m1.pep", "-p", "no:cacheprovider"
-    )
+    base = project.path / "tmp"
+    result = project.runpytest("--enps-builtin", "no", "--enps-model", "m1.pep",
+                               "--enps-workers", "1", "--basetemp", str(base))  # fmt: skip
     result.assert_outcomes(failed=1)
     index = (project.path / "reports" / "index.html").read_text()
-    assert "nsga2 on m1.pep (test_search.py::test_search, m1)" in index
+    label = "nsga2 on m1.pep (test_search.py::test_search, m1)"
+    assert label in index
     assert "hypervolume" in index
     assert _cells(index) == {"test_search.py::test_search": ["FAIL"]}
     (page,) = _pages(project.path / "reports").values()
     assert "run-m1.json" in page
-    assert re.search(r"<p>\d+ steps: [a-z]", page)  # the search's minimisation, step by step
+    assert re.search(r"<p>\d+ steps?: [a-z]", page)  # the search's minimisation, step by step
+    # the message and the report count the same roads: those breaking the property
+    said = re.search(r"\): (\d+) of 12 valid roads break test_search \(lane departures apart: "
+                     r"(\d+) of the 12 runs did not pass, (\d+) of them breaking it too\)",
+                     result.stdout.str())  # fmt: skip
+    assert said is not None
+    assert "12 evaluations, seed 0, process pool (1 worker)): " in result.stdout.str()
+    breaking, departed, both = (int(v) for v in said.groups())
+    assert 0 < both < breaking < departed  # both kinds, and roads of each kind alone
+    folder = next(base.glob("**/search"))
+    counts = json.loads((folder / "property.json").read_text())
+    assert (len(counts["breaking"]), counts["departed"]) == (breaking, departed)
+    summary = json.loads((folder / "summary.json").read_text())
+    assert summary["failures"] != breaking  # the campaign's failures hold departures too
+    assert (
+        f"{label}: {breaking} of 12 valid roads break test_search; lane departures apart: "
+        f"{departed} of the 12 runs did not pass, {both} of them breaking it too."
+    ) in index
+    row = re.search(r"<tr><td>" + re.escape(label) + r"</td>(.*?)</tr>", index)
+    assert row is not None
+    cells = re.findall(r"<td[^>]*>([^<]*)</td>", row[1])
+    assert cells[:3] == ["12", str(breaking), str(len(counts["distinct"]))]
+    assert f"Distinct roads breaking test_search of {label} ({len(counts['distinct'])})" in index
 
 
 ERRORS = """
