@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import re
 import shlex
 from collections.abc import Callable
@@ -76,6 +77,8 @@ class DriveState:
     shrinks: dict[DriveRecord, tuple[str, list[str]]] = field(default_factory=dict)
     # per search test: its counterexamples' records with the property's message on each
     messages: dict[str, dict[DriveRecord, str]] = field(default_factory=dict)
+    # per test: its passing drive with the least clearance (a green report's closest call)
+    closest: dict[str, tuple[DriveRecord, Run, Road]] = field(default_factory=dict)
     # node id -> the pytest command re-running that test with the session's options (set by
     # the hook module, which knows the command line); None: only `enps drive` replays
     rerun: Callable[[str], str | None] | None = None
@@ -192,6 +195,7 @@ class Driver:
         )  # fmt: skip
         self.last_record = record
         self.state.latest[test] = record
+        self._note_closest(test, record, run, road)
         final = _hypothesis_feedback(road, run, context)
         records = self.state.last.setdefault(test, [])
         if final is None:  # a plain test: its last road is the one to keep
@@ -205,6 +209,15 @@ class Driver:
             # the road Hypothesis's shrinking starts from: the report's "original road"
             self.state.first_failure.setdefault(test, record)
         return run
+
+    def _note_closest(self, test: str, record: DriveRecord, run: Run, road: Road) -> None:
+        """Keep ``run`` as the test's closest call if it passed nearer a border than any
+        passing drive of the test before it (the first of equals stays)."""
+        if not run.passed or not math.isfinite(run.min_clearance):
+            return
+        known = self.state.closest.get(test)
+        if known is None or run.min_clearance < known[1].min_clearance:
+            self.state.closest[test] = (record, run, road)
 
     def drive_many(self, roads: list[Road], seeds: list[int]) -> list[Run]:
         """Drive ``roads`` in one batch (the compiled loop), with the options' binding and

@@ -15,7 +15,7 @@ import pytest
 
 from pytest_enps._plugin.corpus import write_corpus_file
 from pytest_enps._plugin.driver import DriveRecord
-from pytest_enps._plugin.reporting import case_data, html_extras
+from pytest_enps._plugin.reporting import case_data, closest_data, html_extras
 from pytest_enps._plugin.session import STATE, model_of_item, rerun_command
 from pytest_enps.errors import EnpsError
 
@@ -45,6 +45,7 @@ def attach_outcome(
     state = item.config.stash[STATE]
     records, runs, original = state.pop(item.nodeid)
     latest = state.latest.pop(item.nodeid, None)
+    closest = state.closest.pop(item.nodeid, None)
     campaign = state.searches.pop(item.nodeid, None)
     messages = state.messages.pop(item.nodeid, {})
     if campaign is not None:  # a folder on this machine: xdist workers run locally
@@ -65,6 +66,8 @@ def attach_outcome(
         properties.append(("enps_road_file", record.corpus_file))
     _add_properties(item, report, properties)
     report.enps_model_path = record.model_path  # type: ignore[attr-defined]
+    if report.passed and closest is not None:
+        report.enps_closest = closest_data(*closest)  # type: ignore[attr-defined]
     if not (report.failed and records):
         return
     failing = [(r, run) for r, run in zip(records, runs, strict=True) if r.outcome != "PASS"]

@@ -14,6 +14,7 @@ import hashlib
 import json
 import os
 import re
+import shlex
 import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -27,7 +28,7 @@ if TYPE_CHECKING:
     from pytest_enps.roads import Road
     from pytest_enps.sim import Run
 
-__all__ = ["ReportWriter", "case_data", "html_extras", "row_name", "slug_of"]
+__all__ = ["ReportWriter", "case_data", "closest_data", "html_extras", "row_name", "slug_of"]
 
 _DISABLED = ("none", "off", "no", "false")
 _HYPOTHESIS_SHRUNK = "Hypothesis shrank the first failing road it drew (left) to this one (right)."
@@ -80,6 +81,31 @@ def case_data(
         "original_road_json": (
             original.road_json if original is not None and original != record else None
         ),
+    }
+
+
+_CLOSEST_POINTS = 400  # of a closest call's trajectory shipped: plenty for a thumbnail
+
+
+def closest_data(record: DriveRecord, run: Run, road: Road) -> dict[str, Any]:
+    """A passing test's closest call (its drive with the least clearance) as plain data:
+    the report shows the one nearest a border when nothing failed."""
+    import numpy as np
+
+    from pytest_enps.report.closest import nearest_border
+    from pytest_enps.search.objectives import run_badness
+
+    keep = np.unique(np.linspace(0, len(run.poses) - 1, _CLOSEST_POINTS).round().astype(int))
+    where = nearest_border(road, run)
+    return {
+        "model": record.model_id,
+        "road_json": record.road_json,
+        "road_file": record.corpus_file,
+        "replay": record.replay,
+        "clearance": run.min_clearance,
+        "badness": run_badness(run),
+        "path": run.poses[keep, :2].tolist() if len(run.poses) else [],
+        "where": list(where) if where is not None else None,
     }
 
 
@@ -157,6 +183,22 @@ def html_extras(config: pytest.Config, nodeid: str, cases: list[dict[str, Any]])
     return found
 
 
+def _with_road(replay: str, planned: str, written: Path) -> str:
+    """The driver's ``enps drive`` command with the road file it would have written on a
+    failure (``planned``) swapped for the file the report writes; "" for another command
+    (world options replayed from Python)."""
+    from pytest_enps._plugin.driver import short_path
+
+    words = shlex.split(replay)
+    if words[:2] != ["enps", "drive"] or "--road" not in words:
+        return ""
+    at = words.index("--road") + 1
+    if Path(words[at]).resolve() != Path(planned).resolve():
+        return ""
+    words[at] = short_path(written)
+    return shlex.join(words)
+
+
 def _what_failed(case: dict[str, Any]) -> tuple[str, str]:
     """A failing road's cell text and page verdict: what the test's property said (its
     assertion's first line) beside the drive's verdict; a drive that passed and broke the
@@ -193,6 +235,7 @@ class ReportWriter:
         self.written: Path | None = None
         self.problem: str | None = None  # why the report could not be written
         self.searches: list[tuple[str, str]] = []  # (test and model, campaign folder)
+        self.closest: list[tuple[str, dict[str, Any]]] = []  # (row, a passing test's closest)
 
     @property
     def settings(self) -> EnpsSettings:
@@ -223,6 +266,9 @@ class ReportWriter:
             self.models.setdefault(model, Path(path))
         if report.passed:
             self._add_plain(report, model, "PASS", "")
+            closest = getattr(report, "enps_closest", None)
+            if closest:
+                self.closest.append((row, closest))
         elif not cases:  # failed without a failing road to show (before or after driving)
             progress = properties.get("enps_progress")
             detail = _crash_line(report)
@@ -332,8 +378,28 @@ class ReportWriter:
         return write_test_report(
             self.out, results, models={**models, **dict(sorted(self.models.items()))}, meta=meta,
             generated=generated_line(campaign_times(campaigns), duration=duration),
-            searches=campaigns,
+            searches=campaigns, driven=self._driven(),
         )  # fmt: skip
+
+    def _driven(self) -> list[Any]:
+        """The tests' closest calls, nearest a border first (then by test and model: the
+        same page whatever order xdist delivered them in)."""
+        import numpy as np
+
+        from pytest_enps.report.closest import CLOSEST_ROAD, DrivenCall
+
+        road_file = self.out / CLOSEST_ROAD
+        calls = []
+        for row, data in self.closest:
+            calls.append(DrivenCall(
+                test=row, model=data["model"], road=_road(data["road_json"]),
+                road_json=data["road_json"], clearance=float(data["clearance"]),
+                badness=float(data["badness"]),
+                path=np.array(data["path"], dtype=float).reshape(-1, 2),
+                where=tuple(data["where"]) if data["where"] else None,
+                replay=_with_road(data["replay"], data["road_file"], road_file),
+            ))  # fmt: skip
+        return sorted(calls, key=lambda c: (c.clearance, c.test, c.model))
 
     @pytest.hookimpl(trylast=True)  # after the corpus lines
     def pytest_terminal_summary(self, terminalreporter: Any) -> None:

@@ -10,7 +10,13 @@ from pathlib import Path
 from typing import Any
 
 from pytest_enps.report.case import Case, case_folder, write_case
-from pytest_enps.report.closest import closest_call, closest_section
+from pytest_enps.report.closest import (
+    CLOSEST_ROAD,
+    DrivenCall,
+    closest_call,
+    closest_section,
+    driven_section,
+)
 from pytest_enps.report.files import atomic_write
 from pytest_enps.report.metadata import meta_table, models_table
 from pytest_enps.report.page import badge, esc, page, plural, section, table
@@ -99,8 +105,11 @@ def write_test_report(
     generated: str | None = None,
     title: str = "pytest-enps report",
     searches: Sequence[SearchRun] = (),
+    driven: Sequence[DrivenCall] = (),
 ) -> Path:
-    """Write ``out/index.html`` and the failure pages; returns the index's path."""
+    """Write ``out/index.html`` and the failure pages; returns the index's path.  When nothing
+    failed, the index shows the closest call: the passing road with the least clearance of
+    the ``searches`` and of the tests' own passing drives (``driven``)."""
     links = {}
     with case_folder(out) as cases:
         for number, result in enumerate(results):
@@ -122,11 +131,28 @@ def write_test_report(
                              "<p>Each failing road with every model's trajectory (cross: "
                              "where it failed, dot: the end of the road). Click one for its "
                              "page.</p>"))  # fmt: skip
-    elif searches and all(r.status == "PASS" for r in results):
-        call = closest_call(searches, models)
-        if call is not None:
-            parts.append(closest_section(call, out))
+    elif all(r.status == "PASS" for r in results):
+        parts.append(_closest(out, searches, models, driven))
+    else:
+        (out / CLOSEST_ROAD).unlink(missing_ok=True)
     if searches:
         parts.append(search_section(searches, base=out))
-    text = page(title, "\n".join(parts), generated=generated)
+    text = page(title, "\n".join(p for p in parts if p), generated=generated)
     return atomic_write(out / "index.html", text)
+
+
+def _closest(
+    out: Path,
+    searches: Sequence[SearchRun],
+    models: Mapping[str, Path],
+    driven: Sequence[DrivenCall],
+) -> str:
+    """The closest call's section ("" when no passing road is known): the campaigns' or a
+    test's drive, whichever passed nearer a border (a campaign's on a tie)."""
+    searched = closest_call(searches, models) if searches else None
+    drive = min(driven, key=lambda c: c.clearance, default=None)
+    if drive is not None and (searched is None or drive.clearance < searched.clearance):
+        atomic_write(out / CLOSEST_ROAD, drive.road_json)
+        return driven_section(drive)
+    (out / CLOSEST_ROAD).unlink(missing_ok=True)  # an earlier report's: not this one's
+    return closest_section(searched, out) if searched is not None else ""

@@ -53,15 +53,17 @@ def colour_key(colours: Mapping[str, str]) -> str:
 
 def thumbnail_svg(
     road: Road,
-    runs: Mapping[str, Run],
+    runs: Mapping[str, Run | np.ndarray],
     colours: Mapping[str, str],
     *,
     size: int = 180,
     mark: tuple[float, float] | None = None,
     title: str = "",
 ) -> str:
-    """``<svg>`` of ``size`` px (the larger side) with y pointing up as in the plots; ``mark``:
-    a point to ring (the closest call), ``title``: the tooltip."""
+    """``<svg>`` of ``size`` px (the larger side) with y pointing up as in the plots; ``runs``:
+    each model's run, or a passing run's trajectory alone ((n, 2) x, y: what a worker ships of
+    a green test's closest call); ``mark``: a point to ring (the closest call), ``title``: the
+    tooltip."""
     exterior = road.polygon.exterior
     low, high = np.array(exterior.bounds[:2]), np.array(exterior.bounds[2:])
     span = float(max(high - low)) or 1.0
@@ -83,18 +85,19 @@ def thumbnail_svg(
     end = (np.array(road.spine_points[-1]) - origin) * to_svg[1]
     parts.append(f'<circle cx="{end[0]:.1f}" cy="{end[1]:.1f}" r="3" fill="black"/>')
     for number, (label, run) in enumerate(runs.items()):
-        if len(run.poses) < 2:
+        poses = run if isinstance(run, np.ndarray) else run.poses
+        if len(poses) < 2:
             continue
         # the first run wide and solid, the others narrow and dashed on top: where two
         # trajectories coincide, both colours show (the first on either side of the second)
         style = 'stroke-width="3.4"' if number == 0 else 'stroke-width="1.3" stroke-dasharray="5 3"'
         parts.append(
-            f'<path d="{_path(_thin(run.poses[:, :2], half_pixel), to_svg)}" fill="none" '
+            f'<path d="{_path(_thin(poses[:, :2], half_pixel), to_svg)}" fill="none" '
             f'stroke="{colours[label]}" {style}/>'
         )
-        failed = failure_index(run)
+        failed = None if isinstance(run, np.ndarray) else failure_index(run)
         if failed is not None:
-            x, y = (run.poses[failed, :2] - origin) * to_svg[1]
+            x, y = (poses[failed, :2] - origin) * to_svg[1]
             parts.append(
                 f'<path d="M{x - 4:.1f},{y - 4:.1f} L{x + 4:.1f},{y + 4:.1f} M{x - 4:.1f},'
                 f'{y + 4:.1f} L{x + 4:.1f},{y - 4:.1f}" stroke="black" stroke-width="2"/>'

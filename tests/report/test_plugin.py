@@ -5,11 +5,20 @@ from __future__ import annotations
 
 import json
 import re
+import shlex
 import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
+import numpy as np
 import pytest
+
+from pytest_enps.cli import main
+from pytest_enps.report import PAPER_COLOURS
+from pytest_enps.report.closest import nearest_border
+from pytest_enps.roads import Road, read_road
+from pytest_enps.search.objectives import run_badness
+from pytest_enps.sim import Run
 
 pytest_plugins = ["pytester"]
 
@@ -18,7 +27,7 @@ LANE = """
 from pytest_enps.sim.shapes import curved_roads
 from pytest_enps.testing import assert_keeps_lane
 
-ROAD = curved_roads(1)[0]
+ROAD = curved_roads(2)[0]  # the conftest's first road
 
 def test_curve(drive):
     assert_keeps_lane(drive(ROAD))
@@ -80,6 +89,8 @@ def test_xdist_report_matches_the_serial_one_with_junit_and_html_extras(
     )
     index = index_path.read_text()
     assert _without_generated_line(index) == _without_generated_line(serial_index)
+    assert 'id="closest"' not in index  # a failure to show: no closest call
+    assert not (project.path / "reports" / "closest-road.json").exists()
     assert _cells(index) == {
         "test_lane.py::test_curve": ["FAIL", "PASS"],
         "test_lane.py::test_starts": ["PASS", "PASS"],
@@ -136,8 +147,15 @@ def test_hypothesis_failure_page_has_the_example_and_the_shrink_history(
     assert "Hypothesis shrank" in page
 
 
+def _closest_section(index: str) -> str:
+    return index[index.index('<section id="closest">') :].split("</section>")[0]
+
+
 def test_report_can_be_switched_off_and_is_not_written_without_lane_tests(
     project: pytest.Pytester,
+    roads: list[tuple[str, Road]],
+    runs: dict[str, list[Run]],
+    capsys: pytest.CaptureFixture[str],
 ) -> None:
     project.makepyfile(test_lane=LANE, test_plain="def test_plain():\n    assert True\n")
     off = project.runpytest(
@@ -150,7 +168,29 @@ def test_report_can_be_switched_off_and_is_not_written_without_lane_tests(
         "--enps-builtin", "no", "--enps-model", "m2.pep", "--enps-report", "out/none"
     )
     named.assert_outcomes(passed=3)  # only the bare word switches it off, not a folder name
-    assert (project.path / "out" / "none" / "index.html").is_file()
+    index = (project.path / "out" / "none" / "index.html").read_text()
+    # all green, no search: the closest call is the tests' own passing drive nearest a border
+    # (both tests drove the one road: the first test by name, on M2)
+    road, run = roads[0][1], runs["m2"][0]
+    section = _closest_section(index)
+    assert "The closest call: <code>test_lane.py::test_curve</code> on m2" in section
+    assert f"least clearance {1000 * run.min_clearance:.1f} mm" in section
+    assert f"badness {run_badness(run):.3f}, " in section
+    where = nearest_border(road, run)
+    assert where is not None
+    assert f"at {where[0]:.0%} of the road (x = {where[1]:.3f} m, y = {where[2]:.3f} m" in section
+    assert f'stroke="{PAPER_COLOURS["m2"]}"' in section  # its trajectory, on the thumbnail
+    assert 'r="6" fill="none"' in section  # the closest point ringed
+    link = re.search(r'<a href="([^"]+)"><code>closest-road.json</code></a>', section)
+    assert link is not None
+    written = read_road(project.path / "out" / "none" / link[1])
+    assert np.allclose(written.points, road.points)
+    replay = re.search(r"Replay: <code>([^<]+)</code>", section)
+    assert replay is not None
+    assert replay[1] == "enps drive m2.pep --road out/none/closest-road.json --seed 0"
+    capsys.readouterr()
+    assert main(shlex.split(replay[1])[1:]) == 0  # pasted as printed: the same pass
+    assert capsys.readouterr().out.startswith("PASS")
     plain = project.runpytest("--enps-builtin", "no", "test_plain.py")
     plain.assert_outcomes(passed=1)
     assert not (project.path / "reports").exists()

@@ -203,3 +203,34 @@ def test_search_tables_link_each_test_file(tmp_path: Path, campaigns: dict[str, 
     (page,) = (index.parent / "cases").glob("*.html")
     card = f'<a href="cases/{page.name}"><div class="cell"><div class="thumb"><svg'
     assert card in index.read_text()
+
+
+def test_the_closest_call_is_the_campaigns_or_a_tests_whichever_passed_nearer(
+    tmp_path: Path, green_campaign: Path, models: dict[str, Path],
+    roads: list[tuple[str, Road]], runs: dict[str, list[Run]],
+) -> None:  # fmt: skip
+    from pytest_enps.report import load_search_run
+    from pytest_enps.report.closest import DrivenCall, closest_call
+
+    campaign = load_search_run(green_campaign)
+    searched = closest_call([campaign], models)
+    assert searched is not None
+    road, run = roads[0][1], runs["m2"][0]
+
+    def driven(clearance: float) -> DrivenCall:
+        return DrivenCall("test_x", "m2", road, '{"road": 1}\n', clearance, 0.5,
+                          run.poses[:, :2], None, "")  # fmt: skip
+
+    results = [Result("test_x", "m2", "PASS")]
+    for clearance, shown in ((searched.clearance - 1e-6, "test_x"),
+                             (searched.clearance, searched.file.name)):  # fmt: skip
+        out = tmp_path / f"r{clearance}"
+        index = write_test_report(out, results, models=models, meta={}, searches=[campaign],
+                                  driven=[driven(clearance)])  # fmt: skip
+        section = index.read_text().split('<section id="closest">')[1].split("</section>")[0]
+        assert f"<code>{shown}</code>" in section
+        assert (out / "closest-road.json").is_file() == (shown == "test_x")
+    alone = write_test_report(tmp_path / "alone", results, models=models, meta={},
+                              driven=[driven(0.003), driven(0.002)])  # fmt: skip
+    assert "passed with badness 0.500, least clearance 2.0 mm." in alone.read_text()  # nearer
+    assert (tmp_path / "alone" / "closest-road.json").read_text() == '{"road": 1}\n'
