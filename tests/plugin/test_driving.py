@@ -53,7 +53,7 @@ def test_model_file_m1_fails_with_a_minimal_road_that_replays(
             "*keeps_lane[[]hypothesis[]]*",
             "the robot left the lane*",
             "FAIL: drove off the road at *",
-            "road: * points, * m, * turns, total turning * deg, genome AmbieGenGenome*",
+            "road: * points, * m, * turn*, total turning * deg, genome AmbieGenGenome*",
             "minimal failing road -> *enps-corpus/keeps_lane--m1--s0--*.json (model m1: FAIL*",
         ]
     )

@@ -152,6 +152,12 @@ def test_counts_in_messages_are_singular_at_one_and_plural_at_two(m2_on_straight
     assert one.breaks() == "1 of 1 valid road breaks test_x"
     assert one.departures() == "lane departures apart: 1 of the 1 run did not pass, 1 of them "\
         "breaking it too"  # fmt: skip
+    from pytest_enps.search.executors import ProcessExecutor
+
+    for workers, label in ((1, "process pool (1 worker)"), (2, "process pool (2 workers)")):
+        pool = ProcessExecutor(workers)  # starts no process until it is given work
+        assert pool.label == label
+        pool.close()
     many = PropertyCounts("test_x", 2, (3, 4), (3,), 2, 0)
     assert many.breaks() == "2 of 2 valid roads break test_x"
     assert many.departures().startswith("lane departures apart: 2 of the 2 runs did not pass")

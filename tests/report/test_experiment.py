@@ -108,6 +108,6 @@ def test_runs_that_do_not_match_the_roads_are_refused(
     models: dict[str, Path],
 ) -> None:  # fmt: skip
     short = {"m1": runs["m1"][:1], "m2": runs["m2"]}
-    with pytest.raises(EnpsInputError, match="m1: 1 runs for 2 roads"):
+    with pytest.raises(EnpsInputError, match="m1: 1 run for 2 roads"):
         write_experiment_report(tmp_path, roads=roads, runs=short, models=models, meta={})
     assert not (tmp_path / "index.html").exists()

@@ -231,7 +231,6 @@ def test_search_tests_add_their_campaign_to_the_index_counting_the_property(
                      r"(\d+) of the 12 runs did not pass, (\d+) of them breaking it too\)",
                      result.stdout.str())  # fmt: skip
     assert said is not None
-    assert "12 evaluations, seed 0, process pool (1 worker)): " in result.stdout.str()
     breaking, departed, both = (int(v) for v in said.groups())
     assert 0 < both < breaking < departed  # both kinds, and roads of each kind alone
     folder = next(base.glob("**/search"))
