@@ -125,13 +125,13 @@ def test_xdist_gives_the_serial_results_and_writes_the_corpus_once(
 ) -> None:
     project.makepyfile(test_props=PROPERTY)
     args = ["--enps-model", "m1.pep", "--enps-model", "m2.pep", "--hypothesis-profile", "few"]
-    serial = project.runpytest_subprocess(
-        "--enps-builtin", "no", *args
-    )  # both in fresh processes, like xdist's
+    # in this process (the "few" profile keeps no database: nothing carries over between the
+    # runs); the parallel run's workers are fresh processes, as xdist's always are
+    serial = project.runpytest("--enps-builtin", "no", *args)
     serial_corpus = sorted(p.read_text() for p in (project.path / "enps-corpus").glob("*"))
     for p in (project.path / "enps-corpus").glob("*"):
         p.unlink()
-    parallel = project.runpytest_subprocess("--enps-builtin", "no", *args, "-n", "2")
+    parallel = project.runpytest("--enps-builtin", "no", *args, "-n", "2")
     assert parallel.parseoutcomes() == serial.parseoutcomes()
     parallel_corpus = sorted(p.read_text() for p in (project.path / "enps-corpus").glob("*"))
     assert parallel_corpus == serial_corpus
@@ -247,9 +247,8 @@ def test_search_uses_a_process_pool_outside_xdist(
     # Under `-n 2` the outer worker's PYTEST_XDIST_WORKER would make the inner search serial.
     monkeypatch.delenv("PYTEST_XDIST_WORKER", raising=False)
     project.makepyfile(test_searched=SEARCHED)
-    result = project.runpytest_subprocess("--enps-builtin", "no", "--enps-model", "m1.pep",
-                                          "--enps-workers", "2",
-                                          "-p", "no:cacheprovider")  # fmt: skip
+    result = project.runpytest("--enps-builtin", "no", "--enps-model", "m1.pep",
+                               "--enps-workers", "2", "-p", "no:cacheprovider")  # fmt: skip
     result.assert_outcomes(failed=1)
     result.stdout.fnmatch_lines(["*search (nsga2, 20 evaluations, seed 0, process pool "
                                  "(2 workers)): *"])  # fmt: skip
@@ -486,12 +485,15 @@ def test_ci_profile_gives_the_same_minimal_road_twice(
 ) -> None:
     monkeypatch.setenv("CI", "true")
     project.makepyfile(test_props=PROPERTY)
-    args = ["--enps-model", "m1.pep", "-k", "keeps_lane", "-p", "no:cacheprovider"]
-    first = project.runpytest_subprocess("--enps-builtin", "no", *args)
+    # Hypothesis loads its "ci" profile when it is imported under CI=true; in this process it
+    # was imported already, so the runs name the profile a fresh process would load
+    args = ["--enps-model", "m1.pep", "-k", "keeps_lane", "-p", "no:cacheprovider",
+            "--hypothesis-profile", "ci"]  # fmt: skip
+    first = project.runpytest("--enps-builtin", "no", *args)
     first.assert_outcomes(failed=1)
     assert "HealthCheck" not in first.stdout.str()
     written = sorted((project.path / "enps-corpus").iterdir())
     shutil.rmtree(project.path / "enps-corpus")
-    second = project.runpytest_subprocess("--enps-builtin", "no", *args)
+    second = project.runpytest("--enps-builtin", "no", *args)
     assert _replay(second) == _replay(first)
     assert sorted((project.path / "enps-corpus").iterdir()) == written

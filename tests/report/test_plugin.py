@@ -6,7 +6,6 @@ from __future__ import annotations
 import json
 import re
 import shlex
-import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -71,18 +70,18 @@ def test_xdist_report_matches_the_serial_one_with_junit_and_html_extras(
     project.makepyfile(test_lane=LANE)
     models = ["--enps-model", "m1.pep", "--enps-model", "m2.pep", "-p", "no:cacheprovider",
               "--enps-builtin", "no"]  # fmt: skip
-    # project.run, not runpytest_subprocess: that adds a --basetemp of its own to each run,
-    # and the index shows the command line
-    args = [sys.executable, "-m", "pytest", *models, "--junitxml", "junit.xml",
-            "--html", "html/report.html"]  # fmt: skip
-    serial = project.run(*args)
+    # in this process: runpytest_subprocess adds a --basetemp of its own to each run, and the
+    # index shows the command line; in-process runs share one (and the xdist workers are
+    # fresh processes all the same)
+    args = [*models, "--junitxml", "junit.xml", "--html", "html/report.html"]
+    serial = project.runpytest(*args)
     serial.assert_outcomes(passed=3, failed=1)
     index_path = project.path / "reports" / "index.html"
     serial_index = index_path.read_text()
     serial_pages = _pages(project.path / "reports")
     # the same command line (the index shows it), with xdist switched on from outside it
     monkeypatch.setenv("PYTEST_ADDOPTS", "-n 2")
-    result = project.run(*args)
+    result = project.runpytest(*args)
     result.assert_outcomes(passed=3, failed=1)
     result.stdout.fnmatch_lines(
         ["created: 2/2 workers", f"pytest-enps: HTML report written to {index_path}"]

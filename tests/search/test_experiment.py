@@ -187,20 +187,11 @@ def test_cli_writes_the_report_and_prints_the_pass_rates(
     assert "enps experiment --models" in page  # the command that reproduces it
     table = re.findall(r'<tr><td><b>(m\d)</b></td><td class="num">(\d+) / (\d+)</td>', page)
     assert table == [(m, str(rates[m]["passed"]), str(rates[m]["roads"])) for m in ("m1", "m2")]
-    first_index, first_summary = _lines_but_generated(out / "index.html"), summary
-    pages = sorted(p.name for p in (out / "cases").iterdir())
-
-    # the same command again, into the same folder: the same report but for its generated line
-    assert main(command) == 0
-    assert _lines_but_generated(out / "index.html") == first_index
-    again = json.loads((out / "experiment.json").read_text())
-    assert {**again, "timing": None} == {**first_summary, "timing": None}
-    assert isinstance(again["timing"]["elapsed_seconds"], float)
-    assert sorted(p.name for p in (out / "cases").iterdir()) == pages
 
     # a smaller run there replaces the earlier one's files instead of mixing with them
     smaller = ["--population", "4", "--generations", "1", "--roads", "1", "--backend", "serial"]
-    assert main([*command[:6], *smaller, "--oob-tolerance", "0.5"]) == 0
+    command = [*command[:6], *smaller, "--oob-tolerance", "0.5"]
+    assert main(command) == 0
     for label in ("m1", "m2"):
         assert len(list((out / "search" / label).glob("test.*.json"))) == 4
     small = json.loads((out / "experiment.json").read_text())
@@ -210,6 +201,16 @@ def test_cli_writes_the_report_and_prints_the_pass_rates(
     replays = re.findall(r"enps drive [^\n<]+", straight)
     assert len(replays) == 2  # one per model, each with the experiment's tolerance
     assert all(line.endswith("--oob-tolerance 0.5") for line in replays)
+    first_index = _lines_but_generated(out / "index.html")
+    pages = sorted(p.name for p in (out / "cases").iterdir())
+
+    # the same command again, into the same folder: the same report but for its generated line
+    assert main(command) == 0
+    assert _lines_but_generated(out / "index.html") == first_index
+    again = json.loads((out / "experiment.json").read_text())
+    assert {**again, "timing": None} == {**small, "timing": None}
+    assert isinstance(again["timing"]["elapsed_seconds"], float)
+    assert sorted(p.name for p in (out / "cases").iterdir()) == pages
 
 
 def test_an_output_folder_of_other_files_is_refused_before_any_work(
