@@ -15,9 +15,10 @@ import pytest
 from pytest_enps.cli import main
 from pytest_enps.report import PAPER_COLOURS
 from pytest_enps.report.closest import nearest_border
-from pytest_enps.roads import Road, read_road
+from pytest_enps.roads import read_road
 from pytest_enps.search.objectives import run_badness
-from pytest_enps.sim import Run
+from pytest_enps.sim import drive
+from pytest_enps.sim.shapes import curved_roads
 
 pytest_plugins = ["pytester"]
 
@@ -146,17 +147,29 @@ def test_hypothesis_failure_page_has_the_example_and_the_shrink_history(
     assert "Hypothesis shrank" in page
 
 
+GREEN = """
+from pytest_enps.sim.shapes import curved_roads
+from pytest_enps.testing import assert_keeps_lane
+
+ROADS = curved_roads(3)
+
+def test_curve(drive):
+    assert_keeps_lane(drive(ROADS[0]))
+
+def test_starts(drive):
+    for road in (ROADS[2], ROADS[0]):  # M2 passes the first nearer a border: not the last
+        assert drive(road).progress > 0.05
+"""
+
+
 def _closest_section(index: str) -> str:
     return index[index.index('<section id="closest">') :].split("</section>")[0]
 
 
 def test_report_can_be_switched_off_and_is_not_written_without_lane_tests(
-    project: pytest.Pytester,
-    roads: list[tuple[str, Road]],
-    runs: dict[str, list[Run]],
-    capsys: pytest.CaptureFixture[str],
+    project: pytest.Pytester, models: dict[str, Path], capsys: pytest.CaptureFixture[str]
 ) -> None:
-    project.makepyfile(test_lane=LANE, test_plain="def test_plain():\n    assert True\n")
+    project.makepyfile(test_lane=GREEN, test_plain="def test_plain():\n    assert True\n")
     off = project.runpytest(
         "--enps-builtin", "no", "--enps-model", "m2.pep", "--enps-report", "none"
     )
@@ -168,11 +181,15 @@ def test_report_can_be_switched_off_and_is_not_written_without_lane_tests(
     )
     named.assert_outcomes(passed=3)  # only the bare word switches it off, not a folder name
     index = (project.path / "out" / "none" / "index.html").read_text()
-    # all green, no search: the closest call is the tests' own passing drive nearest a border
-    # (both tests drove the one road: the first test by name, on M2)
-    road, run = roads[0][1], runs["m2"][0]
+    # all green, no search: the closest call is the tests' own passing drive nearest a border,
+    # of all the drives of every test (M2 on the third road, in test_starts)
+    road = curved_roads(3)[2]
+    run = drive(road, models["m2"])
+    assert run.passed
+    others = [drive(r, models["m2"]).min_clearance for r in curved_roads(2)]
+    assert run.min_clearance < min(others)
     section = _closest_section(index)
-    assert "The closest call: <code>test_lane.py::test_curve</code> on m2" in section
+    assert "The closest call: <code>test_lane.py::test_starts</code> on m2" in section
     assert f"least clearance {1000 * run.min_clearance:.1f} mm" in section
     assert f"badness {run_badness(run):.3f}, " in section
     where = nearest_border(road, run)
