@@ -5,11 +5,20 @@ from __future__ import annotations
 
 import json
 import re
-import sys
+import shlex
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
+import numpy as np
 import pytest
+
+from pytest_enps.cli import main
+from pytest_enps.report import PAPER_COLOURS
+from pytest_enps.report.closest import nearest_border
+from pytest_enps.roads import read_road
+from pytest_enps.search.objectives import run_badness
+from pytest_enps.sim import drive
+from pytest_enps.sim.shapes import curved_roads
 
 pytest_plugins = ["pytester"]
 
@@ -18,7 +27,7 @@ LANE = """
 from pytest_enps.sim.shapes import curved_roads
 from pytest_enps.testing import assert_keeps_lane
 
-ROAD = curved_roads(1)[0]
+ROAD = curved_roads(2)[0]  # the conftest's first road
 
 def test_curve(drive):
     assert_keeps_lane(drive(ROAD))
@@ -62,24 +71,26 @@ def test_xdist_report_matches_the_serial_one_with_junit_and_html_extras(
     project.makepyfile(test_lane=LANE)
     models = ["--enps-model", "m1.pep", "--enps-model", "m2.pep", "-p", "no:cacheprovider",
               "--enps-builtin", "no"]  # fmt: skip
-    # project.run, not runpytest_subprocess: that adds a --basetemp of its own to each run,
-    # and the index shows the command line
-    args = [sys.executable, "-m", "pytest", *models, "--junitxml", "junit.xml",
-            "--html", "html/report.html"]  # fmt: skip
-    serial = project.run(*args)
+    # in this process: runpytest_subprocess adds a --basetemp of its own to each run, and the
+    # index shows the command line; in-process runs share one (and the xdist workers are
+    # fresh processes all the same)
+    args = [*models, "--junitxml", "junit.xml", "--html", "html/report.html"]
+    serial = project.runpytest(*args)
     serial.assert_outcomes(passed=3, failed=1)
     index_path = project.path / "reports" / "index.html"
     serial_index = index_path.read_text()
     serial_pages = _pages(project.path / "reports")
     # the same command line (the index shows it), with xdist switched on from outside it
     monkeypatch.setenv("PYTEST_ADDOPTS", "-n 2")
-    result = project.run(*args)
+    result = project.runpytest(*args)
     result.assert_outcomes(passed=3, failed=1)
     result.stdout.fnmatch_lines(
         ["created: 2/2 workers", f"pytest-enps: HTML report written to {index_path}"]
     )
     index = index_path.read_text()
     assert _without_generated_line(index) == _without_generated_line(serial_index)
+    assert 'id="closest"' not in index  # a failure to show: no closest call
+    assert not (project.path / "reports" / "closest-road.json").exists()
     assert _cells(index) == {
         "test_lane.py::test_curve": ["FAIL", "PASS"],
         "test_lane.py::test_starts": ["PASS", "PASS"],
@@ -136,10 +147,29 @@ def test_hypothesis_failure_page_has_the_example_and_the_shrink_history(
     assert "Hypothesis shrank" in page
 
 
+GREEN = """
+from pytest_enps.sim.shapes import curved_roads
+from pytest_enps.testing import assert_keeps_lane
+
+ROADS = curved_roads(3)
+
+def test_curve(drive):
+    assert_keeps_lane(drive(ROADS[0]))
+
+def test_starts(drive):
+    for road in (ROADS[2], ROADS[0]):  # M2 passes the first nearer a border: not the last
+        assert drive(road).progress > 0.05
+"""
+
+
+def _closest_section(index: str) -> str:
+    return index[index.index('<section id="closest">') :].split("</section>")[0]
+
+
 def test_report_can_be_switched_off_and_is_not_written_without_lane_tests(
-    project: pytest.Pytester,
+    project: pytest.Pytester, models: dict[str, Path], capsys: pytest.CaptureFixture[str]
 ) -> None:
-    project.makepyfile(test_lane=LANE, test_plain="def test_plain():\n    assert True\n")
+    project.makepyfile(test_lane=GREEN, test_plain="def test_plain():\n    assert True\n")
     off = project.runpytest(
         "--enps-builtin", "no", "--enps-model", "m2.pep", "--enps-report", "none"
     )
@@ -150,7 +180,33 @@ def test_report_can_be_switched_off_and_is_not_written_without_lane_tests(
         "--enps-builtin", "no", "--enps-model", "m2.pep", "--enps-report", "out/none"
     )
     named.assert_outcomes(passed=3)  # only the bare word switches it off, not a folder name
-    assert (project.path / "out" / "none" / "index.html").is_file()
+    index = (project.path / "out" / "none" / "index.html").read_text()
+    # all green, no search: the closest call is the tests' own passing drive nearest a border,
+    # of all the drives of every test (M2 on the third road, in test_starts)
+    road = curved_roads(3)[2]
+    run = drive(road, models["m2"])
+    assert run.passed
+    others = [drive(r, models["m2"]).min_clearance for r in curved_roads(2)]
+    assert run.min_clearance < min(others)
+    section = _closest_section(index)
+    assert "The closest call: <code>test_lane.py::test_starts</code> on m2" in section
+    assert f"least clearance {1000 * run.min_clearance:.1f} mm" in section
+    assert f"badness {run_badness(run):.3f}, " in section
+    where = nearest_border(road, run)
+    assert where is not None
+    assert f"at {where[0]:.0%} of the road (x = {where[1]:.3f} m, y = {where[2]:.3f} m" in section
+    assert f'stroke="{PAPER_COLOURS["m2"]}"' in section  # its trajectory, on the thumbnail
+    assert 'r="6" fill="none"' in section  # the closest point ringed
+    link = re.search(r'<a href="([^"]+)"><code>closest-road.json</code></a>', section)
+    assert link is not None
+    written = read_road(project.path / "out" / "none" / link[1])
+    assert np.allclose(written.points, road.points)
+    replay = re.search(r"Replay: <code>([^<]+)</code>", section)
+    assert replay is not None
+    assert replay[1] == "enps drive m2.pep --road out/none/closest-road.json --seed 0"
+    capsys.readouterr()
+    assert main(shlex.split(replay[1])[1:]) == 0  # pasted as printed: the same pass
+    assert capsys.readouterr().out.startswith("PASS")
     plain = project.runpytest("--enps-builtin", "no", "test_plain.py")
     plain.assert_outcomes(passed=1)
     assert not (project.path / "reports").exists()
@@ -160,27 +216,53 @@ def test_report_can_be_switched_off_and_is_not_written_without_lane_tests(
 
 
 SEARCH = """
-from pytest_enps.testing import assert_keeps_lane, search_roads
+from pytest_enps.testing import search_roads
 
-@search_roads(budget=8, candidates=2, counterexamples=1)
+@search_roads(budget=12, candidates=1, counterexamples=1)
 def test_search(run):
-    assert_keeps_lane(run)
+    assert run.sim_time < 12.0, f"took {run.sim_time:.1f} s"
 """
 
 
-def test_search_tests_add_their_campaign_to_the_index(project: pytest.Pytester) -> None:
+def test_search_tests_add_their_campaign_to_the_index_counting_the_property(
+    project: pytest.Pytester,
+) -> None:
+    # M1 leaves the lane on most roads, early (under 12 s: the property holds), and passes a
+    # few slowly: the property's breaks and the lane departures are two different counts
     project.makepyfile(test_search=SEARCH)
-    result = project.runpytest_subprocess(
-        "--enps-builtin", "no", "--enps-model", "m1.pep", "-p", "no:cacheprovider"
-    )
+    base = project.path / "tmp"
+    result = project.runpytest("--enps-builtin", "no", "--enps-model", "m1.pep",
+                               "--enps-workers", "1", "--basetemp", str(base))  # fmt: skip
     result.assert_outcomes(failed=1)
     index = (project.path / "reports" / "index.html").read_text()
-    assert "nsga2 on m1.pep (test_search.py::test_search, m1)" in index
+    label = "nsga2 on m1.pep (test_search.py::test_search, m1)"
+    assert label in index
     assert "hypervolume" in index
     assert _cells(index) == {"test_search.py::test_search": ["FAIL"]}
     (page,) = _pages(project.path / "reports").values()
     assert "run-m1.json" in page
-    assert re.search(r"<p>\d+ steps: [a-z]", page)  # the search's minimisation, step by step
+    assert re.search(r"<p>\d+ steps?: [a-z]", page)  # the search's minimisation, step by step
+    # the message and the report count the same roads: those breaking the property
+    said = re.search(r"\): (\d+) of 12 valid roads break test_search \(lane departures apart: "
+                     r"(\d+) of the 12 runs did not pass, (\d+) of them breaking it too\)",
+                     result.stdout.str())  # fmt: skip
+    assert said is not None
+    breaking, departed, both = (int(v) for v in said.groups())
+    assert 0 < both < breaking < departed  # both kinds, and roads of each kind alone
+    folder = next(base.glob("**/search"))
+    counts = json.loads((folder / "property.json").read_text())
+    assert (len(counts["breaking"]), counts["departed"]) == (breaking, departed)
+    summary = json.loads((folder / "summary.json").read_text())
+    assert summary["failures"] != breaking  # the campaign's failures hold departures too
+    assert (
+        f"{label}: {breaking} of 12 valid roads break test_search; lane departures apart: "
+        f"{departed} of the 12 runs did not pass, {both} of them breaking it too."
+    ) in index
+    row = re.search(r"<tr><td>" + re.escape(label) + r"</td>(.*?)</tr>", index)
+    assert row is not None
+    cells = re.findall(r"<td[^>]*>([^<]*)</td>", row[1])
+    assert cells[:3] == ["12", str(breaking), str(len(counts["distinct"]))]
+    assert f"Distinct roads breaking test_search of {label} ({len(counts['distinct'])})" in index
 
 
 ERRORS = """
