@@ -50,23 +50,29 @@ class _OneLineEach(argparse.RawDescriptionHelpFormatter, HelpFormatter):
         self._action_max_length += self._indent_increment
 
 
-def build_parser() -> argparse.ArgumentParser:
+def _commands() -> list[str]:
+    return sorted(i.name for i in pkgutil.iter_modules(__path__) if not i.name.startswith("_"))
+
+
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The whole parser, or with ``only`` that one command's (same options and messages):
+    a command's module imports what its options need, and ``enps run`` need not pay for
+    ``enps search``'s imports at every start."""
     parser = Parser(prog="enps", description=DESCRIPTION, epilog=EXAMPLES,
                     formatter_class=_OneLineEach)  # fmt: skip
     parser.add_argument("--version", action="version", version=f"pytest-enps {__version__}")
     subparsers = parser.add_subparsers(dest="command", required=True, parser_class=Parser,
                                        metavar="COMMAND", title="commands")  # fmt: skip
-    for info in sorted(pkgutil.iter_modules(__path__), key=lambda info: info.name):
-        if not info.name.startswith("_"):
-            importlib.import_module(f"{__name__}.{info.name}").register(subparsers)
+    for name in [only] if only is not None else _commands():
+        importlib.import_module(f"{__name__}.{name}").register(subparsers)
     return parser
 
 
 @functools.cache
-def _parser() -> argparse.ArgumentParser:
+def _parser(command: str | None = None) -> argparse.ArgumentParser:
     # built once per process: parsing keeps no state in the parser, and a test calling
     # main() hundreds of times would otherwise spend most of its time building it
-    return build_parser()
+    return build_parser(command if command in _commands() else None)
 
 
 def _pep_style(argv: list[str]) -> list[str]:
@@ -89,7 +95,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     try:
         try:
-            args = _parser().parse_args(args_list)
+            args = _parser(args_list[0]).parse_args(args_list)
         except SystemExit as stop:  # a usage error (printed) or --help: its status, returned
             return stop.code if isinstance(stop.code, int) else EXIT_BAD_INPUT
         status: int = args.handler(args)

@@ -18,7 +18,6 @@ from pytest_enps.cli._options import input_file, number, number_help, output_fil
 from pytest_enps.errors import EnpsInputError, EnpsRuntimeError
 from pytest_enps.files import atomic_writer
 from pytest_enps.psystem import load
-from pytest_enps.psystem.batch import BatchEngine
 from pytest_enps.psystem.engine import Engine
 from pytest_enps.psystem.model import Model
 from pytest_enps.psystem.trace import TraceWriter
@@ -145,6 +144,8 @@ def _run_single(model: Model, args: argparse.Namespace, out: TextIO) -> None:
 
 
 def _run_batch(model: Model, args: argparse.Namespace, out: TextIO) -> None:
+    from pytest_enps.psystem.batch import BatchEngine  # numpy: slow to import, batches only
+
     engine = BatchEngine(model, args.batch, seed=args.seed, on_error=args.on_error)
     writer = TraceWriter(out, model.variable_names, model.enzyme_names, instance_column=True)
 
