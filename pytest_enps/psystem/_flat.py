@@ -1,10 +1,12 @@
 """A model as flat integer and float tables, and one ENPS step over them in machine code.
 
 The compiled episode loop (:mod:`pytest_enps.sim._compiled`) runs the P system inside its own
-loop, so the step must be machine code too.  Rather than compile code per model (seconds of
-LLVM for every model, nothing reusable between processes), a model becomes tables that one
-compiled, disk-cached interpreter walks: productions as postfix programs over a small stack,
-activation, resets and distribution as index lists.
+loop, so the step must be machine code too (:func:`pytest_enps.sim._kernel.enps_step`, in the
+kernel's own file: numba's disk cache is checked against that file only, so a step compiled
+from another file's source could outlive a change to it).  Rather than compile code per model
+(seconds of LLVM for every model, nothing reusable between processes), a model becomes tables
+that one compiled, disk-cached interpreter walks: productions as postfix programs over a small
+stack, activation, resets and distribution as index lists.
 
 Semantics are the batched engine's (:mod:`._batchgen`, float64 with ``on_error="nan"``), in
 its order: activation and productions from the start-of-step values, a program that does not
@@ -27,15 +29,19 @@ from numpy.typing import NDArray
 
 from pytest_enps.psystem.model import Call, Expr, Model, Num, Program
 
-__all__ = ["Flat", "enps_step", "flatten", "jit"]
+__all__ = ["ON_CONST", "ON_VAR", "Flat", "flatten", "jit"]
 
-# Opcodes.  VAR and CONST push; the others pop their operands and push the result.
+# Opcodes.  VAR and CONST push; the others pop their operands and push the result.  A binary
+# operation whose right operand is a variable or a constant is fused with its push (code +
+# ON_VAR or + ON_CONST, the operand its argument): the M2 paper model's 114 operations become
+# 76 dispatches a step, the dearest part of the compiled P-system step.
 VAR, CONST = 0, 1
 _BINARY = {
     "+": 2, "-": 3, "*": 4, "/": 5, "==": 6, "!=": 7, "<": 8, "<=": 9, ">": 10, ">=": 11,
     "min": 12, "max": 13,
 }  # fmt: skip
 _UNARY = {"~": 14, "abs": 15, "floor": 16, "sign": 17, "sqrt": 18}
+ON_VAR, ON_CONST = 20, 40
 
 IntArray = NDArray[np.int64]
 FloatArray = NDArray[np.float64]
@@ -77,7 +83,11 @@ def _postfix(node: Expr, slot: dict[str, int], ops: list[tuple[int, int]],
             if need is None:
                 return None
             depth = max(depth, position + need)
-        ops.append((code, 0))
+        last, arg = ops[-1]
+        if len(node.args) == 2 and not isinstance(node.args[1], Call) and last in (VAR, CONST):
+            ops[-1] = (code + (ON_VAR if last == VAR else ON_CONST), arg)  # the same operands
+        else:
+            ops.append((code, 0))
         return depth
     ops.append((VAR, slot[node.name]))
     return 1
@@ -143,96 +153,3 @@ def jit(fn: F) -> F:
     from numba import njit
 
     return cast(F, njit(cache=True, error_model="numpy", nogil=True)(fn))
-
-
-@jit
-def _apply(code: int, a: float, b: float) -> float:  # pragma: no cover - compiled
-    if code == 2:
-        return a + b
-    if code == 3:
-        return a - b
-    if code == 4:
-        return a * b
-    if code == 5:
-        return a / b
-    if code == 6:
-        return 1.0 if a == b else 0.0
-    if code == 7:
-        return 1.0 if a != b else 0.0
-    if code == 8:
-        return 1.0 if a < b else 0.0
-    if code == 9:
-        return 1.0 if a <= b else 0.0
-    if code == 10:
-        return 1.0 if a > b else 0.0
-    if code == 11:
-        return 1.0 if a >= b else 0.0
-    if code == 12:  # PeP evaluates min(b, a): b unless a < b, as the batch engine does
-        return a if a < b else b
-    if code == 13:
-        return a if a > b else b
-    if code == 14:
-        return -a
-    if code == 15:
-        return abs(a)
-    if code == 16:
-        return float(np.floor(a))
-    if code == 17:  # numpy's sign: 0.0 for either zero, nan for nan
-        if a > 0.0:
-            return 1.0
-        if a < 0.0:
-            return -1.0
-        return 0.0 if a == 0.0 else a
-    return float(np.sqrt(a))  # 18
-
-
-@jit
-def enps_step(
-    v: FloatArray, ints: IntArray, layout: IntArray, consts: FloatArray, shares: FloatArray,
-    produced: FloatArray, active: NDArray[np.bool_], stack: FloatArray,
-) -> None:  # fmt: skip  # pragma: no cover - compiled
-    """One step of the model whose tables these are, on state ``v`` in place (``produced``,
-    ``active`` and ``stack`` are work space: programs, programs and :attr:`Flat.stack`)."""
-    op_code, op_arg, prod_start = layout[0], layout[1], layout[2]
-    enzyme, in_start, inputs = layout[3], layout[4], layout[5]
-    reset_slots, reader_start, readers = layout[6], layout[7], layout[8]
-    targets, sources = layout[9], layout[10]
-    n_programs = layout[3] - layout[2] - 1
-    for j in range(n_programs):
-        e = ints[enzyme + j]
-        run = True
-        if e >= 0:
-            first, stop = ints[in_start + j], ints[in_start + j + 1]
-            least = v[ints[inputs + first]]
-            for q in range(first + 1, stop):  # Python's min: later values only if smaller
-                other = v[ints[inputs + q]]
-                if other < least:
-                    least = other
-            run = v[e] > least
-        active[j] = run
-        if not run:
-            produced[j] = 0.0
-            continue
-        top = 0
-        for q in range(ints[prod_start + j], ints[prod_start + j + 1]):
-            code = ints[op_code + q]
-            if code == 0:
-                stack[top] = v[ints[op_arg + q]]
-                top += 1
-            elif code == 1:
-                stack[top] = consts[ints[op_arg + q]]
-                top += 1
-            elif code >= 14:
-                stack[top - 1] = _apply(code, stack[top - 1], 0.0)
-            else:
-                stack[top - 2] = _apply(code, stack[top - 2], stack[top - 1])
-                top -= 1
-        produced[j] = stack[0]
-    for r in range(layout[7] - layout[6]):
-        for q in range(ints[reader_start + r], ints[reader_start + r + 1]):
-            if active[ints[readers + q]]:
-                v[ints[reset_slots + r]] = 0.0
-                break
-    for d in range(layout[10] - layout[9]):
-        t = ints[targets + d]
-        v[t] = v[t] + produced[ints[sources + d]] * shares[d]

@@ -6,7 +6,9 @@ in the same order (no fast-math, so LLVM neither reorders nor fuses them): ``_se
 :meth:`..robot.ir.IRResponse.many`, ``_surroundings`` of :func:`._scalar.surroundings_one`,
 ``_track`` of :func:`._geometry.track`, ``_arc_step`` of :func:`..robot.kinematics.arc_step`,
 ``_row`` of :meth:`._geometry.Grid.row`.  The rows of the state and constant arrays are
-named below; :mod:`._compiled` fills them and calls :func:`episode`.
+named below; :mod:`._compiled` fills them and calls :func:`episode`.  :func:`enps_step` walks
+the tables of :func:`..psystem._flat.flatten`; it lives here, with the loop that calls it,
+because numba checks a cached function against its own file only.
 """
 
 from __future__ import annotations
@@ -16,9 +18,9 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from pytest_enps.psystem._flat import enps_step, jit
+from pytest_enps.psystem._flat import ON_CONST, ON_VAR, jit
 
-__all__ = ["episode"]
+__all__ = ["enps_step", "episode"]
 
 # What :func:`episode` returns.
 PASS, OFF, STUCK, TIMEOUT, ERROR, NEED_OOB, NEED_NOISE = range(1, 8)
@@ -35,6 +37,103 @@ SEG, BEST_STEP, K, PENDING, PENDING_NEAR, NOISE_BASE, N_SEEN, STARTED = range(8)
 F = NDArray[np.float64]
 I = NDArray[np.int64]  # noqa: E741
 B = NDArray[np.bool_]
+
+
+@jit
+def _apply(code: int, a: float, b: float) -> float:  # pragma: no cover - compiled
+    if code == 4:  # the commonest first: a chain of tests, not a jump table
+        return a * b
+    if code == 2:
+        return a + b
+    if code == 3:
+        return a - b
+    if code == 5:
+        return a / b
+    if code == 6:
+        return 1.0 if a == b else 0.0
+    if code == 7:
+        return 1.0 if a != b else 0.0
+    if code == 8:
+        return 1.0 if a < b else 0.0
+    if code == 9:
+        return 1.0 if a <= b else 0.0
+    if code == 10:
+        return 1.0 if a > b else 0.0
+    if code == 11:
+        return 1.0 if a >= b else 0.0
+    if code == 12:  # PeP evaluates min(b, a): b unless a < b, as the batch engine does
+        return a if a < b else b
+    if code == 13:
+        return a if a > b else b
+    if code == 14:
+        return -a
+    if code == 15:
+        return abs(a)
+    if code == 16:
+        return float(np.floor(a))
+    if code == 17:  # numpy's sign: 0.0 for either zero, nan for nan
+        if a > 0.0:
+            return 1.0
+        if a < 0.0:
+            return -1.0
+        return 0.0 if a == 0.0 else a
+    return float(np.sqrt(a))  # 18
+
+
+@jit
+def enps_step(
+    v: F, ints: I, layout: I, consts: F, shares: F,
+    produced: F, active: B, stack: F,
+) -> None:  # fmt: skip  # pragma: no cover - compiled
+    """One step of the model whose tables these are, on state ``v`` in place (``produced``,
+    ``active`` and ``stack`` are work space: programs, programs and :attr:`Flat.stack`)."""
+    op_code, op_arg, prod_start = layout[0], layout[1], layout[2]
+    enzyme, in_start, inputs = layout[3], layout[4], layout[5]
+    reset_slots, reader_start, readers = layout[6], layout[7], layout[8]
+    targets, sources = layout[9], layout[10]
+    n_programs = layout[3] - layout[2] - 1
+    for j in range(n_programs):
+        e = ints[enzyme + j]
+        run = True
+        if e >= 0:
+            first, stop = ints[in_start + j], ints[in_start + j + 1]
+            least = v[ints[inputs + first]]
+            for q in range(first + 1, stop):  # Python's min: later values only if smaller
+                other = v[ints[inputs + q]]
+                if other < least:
+                    least = other
+            run = v[e] > least
+        active[j] = run
+        if not run:
+            produced[j] = 0.0
+            continue
+        top = 0
+        for q in range(ints[prod_start + j], ints[prod_start + j + 1]):
+            code = ints[op_code + q]
+            if code >= ON_CONST:
+                stack[top - 1] = _apply(code - ON_CONST, stack[top - 1], consts[ints[op_arg + q]])
+            elif code >= ON_VAR:
+                stack[top - 1] = _apply(code - ON_VAR, stack[top - 1], v[ints[op_arg + q]])
+            elif code == 0:
+                stack[top] = v[ints[op_arg + q]]
+                top += 1
+            elif code == 1:
+                stack[top] = consts[ints[op_arg + q]]
+                top += 1
+            elif code >= 14:
+                stack[top - 1] = _apply(code, stack[top - 1], 0.0)
+            else:
+                stack[top - 2] = _apply(code, stack[top - 2], stack[top - 1])
+                top -= 1
+        produced[j] = stack[0]
+    for r in range(layout[7] - layout[6]):
+        for q in range(ints[reader_start + r], ints[reader_start + r + 1]):
+            if active[ints[readers + q]]:
+                v[ints[reset_slots + r]] = 0.0
+                break
+    for d in range(layout[10] - layout[9]):
+        t = ints[targets + d]
+        v[t] = v[t] + produced[ints[sources + d]] * shares[d]
 
 
 @jit
