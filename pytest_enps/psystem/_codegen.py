@@ -17,9 +17,9 @@ from __future__ import annotations
 import ast
 import math
 import re
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Any, Literal
 
 from pytest_enps.psystem._ieee import ieee
 from pytest_enps.psystem.model import Call, Expr, Model, Num, Program
@@ -33,7 +33,7 @@ ErrorMode = Literal["raise", "nan"]
 _COMPARISONS = frozenset({"==", "!=", "<", "<=", ">", ">="})
 _INLINE = frozenset({"+", "-", "*", "/"})  # raise exactly as PeP's Python operators do
 _SAFE_NAME = re.compile(
-    r"^(?:[vpact]\d+|_fn\d+|_share|_Nonfinite|_i|_s|values|n|randint|check|range)$"
+    r"^(?:[vpact]\d+|_fn\d+|_share|_Nonfinite|_i|_s|values|inputs|n|randint|check|range)$"
 )
 _SPILL = 40
 
@@ -41,7 +41,8 @@ _SPILL = 40
 @dataclass
 class Compiled:
     source: str
-    run: Callable[[list[Number], int, Callable[[int, int], int], bool], None]
+    # (values, steps, randint, check) -> None; with ``io``: (values, inputs, …) -> outputs
+    run: Callable[[list[Number], Any, Callable[[int, int], int], bool], Any]
     # generated line number -> (the program on it, "production" or "distribution")
     line_programs: dict[int, tuple[Program, str]] = field(default_factory=dict)
     code_name: str = "<enps>"
@@ -132,16 +133,27 @@ class _Writer:
         return result
 
 
-def compile_model(model: Model, mode: ErrorMode = "raise") -> Compiled:
+def compile_model(
+    model: Model,
+    mode: ErrorMode = "raise",
+    io: tuple[Sequence[int], Sequence[int]] | None = None,
+) -> Compiled:
+    """The model's step as a Python function ``run(values, n, randint, check)`` that runs
+    ``n`` steps on ``values`` in place.  With ``io = (input slots, output slots)`` it is
+    ``run(values, inputs, randint, check)`` instead: one closed-loop step, the inputs
+    written to their slots first, returning the outputs' values (one call instead of a
+    ``set`` per input, a step and a ``get`` per output)."""
     w = _Writer(model, mode)
     programs = model.programs
     number = {id(p): j for j, p in enumerate(programs)}
     state = ", ".join(f"v{i}" for i in range(len(model.names))) or "_"
     unpack = f"{state}," if len(model.names) == 1 else state
-    w.emit("def _run(values, n, randint, check):", 0)
+    w.emit(f"def _run(values, {'inputs' if io else 'n'}, randint, check):", 0)
     if model.names:
         w.emit(f"{unpack} = values", 1)
-    w.emit("for _i in range(n):", 1)
+    if io and io[0]:
+        w.emit(f"{''.join(f'v{slot}, ' for slot in io[0])}= inputs", 1)
+    w.emit(f"for _i in range({1 if io else 'n'}):", 1)
     # Phase 1: which programs run, and what they produce (start-of-step values only).
     condition: dict[int, str | None] = {}  # program number -> Python condition, None = always
     for m_index, membrane in enumerate(model.membranes):
@@ -214,6 +226,8 @@ def compile_model(model: Model, mode: ErrorMode = "raise") -> Compiled:
         w.emit("pass", 2)
     if model.names:
         w.emit(f"values[:] = ({unpack})", 1)
+    if io:
+        w.emit(f"return ({''.join(f'v{slot}, ' for slot in io[1])})", 1)
     source = "\n".join(w.lines) + "\n"
     _audit(source, set(w.functions))
     namespace: dict[str, object] = {

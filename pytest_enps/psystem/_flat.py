@@ -83,9 +83,9 @@ def _postfix(node: Expr, slot: dict[str, int], ops: list[tuple[int, int]],
             if need is None:
                 return None
             depth = max(depth, position + need)
-        last, arg = ops[-1]
+        last, operand = ops[-1]
         if len(node.args) == 2 and not isinstance(node.args[1], Call) and last in (VAR, CONST):
-            ops[-1] = (code + (ON_VAR if last == VAR else ON_CONST), arg)  # the same operands
+            ops[-1] = (code + (ON_VAR if last == VAR else ON_CONST), operand)  # same operands
         else:
             ops.append((code, 0))
         return depth

@@ -14,7 +14,7 @@ from pytest_enps.psystem._expr import suggest
 from pytest_enps.psystem._interp import active_programs, evaluate, is_active
 from pytest_enps.psystem.model import Model, Program
 
-__all__ = ["Engine", "Number", "check_value", "step_fault"]
+__all__ = ["ClosedLoop", "Engine", "Number", "check_value", "step_fault"]
 
 Number = int | float
 ErrorMode = Literal["raise", "nan"]
@@ -102,6 +102,13 @@ class Engine:
 
     def values(self) -> dict[str, Number]:
         return dict(zip(self.model.names, self._values, strict=True))
+
+    def closed_loop(self, inputs: Sequence[str], outputs: Sequence[str]) -> ClosedLoop:
+        """A function ``f(values) -> outputs``: writes ``values`` to the ``inputs``, steps
+        once and returns the ``outputs``' values, as ``set`` per input, :meth:`step` and
+        ``get`` per output would (errors and values included), in one call of compiled code
+        (a controller's loop: ~3x fewer interpreter calls than ``set``/``step``/``get``)."""
+        return ClosedLoop(self, tuple(inputs), tuple(outputs))
 
     # -- running -------------------------------------------------------------------------
     def step(self) -> None:
@@ -253,6 +260,51 @@ class Engine:
         for name, value in zip(self.model.names, self._values, strict=True):
             if not _finite(value) and name not in self.nonfinite:
                 self.nonfinite[name] = self.steps
+
+
+class ClosedLoop:
+    """:meth:`Engine.closed_loop`'s function.  The fast path takes finite ints and floats and
+    a model without random choices; anything else (another type, a bad value, a step that
+    raises or leaves a value not finite) is redone by ``set``/``run(1)``/``get``, which check,
+    raise the located error, or go on in ``nan`` mode exactly as they always do.  The fast
+    code writes the state back only at the end of its step, so a step it gives up on has
+    left the state untouched."""
+
+    def __init__(self, engine: Engine, inputs: tuple[str, ...], outputs: tuple[str, ...]):
+        for name in inputs + outputs:
+            engine.slot(name)  # a one-line error naming a variable the model lacks
+        self.engine, self.inputs, self.outputs = engine, inputs, outputs
+        self._out_slots = tuple(engine.slot(name) for name in outputs)
+        slots = ([engine.slot(name) for name in inputs], list(self._out_slots))
+        fast = None if engine._random_membranes else compile_model(engine.model, io=slots)
+        self._fast = None if fast is None else fast.run
+
+    def __call__(self, values: Sequence[Number]) -> tuple[Number, ...]:
+        engine, fast = self.engine, self._fast
+        if (
+            fast is not None
+            and not engine.nonfinite  # nan mode: only until a value stopped being finite
+            and len(values) == len(self.inputs)
+            and _PLAIN.issuperset(map(type, values))  # no bool, nothing else: set() checks
+        ):
+            try:
+                if math.isfinite(sum(values)):
+                    outputs: tuple[Number, ...] = fast(
+                        engine._values, values, engine._rng.randint, True
+                    )
+                    engine.steps += 1
+                    return outputs
+            except (Nonfinite, ArithmeticError, ValueError, TypeError):
+                pass  # the checked path below redoes the step and reports it
+        if len(values) != len(self.inputs):
+            raise EnpsInputError(f"{len(self.inputs)} input values expected, got {len(values)}")
+        for name, value in zip(self.inputs, values, strict=True):
+            engine.set(name, value)
+        engine.run(1)
+        return tuple(engine._values[slot] for slot in self._out_slots)
+
+
+_PLAIN = frozenset({int, float})
 
 
 def step_fault(

@@ -31,7 +31,6 @@ from pytest_enps.psystem._flat import Flat, flatten
 from pytest_enps.psystem.model import Model
 from pytest_enps.robot import ir as ir_module
 from pytest_enps.robot.kinematics import COS_SERIES, SIN_SERIES, check_time_step, series_terms
-from pytest_enps.sim._geometry import track
 from pytest_enps.sim._kernel import (
     BEST,
     ERROR,
@@ -54,6 +53,7 @@ from pytest_enps.sim._kernel import (
     S,
     X,
     Y,
+    _track,
     episode,
 )  # fmt: skip
 from pytest_enps.sim.bindings import Binding
@@ -197,8 +197,9 @@ def _one(
               ir_module.QUANTISER_BINS)  # fmt: skip
 
     x, y, c, s = world.start_pose()
-    seg = start_segment(world.spine, x, y)
-    seg, prog, lat = track(world.spine, seg, x, y, window)
+    # the kernel's twin of _geometry.track (the same floats): the Python one first builds
+    # the spine's rows as Python floats, ~4 ms for a fresh world of a search
+    seg, prog, lat = _track(tables.spine, start_segment(world.spine, x, y), x, y, window)
     fst = np.zeros(12)
     fst[[X, Y, C, S, PROG, LAT, BEST]] = x, y, c, s, prog, lat, prog
     fst[MIN_CLEAR] = world.width / 2 - abs(lat) - r

@@ -205,21 +205,16 @@ class Grid:
         pee = np.maximum(pex * pex + pey * pey, 1e-300)
         reach = radius[owner] + h * math.sqrt(0.5)
         span = math.ceil(float(np.max(reach)) / h) + 1
-        pairs = _sorted_unique(_cell_pairs(pax, pay, pex, pey, pee, reach, owner, x0, y0, h,
-                                           ny, n, span))  # fmt: skip
-        cell_of, seg_of = pairs // (n + 1), pairs % (n + 1)
-        # pairs are sorted, so each cell's entries are consecutive: rows count the cell changes
-        # (no second sort, no binary search)
-        new_cell = np.ones(len(cell_of), dtype=bool)
-        np.not_equal(cell_of[1:], cell_of[:-1], out=new_cell[1:])
-        keys = cell_of[new_cell]
-        row_of = np.cumsum(new_cell) - 1
-        count = np.append(np.bincount(row_of, minlength=len(keys)), 0).astype(np.intp)
-        table = np.full((len(keys) + 1, max(int(count.max()), 1)), segs.dummy, dtype=np.int32)
-        first = np.cumsum(count) - count
-        table[row_of, np.arange(len(row_of)) - first[row_of]] = seg_of
+        from pytest_enps.sim._kernel import grid_cells
+
+        shape = (pax, pay, pex, pey, pee, reach, owner.astype(np.int64), x0, y0, h)
+        found: tuple[NDArray[np.int64], IntArray, NDArray[np.int32], NDArray[np.int32]]
+        found = grid_cells(*shape, nx, ny, span, segs.dummy)
+        if not len(found[0]):  # nothing on the grid (or off it): the sorted pairs, as before
+            found = _sorted_table(*shape, ny, n, span, segs.dummy)
+        keys, count, table, flat = found
         rows = dict(zip(keys.tolist(), range(len(keys)), strict=True))
-        return cls(x0, y0, h, nx, ny, keys, table, count, rows, seg_of.astype(np.int32))
+        return cls(x0, y0, h, nx, ny, keys, table, count.astype(np.intp), rows, flat)
 
     def row(self, x: float, y: float) -> int:
         """The table row of one point (``empty`` off the grid or far from everything)."""
@@ -228,6 +223,28 @@ class Grid:
         if 0 <= ix < self.nx and 0 <= iy < self.ny:
             return self.rows.get(ix * self.ny + iy, len(self.keys))
         return len(self.keys)
+
+
+def _sorted_table(
+    pax: FloatArray, pay: FloatArray, pex: FloatArray, pey: FloatArray, pee: FloatArray,
+    reach: FloatArray, owner: IntArray, x0: float, y0: float, h: float, ny: int, n: int,
+    span: int, dummy: int,
+) -> tuple[NDArray[np.int64], IntArray, NDArray[np.int32], NDArray[np.int32]]:  # fmt: skip
+    """:func:`._kernel.grid_cells`'s tables by sorting the unique (cell, segment) pairs: the
+    reference it is tested against, and its fallback."""
+    pairs = _sorted_unique(_cell_pairs(pax, pay, pex, pey, pee, reach, owner, x0, y0, h, ny, n,
+                                       span))  # fmt: skip
+    cell_of, seg_of = pairs // (n + 1), pairs % (n + 1)
+    # pairs are sorted, so each cell's entries are consecutive: rows count the cell changes
+    new_cell = np.ones(len(cell_of), dtype=bool)
+    np.not_equal(cell_of[1:], cell_of[:-1], out=new_cell[1:])
+    keys = cell_of[new_cell]
+    row_of = np.cumsum(new_cell) - 1
+    count = np.append(np.bincount(row_of, minlength=len(keys)), 0).astype(np.intp)
+    table = np.full((len(keys) + 1, max(int(count.max()), 1)), dummy, dtype=np.int32)
+    first = np.cumsum(count) - count
+    table[row_of, np.arange(len(row_of)) - first[row_of]] = seg_of
+    return keys, count, table, seg_of.astype(np.int32)
 
 
 def _cell_pairs(
