@@ -24,6 +24,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pytest_enps.robot.kinematics import arc_step_many, check_time_step
+from pytest_enps.sim import episode
 from pytest_enps.sim._geometry import track
 from pytest_enps.sim._lockstep import Pack, clearance, sense
 from pytest_enps.sim._lockstep import track as track_all
@@ -44,7 +45,7 @@ from pytest_enps.sim.episode import (
 from pytest_enps.sim.run import Run
 from pytest_enps.sim.world import World
 
-__all__ = ["TAIL", "drive_many"]
+__all__ = ["TAIL", "drive", "drive_many"]
 
 TAIL = 8
 """Episodes still running when the lockstep hands them to the single path: a lockstep step
@@ -53,6 +54,37 @@ plain-Python step ~16-18 µs each; 8-12 measured best on bench_sim's batches."""
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.integer[Any]]
+
+
+def drive(
+    road: Any,
+    controller: Any,
+    *,
+    binding: Binding | None = None,
+    seed: int = 0,
+    limits: Limits | None = None,
+    compiled: bool | None = None,
+    **world_options: Any,
+) -> Run:
+    """Run one episode of ``controller`` (a Model, a ``.pep`` path or an engine) on ``road``
+    (a Road or a :class:`World`) and judge it.
+
+    A model (not an engine object) in a world the compiled loop covers runs there
+    (:mod:`._compiled`, the same floats ~15x faster) unless ``compiled=False``; anything
+    else on the plain-Python reference, :func:`.episode.drive`.  Dispatching here, above
+    both, lets data flow one way: the compiled loop uses the reference's oracle pieces and
+    the reference knows nothing of it."""
+    world = make_world(road, **world_options)
+    if isinstance(world, str):
+        return invalid_run(world, seed)
+    if compiled is not False and not hasattr(controller, "step"):
+        from pytest_enps.sim import _compiled
+
+        run = _compiled.drive_one(world, controller, binding or Binding(), seed,
+                                  limits or Limits())  # fmt: skip
+        if run is not None:
+            return run
+    return episode.drive(world, controller, binding=binding, seed=seed, limits=limits)
 
 
 def drive_many(

@@ -165,26 +165,16 @@ def drive(
     binding: Binding | None = None,
     seed: int = 0,
     limits: Limits | None = None,
-    compiled: bool | None = None,
     **world_options: Any,
 ) -> Run:
     """Run one episode of ``controller`` (a Model, a ``.pep`` path or an engine) on ``road``
-    (a Road or a :class:`World`) and judge it.
-
-    A model (not an engine object) in a world the compiled loop covers runs there
-    (:mod:`._compiled`, the same floats ~15x faster) unless ``compiled=False``: this
-    function's own loop is the reference it is tested against."""
+    (a Road or a :class:`World`) and judge it, in plain Python: the reference the compiled
+    loop is tested against (:func:`pytest_enps.sim.drive` runs that loop where it can)."""
     limits = limits or Limits()
     binding = binding or Binding()
     world = make_world(road, **world_options)
     if isinstance(world, str):
         return invalid_run(world, seed)
-    if compiled is not False and not hasattr(controller, "step"):
-        from pytest_enps.sim import _compiled
-
-        run = _compiled.drive_one(world, controller, binding, seed, limits)
-        if run is not None:
-            return run
     robot = world.robot
     dt = robot.time_step
     check_time_step(robot, dt)

@@ -106,9 +106,7 @@ LAYERS = {
 # Known before this test existed, outside the plugin: lazy imports inside one subpackage, and
 # the plotting conveniences of roads/ and sim/ drawing with report/.  Listed exactly, so a new
 # cycle or upward import anywhere fails, and so does one of these once it is removed.
-KNOWN_CYCLES = [
-    {"sim._compiled", "sim.episode"},
-]  # fmt: skip
+KNOWN_CYCLES: list[set[str]] = []
 KNOWN_UPWARD = {
     ("roads.plot", "report.roadplot"),
     ("roads.plot", "report.svg"),
