@@ -36,7 +36,8 @@ def test_the_whole_parser_still_lists_every_command() -> None:
     from pytest_enps.cli import _commands, build_parser
 
     text = build_parser().format_help()
-    assert len(_commands()) > 5 and all(f"    {name} " in text for name in _commands())
+    assert len(_commands()) > 5
+    assert all(f"    {name} " in text for name in _commands())
 
 
 def test_one_command_s_parser_reports_a_usage_error_as_the_whole_parser(
@@ -48,4 +49,5 @@ def test_one_command_s_parser_reports_a_usage_error_as_the_whole_parser(
     alone = capsys.readouterr().err
     with pytest.raises(SystemExit):
         build_parser().parse_args(["run", "models/m2.pep", "--steps", "x"])
-    assert alone == capsys.readouterr().err and "--steps" in alone
+    assert alone == capsys.readouterr().err
+    assert "--steps" in alone

@@ -56,7 +56,8 @@ def test_closed_loop_equals_set_step_get_on_m2_with_floats_and_ints() -> None:
         got = loop(values)
         assert got == _classic(plain, INPUTS, values, OUTPUTS)
         assert [type(v) for v in got] == [type(v) for v in (plain.get("lw"), plain.get("rw"))]
-    assert fast.values() == plain.values() and fast.steps == plain.steps == 30
+    assert fast.values() == plain.values()
+    assert fast.steps == plain.steps == 30
 
 
 @pytest.mark.parametrize("bad", [True, math.nan, math.inf, "0.1", None])
@@ -87,7 +88,8 @@ def test_a_runtime_error_is_the_located_error_of_step_and_leaves_the_same_state(
     with pytest.raises(EnpsRuntimeError) as expected:
         _classic(plain, ["y"], [0.0], ["out"])
     assert str(caught.value) == str(expected.value)
-    assert fast.values() == plain.values() and fast.steps == plain.steps == 1
+    assert fast.values() == plain.values()
+    assert fast.steps == plain.steps == 1
 
 
 def test_nan_mode_and_random_choices_go_as_step_goes() -> None:
@@ -95,6 +97,8 @@ def test_nan_mode_and_random_choices_go_as_step_goes() -> None:
     loop = fast.closed_loop(["y"], ["out", "k"])
     for y in (2.0, 0.0, 1.0, 4.0):  # 1/0: inf, then inf/1, inf/4
         got, want = loop([y]), _classic(plain, ["y"], [y], ["out", "k"])
-        assert got == want or all(math.isnan(a) and math.isnan(b) for a, b in zip(got, want))
+        assert got == want or all(
+            math.isnan(a) and math.isnan(b) for a, b in zip(got, want, strict=True)
+        )
     assert fast.nonfinite == plain.nonfinite == {"x": 2, "out": 2}
     assert fast.get("k") == plain.get("k") > 0  # the random programs drew the same numbers

@@ -38,8 +38,10 @@ def test_the_counting_sort_gives_the_sorted_pairs_tables(bend: World, radius: fl
     sorted_ = _sorted_table(*shape, grid.ny, n, span, n)
     assert len(fast[0]) > 10
     for got, want in zip(fast, sorted_, strict=True):
-        assert got.shape == want.shape and np.array_equal(got, want)
-    assert np.array_equal(grid.keys, fast[0]) and np.array_equal(grid.flat, fast[3])
+        assert got.shape == want.shape
+        assert np.array_equal(got, want)
+    assert np.array_equal(grid.keys, fast[0])
+    assert np.array_equal(grid.flat, fast[3])
 
 
 def test_a_window_off_the_grid_falls_back_to_sorting(bend: World) -> None:
