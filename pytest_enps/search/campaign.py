@@ -38,6 +38,7 @@ import math
 import random
 import time
 from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import Future, ThreadPoolExecutor, wait
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -70,9 +71,9 @@ from pytest_enps.search.outputs import (
     check_out_folder,
     check_tests_present,
     drop_tests_from,
+    generation_writer,
     load_checkpoint,
     save_checkpoint,
-    test_path,
     write_json,
     write_stats,
 )
@@ -393,9 +394,10 @@ def _run_generation(
     state: dict[str, Any],
     evaluator: Evaluator,
     executor: Executor,
-    out: Path,
+    documents: list[tuple[int, Any]],
     rng: random.Random,
 ) -> list[Evaluation]:
+    """One generation: evaluate, score, select; its test documents go to ``documents``."""
     started = time.perf_counter()
     kind = genome_kind(config.genome)
     population = _individuals(state["population"])
@@ -455,7 +457,7 @@ def _run_generation(
         document = dict(result.document)
         document["novelty"] = values[1]
         document["generation"] = state["generation"]
-        write_json(test_path(out, result.test_id), document, indent=None)
+        documents.append((result.test_id, document))
     if config.algorithm == "nsga2" and config.novelty == "archive":
         _refresh_novelty(population, archive, batch)
     elif config.algorithm == "nsga2":  # against the pool selection chooses from, as children are
@@ -638,6 +640,41 @@ def _summary(config: SearchConfig, state: dict[str, Any], evaluator: Evaluator) 
     }
 
 
+def _generations(
+    config: SearchConfig, state: dict[str, Any], evaluator: Evaluator, executor: Executor,
+    out: Path, rng: random.Random, on_generation: Callable[[dict[str, Any]], None] | None,
+) -> None:  # fmt: skip
+    """Run the generations left.  A generation's files (a hundred fsynced test files take
+    ~0.4 s here, while every worker would wait) are written by one writer thread while the
+    next generation runs; each waits for the one before it, so they land in order, a write
+    that fails stops the campaign at the end of the following generation, and a stopped
+    campaign (Ctrl-C, an error) first lets the last one finish: its checkpoint then counts
+    exactly the tests on disk.  With ``on_generation`` (which is promised the files are
+    there) each generation's files are written before it is called."""
+    pending: Future[None] | None = None
+    with ThreadPoolExecutor(1, thread_name_prefix="enps-campaign-files") as writer:
+        try:
+            while not _finished(config, state):
+                documents: list[tuple[int, Any]] = []
+                _run_generation(config, state, evaluator, executor, documents, rng)
+                state["rng"] = rng.getstate()
+                write = generation_writer(out, documents, state)
+                if pending is not None:
+                    pending.result()  # the previous generation's files, or its error
+                    pending = None
+                if on_generation is None:
+                    pending = writer.submit(write)
+                else:
+                    write()
+                    on_generation(state)
+            if pending is not None:
+                pending.result()
+                pending = None
+        finally:
+            if pending is not None:  # stopped early: the files of the last generation first
+                wait([pending])
+
+
 def search(
     config: SearchConfig,
     evaluator: Evaluator,
@@ -672,13 +709,7 @@ def search(
         drop_tests_from(out, state["next_test_id"])
     rng = random.Random()
     rng.setstate(state["rng"])
-    while not _finished(config, state):
-        _run_generation(config, state, evaluator, executor, out, rng)
-        state["rng"] = rng.getstate()
-        write_stats(out, state["stats"])
-        save_checkpoint(out, state)
-        if on_generation is not None:
-            on_generation(state)
+    _generations(config, state, evaluator, executor, out, rng, on_generation)
     summary = _summary(config, state, evaluator)
     if config.minimise:
         from pytest_enps.search.shrink import minimise_failures

@@ -15,7 +15,7 @@ import csv
 import io
 import json
 import re
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -38,6 +38,7 @@ __all__ = [
     "check_out_folder",
     "check_tests_present",
     "drop_tests_from",
+    "generation_writer",
     "load_checkpoint",
     "save_checkpoint",
     "test_path",
@@ -74,6 +75,24 @@ def write_json(path: Path, document: Any, *, indent: int | None = 2) -> None:
     """Write ``document`` as strict JSON (test files pass ``indent=None``: thousands of them)."""
     text = json.dumps(document, indent=indent, allow_nan=False)
     atomic_write(path, (text + "\n").encode())
+
+
+def generation_writer(
+    out: Path, documents: Sequence[tuple[int, Any]], state: Mapping[str, Any]
+) -> Callable[[], None]:
+    """The files a generation leaves, in the order a resume relies on (its tests, the stats,
+    then the checkpoint that counts them), as one call that another thread may make while
+    the next generation runs: the state is encoded now, as it is at this generation's end."""
+    checkpoint = encode_checkpoint(state)
+    rows = list(state["stats"])
+
+    def write() -> None:
+        for test_id, document in documents:
+            write_json(test_path(out, test_id), document, indent=None)
+        write_stats(out, rows)
+        atomic_write(out / CHECKPOINT, checkpoint)
+
+    return write
 
 
 def write_stats(out: Path, rows: Sequence[Mapping[str, Any]]) -> None:
