@@ -51,8 +51,11 @@ def test_same_seed_same_campaign(tmp_path: Path, small: SearchConfig, synthetic)
     search(small, synthetic, tmp_path / "a")
     search(small, synthetic, tmp_path / "b")
     search(replace(small, seed=4), synthetic, tmp_path / "c")
-    assert _result(tmp_path / "a") == _result(tmp_path / "b")
+    seen: list[int] = []  # files written before the callback, not by the overlapping writer
+    search(small, synthetic, tmp_path / "d", on_generation=lambda s: seen.append(s["generation"]))
+    assert _result(tmp_path / "a") == _result(tmp_path / "b") == _result(tmp_path / "d")
     assert _result(tmp_path / "a") != _result(tmp_path / "c")
+    assert seen == [1, 2, 3, 4]
 
 
 class _KilledError(Exception):
