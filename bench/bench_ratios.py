@@ -148,6 +148,8 @@ def engine(args: argparse.Namespace, pep: Any | None) -> dict[str, Any]:
     readings = [[0.01 * ((k + i) % 9) for i in range(len(inputs))] for k in range(64)]
     n = args.engine_steps
     fast, plain = Engine(model), Engine(model)
+    if not hasattr(fast, "closed_loop"):  # an older tree (a "before" figure): set/step/get
+        return _set_step_get_only(args, pep, path, plain, inputs, outputs, readings)
     loop = fast.closed_loop(inputs, outputs)
 
     def with_loop() -> None:
@@ -185,6 +187,28 @@ def engine(args: argparse.Namespace, pep: Any | None) -> dict[str, Any]:
         "engine set/step/get vs PeP", [b / a for a, b in zip(classic, base, strict=True)], "-"
     )
     return result
+
+
+def _set_step_get_only(
+    args: argparse.Namespace, pep: Any | None, path: Path, plain: Any, inputs: list[str],
+    outputs: list[str], readings: list[list[float]],
+) -> dict[str, Any]:  # fmt: skip
+    def with_set() -> None:
+        for k in range(args.engine_steps):
+            for name, value in zip(inputs, readings[k % 64], strict=True):
+                plain.set(name, value)
+            plain.step()
+            plain.get(outputs[0])
+            plain.get(outputs[1])
+
+    if pep is None:
+        return {}
+    system = pep_system(pep, path)
+    ratios = [
+        pep_step_seconds(system, args.pep_steps) / (cpu(with_set) / args.engine_steps)
+        for _ in range(args.rounds)
+    ]
+    return {"set_step_get": report("engine set/step/get vs PeP", ratios, "-")}
 
 
 def _campaign(population: int, generations: int, backend: str, workers: int | None) -> Any:
