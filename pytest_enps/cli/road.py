@@ -28,7 +28,6 @@ from pytest_enps.roads import (
 )
 from pytest_enps.roads.formats import UNITS
 from pytest_enps.roads.generate import GENOME_KINDS, random_roads
-from pytest_enps.roads.plot import road_svg
 from pytest_enps.values import SEED, Whole
 
 __all__ = ["register"]
@@ -93,6 +92,8 @@ def _convert(args: argparse.Namespace) -> int:
 
 def _plot(args: argparse.Namespace) -> int:
     road = _read(args)
+    from pytest_enps.roads.plot import road_svg  # xml and its urllib: not for every start
+
     atomic_write(args.output, road_svg(road))
     print(f"wrote {args.output}")
     return 0

@@ -183,35 +183,14 @@ class Grid:
     @classmethod
     def build(cls, segs: Segments, radius: FloatArray, h: float) -> Grid:
         """Cells of size ``h``; segment i is listed wherever a point comes within radius[i]."""
-        n = len(segs)
-        ax, ay = segs.ax[:n], segs.ay[:n]
-        bx, by = ax + segs.ex[:n], ay + segs.ey[:n]
-        pad = float(np.max(radius)) + 2.0 * h
-        x0 = float(min(ax.min(), bx.min())) - pad
-        y0 = float(min(ay.min(), by.min())) - pad
-        nx = math.ceil((float(max(ax.max(), bx.max())) + pad - x0) / h)
-        ny = math.ceil((float(max(ay.max(), by.max())) + pad - y0) / h)
-        # Cut long segments into pieces no longer than h so a fixed cell window covers each.
-        pieces = np.maximum(np.ceil(np.sqrt(segs.ee[:n]) / h).astype(np.intp), 1)
-        owner = np.repeat(np.arange(n), pieces)
-        start = np.cumsum(pieces) - pieces
-        k = np.arange(len(owner)) - np.repeat(start, pieces)
-        t0 = k / pieces[owner]
-        t1 = (k + 1) / pieces[owner]
-        pax = ax[owner] + t0 * segs.ex[owner]
-        pay = ay[owner] + t0 * segs.ey[owner]
-        pex = (t1 - t0) * segs.ex[owner]
-        pey = (t1 - t0) * segs.ey[owner]
-        pee = np.maximum(pex * pex + pey * pey, 1e-300)
-        reach = radius[owner] + h * math.sqrt(0.5)
-        span = math.ceil(float(np.max(reach)) / h) + 1
         from pytest_enps.sim._kernel import grid_cells
 
-        shape = (pax, pay, pex, pey, pee, reach, owner.astype(np.int64), x0, y0, h)
+        n = len(segs)
+        x0, y0, nx, ny, pairs = grid_pairs_of(segs, radius, h)
         found: tuple[NDArray[np.int64], IntArray, NDArray[np.int32], NDArray[np.int32]]
-        found = grid_cells(*shape, nx, ny, span, segs.dummy)
+        found = grid_cells(pairs, n, nx * ny, segs.dummy)  # ~4x less than sorting them
         if not len(found[0]):  # nothing on the grid (or off it): the sorted pairs, as before
-            found = _sorted_table(*shape, ny, n, span, segs.dummy)
+            found = _sorted_table(pairs, n, segs.dummy)
         keys, count, table, flat = found
         rows = dict(zip(keys.tolist(), range(len(keys)), strict=True))
         return cls(x0, y0, h, nx, ny, keys, table, count.astype(np.intp), rows, flat)
@@ -225,15 +204,43 @@ class Grid:
         return len(self.keys)
 
 
+def grid_pairs_of(
+    segs: Segments, radius: FloatArray, h: float
+) -> tuple[float, float, int, int, NDArray[np.int64]]:
+    """The grid's origin and size, and its (cell, segment) pairs ``cell·(n + 1) + segment``
+    (unsorted, in segment order, repeats included) for :meth:`Grid.build`."""
+    n = len(segs)
+    ax, ay = segs.ax[:n], segs.ay[:n]
+    bx, by = ax + segs.ex[:n], ay + segs.ey[:n]
+    pad = float(np.max(radius)) + 2.0 * h
+    x0 = float(min(ax.min(), bx.min())) - pad
+    y0 = float(min(ay.min(), by.min())) - pad
+    nx = math.ceil((float(max(ax.max(), bx.max())) + pad - x0) / h)
+    ny = math.ceil((float(max(ay.max(), by.max())) + pad - y0) / h)
+    # Cut long segments into pieces no longer than h so a fixed cell window covers each.
+    pieces = np.maximum(np.ceil(np.sqrt(segs.ee[:n]) / h).astype(np.intp), 1)
+    owner = np.repeat(np.arange(n), pieces)
+    start = np.cumsum(pieces) - pieces
+    k = np.arange(len(owner)) - np.repeat(start, pieces)
+    t0 = k / pieces[owner]
+    t1 = (k + 1) / pieces[owner]
+    pax = ax[owner] + t0 * segs.ex[owner]
+    pay = ay[owner] + t0 * segs.ey[owner]
+    pex = (t1 - t0) * segs.ex[owner]
+    pey = (t1 - t0) * segs.ey[owner]
+    pee = np.maximum(pex * pex + pey * pey, 1e-300)
+    reach = radius[owner] + h * math.sqrt(0.5)
+    span = math.ceil(float(np.max(reach)) / h) + 1
+    pairs = _cell_pairs(pax, pay, pex, pey, pee, reach, owner, x0, y0, h, ny, n, span)
+    return x0, y0, nx, ny, pairs
+
+
 def _sorted_table(
-    pax: FloatArray, pay: FloatArray, pex: FloatArray, pey: FloatArray, pee: FloatArray,
-    reach: FloatArray, owner: IntArray, x0: float, y0: float, h: float, ny: int, n: int,
-    span: int, dummy: int,
-) -> tuple[NDArray[np.int64], IntArray, NDArray[np.int32], NDArray[np.int32]]:  # fmt: skip
-    """:func:`._kernel.grid_cells`'s tables by sorting the unique (cell, segment) pairs: the
-    reference it is tested against, and its fallback."""
-    pairs = _sorted_unique(_cell_pairs(pax, pay, pex, pey, pee, reach, owner, x0, y0, h, ny, n,
-                                       span))  # fmt: skip
+    pairs: NDArray[np.int64], n: int, dummy: int
+) -> tuple[NDArray[np.int64], IntArray, NDArray[np.int32], NDArray[np.int32]]:
+    """:func:`._kernel.grid_cells`'s tables by sorting the unique (cell, segment) ``pairs``:
+    the reference it is tested against, and its fallback."""
+    pairs = _sorted_unique(pairs)
     cell_of, seg_of = pairs // (n + 1), pairs % (n + 1)
     # pairs are sorted, so each cell's entries are consecutive: rows count the cell changes
     new_cell = np.ones(len(cell_of), dtype=bool)

@@ -466,46 +466,27 @@ def grid_pairs(
 
 @jit
 def grid_cells(
-    pax: F, pay: F, pex: F, pey: F, pee: F, reach: F, owner: I, x0: float, y0: float, h: float,
-    nx: int, ny: int, span: int, dummy: int,
-) -> tuple[I, I, NDArray[np.int32], NDArray[np.int32]]:  # fmt: skip  # pragma: no cover
-    """:func:`grid_pairs` and the table :meth:`._geometry.Grid.build` makes of them, without
-    sorting: the cells of an ``nx`` × ``ny`` grid are counted densely, and since pieces come
-    in segment order (``owner`` never decreases), each cell receives its segments in
-    increasing order and a repeat is always its last entry.  Returns the grid's ``keys``
-    (occupied cells, increasing), ``count`` (one more row, 0: the empty row), ``table`` and
-    its entries row after row: what sorting the unique pairs gives.  A window cell off the
-    grid (never, with Grid.build's padding) makes ``keys`` empty: the caller then sorts."""
-    cells = nx * ny
+    pairs: I, n: int, cells: int, dummy: int
+) -> tuple[I, I, NDArray[np.int32], NDArray[np.int32]]:  # pragma: no cover - compiled
+    """The table :meth:`._geometry.Grid.build` makes of :func:`grid_pairs`' ``pairs``, without
+    sorting them: the ``cells`` of the grid are counted densely, and since pieces come in
+    segment order, each cell receives its segments in increasing order and a repeat is
+    always its last entry.  Returns ``keys`` (occupied cells, increasing), ``count`` (one
+    more row, 0: the empty row), ``table`` and its entries row after row: what sorting the
+    unique pairs gives.  A pair off the grid (never, with Grid.build's padding) makes
+    ``keys`` empty: the caller then sorts."""
     last = np.full(cells, -1, dtype=np.int64)
     per_cell = np.zeros(cells, dtype=np.int64)
-    m = 0
-    window = (2 * span + 1) ** 2
-    hit_cell = np.empty(len(pax) * window, dtype=np.int64)
-    hit_seg = np.empty(len(pax) * window, dtype=np.int32)
-    for p in range(len(pax)):
-        cx0 = np.int64(np.floor((pax[p] - x0) / h))
-        cy0 = np.int64(np.floor((pay[p] - y0) / h))
-        r2 = reach[p] * reach[p]
-        ax, ay, ex, ey, ee, seg = pax[p], pay[p], pex[p], pey[p], pee[p], owner[p]
-        for dx in range(-span, span + 1):
-            cx = cx0 + dx
-            wx = (x0 + (cx + 0.5) * h) - ax
-            for dy in range(-span, span + 1):
-                cy = cy0 + dy
-                wy = (y0 + (cy + 0.5) * h) - ay
-                if _project(wx, wy, ex, ey, ee)[1] <= r2:
-                    if cx < 0 or cx >= nx or cy < 0 or cy >= ny:
-                        empty = np.zeros(0, dtype=np.int64)
-                        return empty, empty, np.zeros((0, 0), np.int32), np.zeros(0, np.int32)
-                    cell = cx * ny + cy
-                    if last[cell] == seg:
-                        continue
-                    last[cell] = seg
-                    per_cell[cell] += 1
-                    hit_cell[m] = cell
-                    hit_seg[m] = seg
-                    m += 1
+    unique = np.empty(len(pairs), dtype=np.bool_)
+    for q in range(len(pairs)):
+        cell, seg = pairs[q] // (n + 1), pairs[q] % (n + 1)
+        if cell < 0 or cell >= cells:
+            empty = np.zeros(0, dtype=np.int64)
+            return empty, empty, np.zeros((0, 0), np.int32), np.zeros(0, np.int32)
+        unique[q] = last[cell] != seg
+        if unique[q]:
+            last[cell] = seg
+            per_cell[cell] += 1
     row_of = np.full(cells, -1, dtype=np.int64)
     rows = 0
     widest = 1
@@ -522,11 +503,12 @@ def grid_cells(
             count[row_of[c]] = per_cell[c]
     table = np.full((rows + 1, widest), dummy, dtype=np.int32)
     fill = np.zeros(rows, dtype=np.int64)
-    for q in range(m):  # stable: each cell's segments stay in increasing order
-        row = row_of[hit_cell[q]]
-        table[row, fill[row]] = hit_seg[q]
-        fill[row] += 1
-    flat = np.empty(m, dtype=np.int32)
+    for q in range(len(pairs)):  # in order: each cell's segments stay increasing
+        if unique[q]:
+            row = row_of[pairs[q] // (n + 1)]
+            table[row, fill[row]] = pairs[q] % (n + 1)
+            fill[row] += 1
+    flat = np.empty(int(np.sum(count)), dtype=np.int32)
     at = 0
     for row in range(rows):
         for k in range(count[row]):
