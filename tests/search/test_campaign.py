@@ -51,11 +51,17 @@ def test_same_seed_same_campaign(tmp_path: Path, small: SearchConfig, synthetic)
     search(small, synthetic, tmp_path / "a")
     search(small, synthetic, tmp_path / "b")
     search(replace(small, seed=4), synthetic, tmp_path / "c")
-    seen: list[int] = []  # files written before the callback, not by the overlapping writer
-    search(small, synthetic, tmp_path / "d", on_generation=lambda s: seen.append(s["generation"]))
+    seen: list[tuple[int, int, int]] = []  # what is on disk when each generation is reported
+
+    def on_disk(state: dict[str, Any]) -> None:
+        rows = list(csv.DictReader((tmp_path / "d" / "generation_stats.csv").open()))
+        tests = len(list((tmp_path / "d").glob("test.*.json")))
+        seen.append((state["generation"], len(rows), tests - state["next_test_id"] + 1))
+
+    search(small, synthetic, tmp_path / "d", on_generation=on_disk)
     assert _result(tmp_path / "a") == _result(tmp_path / "b") == _result(tmp_path / "d")
     assert _result(tmp_path / "a") != _result(tmp_path / "c")
-    assert seen == [1, 2, 3, 4]
+    assert seen == [(1, 1, 0), (2, 2, 0), (3, 3, 0), (4, 4, 0)]  # each generation's files
 
 
 class _KilledError(Exception):
