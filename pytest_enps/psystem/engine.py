@@ -107,7 +107,7 @@ class Engine:
         """A function ``f(values) -> outputs``: writes ``values`` to the ``inputs``, steps
         once and returns the ``outputs``' values, as ``set`` per input, :meth:`step` and
         ``get`` per output would (errors and values included), in one call of compiled code
-        (a controller's loop: ~3x fewer interpreter calls than ``set``/``step``/``get``)."""
+        (a controller's loop: one call where ``set``/``step``/``get`` make nine)."""
         return ClosedLoop(self, tuple(inputs), tuple(outputs))
 
     # -- running -------------------------------------------------------------------------
