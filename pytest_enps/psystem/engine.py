@@ -106,8 +106,9 @@ class Engine:
     def closed_loop(self, inputs: Sequence[str], outputs: Sequence[str]) -> ClosedLoop:
         """A function ``f(values) -> outputs``: writes ``values`` to the ``inputs``, steps
         once and returns the ``outputs``' values, as ``set`` per input, :meth:`step` and
-        ``get`` per output would (errors and values included), in one call of compiled code
-        (a controller's loop: one call where ``set``/``step``/``get`` make nine)."""
+        ``get`` per output would (errors and values included), in one call of generated
+        code: a controller's loop without a checked ``set`` per input, the snapshot
+        :meth:`run` takes, and a ``get`` per output."""
         return ClosedLoop(self, tuple(inputs), tuple(outputs))
 
     # -- running -------------------------------------------------------------------------
