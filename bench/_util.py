@@ -11,14 +11,17 @@ ROOT = Path(__file__).resolve().parent.parent
 SHARED = ROOT.parent / "shared"
 
 
-def median_seconds(fn: Callable[[], object], repeats: int = 7) -> float:
-    """Median wall time of ``fn()`` over ``repeats`` runs (one warm-up run first)."""
+def median_seconds(
+    fn: Callable[[], object], repeats: int = 7, clock: Callable[[], float] = time.perf_counter
+) -> float:
+    """Median time of ``fn()`` over ``repeats`` runs (one warm-up run first): wall time, or
+    with ``clock=time.process_time`` this process's CPU time (steadier on a shared machine)."""
     fn()
     samples = []
     for _ in range(repeats):
-        start = time.perf_counter()
+        start = clock()
         fn()
-        samples.append(time.perf_counter() - start)
+        samples.append(clock() - start)
     return statistics.median(samples)
 
 

@@ -16,13 +16,12 @@ from __future__ import annotations
 
 import argparse
 import math
-import statistics
 import time
 from collections.abc import Callable
 from typing import Any
 
 import numpy as np
-from _util import ROOT
+from _util import ROOT, median_seconds
 from numba import njit
 
 from pytest_enps.psystem import load
@@ -85,13 +84,7 @@ def _psystem(v, ints, layout, consts, shares, produced, active, stack, n, in_slo
 
 
 def median_cpu(fn: Callable[[], Any], repeat: int) -> float:
-    fn()
-    samples = []
-    for _ in range(repeat):
-        start = time.process_time()
-        fn()
-        samples.append(time.process_time() - start)
-    return statistics.median(samples)
+    return median_seconds(fn, repeat, clock=time.process_time)
 
 
 def _world_parts(world: Any, run: Any, repeat: int) -> tuple[float, float, float]:
