@@ -4,7 +4,7 @@ code (numba), so a batch costs what its robot-steps cost.
 Why: the numpy lockstep pays ~120 µs of per-call overhead per step however few episodes are
 still running, so a batch costs its *longest* episode times that, and halving a batch (two
 workers) barely halves its time.  Here each episode runs to its verdict inside one compiled
-function (~1 µs a step), sensing, the P system (:func:`..psystem._flat.enps_step`), motion,
+function (~1 µs a step), sensing, the P system (:func:`._kernel.enps_step`), motion,
 tracking and the oracle included.  The loop returns to Python only for what numba cannot do:
 the footprint's area outside the road polygon (shapely), asked only on steps where the body
 touches a border, and the next block of sensor noise (numpy's generator, so the draws are the
@@ -31,7 +31,6 @@ from pytest_enps.psystem._flat import Flat, flatten
 from pytest_enps.psystem.model import Model
 from pytest_enps.robot import ir as ir_module
 from pytest_enps.robot.kinematics import COS_SERIES, SIN_SERIES, check_time_step, series_terms
-from pytest_enps.sim._geometry import track
 from pytest_enps.sim._kernel import (
     BEST,
     ERROR,
@@ -54,6 +53,7 @@ from pytest_enps.sim._kernel import (
     S,
     X,
     Y,
+    _track,
     episode,
 )  # fmt: skip
 from pytest_enps.sim.bindings import Binding
@@ -197,8 +197,9 @@ def _one(
               ir_module.QUANTISER_BINS)  # fmt: skip
 
     x, y, c, s = world.start_pose()
-    seg = start_segment(world.spine, x, y)
-    seg, prog, lat = track(world.spine, seg, x, y, window)
+    # the kernel's twin of _geometry.track (the same floats): the Python one first builds
+    # the spine's rows as Python floats, ~4 ms for a fresh world of a search
+    seg, prog, lat = _track(tables.spine, start_segment(world.spine, x, y), x, y, window)
     fst = np.zeros(12)
     fst[[X, Y, C, S, PROG, LAT, BEST]] = x, y, c, s, prog, lat, prog
     fst[MIN_CLEAR] = world.width / 2 - abs(lat) - r
