@@ -1,4 +1,5 @@
-"""``enps drive``: one episode of a ``.pep`` controller on a road, judged, in one line."""
+"""``enps drive``: one episode of a ``.pep`` controller on a road or scenario, judged, in one
+line."""
 
 from __future__ import annotations
 
@@ -29,7 +30,7 @@ def register(subparsers: Any) -> None:
         required=True,
         type=input_file,
         metavar="ROAD",
-        help="road file (SBST JSON, points, .wbt, ...)",
+        help="road or scenario file (SBST JSON, points, .wbt, scenario JSON, ...)",
     )
     parser.add_argument(
         "--weights",
@@ -62,16 +63,16 @@ def register(subparsers: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from pytest_enps.psystem import load
-    from pytest_enps.roads import read_road
+    from pytest_enps.report.runplot import write_svg
+    from pytest_enps.scenarios import read_scenario
     from pytest_enps.sim import Limits, drive
     from pytest_enps.sim.bindings import binding_for
     from pytest_enps.sim.episode import make_world
-    from pytest_enps.sim.plot import write_svg
 
     model_path = args.model
     model = load(model_path)
     binding = binding_for(model_path, args.binding, args.weights)
-    road = read_road(args.road)
+    road = read_scenario(args.road)
     limits = Limits(oob_tolerance=args.oob_tolerance, noise=not args.no_noise)
     world = make_world(road)
     result = drive(

@@ -8,13 +8,14 @@ IR rays, each drawn to where it meets a road border (a dot) or to its full reach
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
 import shapely
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
-from matplotlib.patches import Circle, PathPatch
+from matplotlib.patches import Circle, PathPatch, Polygon
 from matplotlib.path import Path as MplPath
 
 from pytest_enps.report.colours import ROAD_BORDER, ROAD_GREY
@@ -57,7 +58,9 @@ def ir_fan(road: Road, pose: np.ndarray) -> list[tuple[np.ndarray, np.ndarray, b
     return fan
 
 
-def draw_road(ax: Axes, road: Road) -> None:
+def draw_road(ax: Axes, road: Road, obstacles: Sequence[Any] = ()) -> None:
+    """The road's surface, borders and spine, and its obstacles (anything with ``corners()``:
+    :class:`pytest_enps.scenarios.Obstacle`) as dark outlined shapes."""
     for piece in shapely.get_parts(road.polygon):
         rings = [piece.exterior, *piece.interiors]
         # an empty or degenerate ring (a road of one point has no area) has no path to draw
@@ -75,6 +78,9 @@ def draw_road(ax: Axes, road: Road) -> None:
         ax.plot(border[:, 0], border[:, 1], color=ROAD_BORDER, linewidth=0.9, zorder=2)
     spine = road.spine_points
     ax.plot(spine[:, 0], spine[:, 1], color="white", linewidth=0.6, dashes=(4, 4), zorder=2)
+    for ob in obstacles:
+        ax.add_patch(Polygon(ob.corners(), closed=True, facecolor=ROAD_BORDER, zorder=3,
+                             edgecolor="black", linewidth=0.6))  # fmt: skip
 
 
 def _mark_end(ax: Axes, road: Road) -> None:
@@ -97,10 +103,11 @@ def road_axes(
     *,
     legend: bool = True,
     markers: bool = True,
+    obstacles: Sequence[Any] = (),
 ) -> None:
     """Road, trajectories (one colour per model), start, end of the road (black bar), where
     each run ended (squares) and failed (crosses); the legend below the axes, off the data."""
-    draw_road(ax, road)
+    draw_road(ax, road, obstacles)
     for number, (label, run) in enumerate(runs.items()):
         colour = colours[label]
         xy = run.poses[:, :2]
@@ -130,10 +137,10 @@ def road_axes(
 
 
 def _zoom_axes(ax: Axes, road: Road, runs: Mapping[str, Run], colours: Mapping[str, str],
-               label: str, index: int) -> None:  # fmt: skip
+               label: str, index: int, obstacles: Sequence[Any] = ()) -> None:  # fmt: skip
     run = runs[label]
     pose = run.poses[index]
-    road_axes(ax, road, runs, colours, legend=False)
+    road_axes(ax, road, runs, colours, legend=False, obstacles=obstacles)
     for origin, end, hit in ir_fan(road, pose):
         ax.plot([origin[0], end[0]], [origin[1], end[1]], color=_RAY, linewidth=1.0,
                 zorder=8, linestyle="-" if hit else ":")  # fmt: skip
@@ -164,6 +171,7 @@ def road_figure(
     zoom: bool = True,
     size: float = 4.6,
     focus: str | None = None,
+    obstacles: Sequence[Any] = (),
 ) -> Figure:
     """The whole road with every run; when ``zoom``, a zoom on the failure of ``focus`` (the
     model whose page it is) if it failed, else of the first failing run."""
@@ -174,11 +182,11 @@ def road_figure(
     with styled():
         figure = new_figure(size * panels, size)
         axes = figure.subplots(1, panels, squeeze=False)[0]
-        road_axes(axes[0], road, runs, colours)
+        road_axes(axes[0], road, runs, colours, obstacles=obstacles)
         axes[0].set_xlabel("x (m)")
         axes[0].set_ylabel("y (m)")
         if title:
             axes[0].set_title(title)
         if panels == 2 and first is not None:
-            _zoom_axes(axes[1], road, runs, colours, first[0], int(first[1] or 0))
+            _zoom_axes(axes[1], road, runs, colours, first[0], int(first[1] or 0), obstacles)
     return figure

@@ -84,8 +84,9 @@ def available() -> bool:
 
 
 def covers(world: World, binding: Binding) -> bool:
-    """Can the compiled loop run an episode in ``world`` with ``binding``?"""
-    return not world.obstacles and binding.conversion in _CONVERSIONS
+    """Can the compiled loop run an episode in ``world`` with ``binding``?  Not with
+    obstacles, nor with the perturbations only the reference episode applies."""
+    return not world.obstacles and not world.needs_reference and binding.conversion in _CONVERSIONS
 
 
 class _Tables:

@@ -33,6 +33,7 @@ from pytest_enps.sim.episode import (
     Limits,
     Log,
     Resume,
+    drive,
     finish_run,
     invalid_run,
     make_world,
@@ -91,6 +92,8 @@ def drive_many(
         world = make_world(road, **world_options)
         if isinstance(world, str):
             runs[i] = invalid_run(world, seed_list[i])
+        elif world.needs_reference:  # faults only the reference episode applies
+            runs[i] = drive(world, model, binding=binding, seed=seed_list[i], limits=limits)
         else:
             worlds.append(world)
             order.append(i)

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import importlib
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Protocol
 
@@ -17,10 +17,11 @@ import numpy as np
 
 from pytest_enps.errors import EnpsInputError
 from pytest_enps.robot.kinematics import arc_step, check_time_step
+from pytest_enps.scenarios import Scenario
 from pytest_enps.sim._geometry import Spine, track
 from pytest_enps.sim.bindings import Binding
 from pytest_enps.sim.run import Run
-from pytest_enps.sim.world import World
+from pytest_enps.sim.world import World, world_of
 
 __all__ = [
     "OOB_FLOOR",
@@ -37,6 +38,7 @@ __all__ = [
     "off_road_fraction",
     "resume",
     "start_segment",
+    "with_cruise_speed",
 ]
 
 NOISE_BLOCK = 256
@@ -112,9 +114,12 @@ def start_segment(spine: Spine, x: float, y: float) -> int:
 
 
 def make_world(road: Any, **world_options: Any) -> World | str:
-    """A :class:`World` for a road or world; for a road that fails validation, the reason."""
+    """A :class:`World` for a road, scenario or world; for a road or scenario that fails
+    validation, the reason."""
     if isinstance(road, World):
         return road
+    if isinstance(road, Scenario):
+        return world_of(road, **world_options)
     try:
         validate = importlib.import_module("pytest_enps.roads").validate
     except (ImportError, AttributeError):  # pragma: no cover - roads not merged yet
@@ -169,7 +174,11 @@ def drive(
     **world_options: Any,
 ) -> Run:
     """Run one episode of ``controller`` (a Model, a ``.pep`` path or an engine) on ``road``
-    (a Road or a :class:`World`) and judge it.
+    (a Road, a :class:`~pytest_enps.scenarios.Scenario` or a :class:`World`) and judge it.
+
+    A scenario's cruise speed replaces the binding's ``cruiseSpeed`` constant; its faults
+    make the robot misread (:meth:`World.sense_one`) and its wheels turn at their gains.
+    Touching an obstacle ends the run: FAIL "collision with an obstacle".
 
     A model (not an engine object) in a world the compiled loop covers runs there
     (:mod:`._compiled`, the same floats ~15x faster) unless ``compiled=False``: this
@@ -179,6 +188,7 @@ def drive(
     world = make_world(road, **world_options)
     if isinstance(world, str):
         return invalid_run(world, seed)
+    binding = with_cruise_speed(binding, world)
     if compiled is not False and not hasattr(controller, "step"):
         from pytest_enps.sim import _compiled
 
@@ -206,6 +216,13 @@ def drive(
         description, at.prog, at.min_clear, seed, names,
         log.variables if limits.record_variables else None,
     )  # fmt: skip
+
+
+def with_cruise_speed(binding: Binding, world: World) -> Binding:
+    """``binding`` with the world's perturbed cruise speed as its ``cruiseSpeed`` constant."""
+    if world.cruise_speed is None:
+        return binding
+    return replace(binding, constants={**binding.constants, "cruiseSpeed": world.cruise_speed})
 
 
 @dataclass(slots=True)
@@ -263,6 +280,7 @@ def resume(
     stuck_steps = math.ceil(limits.stuck_time / dt - 1e-9)
     has_obstacles = bool(world.obstacles)
     window = limits.window or world.track_window
+    faults = world.faults if world.faults.drives_faultily else None
 
     raw: Any = getattr(engine, "raw", None)
     fast = isinstance(raw, list) and hasattr(engine, "slot")
@@ -316,6 +334,8 @@ def resume(
             break
         left = min(max(float(left), -vmax), vmax)
         right = min(max(float(right), -vmax), vmax)
+        if faults is not None:  # the wheels turn at their gains, the motors' limit still holds
+            left, right = faults.wheels(left, right, vmax)
         wheels_log.append((left, right))
         x, y, c, s = arc_step(x, y, c, s, left, right, dt, robot)
         seg, prog, lat = track(spine, seg, x, y, window)

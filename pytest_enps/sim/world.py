@@ -7,6 +7,11 @@ IR rays are cast against the same segments, after a cell-grid prefilter, by our 
 rather than pymunk's queries: the batched lockstep casts all N × 8 rays in one numpy pass, and
 the single path runs plain-Python twins of the same operations (:mod:`._scalar`; numpy's
 per-call cost dominates for one robot), so both compute the same floats.
+
+A scenario's perturbations live here too: the robot's faults (:attr:`World.faults`, applied by
+:meth:`World.sense_one` and the episode's motors), its start pose's offset and heading, the
+cruise speed the episode writes into the model, the borders' reflection and the road's width
+(:meth:`World.from_scenario`).  Obstacles are boxes or cylinders (``pymunk.Circle`` contact).
 ``bench/bench_sim.py`` times the plain-Python, numpy and pymunk casts.
 """
 
@@ -25,7 +30,9 @@ from numpy.typing import NDArray
 from shapely.geometry import LineString, Point, Polygon
 
 from pytest_enps.robot.epuck import EPUCK, EPuck, IRSensor
+from pytest_enps.robot.faults import NO_FAULTS, Faults
 from pytest_enps.robot.ir import response
+from pytest_enps.scenarios import Obstacle, Scenario, validate_scenario
 from pytest_enps.sim._geometry import (
     Grid,
     IntArray,
@@ -40,9 +47,11 @@ __all__ = [
     "DEFAULT_BORDER_REFLECTION",
     "DEFAULT_ROAD_WIDTH",
     "Obstacle",
+    "Scenario",
     "SensorFrames",
     "World",
     "effective_distance",
+    "world_of",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -96,24 +105,6 @@ def _frames(sensors: tuple[IRSensor, ...]) -> SensorFrames:
     )  # fmt: skip
 
 
-@dataclass(frozen=True, slots=True)
-class Obstacle:
-    """A solid box on the road: centre, size along/across its own axis (m), angle (rad)."""
-
-    x: float
-    y: float
-    length: float = 0.05
-    width: float = 0.01
-    angle: float = 0.0
-    reflection: float = 1.0
-
-    def corners(self) -> FloatArray:
-        c, s = math.cos(self.angle), math.sin(self.angle)
-        hl, hw = self.length / 2, self.width / 2
-        local = [(hl, hw), (-hl, hw), (-hl, -hw), (hl, -hw), (hl, hw)]
-        return np.array([(self.x + c * a - s * b, self.y + s * a + c * b) for a, b in local])
-
-
 def _coords(line: Any) -> FloatArray:
     return np.asarray(line.coords, dtype=np.float64)[:, :2]
 
@@ -137,9 +128,17 @@ class World:
         border_reflection: float = DEFAULT_BORDER_REFLECTION,
         robot: EPuck = EPUCK,
         cell: float = 0.01,
+        faults: Faults = NO_FAULTS,
+        start_offset: float = 0.0,
+        start_heading: float = 0.0,
+        cruise_speed: float | None = None,
     ) -> None:
         if not 0.0 < border_reflection <= 1.0:
             raise ValueError(f"border reflection factor must be in (0, 1], got {border_reflection}")
+        self.faults = faults
+        self.start_offset = float(start_offset)
+        self.start_heading = float(start_heading)
+        self.cruise_speed = cruise_speed
         self.polygon = polygon
         self.width = float(width)
         self.robot = robot
@@ -203,6 +202,25 @@ class World:
         options.setdefault("width", road.width)
         return cls(road.polygon, road.left_border, road.right_border, road.spine_points, **options)
 
+    @classmethod
+    def from_scenario(cls, scenario: Scenario, **options: Any) -> World:
+        """The world of a :class:`~pytest_enps.scenarios.Scenario`: its road at the perturbed
+        width, its obstacles, the borders' reflection, the start and the robot's faults."""
+        p = scenario.perturbations
+        if p.border_reflection is not None:
+            options.setdefault("border_reflection", p.border_reflection)
+        options.setdefault("obstacles", scenario.solids())
+        return cls.from_road(
+            scenario.driven_road, faults=p.faults, start_offset=p.start_offset,
+            start_heading=p.start_heading, cruise_speed=p.cruise_speed, **options,
+        )  # fmt: skip
+
+    @property
+    def needs_reference(self) -> bool:
+        """Perturbations only the reference episode applies: the robot's faults, the cruise
+        speed (the compiled loop and the lockstep would run this world unperturbed)."""
+        return not self.faults.is_default or self.cruise_speed is not None
+
     @cached_property
     def space(self) -> pymunk.Space:
         """The pymunk space (borders as sensor segments, obstacles, the robot's body), built on
@@ -215,9 +233,13 @@ class World:
             space.add(border)
         self._obstacle_shapes: list[pymunk.Shape] = []
         for ob in self.obstacles:
-            poly = pymunk.Poly(space.static_body, [tuple(p) for p in ob.corners()[:-1]])
-            space.add(poly)
-            self._obstacle_shapes.append(poly)
+            solid: pymunk.Shape
+            if ob.kind == "cylinder":
+                solid = pymunk.Circle(space.static_body, ob.radius, (ob.x, ob.y))
+            else:
+                solid = pymunk.Poly(space.static_body, [tuple(p) for p in ob.corners()[:-1]])
+            space.add(solid)
+            self._obstacle_shapes.append(solid)
         self._robot_body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
         self._robot_shape = pymunk.Circle(self._robot_body, self.robot.body_radius)
         space.add(self._robot_body, self._robot_shape)
@@ -225,8 +247,14 @@ class World:
 
     # ---- the robot's start, sensing and the oracle's geometry (one robot) -----------------
     def start_pose(self) -> tuple[float, float, float, float]:
-        """Centre one body radius along the spine (back edge on the start line), along it."""
-        return self.spine.point_at(self.robot.body_radius)
+        """Centre one body radius along the spine (back edge on the start line), along it;
+        moved ``start_offset`` m to the left and turned by ``start_heading`` when perturbed."""
+        x, y, c, s = self.spine.point_at(self.robot.body_radius)
+        if self.start_offset == 0.0 and self.start_heading == 0.0:
+            return x, y, c, s
+        x, y = x - self.start_offset * s, y + self.start_offset * c
+        turn_c, turn_s = math.cos(self.start_heading), math.sin(self.start_heading)
+        return x, y, c * turn_c - s * turn_s, s * turn_c + c * turn_s
 
     def candidates(self, x: float, y: float) -> IntArray:
         """Segments that may matter to a robot centred at (x, y) (empty far from everything)."""
@@ -259,7 +287,16 @@ class World:
     def sense_one(
         self, x: float, y: float, c: float, s: float, noise: list[float] | None, seen: list[Row]
     ) -> list[float]:
-        """:meth:`sense` in plain Python, for the segments in sight (from :meth:`nearby_one`)."""
+        """:meth:`sense` in plain Python, for the segments in sight (from :meth:`nearby_one`),
+        as the robot's :attr:`faults` let it read them."""
+        if self.faults.senses_faultily:
+            healthy = self._sense_one(x, y, c, s, self.faults.noise(noise), seen)
+            return self.faults.readings(healthy)
+        return self._sense_one(x, y, c, s, noise, seen)
+
+    def _sense_one(
+        self, x: float, y: float, c: float, s: float, noise: list[float] | None, seen: list[Row]
+    ) -> list[float]:
         if not seen:
             return self.ir.far(noise, len(self._frame_rows))
         rays = [
@@ -297,6 +334,15 @@ class World:
         space.reindex_shapes_for_body(self._robot_body)
         hits = space.shape_query(self._robot_shape)
         return any(hit.shape in self._obstacle_shapes for hit in hits)
+
+
+def world_of(item: Any, **options: Any) -> World | str:
+    """The world of a road or scenario, or the reason it is INVALID (its own verdict)."""
+    scenario = Scenario.of(item)
+    verdict = validate_scenario(scenario)
+    if not verdict.valid:
+        return str(verdict.reason)
+    return World.from_scenario(scenario, **options)
 
 
 def _window(seglen: FloatArray, step: float, most: int = 64) -> int:

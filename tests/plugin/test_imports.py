@@ -27,6 +27,7 @@ PUBLIC = [
     "pytest_enps.report",
     "pytest_enps.roads",
     "pytest_enps.robot",
+    "pytest_enps.scenarios",
     "pytest_enps.search",
     "pytest_enps.sim",
     "pytest_enps.strategies",
@@ -94,7 +95,7 @@ def test_public_modules_are_the_packages_public_names() -> None:
 LAYERS = {
     "errors": 0, "files": 0, "jsonfiles": 0, "numbers": 0, "values": 0,
     "psystem": 1, "roads": 1,
-    "robot": 2,
+    "robot": 2, "scenarios": 2,
     "sim": 3,
     "search": 4, "report": 4, "strategies": 4, "webots": 4,
     "_plugin": 5, "tune": 5,
@@ -104,7 +105,7 @@ LAYERS = {
 }  # fmt: skip
 
 # Known before this test existed, outside the plugin: lazy imports inside one subpackage, and
-# the plotting conveniences of roads/ and sim/ drawing with report/.  Listed exactly, so a new
+# the plotting convenience of roads/ drawing with report/.  Listed exactly, so a new
 # cycle or upward import anywhere fails, and so does one of these once it is removed.
 KNOWN_CYCLES = [
     {"sim._compiled", "sim.episode"},
@@ -112,9 +113,6 @@ KNOWN_CYCLES = [
 KNOWN_UPWARD = {
     ("roads.plot", "report.roadplot"),
     ("roads.plot", "report.svg"),
-    ("sim.plot", "report.colours"),
-    ("sim.plot", "report.roadplot"),
-    ("sim.plot", "report.svg"),
 }
 
 

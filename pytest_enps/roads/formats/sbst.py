@@ -5,6 +5,10 @@ fields (``execution_data`` ...) are ignored.  Write: ``is_valid``, ``validation_
 ``road_points``, ``interpolated_points`` (the spine, 3 decimals), ``id``; ``test_outcome``,
 ``description`` and ``features`` once a run exists.  Unlike the pipeline, invalid roads are written
 with ``test_outcome: "INVALID"`` and the reason as ``description``.
+
+Extension: a scenario's obstacles and perturbations travel in the object field
+:data:`EXTENSION` (``"enps_scenario"``), read and written by :mod:`pytest_enps.scenarios.io`;
+read here as a road, the file is its road alone.
 """
 
 from __future__ import annotations
@@ -18,9 +22,11 @@ from pytest_enps.roads.formats._checks import check_points, check_type
 from pytest_enps.roads.road import Road
 from pytest_enps.roads.validity import validate
 
-__all__ = ["OUTCOMES", "is_sbst_document", "sbst_document", "sbst_points"]
+__all__ = ["EXTENSION", "OUTCOMES", "is_sbst_document", "sbst_document", "sbst_points"]
 
 OUTCOMES = ("PASS", "FAIL", "ERROR", "INVALID")
+#: The field of a test document holding a scenario's obstacles and perturbations.
+EXTENSION = "enps_scenario"
 _KNOWN_TYPES: dict[str, type | tuple[type, ...]] = {
     "is_valid": bool,
     "validation_message": str,
@@ -29,6 +35,7 @@ _KNOWN_TYPES: dict[str, type | tuple[type, ...]] = {
     "description": str,
     "features": dict,
     "execution_data": list,
+    EXTENSION: dict,
 }
 
 

@@ -7,6 +7,11 @@ exactly the ``epuck`` spine; other presets' spines are written point by point wi
 off.  Borders are dark, IR-visible and without bounding objects, as calibrated in
 ``docs/epuck.md`` §4.4.
 
+Obstacles (a scenario's, in world coordinates) become static ``Solid`` nodes with a ``Box`` or
+``Cylinder`` shape and the same bounding object (solid to the robot), :data:`OBSTACLE_HEIGHT`
+tall, coloured so Webots' reflection factor 0.2 + 0.8·red (roughness 0) is the obstacle's own
+(factors under Webots' floor of 0.2 are written as 0.2).  The robot's faults have no Webots form.
+
 Text that comes from the user (the controller name, the road's source file) is escaped: in a
 VRML string ``\\`` and ``"`` are backslash-escaped and control characters refused (no Webots
 controller folder can be called that); in the header comment every control character becomes
@@ -17,6 +22,8 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -25,7 +32,15 @@ from pytest_enps.roads.preset import Interpolation
 from pytest_enps.roads.road import Road
 from pytest_enps.roads.validity import validate
 
-__all__ = ["DEFAULT_CONTROLLER", "EPUCK_RADIUS", "vrml_comment", "vrml_string", "webots_world"]
+__all__ = [
+    "DEFAULT_CONTROLLER",
+    "EPUCK_RADIUS",
+    "OBSTACLE_HEIGHT",
+    "obstacle_nodes",
+    "vrml_comment",
+    "vrml_string",
+    "webots_world",
+]
 
 DEFAULT_CONTROLLER = "enps_controller"
 #: E-puck collision radius (m): the robot starts this far along the spine.
@@ -40,6 +55,8 @@ _EXTERNPROTOS = (
 )
 #: Border appearance giving Webots' IR reflection factor 0.2 + 0.8·0.125·(1 − 0.5·1) = 0.25.
 _BORDER_GREY = 0.125
+#: m: obstacles stand above the IR rays' reach (the sensors sit ~3 cm up, rays climb 9°).
+OBSTACLE_HEIGHT = 0.05
 
 
 # C0 controls, DEL and the Unicode line breaks (NEL, LS, PS) some readers end a line at
@@ -78,15 +95,44 @@ def _start_pose(road: Road, offset: float) -> tuple[float, float, float]:
     return float(x), float(y), math.atan2(b[1] - a[1], b[0] - a[0])
 
 
+def obstacle_nodes(obstacles: Sequence[Any]) -> str:
+    """``Solid`` nodes for obstacles with ``kind``, ``x``, ``y``, ``length``, ``width``,
+    ``angle`` and ``reflection`` (:class:`pytest_enps.scenarios.Obstacle`)."""
+    nodes = []
+    for i, ob in enumerate(obstacles):
+        red = _number(min(max((ob.reflection - 0.2) / 0.8, 0.0), 1.0))
+        h = _number(OBSTACLE_HEIGHT)
+        if ob.kind == "cylinder":
+            shape = f"Cylinder {{ height {h} radius {_number(ob.length / 2)} }}"
+        else:
+            shape = f"Box {{ size {_number(ob.length)} {_number(ob.width)} {h} }}"
+        nodes.append(f"""Solid {{
+  translation {_number(ob.x)} {_number(ob.y)} {_number(OBSTACLE_HEIGHT / 2)}
+  rotation 0 0 1 {_number(ob.angle)}
+  children [
+    Shape {{
+      appearance PBRAppearance {{ baseColor {red} {red} {red} roughness 0 metalness 0 }}
+      geometry DEF OBSTACLE_{i} {shape}
+    }}
+  ]
+  name "obstacle {i}"
+  boundingObject USE OBSTACLE_{i}
+}}
+""")
+    return "".join(nodes)
+
+
 def webots_world(
     road: Road,
     controller: str = DEFAULT_CONTROLLER,
     border_height: float = 0.05,
     border_width: float = 0.02,
     random_seed: int = 0,
+    obstacles: Sequence[Any] = (),
 ) -> str:
-    """The ``.wbt`` text of a world with ``road`` and an E-puck running ``controller``;
-    ``random_seed`` is Webots' own (``WorldInfo.randomSeed``: its sensor noise)."""
+    """The ``.wbt`` text of a world with ``road``, its ``obstacles`` (see
+    :func:`obstacle_nodes`) and an E-puck running ``controller``; ``random_seed`` is Webots'
+    own (``WorldInfo.randomSeed``: its sensor noise)."""
     name = vrml_string(controller, "controller name")
     source = vrml_comment(f"{road.source or 'a generated road'} ({validate(road)})")
     size = road.preset.map_size
@@ -149,4 +195,4 @@ E-puck {{
     }}
   ]
 }}
-"""
+{obstacle_nodes(obstacles)}"""
