@@ -1,4 +1,5 @@
-"""Hypothesis strategies for roads and road genomes.
+"""Hypothesis strategies for roads, road genomes and scenarios (:func:`scenarios`: see
+:mod:`pytest_enps.scenarios.strategies` for how they shrink).
 
 Every road these strategies produce is valid by construction: a decoded genome that breaks a
 validity rule is truncated to its longest valid prefix (and padded with a straight when it is too
@@ -6,7 +7,8 @@ short), never filtered, so there is no ``filter_too_much`` and the shrinker alwa
 Shrinking is designed for readable failures: examples shrink towards a short straight road,
 fewer segments first, then smaller turn angles, then shorter lengths.
 
-``st.from_type(Road)`` resolves to :func:`roads` through the ``hypothesis`` entry point in
+``st.from_type(Road)`` resolves to :func:`roads` (and ``st.from_type(Scenario)`` to
+:func:`scenarios`) through the ``hypothesis`` entry point in
 ``pyproject.toml`` (:func:`_hypothesis_setup_hook`).
 """
 
@@ -22,9 +24,11 @@ def _hypothesis_setup_hook() -> None:
     from hypothesis import strategies as st
 
     from pytest_enps.roads import Road
+    from pytest_enps.scenarios import Scenario
 
     # deferred: `roads` is not defined yet when the hook runs during this module's import
     st.register_type_strategy(Road, st.deferred(lambda: roads()))
+    st.register_type_strategy(Scenario, st.deferred(lambda: scenarios()))
 
 
 from hypothesis import strategies as st  # noqa: E402  (after the hook, see its docstring)
@@ -32,13 +36,16 @@ from hypothesis.errors import InvalidArgument  # noqa: E402
 
 from pytest_enps.roads import EPUCK, AmbieGenGenome, KappaGenome, Move, Preset, Road, State  # noqa: E402
 from pytest_enps.roads.repair import valid_kappa_road, valid_road  # noqa: E402
+from pytest_enps.scenarios.strategies import obstacle_specs, scenarios  # noqa: E402
 
 __all__ = [
     "ambiegen_genomes",
     "ambiegen_states",
     "kappa_genomes",
     "kappa_roads",
+    "obstacle_specs",
     "roads",
+    "scenarios",
 ]
 
 #: Frenetic draws curvatures from ``np.linspace`` over the admissible interval (50 steps).

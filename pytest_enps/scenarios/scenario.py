@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import dataclass, field, replace
-from functools import cached_property
+from functools import cached_property, lru_cache
 from typing import Any
 
 import shapely
@@ -101,17 +101,20 @@ def validate_scenario(scenario: Scenario, margin: float = DEFAULT_MARGIN) -> Val
         return verdict
     radius = EPUCK.body_radius
     x, y = start_point(road, scenario.perturbations, radius)
-    body = shapely.Point(x, y).buffer(radius, quad_segs=32)
-    if not road.polygon.buffer(1e-9).contains(body):
+    start = shapely.Point(x, y)
+    # Off the road: across a border (the start edge, which the back of the body touches, is
+    # no border; the oracle's floor of 1e-9 forgives rounding).
+    border = min(road.left_border.distance(start), road.right_border.distance(start))
+    if border < radius - 1e-9 or not road.polygon.contains(start):
         return Validity(False, "The robot starts off the road")
     solids = [ob.footprint() for ob in scenario.solids()]
     if not solids:
         return verdict
+    body = start.buffer(radius, quad_segs=32)
     if any(body.intersects(s) for s in solids):
         return Validity(False, "An obstacle overlaps the robot's start")
     grow = radius + margin / 2
-    free = road.polygon.buffer(-grow).difference(shapely.union_all(solids).buffer(grow))
-    start = shapely.Point(x, y)
+    free = _shrunk(road, grow).difference(shapely.union_all(solids).buffer(grow))
     parts = getattr(free, "geoms", [free])
     # The start centre lies one radius from the road's start edge, just outside the shrunk
     # road: its part is the nearest one, if any lies within the grown radius.
@@ -124,6 +127,14 @@ def validate_scenario(scenario: Scenario, margin: float = DEFAULT_MARGIN) -> Val
     return verdict
 
 
+@lru_cache(maxsize=64)
+def _shrunk(road: Road, by: float) -> Any:
+    """The road's polygon shrunk by ``by`` m (cached: generators and minimisers place many
+    obstacle sets on one road)."""
+    return road.polygon.buffer(-by)
+
+
+@lru_cache(maxsize=64)
 def _goal_line(road: Road, radius: float) -> Any:
     """The line across the road where the robot's centre has made it (the oracle's goal)."""
     fraction = max(0.0, 1.0 - 2.0 * radius / float(road.length))
