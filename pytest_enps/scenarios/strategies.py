@@ -140,6 +140,9 @@ def scenarios(
     then the road."""
     if isinstance(obstacles, bool) or not isinstance(obstacles, int) or obstacles < 0:
         raise InvalidArgument(f"obstacles must be a whole number >= 0, got {obstacles!r}")
+    names: tuple[str, ...]
+    if isinstance(perturbations, str):  # one name, not its letters
+        raise InvalidArgument(f"perturbations must be a list of names, got {perturbations!r}")
     if perturbations is True:
         names = PERTURBATION_NAMES
     elif perturbations is False:
@@ -147,9 +150,9 @@ def scenarios(
     else:
         names = tuple(perturbations)
         unknown = sorted(set(names) - set(PERTURBATION_NAMES))
-        if unknown or isinstance(perturbations, str):
+        if unknown:
             raise InvalidArgument(
-                f"unknown perturbation {(unknown or [perturbations])[0]!r}; "
+                f"unknown perturbation {unknown[0]!r}; "
                 f"choose among {', '.join(PERTURBATION_NAMES)}"
             )
     if roads is None:
