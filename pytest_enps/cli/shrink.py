@@ -1,4 +1,6 @@
-"""``enps shrink``: turn a failing road into a simplest road that still fails the same way.
+"""``enps shrink``: turn a failing road into a simplest road that still fails the same way;
+a failing scenario (obstacles, perturbations) into a simplest scenario
+(:mod:`pytest_enps.search.shrink_scenario`).
 
 Every input is checked before the first run (model, road file, seed, ``--out``), so a typo
 never costs a minimisation; errors about the road name its file.
@@ -30,7 +32,8 @@ def register(subparsers: Any) -> None:
         required=True,
         type=input_file,
         metavar="FAILING.json",
-        help="a road file: a campaign's test.NNNN.json, a corpus file, SBST, project JSON, points",
+        help="a road or scenario file: a campaign's test.NNNN.json, a corpus file, SBST, "
+        "project or scenario JSON, points",
     )
     parser.add_argument(
         "--out",
@@ -89,6 +92,49 @@ def _check_out(out: Path, road: Path) -> None:
         raise EnpsInputError(f"--out {out}: is the failing road itself; write elsewhere")
 
 
+def _scenario(path: Path) -> tuple[Any, int] | None:
+    """The file's scenario and seed (its ``sim_seed``, else 0) when it has obstacles or
+    perturbations; None for a plain road (the road minimiser's)."""
+    from pytest_enps.jsonfiles import load_json_file
+    from pytest_enps.scenarios.io import is_scenario_document, scenario_of_document
+
+    if path.suffix.lower() != ".json":
+        return None
+    document = load_json_file(path)
+    if not is_scenario_document(document):
+        return None
+    scenario = scenario_of_document(path, document)
+    if scenario.is_plain:
+        return None
+    from pytest_enps.search.shrink import check_seed
+
+    return scenario, check_seed(document.get("sim_seed", 0), "its sim_seed")
+
+
+def _shrink_scenario(
+    found: tuple[Any, int], evaluator: Any, seed: int | None, path: Path, out: Path
+) -> int:
+    from pytest_enps.search.outputs import write_json
+    from pytest_enps.search.shrink_scenario import (
+        minimise_scenario,
+        scenario_counterexample_document,
+    )
+
+    scenario, file_seed = found
+    chosen = file_seed if seed is None else seed
+    result = minimise_scenario(scenario, evaluator, seed=chosen)
+    write_json(out, scenario_counterexample_document(result, str(path)))
+    before, after = scenario, result.scenario
+    changed = ", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}"
+                        for k, v in after.perturbations.changed().items())  # fmt: skip
+    print(
+        f"{result.failure}: {len(before.obstacles)} → {len(after.obstacles)} obstacles, "
+        f"{len(before.perturbations.changed())} → {len(after.perturbations.changed())} "
+        f"perturbations ({changed or 'none'}), {result.runs} runs at seed {chosen} → {out}"
+    )
+    return 0
+
+
 def run(args: argparse.Namespace) -> int:
     from pytest_enps.search import SimEvaluator, minimise
     from pytest_enps.search.outputs import write_json
@@ -99,6 +145,9 @@ def run(args: argparse.Namespace) -> int:
     seed = None if args.seed is None else check_seed(args.seed, "--seed")
     _check_out(out, road_path)
     try:
+        scenario = _scenario(road_path)
+        if scenario is not None:
+            return _shrink_scenario(scenario, evaluator, seed, road_path, out)
         road, file_seed = _road_and_seed(road_path)
         seed = seed if seed is not None else (file_seed or 0)
         result = minimise(road, evaluator, seed=seed)
