@@ -152,8 +152,7 @@ def scenarios(
         unknown = sorted(set(names) - set(PERTURBATION_NAMES))
         if unknown:
             raise InvalidArgument(
-                f"unknown perturbation {unknown[0]!r}; "
-                f"choose among {', '.join(PERTURBATION_NAMES)}"
+                f"unknown perturbation {unknown[0]!r}; choose among {', '.join(PERTURBATION_NAMES)}"
             )
     if roads is None:
         from pytest_enps.strategies import roads as default_roads
