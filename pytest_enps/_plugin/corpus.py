@@ -23,6 +23,7 @@ from pytest_enps.files import atomic_write, check_input_file, read_input_text
 
 if TYPE_CHECKING:
     from pytest_enps.roads import Road
+    from pytest_enps.scenarios import Scenario
 
 __all__ = [
     "CorpusRoad",
@@ -41,7 +42,7 @@ class CorpusRoad:
     simulator seed it failed at (None for a file named without one, e.g. written by hand)."""
 
     path: Path
-    road: Road
+    road: Road | Scenario  # a scenario file's scenario; a plain one's road
     prefix: str
     model: str
     seed: int | None
@@ -61,7 +62,7 @@ def read_corpus(corpus: Path) -> list[CorpusRoad]:
     """Every corpus file, in name order (deterministic for xdist's identical collection); a
     file that is not a road is a usage error naming it (never silently skipped)."""
     from pytest_enps.errors import EnpsError
-    from pytest_enps.roads import read_road
+    from pytest_enps.scenarios import read_scenario
 
     if not corpus.is_dir():
         return []
@@ -74,7 +75,9 @@ def read_corpus(corpus: Path) -> list[CorpusRoad]:
                 ".json); rename or remove it"
             )
         try:
-            road = read_road(check_input_file(path))  # a FIFO named x.json is not opened
+            # a FIFO named x.json is not opened; a plain road stays a Road
+            scenario = read_scenario(check_input_file(path))
+            road = scenario.road if scenario.is_plain else scenario
         except EnpsError as error:
             message = getattr(error, "one_line", str(error))
             where = "" if str(path) in message else f"{path}: "

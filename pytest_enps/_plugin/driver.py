@@ -26,6 +26,7 @@ if TYPE_CHECKING:
     from pytest_enps._plugin.corpus import CorpusRoad
     from pytest_enps.psystem import Model
     from pytest_enps.roads import Road
+    from pytest_enps.scenarios import Scenario
     from pytest_enps.sim import Run
 
 __all__ = [
@@ -97,13 +98,18 @@ class DriveState:
         )
 
 
-def corpus_json(road: Road) -> str:
-    """The project JSON of ``road`` without its provenance path, so that the same road read
-    back from the corpus gives the same text."""
+def corpus_json(road: Road | Scenario) -> str:
+    """The project JSON of ``road`` (a scenario's: a scenario document) without its provenance
+    path, so that the same road read back from the corpus gives the same text."""
     from pytest_enps.roads.formats.project import project_document
+    from pytest_enps.scenarios import Scenario, scenario_document
 
-    document = project_document(road)
-    document["source"] = None
+    if isinstance(road, Scenario) and not road.is_plain:
+        document = scenario_document(road)
+        document["road"]["source"] = None
+    else:
+        document = project_document(road.road if isinstance(road, Scenario) else road)
+        document["source"] = None
     return json.dumps(document, indent=2, allow_nan=False) + "\n"
 
 
@@ -160,10 +166,13 @@ class Driver:
     def __repr__(self) -> str:  # Hypothesis prints fixtures of failing examples: no address
         return f"drive[{self.model_id}]"
 
-    def __call__(self, road: Road, *, seed: int | None = None, **world_options: Any) -> Run:
-        """Drive ``road`` once; ``seed`` defaults to ``--enps-seed`` (for a road replayed from
-        the corpus, to the seed it failed at)."""
+    def __call__(
+        self, road: Road | Scenario, *, seed: int | None = None, **world_options: Any
+    ) -> Run:
+        """Drive ``road`` (or a scenario) once; ``seed`` defaults to ``--enps-seed`` (for a
+        road replayed from the corpus, to the seed it failed at)."""
         from pytest_enps._plugin.assertions import RunContext, remember
+        from pytest_enps.scenarios import Scenario
         from pytest_enps.sim import drive
 
         _check_road(road)
@@ -184,7 +193,10 @@ class Driver:
         )
         replay = self.replay(path, seed, world_options)
         rerun = self.state.rerun(test) if self.state.rerun and self.state.current else None
-        context = RunContext(replay, self.settings.oob_tolerance, _summary(road), road, rerun or "")
+        drawn = road.driven_road if isinstance(road, Scenario) else road  # the report's road
+        context = RunContext(
+            replay, self.settings.oob_tolerance, _summary(road), drawn, rerun or ""
+        )
         remember(run, context)
         record = DriveRecord(
             road_json, str(path), replay, run.outcome, run.description, run.progress,
@@ -248,18 +260,25 @@ class DriveArgumentError(EnpsError, TypeError):
 def _check_road(road: object) -> None:
     __tracebackhide__ = True
     from pytest_enps.roads import Road
+    from pytest_enps.scenarios import Scenario
 
-    if not isinstance(road, Road):
+    if not isinstance(road, Road | Scenario):
         raise DriveArgumentError(
-            f"drive() takes a Road, got {type(road).__name__}: a failing road must be written "
-            "to the corpus and replayed; drive a World with pytest_enps.sim.drive(world, "
-            "enps_model) instead"
+            f"drive() takes a Road or Scenario, got {type(road).__name__}: a failing road must "
+            "be written to the corpus and replayed; drive a World with "
+            "pytest_enps.sim.drive(world, enps_model) instead"
         )
 
 
-def _summary(road: Road) -> str:
-    """One line about a road, for failure messages and notes."""
+def _summary(road: Road | Scenario) -> str:
+    """One line about a road (a scenario's, and what it adds), for failure messages and notes."""
     from pytest_enps.roads import road_features  # not at import: `pytest --help` loads this
+    from pytest_enps.scenarios import Scenario
+
+    if isinstance(road, Scenario):
+        changed = ", ".join(f"{k}={v!r}" for k, v in road.perturbations.changed().items())
+        added = f"; {len(road.obstacles)} obstacle(s); perturbations: {changed or 'none'}"
+        return _summary(road.road) + added
 
     features = road_features(road)
     return (
@@ -313,7 +332,7 @@ def _may_be_reported() -> bool:
     return not currently_in_test_context() or bool(current_build_context().is_final)
 
 
-def _hypothesis_feedback(road: Road, run: Run, context: RunContext) -> bool | None:
+def _hypothesis_feedback(road: Road | Scenario, run: Run, context: RunContext) -> bool | None:
     """Note the road and target its badness; None outside Hypothesis, else whether this is the
     final replay of a failing example."""
     from hypothesis import note, target

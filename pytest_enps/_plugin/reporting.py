@@ -121,9 +121,23 @@ def _crash_line(report: pytest.TestReport) -> str:
 
 
 def _road(road_json: str) -> Any:
+    """The road (or scenario: its document in the corpus) a case drove."""
     from pytest_enps.roads.formats.project import project_road
+    from pytest_enps.scenarios.io import is_scenario_document, scenario_of_document
 
-    return project_road(Path("road.json"), json.loads(road_json), None, 1.0)
+    document = json.loads(road_json)
+    if is_scenario_document(document):
+        return scenario_of_document(Path("road.json"), document)
+    return project_road(Path("road.json"), document, None, 1.0)
+
+
+def _drawn(item: Any) -> Any:
+    """The road a report draws for a road or scenario (obstacles: :func:`_obstacles`)."""
+    return getattr(item, "driven_road", item)
+
+
+def _obstacles(item: Any) -> Any:
+    return item.solids() if hasattr(item, "solids") else ()
 
 
 def html_extras(config: pytest.Config, nodeid: str, cases: list[dict[str, Any]]) -> list[Any]:
@@ -144,7 +158,9 @@ def html_extras(config: pytest.Config, nodeid: str, cases: list[dict[str, Any]])
     found: list[Any] = []
     for case in cases:
         runs = {case["model"]: Run.from_dict(case["run"])} if case["run"] else {}
-        figure = road_figure(_road(case["road_json"]), runs, model_colours(runs), size=3.6)
+        road = _road(case["road_json"])
+        figure = road_figure(_drawn(road), runs, model_colours(runs), size=3.6,
+                             obstacles=_obstacles(road))  # fmt: skip
         svg = svg_text(figure, "html-extra")
         found.append(extras.svg(base64.b64encode(svg.encode()).decode(), name="road"))
         if case["run"]:
@@ -274,12 +290,15 @@ class ReportWriter:
         page = Case(
             slug=slug_of(nodeid, case["model"], case["road_json"]),
             title=f"{row} on {case['model']}",
-            road=road, runs=runs, example=example,
+            road=_drawn(road), runs=runs, example=example,
             notes=[f"test {nodeid}", *location, f"road file {case['road_file']}"],
             failure=case.get("failure"),
             replay=[case["replay"]],
             shrink=(
-                Shrink(_road(original), tuple(case.get("shrink_steps", ())), _HYPOTHESIS_SHRUNK)
+                Shrink(
+                    _drawn(_road(original)), tuple(case.get("shrink_steps", ())),
+                    _HYPOTHESIS_SHRUNK,
+                )
                 if original
                 else None
             ),

@@ -421,7 +421,7 @@ from pytest_enps.sim.episode import make_world
 STRAIGHT = AmbieGenGenome.from_lists([[0, 30, 0], [0, 1, 0]]).decode(EPUCK)
 
 def test_world_is_refused(drive):
-    with pytest.raises(TypeError, match="drive\\\\(\\\\) takes a Road, got World"):
+    with pytest.raises(TypeError, match="drive\\\\(\\\\) takes a Road or Scenario, got World"):
         drive(make_world(STRAIGHT))
 
 def test_world_options_replay_from_python(drive):
@@ -494,3 +494,33 @@ def test_ci_profile_gives_the_same_minimal_road_twice(
     second = project.runpytest_subprocess("--enps-builtin", "no", *args)
     assert _replay(second) == _replay(first)
     assert sorted((project.path / "enps-corpus").iterdir()) == written
+
+
+SCENARIO = """
+from pytest_enps.roads import Road
+from pytest_enps.scenarios import Box, Scenario
+from pytest_enps.testing import assert_reaches_end
+
+def test_box_on_the_road(drive):
+    road = Road.from_points([(0.2, 1.0), (0.6, 1.0)])
+    assert_reaches_end(drive(Scenario(road, (Box(0.5, 0.0, 0.03, 0.02),))))
+"""
+
+
+def test_a_failing_scenario_goes_to_the_corpus_and_replays(
+    project: pytest.Pytester, capsys: pytest.CaptureFixture[str]
+) -> None:
+    project.makepyfile(test_scenario=SCENARIO)
+    result = project.runpytest("--enps-builtin", "no", "--enps-model", "m2.pep")
+    result.assert_outcomes(failed=1)
+    result.stdout.fnmatch_lines(
+        ["*FAIL: collision with an obstacle at 37 %*",
+         "*road: 2 points, 0.40 m, * 1 obstacle(s); perturbations: none*"]
+    )  # fmt: skip
+    (written,) = (project.path / "enps-corpus").glob("test_scenario--test_box_on_the_road--*.json")
+    assert json.loads(written.read_text())["format"] == "pytest-enps-scenario"
+    line = next(x for x in result.stdout.lines if "enps drive m2.pep --road enps-corpus/" in x)
+    capsys.readouterr()
+    command = shlex.split(line[line.index("enps drive") :])[1:]
+    assert main(command) == 1  # `enps drive` reads the scenario file
+    assert capsys.readouterr().out.strip() == "FAIL: collision with an obstacle at 37 %"
