@@ -43,7 +43,7 @@ def register(subparsers: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from pytest_enps.psystem import load
-    from pytest_enps.roads import read_road, validate
+    from pytest_enps.scenarios import read_scenario, validate_scenario
     from pytest_enps.sim.bindings import binding_for
     from pytest_enps.webots.project import write_project
 
@@ -51,8 +51,8 @@ def run(args: argparse.Namespace) -> int:
     model = load(model_path)  # a broken model is refused here, not in Webots
     binding = binding_for(model_path, args.binding, args.weights)
     binding.check(model.variable_names, model.enzyme_names, str(model_path))
-    road = read_road(args.road)
-    validity = validate(road)
+    road = read_scenario(args.road)  # a road file, or a scenario's (its obstacles as solids)
+    validity = validate_scenario(road)
     if not validity.valid:  # Webots would build it, but no run on it could be judged
         raise EnpsInputError(f"{args.road}: not a valid road ({validity})")
     world = write_project(args.out, model_path, road, binding, seed=args.seed)

@@ -2,7 +2,8 @@
 
 The controller script is executed as Webots would start it (as ``__main__``, in its own
 folder), with :mod:`pytest_enps.webots.controller_api` importable as ``controller``.  The
-world is the project's road (``worlds/road.json``, the road of ``worlds/road.wbt``) with the
+world is the project's road (``worlds/road.json``, the road of ``worlds/road.wbt``, with a
+scenario's obstacles) with the
 world file's random seed; the simulation stops after ``steps`` basic time steps (by default
 the time ``enps drive`` allows on that road, plus the first step, which only samples).
 """
@@ -19,8 +20,8 @@ from pathlib import Path
 
 from pytest_enps.errors import EnpsInputError
 from pytest_enps.files import read_input_text
-from pytest_enps.roads import read_road
 from pytest_enps.roads.formats.webots import DEFAULT_CONTROLLER
+from pytest_enps.scenarios import read_scenario
 from pytest_enps.sim import Limits
 from pytest_enps.sim.world import World
 from pytest_enps.webots import controller_api
@@ -66,8 +67,7 @@ def run_controller(
     for needed in (worlds / "road.json", worlds / "road.wbt", script):
         if not needed.is_file():
             raise EnpsInputError(f"{needed}: missing (not a project written by enps webots?)")
-    road = read_road(worlds / "road.json")
-    world = World.from_road(road)
+    world = World.from_scenario(read_scenario(worlds / "road.json"))  # obstacles and all
     if steps is None:
         steps = round(Limits().time_limit(world.spine.length) / world.robot.time_step) + 1
     simulation = controller_api.Simulation(world, world_seed(worlds / "road.wbt"), steps, noise)

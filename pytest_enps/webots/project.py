@@ -24,6 +24,7 @@ from pytest_enps.report.files import check_folder
 from pytest_enps.roads.formats import road_text
 from pytest_enps.roads.formats.webots import DEFAULT_CONTROLLER, vrml_comment, webots_world
 from pytest_enps.roads.road import Road
+from pytest_enps.scenarios import Scenario, scenario_text
 from pytest_enps.sim.bindings import Binding
 
 __all__ = ["CONTROLLER_FILE", "binding_toml", "controller_source", "write_project"]
@@ -70,17 +71,29 @@ def controller_source(model_file: str, seed: int) -> str:
     return text
 
 
-def write_project(out: Path, model: Path, road: Road, binding: Binding, seed: int = 0) -> Path:
+def write_project(
+    out: Path, model: Path, road: Road | Scenario, binding: Binding, seed: int = 0
+) -> Path:
     """Write the project into ``out`` (created; files already there of the same names are
-    replaced, others left alone); returns the world file's path."""
+    replaced, others left alone); returns the world file's path.  A scenario's obstacles
+    become solids of the world; its perturbations other than the road width have no Webots
+    form and are refused."""
     if seed < 0:
         raise EnpsInputError(f"seed must be >= 0, got {seed}")
+    scenario = Scenario.of(road)
+    unsupported = sorted(set(scenario.perturbations.changed()) - {"road_width"})
+    if unsupported:
+        raise EnpsInputError(
+            f"the scenario's perturbation {unsupported[0]} has no Webots form (only obstacles "
+            "and road_width do): drop it for a Webots project"
+        )
     check_folder(out)
-    world = webots_world(road, random_seed=seed)  # refuses a bad name before any write
+    world = webots_world(scenario.driven_road, random_seed=seed, obstacles=scenario.solids())
     controllers = out / "controllers" / DEFAULT_CONTROLLER
     source = read_input_bytes(model)
     atomic_write(controllers / model.name, source)
     atomic_write(controllers / "binding.toml", binding_toml(binding))
     atomic_write(controllers / CONTROLLER_FILE, controller_source(model.name, seed))
-    atomic_write(out / "worlds" / "road.json", road_text(road, "json"))
+    atomic_write(out / "worlds" / "road.json", scenario_text(scenario, "json")
+                 if not scenario.is_plain else road_text(scenario.road, "json"))  # fmt: skip
     return atomic_write(out / "worlds" / "road.wbt", world)

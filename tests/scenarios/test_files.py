@@ -136,3 +136,19 @@ def test_the_webots_world_places_the_obstacles_as_solids(scenario: Scenario) -> 
     box = scenario.solids()[0]
     assert f"translation {box.x:.9g} {box.y:.9g} 0.025" in text
     assert "width 0.15" in text  # the driven road
+
+
+def test_a_webots_project_of_a_scenario_holds_its_obstacles(
+    scenario: Scenario, tmp_path: Path
+) -> None:
+    from pytest_enps.sim.bindings import Binding
+    from pytest_enps.webots.project import write_project
+
+    model = Path(__file__).parents[2] / "models" / "m2.pep"
+    with pytest.raises(EnpsInputError, match="perturbation cruise_speed has no Webots form"):
+        write_project(tmp_path / "p", model, scenario, Binding())
+    assert not (tmp_path / "p").exists()  # refused before any write
+    geometric = scenario.with_perturbations(Perturbations(road_width=0.15))
+    world = write_project(tmp_path / "p", model, geometric, Binding())
+    assert world.read_text().count("Solid {") == 2
+    assert read_scenario(world.parent / "road.json") == geometric
