@@ -266,14 +266,22 @@ class World:
         self, x: float, y: float, c: float, s: float, noise: FloatArray | None,
         idx: IntArray | None = None,
     ) -> FloatArray:  # fmt: skip
-        """Readings of ps0…ps7 for the robot at (x, y) heading (c, s)."""
+        """Readings of ps0…ps7 for the robot at (x, y) heading (c, s), as its :attr:`faults`
+        let it read them."""
+        faulty = self.faults.senses_faultily
+        if faulty and noise is not None:
+            noise = noise * self.faults.noise_scale
         if idx is None:
             idx = self.candidates(x, y)
         if len(idx) == 0:
-            return self.ir.noisy(self._no_hit, noise)
-        ox, oy, dx, dy = self.frames.rays(x, y, c, s)
-        t, factor = cast(ox, oy, dx, dy, idx, self.segments)
-        return self.ir.noisy(effective_distance(t, factor, self.robot), noise)
+            readings = self.ir.noisy(self._no_hit, noise)
+        else:
+            ox, oy, dx, dy = self.frames.rays(x, y, c, s)
+            t, factor = cast(ox, oy, dx, dy, idx, self.segments)
+            readings = self.ir.noisy(effective_distance(t, factor, self.robot), noise)
+        if faulty:
+            return np.array(self.faults.readings(readings.tolist()))
+        return readings
 
     def nearby(self, x: float, y: float) -> list[Row]:
         """:meth:`candidates` as plain-Python rows, cached per grid cell."""

@@ -173,3 +173,20 @@ def test_the_compiled_loop_refuses_what_it_does_not_implement(straight: Road) ->
     assert covers(world(start_offset=0.01, border_reflection=0.5, road_width=0.15), binding)
     boxed = World.from_scenario(Scenario(straight, (Box(0.5, 0.0),)))
     assert not covers(boxed, binding)
+
+
+def test_both_sensing_paths_apply_the_faults_alike(straight: Road) -> None:
+    faults = Perturbations(noise_scale=3.0, sensor_gain=1.5, sensor_bias=-20.0, stuck_sensor="ps6",
+                           stuck_value=321.0)  # fmt: skip
+    world = World.from_scenario(Scenario(straight, (Box(0.5, 0.0),), faults))
+    noise = np.linspace(-1.0, 1.0, 8)
+    x, y = 0.35, 1.0
+    near = world.nearby(x, y)
+    seen = world.nearby_one(x, y, near)[1]
+    one = world.sense_one(x, y, 1.0, 0.0, noise.tolist(), seen)
+    many = world.sense(x, y, 1.0, 0.0, noise)
+    assert one == pytest.approx(many.tolist(), rel=1e-12)
+    assert one[6] == 321.0
+    healthy = World.from_scenario(Scenario(straight, (Box(0.5, 0.0),)))
+    plain = healthy.sense(x, y, 1.0, 0.0, 3.0 * noise)
+    assert many[0] == pytest.approx(max(1.5 * plain[0] - 20.0, 0.0), rel=1e-12)
