@@ -16,7 +16,7 @@ of a healthy one (the episode skips this module then).  Units and ranges:
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 from pytest_enps.errors import EnpsInputError
 from pytest_enps.robot.epuck import IR_SENSORS, sensor_index
@@ -74,7 +74,7 @@ class Faults:
     @property
     def is_default(self) -> bool:
         """No fault at all: the healthy robot."""
-        return self == NO_FAULTS
+        return all(getattr(self, f.name) == getattr(NO_FAULTS, f.name) for f in fields(Faults))
 
     @property
     def senses_faultily(self) -> bool:

@@ -34,16 +34,10 @@ PERTURBATION_RANGES: dict[str, tuple[float, float]] = {
 
 
 @dataclass(frozen=True, slots=True)
-class Perturbations:
-    """Every perturbation of a scenario (see the module docstring); the defaults change nothing."""
+class Perturbations(Faults):
+    """Every perturbation of a scenario (see the module docstring): the robot's faults (the
+    fields of :class:`Faults`) and its world's; the defaults change nothing."""
 
-    noise_scale: float = 1.0
-    stuck_sensor: str | None = None
-    stuck_value: float = 0.0
-    sensor_gain: float = 1.0
-    sensor_bias: float = 0.0
-    left_gain: float = 1.0
-    right_gain: float = 1.0
     cruise_speed: float | None = None
     start_offset: float = 0.0
     start_heading: float = 0.0
@@ -51,11 +45,11 @@ class Perturbations:
     road_width: float | None = None
 
     def __post_init__(self) -> None:
+        super(Perturbations, self).__post_init__()  # the faults' ranges and sensor name
         for name, (low, high) in PERTURBATION_RANGES.items():
             value = getattr(self, name)
-            if value is not None:
+            if value is not None and name not in FAULT_RANGES:
                 object.__setattr__(self, name, check_range(name, value, low, high))
-        self.faults  # noqa: B018  (checks the sensor name)
 
     @property
     def faults(self) -> Faults:
