@@ -14,6 +14,8 @@ fewer segments first, then smaller turn angles, then shorter lengths.
 
 from __future__ import annotations
 
+from collections.abc import Collection
+
 
 def _hypothesis_setup_hook() -> None:
     """Entry point run when Hypothesis is imported: ``st.from_type(Road)`` gives :func:`roads`.
@@ -36,14 +38,14 @@ from hypothesis.errors import InvalidArgument  # noqa: E402
 
 from pytest_enps.roads import EPUCK, AmbieGenGenome, KappaGenome, Move, Preset, Road, State  # noqa: E402
 from pytest_enps.roads.repair import valid_kappa_road, valid_road  # noqa: E402
-from pytest_enps.scenarios.strategies import obstacle_specs, scenarios  # noqa: E402
+from pytest_enps.scenarios import DEFAULT_MARGIN, Scenario  # noqa: E402
+from pytest_enps.scenarios.strategies import scenario_strategy  # noqa: E402
 
 __all__ = [
     "ambiegen_genomes",
     "ambiegen_states",
     "kappa_genomes",
     "kappa_roads",
-    "obstacle_specs",
     "roads",
     "scenarios",
 ]
@@ -133,6 +135,9 @@ def roads(
     return genomes.map(lambda genome: valid_road(genome, preset))
 
 
+_roads = roads  # for scenarios(), whose argument of that name hides it
+
+
 def kappa_genomes(
     *,
     min_size: int = 3,
@@ -184,3 +189,23 @@ def kappa_roads(
         min_size=min_size, max_size=max_size, kappa_bound=kappa_bound, local_bound=local_bound
     )
     return genomes.map(lambda genome: valid_kappa_road(genome, preset))
+
+
+def scenarios(
+    *,
+    roads: st.SearchStrategy[Road] | None = None,
+    obstacles: int = 3,
+    perturbations: bool | Collection[str] = True,
+    margin: float = DEFAULT_MARGIN,
+) -> st.SearchStrategy[Scenario]:
+    """Valid scenarios (:class:`pytest_enps.scenarios.Scenario`): a road from ``roads``
+    (default ``roads(max_segments=4)``), up to ``obstacles`` obstacles and up to three
+    perturbations chosen among ``perturbations`` (names of
+    :data:`pytest_enps.scenarios.strategies.PERTURBATION_NAMES`; True: all, False: none).
+
+    Valid by construction (an obstacle that would block the road is dropped, never filtered).
+    Examples shrink towards no obstacles, then each one smaller and closer to its border, then
+    no perturbations (each towards its default), then the road's own shrink."""
+    chosen = roads if roads is not None else _roads(max_segments=4)
+    return scenario_strategy(chosen, obstacles=obstacles, perturbations=perturbations,
+                             margin=margin)  # fmt: skip

@@ -100,7 +100,10 @@ def _scenario(path: Path) -> tuple[Any, int] | None:
 
     if path.suffix.lower() != ".json":
         return None
-    document = load_json_file(path)
+    try:
+        document = load_json_file(path)
+    except EnpsInputError:  # not JSON: the road reader says so, as before scenarios
+        return None
     if not is_scenario_document(document):
         return None
     scenario = scenario_of_document(path, document)

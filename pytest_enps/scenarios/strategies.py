@@ -1,4 +1,5 @@
-"""Hypothesis strategies for scenarios (re-exported by :mod:`pytest_enps.strategies`).
+"""Hypothesis strategies for scenarios (:func:`pytest_enps.strategies.scenarios` is the public
+one: it gives :func:`scenario_strategy` its default roads).
 
 Every scenario drawn is valid by construction, never filtered: obstacles that would block the
 road (or cover the start) are dropped, last first, and a perturbation that would put the robot
@@ -28,7 +29,7 @@ from pytest_enps.scenarios.obstacles import Box, Cylinder, Placed
 from pytest_enps.scenarios.perturbations import PERTURBATION_RANGES, Perturbations
 from pytest_enps.scenarios.scenario import DEFAULT_MARGIN, Scenario, validate_scenario
 
-__all__ = ["PERTURBATION_NAMES", "obstacle_specs", "scenarios"]
+__all__ = ["PERTURBATION_NAMES", "obstacle_specs", "scenario_strategy"]
 
 #: What a strategy may perturb: the numeric perturbations and ``stuck_sensor``.
 PERTURBATION_NAMES = (
@@ -54,7 +55,8 @@ _SMALLEST, _LARGEST = 5, 60  # mm: obstacle sizes drawn
 
 @st.composite
 def obstacle_specs(draw: st.DrawFn) -> dict[str, Any]:
-    """One obstacle, relative to a road not drawn yet (see :func:`_place`)."""
+    """One obstacle, relative to a road not drawn yet (see :func:`_place`); it shrinks towards
+    a 5 × 5 mm box at the left border, square to the road, white, 30 % along the road."""
     kind = draw(st.sampled_from(("box", "cylinder")))
     length = draw(st.integers(_SMALLEST, _LARGEST))
     width = draw(st.integers(_SMALLEST, _LARGEST)) if kind == "box" else length
@@ -126,18 +128,18 @@ def _scenario(
     return scenario.with_obstacles(placed)
 
 
-def scenarios(
+def scenario_strategy(
+    roads: st.SearchStrategy[Road],
     *,
-    roads: st.SearchStrategy[Road] | None = None,
     obstacles: int = 3,
     perturbations: bool | Collection[str] = True,
     margin: float = DEFAULT_MARGIN,
 ) -> st.SearchStrategy[Scenario]:
-    """Valid scenarios: a road from ``roads`` (default :func:`pytest_enps.strategies.roads`),
-    up to ``obstacles`` obstacles and up to three perturbations, chosen among
-    ``perturbations`` (names of :data:`PERTURBATION_NAMES`; True: all, False: none).  Shrinks
-    as the module docstring says: no obstacles, smaller and at the border, no perturbations,
-    then the road."""
+    """Valid scenarios on roads from ``roads``, up to ``obstacles`` obstacles and up to three
+    perturbations chosen among ``perturbations`` (names of :data:`PERTURBATION_NAMES`; True:
+    all, False: none).  Shrinks as the module docstring says: no obstacles, smaller and at the
+    border, no perturbations, then the road.  (:func:`pytest_enps.strategies.scenarios` gives
+    ``roads`` its default.)"""
     if isinstance(obstacles, bool) or not isinstance(obstacles, int) or obstacles < 0:
         raise InvalidArgument(f"obstacles must be a whole number >= 0, got {obstacles!r}")
     names: tuple[str, ...]
@@ -154,8 +156,4 @@ def scenarios(
             raise InvalidArgument(
                 f"unknown perturbation {unknown[0]!r}; choose among {', '.join(PERTURBATION_NAMES)}"
             )
-    if roads is None:
-        from pytest_enps.strategies import roads as default_roads
-
-        roads = default_roads(max_segments=4)
     return _scenario(roads, obstacles, names, margin)
