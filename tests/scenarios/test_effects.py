@@ -90,6 +90,11 @@ def test_the_start_pose_is_offset_and_turned(straight: Road, m2: Model) -> None:
     assert (x, y) == pytest.approx((0.237, 1.03))
     assert heading == pytest.approx(-0.4)
     assert run.lateral[0] == pytest.approx(0.03)
+    # left of a road heading north is west
+    north = Road.from_points([(1.0, 0.2), (1.0, 0.6)])
+    x, y, heading = _drive(north, m2, start_offset=0.03, start_heading=0.2).poses[0]
+    assert (x, y) == pytest.approx((0.97, 0.237))
+    assert heading == pytest.approx(math.pi / 2 + 0.2)
 
 
 def test_the_border_reflection_changes_what_the_side_sensors_read(
