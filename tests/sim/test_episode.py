@@ -2,6 +2,7 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -64,9 +65,12 @@ def test_run_records_and_serialises(bend: World, m2: Path, tmp_path: Path) -> No
 
 
 def test_same_seed_same_run_and_noise_can_be_switched_off(bend: World, m2: Path) -> None:
-    a, b = drive(bend, m2, seed=7), drive(bend, m2, seed=7)
+    # 8 s of driving (250 steps, into the bend) show both: cheaper than the whole bend
+    short = Limits(seconds_per_metre=0.0, min_time_limit=8.0)
+    a, b = drive(bend, m2, seed=7, limits=short), drive(bend, m2, seed=7, limits=short)
+    assert a.steps == 250
     assert (a.poses == b.poses).all()
-    quiet = drive(bend, m2, seed=7, limits=Limits(noise=False))
+    quiet = drive(bend, m2, seed=7, limits=replace(short, noise=False))
     assert set(quiet.sensors[:20].ravel()) == {67.19}
 
 
