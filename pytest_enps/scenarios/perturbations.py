@@ -20,7 +20,7 @@ from typing import Any
 
 from pytest_enps.robot.faults import FAULT_RANGES, Faults, check_range
 
-__all__ = ["NO_PERTURBATIONS", "PERTURBATION_RANGES", "Perturbations"]
+__all__ = ["NO_PERTURBATIONS", "PERTURBATION_RANGES", "SIMPLEST", "Perturbations"]
 
 #: Each numeric perturbation's accepted closed range (None-able ones: when set).
 PERTURBATION_RANGES: dict[str, tuple[float, float]] = {
@@ -31,6 +31,14 @@ PERTURBATION_RANGES: dict[str, tuple[float, float]] = {
     "border_reflection": (0.01, 1.0),
     "road_width": (0.08, 0.40),
 }
+
+#: Per numeric perturbation: the value generators and minimisers simplify it towards (the
+#: healthy, calibrated one; None: the road's own width).
+SIMPLEST: dict[str, float | None] = {
+    "noise_scale": 1.0, "stuck_value": 0.0, "sensor_gain": 1.0, "sensor_bias": 0.0,
+    "left_gain": 1.0, "right_gain": 1.0, "cruise_speed": 1.0, "start_offset": 0.0,
+    "start_heading": 0.0, "border_reflection": 0.25, "road_width": None,
+}  # fmt: skip
 
 
 @dataclass(frozen=True, slots=True)

@@ -26,7 +26,7 @@ from hypothesis.errors import InvalidArgument
 from pytest_enps.roads import Road
 from pytest_enps.robot.epuck import EPUCK, IR_SENSORS
 from pytest_enps.scenarios.obstacles import Box, Cylinder, Placed
-from pytest_enps.scenarios.perturbations import PERTURBATION_RANGES, Perturbations
+from pytest_enps.scenarios.perturbations import PERTURBATION_RANGES, SIMPLEST, Perturbations
 from pytest_enps.scenarios.scenario import DEFAULT_MARGIN, Scenario, validate_scenario
 
 __all__ = ["PERTURBATION_NAMES", "obstacle_specs", "scenario_strategy"]
@@ -36,19 +36,12 @@ PERTURBATION_NAMES = (
     "noise_scale", "stuck_sensor", "sensor_gain", "sensor_bias", "left_gain", "right_gain",
     "cruise_speed", "start_offset", "start_heading", "border_reflection", "road_width",
 )  # fmt: skip
-#: Per perturbation: the value it shrinks to (None: the road's own width) and its quantum.
-_STEPS: dict[str, tuple[float | None, float]] = {
-    "noise_scale": (1.0, 0.1),
-    "sensor_gain": (1.0, 0.05),
-    "sensor_bias": (0.0, 10.0),
-    "left_gain": (1.0, 0.01),
-    "right_gain": (1.0, 0.01),
-    "cruise_speed": (1.0, 0.05),
-    "start_offset": (0.0, 0.001),
-    "start_heading": (0.0, 0.01),
-    "border_reflection": (0.25, 0.01),
-    "road_width": (None, 0.005),
-}
+#: Per perturbation: the grid its values are drawn on, in steps from :data:`SIMPLEST`.
+_QUANTUM = {
+    "noise_scale": 0.1, "sensor_gain": 0.05, "sensor_bias": 10.0, "left_gain": 0.01,
+    "right_gain": 0.01, "cruise_speed": 0.05, "start_offset": 0.001, "start_heading": 0.01,
+    "border_reflection": 0.01, "road_width": 0.005,
+}  # fmt: skip
 _MM = 0.001
 _SMALLEST, _LARGEST = 5, 60  # mm: obstacle sizes drawn
 
@@ -86,7 +79,7 @@ def _place(spec: dict[str, Any], width: float) -> Placed:
 
 def _value(draw: st.DrawFn, name: str, road: Road) -> tuple[str, Any]:
     low, high = PERTURBATION_RANGES[name]
-    centre, quantum = _STEPS[name]
+    centre, quantum = SIMPLEST[name], _QUANTUM[name]
     centre = road.width if centre is None else centre
     lo, hi = (
         math.ceil((low - centre) / quantum - 1e-9),

@@ -12,7 +12,7 @@ construction (no single step of it still fails).  The steps, in order:
 3. square each box to the road (angle 0, then half its angle), then move each obstacle out of
    the way: to its border, halfway there, 1 mm nearer;
 4. reset each perturbation to its default, then halve its distance from the default (in whole
-   quanta of :data:`QUANTA`), then move it one quantum nearer;
+   quanta of :data:`QUANTA`, towards ``perturbations.SIMPLEST``), then one quantum nearer;
 5. simplify the road (:func:`.shrink.simplifications`: the same obstacles, placed by fraction
    of the road, and perturbations on the simpler road).
 
@@ -37,6 +37,7 @@ from pytest_enps.scenarios import (
     Scenario,
     validate_scenario,
 )
+from pytest_enps.scenarios.perturbations import SIMPLEST
 from pytest_enps.search.evaluation import Episode, Evaluator, SimEvaluator
 from pytest_enps.search.objectives import failure_kind
 from pytest_enps.search.shrink import _genome_of, check_seed, simplifications
@@ -52,20 +53,12 @@ __all__ = [
 
 _MM = 0.001
 _ANGLE = 0.01  # rad
-#: Per perturbation: the value halving moves towards (None: the road's width) and its grid.
-QUANTA: dict[str, tuple[float | None, float]] = {
-    "noise_scale": (1.0, 0.01),
-    "stuck_value": (0.0, 10.0),
-    "sensor_gain": (1.0, 0.01),
-    "sensor_bias": (0.0, 1.0),
-    "left_gain": (1.0, 0.01),
-    "right_gain": (1.0, 0.01),
-    "cruise_speed": (1.0, 0.01),
-    "start_offset": (0.0, 0.001),
-    "start_heading": (0.0, 0.01),
-    "border_reflection": (0.25, 0.01),
-    "road_width": (None, 0.001),
-}
+#: Per perturbation: the grid halving and easing move it on, towards ``SIMPLEST``.
+QUANTA = {
+    "noise_scale": 0.01, "stuck_value": 10.0, "sensor_gain": 0.01, "sensor_bias": 1.0,
+    "left_gain": 0.01, "right_gain": 0.01, "cruise_speed": 0.01, "start_offset": 0.001,
+    "start_heading": 0.01, "border_reflection": 0.01, "road_width": 0.001,
+}  # fmt: skip
 _SIZES = {Box: ("length", "width"), Cylinder: ("radius",)}
 
 
@@ -150,7 +143,7 @@ def _distance(p: Perturbations, name: str, road_width: float) -> float:
     value = getattr(p, name)
     if value is None or value == getattr(NO_PERTURBATIONS, name):
         return 0.0
-    centre, quantum = QUANTA[name]
+    centre, quantum = SIMPLEST[name], QUANTA[name]
     return float(abs(value - (road_width if centre is None else centre)) / quantum)
 
 
@@ -167,7 +160,7 @@ def _perturbation_steps(scenario: Scenario) -> Iterator[tuple[str, Scenario]]:
     for name, value in changed.items():
         if name not in QUANTA:
             continue
-        centre, quantum = QUANTA[name]
+        centre, quantum = SIMPLEST[name], QUANTA[name]
         centre = scenario.road.width if centre is None else centre
         towards = 1.0 if centre > value else -1.0
         half = round(centre + _grid((value - centre) / 2, quantum), 9)
