@@ -1,4 +1,5 @@
-"""Hypothesis strategies for roads and road genomes.
+"""Hypothesis strategies for roads, road genomes and scenarios (:func:`scenarios`: see
+:mod:`pytest_enps.scenarios.strategies` for how they shrink).
 
 Every road these strategies produce is valid by construction: a decoded genome that breaks a
 validity rule is truncated to its longest valid prefix (and padded with a straight when it is too
@@ -6,11 +7,14 @@ short), never filtered, so there is no ``filter_too_much`` and the shrinker alwa
 Shrinking is designed for readable failures: examples shrink towards a short straight road,
 fewer segments first, then smaller turn angles, then shorter lengths.
 
-``st.from_type(Road)`` resolves to :func:`roads` through the ``hypothesis`` entry point in
+``st.from_type(Road)`` resolves to :func:`roads` (and ``st.from_type(Scenario)`` to
+:func:`scenarios`) through the ``hypothesis`` entry point in
 ``pyproject.toml`` (:func:`_hypothesis_setup_hook`).
 """
 
 from __future__ import annotations
+
+from collections.abc import Collection
 
 
 def _hypothesis_setup_hook() -> None:
@@ -22,9 +26,11 @@ def _hypothesis_setup_hook() -> None:
     from hypothesis import strategies as st
 
     from pytest_enps.roads import Road
+    from pytest_enps.scenarios import Scenario
 
     # deferred: `roads` is not defined yet when the hook runs during this module's import
     st.register_type_strategy(Road, st.deferred(lambda: roads()))
+    st.register_type_strategy(Scenario, st.deferred(lambda: scenarios()))
 
 
 from hypothesis import strategies as st  # noqa: E402  (after the hook, see its docstring)
@@ -32,6 +38,8 @@ from hypothesis.errors import InvalidArgument  # noqa: E402
 
 from pytest_enps.roads import EPUCK, AmbieGenGenome, KappaGenome, Move, Preset, Road, State  # noqa: E402
 from pytest_enps.roads.repair import valid_kappa_road, valid_road  # noqa: E402
+from pytest_enps.scenarios import DEFAULT_MARGIN, Scenario  # noqa: E402
+from pytest_enps.scenarios.strategies import scenario_strategy  # noqa: E402
 
 __all__ = [
     "ambiegen_genomes",
@@ -39,6 +47,7 @@ __all__ = [
     "kappa_genomes",
     "kappa_roads",
     "roads",
+    "scenarios",
 ]
 
 #: Frenetic draws curvatures from ``np.linspace`` over the admissible interval (50 steps).
@@ -126,6 +135,9 @@ def roads(
     return genomes.map(lambda genome: valid_road(genome, preset))
 
 
+_roads = roads  # for scenarios(), whose argument of that name hides it
+
+
 def kappa_genomes(
     *,
     min_size: int = 3,
@@ -177,3 +189,23 @@ def kappa_roads(
         min_size=min_size, max_size=max_size, kappa_bound=kappa_bound, local_bound=local_bound
     )
     return genomes.map(lambda genome: valid_kappa_road(genome, preset))
+
+
+def scenarios(
+    *,
+    roads: st.SearchStrategy[Road] | None = None,
+    obstacles: int = 3,
+    perturbations: bool | Collection[str] = True,
+    margin: float = DEFAULT_MARGIN,
+) -> st.SearchStrategy[Scenario]:
+    """Valid scenarios (:class:`pytest_enps.scenarios.Scenario`): a road from ``roads``
+    (default ``roads(max_segments=4)``), up to ``obstacles`` obstacles and up to three
+    perturbations chosen among ``perturbations`` (names of
+    :data:`pytest_enps.scenarios.strategies.PERTURBATION_NAMES`; True: all, False: none).
+
+    Valid by construction (an obstacle that would block the road is dropped, never filtered).
+    Examples shrink towards no obstacles, then each one smaller and closer to its border, then
+    no perturbations (each towards its default), then the road's own shrink."""
+    chosen = roads if roads is not None else _roads(max_segments=4)
+    return scenario_strategy(chosen, obstacles=obstacles, perturbations=perturbations,
+                             margin=margin)  # fmt: skip
