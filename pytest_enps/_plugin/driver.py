@@ -79,7 +79,7 @@ class DriveState:
     # per search test: its counterexamples' records with the property's message on each
     messages: dict[str, dict[DriveRecord, str]] = field(default_factory=dict)
     # per test: its passing drive with the least clearance (a green report's closest call)
-    closest: dict[str, tuple[DriveRecord, Run, Road]] = field(default_factory=dict)
+    closest: dict[str, tuple[DriveRecord, Run, Road | Scenario]] = field(default_factory=dict)
     # node id -> the pytest command re-running that test with the session's options (set by
     # the hook module, which knows the command line); None: only `enps drive` replays
     rerun: Callable[[str], str | None] | None = None
@@ -222,7 +222,9 @@ class Driver:
             self.state.first_failure.setdefault(test, record)
         return run
 
-    def _note_closest(self, test: str, record: DriveRecord, run: Run, road: Road) -> None:
+    def _note_closest(
+        self, test: str, record: DriveRecord, run: Run, road: Road | Scenario
+    ) -> None:
         """Keep ``run`` as the test's closest call if it passed nearer a border than any
         passing drive of the test before it (the first of equals stays)."""
         if not run.passed or not math.isfinite(run.min_clearance):

@@ -87,16 +87,17 @@ def case_data(
 _CLOSEST_POINTS = 400  # of a closest call's trajectory shipped: plenty for a thumbnail
 
 
-def closest_data(record: DriveRecord, run: Run, road: Road) -> dict[str, Any]:
+def closest_data(record: DriveRecord, run: Run, road: Any) -> dict[str, Any]:
     """A passing test's closest call (its drive with the least clearance) as plain data:
-    the report shows the one nearest a border when nothing failed."""
+    the report shows the one nearest a border when nothing failed (``road``: a road or a
+    scenario, located on the road it drives)."""
     import numpy as np
 
     from pytest_enps.report.closest import nearest_border
     from pytest_enps.search.objectives import run_badness
 
     keep = np.unique(np.linspace(0, len(run.poses) - 1, _CLOSEST_POINTS).round().astype(int))
-    where = nearest_border(road, run)
+    where = nearest_border(_drawn(road), run)
     return {
         "model": record.model_id,
         "road_json": record.road_json,
@@ -411,7 +412,7 @@ class ReportWriter:
         calls = []
         for row, data in self.closest:
             calls.append(DrivenCall(
-                test=row, model=data["model"], road=_road(data["road_json"]),
+                test=row, model=data["model"], road=_drawn(_road(data["road_json"])),
                 road_json=data["road_json"], clearance=float(data["clearance"]),
                 badness=float(data["badness"]),
                 path=np.array(data["path"], dtype=float).reshape(-1, 2),

@@ -34,7 +34,6 @@ from pytest_enps.sim.episode import (
     Limits,
     Log,
     Resume,
-    drive,
     finish_run,
     invalid_run,
     make_world,
@@ -125,7 +124,7 @@ def drive_many(
         if isinstance(world, str):
             runs[i] = invalid_run(world, seed_list[i])
         elif world.needs_reference:  # faults only the reference episode applies
-            runs[i] = drive(world, model, binding=binding, seed=seed_list[i], limits=limits)
+            runs[i] = episode.drive(world, model, binding=binding, seed=seed_list[i], limits=limits)
         else:
             worlds.append(world)
             order.append(i)
