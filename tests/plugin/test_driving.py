@@ -518,7 +518,7 @@ def test_a_failing_scenario_goes_to_the_corpus_and_replays(
     result.assert_outcomes(failed=1)
     result.stdout.fnmatch_lines(
         ["*FAIL: collision with an obstacle at 37 %*",
-         "*road: 2 points, 0.40 m, * 1 obstacle(s); perturbations: none*"]
+         "*road: 2 points, 0.40 m, * 1 obstacle; perturbations: none*"]
     )  # fmt: skip
     (written,) = (project.path / "enps-corpus").glob("test_scenario--test_box_on_the_road--*.json")
     assert json.loads(written.read_text())["format"] == "pytest-enps-scenario"

@@ -226,12 +226,15 @@ def test_kappa_genome_plugs_in(tmp_path: Path, synthetic) -> None:  # type: igno
 
 def test_nsga2_beats_random_on_the_synthetic_controller(tmp_path: Path) -> None:
     # Nothing fails: the search must climb towards the sharpest turns, random search only samples.
+    # Without repair (an invalid road scores as INVALID) the climb is the algorithm's alone, and
+    # the test costs a fifth of the CPU: the greedy repair decodes every prefix of a genome.
     hard = SyntheticEvaluator(threshold_deg=88.0, window=0.3)
     means = {}
     for algorithm in ("nsga2", "random"):
         best = []
         for seed in range(5):  # one seed at this tiny budget is a coin toss
-            config = SearchConfig(algorithm=algorithm, population=16, generations=8, seed=seed)
+            config = SearchConfig(algorithm=algorithm, population=16, generations=8, seed=seed,
+                                  repair=False)  # fmt: skip
             summary = search(config, hard, tmp_path / f"{algorithm}-{seed}").summary
             best.append(summary["best_badness"])
         means[algorithm] = sum(best) / len(best)
