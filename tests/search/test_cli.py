@@ -201,7 +201,7 @@ def test_ctrl_c_leaves_one_line_and_a_resumable_checkpoint(tmp_path: Path) -> No
     _wait_for_generation(process, out, 1)
     process.send_signal(signal.SIGINT)
     _, error = process.communicate(timeout=600)
-    assert process.returncode == 130
+    assert process.returncode == 130, error
     held = re.fullmatch(
         r"enps: interrupted; (.*) holds generations 0-(\d+) \((\d+) tests\); "
         r"run the same command with --resume to continue\n",
