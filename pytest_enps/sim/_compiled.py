@@ -5,16 +5,20 @@ Why: the numpy lockstep pays ~120 µs of per-call overhead per step however few 
 still running, so a batch costs its *longest* episode times that, and halving a batch (two
 workers) barely halves its time.  Here each episode runs to its verdict inside one compiled
 function (~1 µs a step), sensing, the P system (:func:`._kernel.enps_step`), motion,
-tracking and the oracle included.  The loop returns to Python only for what numba cannot do:
-the footprint's area outside the road polygon (shapely), asked only on steps where the body
-touches a border, and the next block of sensor noise (numpy's generator, so the draws are the
-single path's).
+tracking, the robot's faults and the oracle included.  The loop returns to Python only for
+what numba cannot do: the footprint's area outside the road polygon (shapely), asked only on
+steps where the body touches a border; pymunk's contact test, asked only on steps where the
+body comes within :data:`CONTACT_MARGIN` of an obstacle (so at most once an episode, but for
+one grazing it by under a micrometre); and the next block of sensor noise (numpy's generator,
+so the draws are the single path's).
 
 Every operation is the single path's (:func:`.episode.resume`, :mod:`._scalar`,
-:func:`._geometry.track`, :func:`..robot.kinematics.arc_step`, :class:`..robot.ir.IRResponse`)
-in its order, with no fast-math, so a compiled episode gives the same floats, steps and
-verdict as :func:`.episode.drive` (tested).  :func:`covers` says which episodes it can run:
-worlds without obstacles (pymunk contact) and models :func:`..psystem._flat.flatten` covers.
+:func:`._geometry.track`, :func:`..robot.kinematics.arc_step`, :class:`..robot.ir.IRResponse`,
+:class:`..robot.faults.Faults`) in its order, with no fast-math, so a compiled episode gives
+the same floats, steps and verdict as :func:`.episode.drive` (tested).  :func:`covers` says
+which episodes it can run: every world (obstacles, faults and every other perturbation of a
+scenario) with the binding's conversions; :func:`plan` which models: those
+:func:`..psystem._flat.flatten` covers.
 """
 
 from __future__ import annotations
@@ -30,13 +34,20 @@ from numpy.typing import NDArray
 from pytest_enps.psystem._flat import Flat, flatten
 from pytest_enps.psystem.model import Model
 from pytest_enps.robot import ir as ir_module
+from pytest_enps.robot.epuck import sensor_index
+from pytest_enps.robot.faults import MAX_READING
 from pytest_enps.robot.kinematics import COS_SERIES, SIN_SERIES, check_time_step, series_terms
 from pytest_enps.sim._kernel import (
     BEST,
+    BOX,
+    COLLIDED,
+    CONTACT_IN,
+    CYLINDER,
     ERROR,
     FRAC_IN,
     LAT,
     MIN_CLEAR,
+    NEED_CONTACT,
     NEED_NOISE,
     NEED_OOB,
     NOISE_BASE,
@@ -65,6 +76,7 @@ from pytest_enps.sim.episode import (
     off_road_fraction,
     percent_along,
     start_segment,
+    with_cruise_speed,
 )
 from pytest_enps.sim.run import Run
 from pytest_enps.sim.world import World
@@ -83,10 +95,17 @@ def available() -> bool:
     return os.environ.get("ENPS_COMPILED", "1") != "0"
 
 
+CONTACT_MARGIN = 1e-6
+"""m within which the loop asks pymunk whether the body touches an obstacle: far above
+rounding, so everywhere else the loop's own distance test gives pymunk's answer."""
+
+
 def covers(world: World, binding: Binding) -> bool:
-    """Can the compiled loop run an episode in ``world`` with ``binding``?  Not with
-    obstacles, nor with the perturbations only the reference episode applies."""
-    return not world.obstacles and not world.needs_reference and binding.conversion in _CONVERSIONS
+    """Can the compiled loop run an episode in ``world`` with ``binding``?  Every world
+    (obstacles and every perturbation included); the binding's conversion must be one of
+    the loop's (all of :class:`.Binding`'s)."""
+    del world  # every world: kept in the signature for the routing that asks
+    return binding.conversion in _CONVERSIONS
 
 
 class _Tables:
@@ -142,9 +161,37 @@ def drive_compiled(
     columns = np.array([int(i) for i in binding.sensor_columns], dtype=np.int64)
     runs = []
     for world, seed in zip(worlds, seeds, strict=True):
-        runs.append(_one(world, model, flat, binding, limits, seed, start_values, in_slots,
+        values = start_values
+        if world.cruise_speed is not None:  # the scenario's cruise speed, as the reference's
+            cruising = with_cruise_speed(binding, world)
+            cruising.check(model.variable_names, model.enzyme_names, str(model.path))
+            values = _start_values(model, cruising)
+        runs.append(_one(world, model, flat, binding, limits, seed, values, in_slots,
                          columns))  # fmt: skip
     return runs
+
+
+def _solids(world: World) -> FloatArray:
+    """The world's obstacles in the kernel's ``solids`` layout (one column each)."""
+    table = np.zeros((7, len(world.obstacles)))
+    for o, ob in enumerate(world.obstacles):
+        if ob.kind == "cylinder":
+            table[:, o] = CYLINDER, ob.x, ob.y, 1.0, 0.0, ob.radius, ob.radius
+        else:
+            table[:, o] = (BOX, ob.x, ob.y, math.cos(ob.angle), math.sin(ob.angle),
+                           ob.length / 2, ob.width / 2)  # fmt: skip
+    return table
+
+
+def _fault_params(world: World) -> tuple[list[float], list[int]]:
+    """The robot's faults as the kernel's ``params`` and ``iparams`` tails."""
+    f = world.faults
+    stuck = -1 if f.stuck_sensor is None else sensor_index(f.stuck_sensor)
+    floats = [f.noise_scale, f.sensor_gain, f.sensor_bias, f.stuck_value, f.left_gain,
+              f.right_gain, MAX_READING, CONTACT_MARGIN]  # fmt: skip
+    flags = [int(f.noise_scale != 1.0), int(f.sensor_gain != 1.0 or f.sensor_bias != 0.0),
+             stuck, int(f.drives_faultily)]  # fmt: skip
+    return floats, flags
 
 
 def _start_values(model: Model, binding: Binding) -> FloatArray:
@@ -183,17 +230,19 @@ def _one(
     ir_table = np.ascontiguousarray(
         np.stack([response.d, response.v, response.s, response.v_slope, response.s_slope])
     )
+    fault_floats, fault_flags = _fault_params(world)
     params = np.array([
         r, robot.max_wheel_speed, world.width / 2, limits.oob_tolerance, length - 2.0 * r,
         limits.stuck_distance, dt, world.sense_reach, world.ray_reach, math.cos(robot.ir_pitch),
         robot.wheel_radius, robot.axle_length, response.range, response.no_hit_value,
-        response.no_hit_sigma,
+        response.no_hit_sigma, *fault_floats,
     ], dtype=np.float64)  # fmt: skip
     iparams = np.array([
         max_steps, stuck_steps, window, series_terms(robot, dt), int(limits.noise),
         int(limits.record_variables), _CONVERSIONS[binding.conversion],
-        names.index(binding.left), names.index(binding.right),
+        names.index(binding.left), names.index(binding.right), *fault_flags,
     ], dtype=np.int64)  # fmt: skip
+    solids = _solids(world)
     series = (np.array(SIN_SERIES), np.array(COS_SERIES), ir_module.QUANTISER_EDGES,
               ir_module.QUANTISER_BINS)  # fmt: skip
 
@@ -204,7 +253,7 @@ def _one(
     fst = np.zeros(12)
     fst[[X, Y, C, S, PROG, LAT, BEST]] = x, y, c, s, prog, lat, prog
     fst[MIN_CLEAR] = world.width / 2 - abs(lat) - r
-    ist = np.zeros(8, dtype=np.int64)
+    ist = np.zeros(10, dtype=np.int64)
     ist[SEG] = seg
     v = start_values.copy()
     work = (np.zeros(max(flat.programs, 1)), np.zeros(max(flat.programs, 1), dtype=np.bool_),
@@ -222,7 +271,7 @@ def _one(
         status = episode(
             v, flat.ints, flat.layout, flat.consts, flat.shares, *work, tables.segs,
             tables.grid_f, tables.keys, tables.table, tables.count, tables.spine, frames,
-            ir_table, *series, columns, in_slots, params, iparams, fst, ist, seen, noise,
+            ir_table, *series, columns, in_slots, params, iparams, solids, fst, ist, seen, noise,
             trace, reads, wheels, variables, before,
         )  # fmt: skip
         if status == NEED_NOISE:
@@ -236,6 +285,8 @@ def _one(
                 world, float(fst[X]), float(fst[Y]), float(fst[PENDING_CLEAR]), near
             )
             ist[PENDING_NEAR] = 0
+        elif status == NEED_CONTACT:  # the body is within a micrometre of an obstacle
+            ist[CONTACT_IN] = int(world.collides(float(fst[X]), float(fst[Y])))
         else:
             break
     k = int(ist[K])
@@ -269,6 +320,8 @@ def _verdict(
         return "PASS", "reached the end of the road"
     if status == OFF:
         return "FAIL", f"drove off the road at {where}"
+    if status == COLLIDED:
+        return "FAIL", f"collision with an obstacle at {where}"
     if status == STUCK:
         return "FAIL", f"stuck at {where}: no progress for {limits.stuck_time:g} s"
     if status == TIMEOUT:

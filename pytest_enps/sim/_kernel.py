@@ -23,16 +23,23 @@ from pytest_enps.psystem._flat import ON_CONST, ON_VAR, jit
 __all__ = ["enps_step", "episode"]
 
 # What :func:`episode` returns.
-PASS, OFF, STUCK, TIMEOUT, ERROR, NEED_OOB, NEED_NOISE = range(1, 8)
+PASS, OFF, STUCK, TIMEOUT, ERROR, NEED_OOB, NEED_NOISE, COLLIDED, NEED_CONTACT = range(1, 10)
 # Rows of ``fst``, the float state kept between calls, and of ``ist``, the integer one.
 X, Y, C, S, PROG, LAT, MIN_CLEAR, BEST, PENDING_CLEAR, RAW_LEFT, RAW_RIGHT, FRAC_IN = range(12)
-SEG, BEST_STEP, K, PENDING, PENDING_NEAR, NOISE_BASE, N_SEEN, STARTED = range(8)
+(SEG, BEST_STEP, K, PENDING, PENDING_NEAR, NOISE_BASE, N_SEEN, STARTED, MAY_TOUCH,
+ CONTACT_IN) = range(10)  # fmt: skip
+# What ``ist[PENDING]`` says the loop waits for from Python.
+AWAIT_OOB, AWAIT_CONTACT = 1, 2
 # Rows of ``params`` (floats) and ``iparams`` (ints), the episode's constants.
 (P_R, P_VMAX, P_HALF_WIDTH, P_TOL, P_GOAL, P_STUCK_DIST, P_DT, P_SENSE_REACH, P_RAY_REACH,
- P_COS_PITCH, P_WHEEL_R, P_AXLE, P_IR_RANGE, P_NO_HIT_VALUE,
- P_NO_HIT_SIGMA) = range(15)  # fmt: skip
+ P_COS_PITCH, P_WHEEL_R, P_AXLE, P_IR_RANGE, P_NO_HIT_VALUE, P_NO_HIT_SIGMA, P_NOISE_SCALE,
+ P_SENSOR_GAIN, P_SENSOR_BIAS, P_STUCK_VALUE, P_LEFT_GAIN, P_RIGHT_GAIN, P_MAX_READING,
+ P_CONTACT_MARGIN) = range(23)  # fmt: skip
 (I_MAX_STEPS, I_STUCK_STEPS, I_WINDOW, I_TERMS, I_NOISE, I_RECORD, I_CONVERSION, I_LEFT,
- I_RIGHT) = range(9)  # fmt: skip
+ I_RIGHT, I_SCALED_NOISE, I_GAIN_BIAS, I_STUCK_SENSOR, I_WHEEL_GAINS) = range(13)  # fmt: skip
+# Rows of ``solids``, one column per obstacle: kind (0 box, 1 cylinder), centre x, y, the
+# box's axis (cos, sin), its half length and half width (a cylinder's radius twice).
+BOX, CYLINDER = 0.0, 1.0
 
 F = NDArray[np.float64]
 I = NDArray[np.int64]  # noqa: E741
@@ -170,35 +177,67 @@ def _row(gf: F, keys: I, x: float, y: float) -> int:  # pragma: no cover - compi
 @jit
 def _surroundings(
     segs: F, table: I, count: I, row: int, px: float, py: float, reach: float, seen: I
-) -> tuple[float, int]:  # pragma: no cover - compiled
+) -> tuple[float, int, bool]:  # pragma: no cover - compiled
     """Distance to the nearest border among the row's segments; the ones within ``reach``
-    are written to ``seen`` (in the row's order), their number returned second."""
+    are written to ``seen`` (in the row's order), their number returned second; third,
+    whether the row lists an obstacle's side (where the single path asks for contact)."""
     reach2 = reach * reach
     nearest = math.inf
     n_seen = 0
+    solid = False
     for q in range(count[row]):
         i = table[row, q]
         _, d2 = _project(px - segs[0, i], py - segs[1, i], segs[2, i], segs[3, i], segs[4, i])
-        if segs[6, i] != 0.0 and d2 < nearest:
-            nearest = d2
+        if segs[6, i] != 0.0:
+            if d2 < nearest:
+                nearest = d2
+        else:
+            solid = True
         if d2 <= reach2:
             seen[n_seen] = i
             n_seen += 1
-    return math.sqrt(nearest), n_seen
+    return math.sqrt(nearest), n_seen, solid
+
+
+@jit
+def _may_touch(solids: F, px: float, py: float, r: float, margin: float) -> bool:
+    """Might a body of radius ``r`` at (px, py) touch an obstacle: is it within ``r`` +
+    ``margin`` of one's outline, or inside it?  Conservative by ``margin`` (far above
+    rounding), so where it says no, pymunk's contact test says no too; where it says yes,
+    the loop asks pymunk (:meth:`.world.World.collides`) for the single path's answer."""
+    for o in range(solids.shape[1]):
+        wx = px - solids[1, o]
+        wy = py - solids[2, o]
+        if solids[0, o] == CYLINDER:
+            reach = r + solids[5, o] + margin
+            if wx * wx + wy * wy <= reach * reach:
+                return True
+            continue
+        along = abs(wx * solids[3, o] + wy * solids[4, o]) - solids[5, o]
+        across = abs(wy * solids[3, o] - wx * solids[4, o]) - solids[6, o]
+        along = along if along > 0.0 else 0.0
+        across = across if across > 0.0 else 0.0
+        reach = r + margin
+        if along * along + across * across <= reach * reach:
+            return True
+    return False
 
 
 @jit
 def _sense(
     segs: F, seen: I, n_seen: int, frames: F, ir_table: F, params: F, x: float, y: float,
-    c: float, s: float, noise: F, k_row: int, has_noise: bool, out: F,
+    c: float, s: float, noise: F, k_row: int, has_noise: bool, scaled: bool, out: F,
 ) -> None:  # fmt: skip  # pragma: no cover - compiled
-    """The readings of every sensor into ``out`` (noise row ``k_row`` when ``has_noise``)."""
+    """The healthy readings of every sensor into ``out`` (noise row ``k_row`` when
+    ``has_noise``, times the noise scale when ``scaled``: :meth:`..robot.faults.Faults.noise`)."""
     n = frames.shape[1]
     top = params[P_IR_RANGE]
+    scale = params[P_NOISE_SCALE]
     if n_seen == 0:  # IRResponse.far
         for m in range(n):
             if has_noise:
-                out[m] = params[P_NO_HIT_VALUE] * (1.0 + params[P_NO_HIT_SIGMA] * noise[k_row, m])
+                draw = scale * noise[k_row, m] if scaled else noise[k_row, m]
+                out[m] = params[P_NO_HIT_VALUE] * (1.0 + params[P_NO_HIT_SIGMA] * draw)
             else:
                 out[m] = params[P_NO_HIT_VALUE]
         return
@@ -258,8 +297,36 @@ def _sense(
         value = ir_table[1, j] + (d - dd[j]) * ir_table[3, j]
         if has_noise:
             sigma = ir_table[2, j] + (d - dd[j]) * ir_table[4, j]
-            value = value * (1.0 + sigma * noise[k_row, m])
+            draw = scale * noise[k_row, m] if scaled else noise[k_row, m]
+            value = value * (1.0 + sigma * draw)
         out[m] = value
+
+
+@jit
+def _misread(out: F, params: F, gain_bias: bool, stuck: int) -> None:  # pragma: no cover
+    """:meth:`..robot.faults.Faults.readings` in place: gain·reading + bias clipped to the
+    readings' range (as ``min(max(·, 0), 4095)`` picks), then the stuck sensor's value."""
+    if gain_bias:
+        gain, bias, top = params[P_SENSOR_GAIN], params[P_SENSOR_BIAS], params[P_MAX_READING]
+        for m in range(len(out)):
+            value = gain * out[m] + bias
+            if value < 0.0:  # max(value, 0.0) keeps value unless 0.0 > value
+                value = 0.0
+            if top < value:
+                value = top
+            out[m] = value
+    if stuck >= 0:
+        out[stuck] = params[P_STUCK_VALUE]
+
+
+@jit
+def _clamp(value: float, limit: float) -> float:  # pragma: no cover - compiled
+    """``min(max(value, -limit), limit)`` as Python's min and max pick (nan stays nan)."""
+    if -limit > value:
+        value = -limit
+    if limit < value:
+        value = limit
+    return value
 
 
 @jit
@@ -322,11 +389,17 @@ def _convert(reading: float, conversion: int, edges: F, bins: F) -> float:  # pr
 def episode(
     v: F, ints: I, layout: I, consts: F, shares: F, produced: F, active: B, stack: F, segs: F,
     grid_f: F, keys: I, table: I, count: I, spine: F, frames: F, ir_table: F, sin_c: F,
-    cos_c: F, edges: F, bins: F, columns: I, in_slots: I, params: F, iparams: I, fst: F,
-    ist: I, seen: I, noise: F, trace: F, reads: F, wheels: F, variables: F, before: F,
+    cos_c: F, edges: F, bins: F, columns: I, in_slots: I, params: F, iparams: I, solids: F,
+    fst: F, ist: I, seen: I, noise: F, trace: F, reads: F, wheels: F, variables: F, before: F,
 ) -> int:  # fmt: skip  # pragma: no cover - compiled
     """Run the episode on from the state in ``fst``/``ist`` until a verdict, or until it needs
-    Python (the OOB fraction of this step's pose, or more noise rows); returns why it stopped.
+    Python (the OOB fraction of this step's pose, pymunk's contact test, or more noise rows);
+    returns why it stopped.
+
+    The robot's faults apply where :func:`.episode.resume` applies them: the noise scale and
+    the misreadings to what it senses, the wheel gains after the motors' clamp.  Where the
+    single path asks pymunk whether the body touches an obstacle (a step whose grid cell
+    lists an obstacle's side), the loop does when :func:`_may_touch` says it might.
 
     ``before`` holds the P system's state at the start of the last step: on ERROR (a value of
     the state, not only a motor's, stopped being finite) Python names the failing program."""
@@ -339,86 +412,107 @@ def episode(
     window, terms, conversion = iparams[I_WINDOW], iparams[I_TERMS], iparams[I_CONVERSION]
     has_noise, record = iparams[I_NOISE] != 0, iparams[I_RECORD] != 0
     left_slot, right_slot = iparams[I_LEFT], iparams[I_RIGHT]
+    scaled, gain_bias = iparams[I_SCALED_NOISE] != 0, iparams[I_GAIN_BIAS] != 0
+    stuck_sensor, wheel_gains = iparams[I_STUCK_SENSOR], iparams[I_WHEEL_GAINS] != 0
+    misreads = gain_bias or stuck_sensor >= 0
+    margin = params[P_CONTACT_MARGIN]
     if ist[STARTED] == 0:  # the first call: what the robot sees from its start
         row = _row(grid_f, keys, x, y)
         n_seen = 0
         if count[row] > 0:
-            _, n_seen = _surroundings(segs, table, count, row, x, y, reach, seen)
+            _, n_seen, _ = _surroundings(segs, table, count, row, x, y, reach, seen)
         ist[STARTED] = 1
-    resuming = ist[PENDING] != 0
+    pending = ist[PENDING]
     status = 0
+    clearance, frac, may_touch = 0.0, 0.0, False
     while True:
-        if resuming:  # this step's pose touched a border: Python gave its OOB fraction
-            resuming = False
+        if pending == AWAIT_CONTACT:  # pymunk answered: the step's pose is judged on
+            pending = 0
             ist[PENDING] = 0
-            clearance = fst[PENDING_CLEAR]
-            frac = fst[FRAC_IN]
-            if ist[PENDING_NEAR] != 0 and not frac > 1e-12:  # max(frac, 1e-12) near a border
-                frac = 1e-12
+            if ist[CONTACT_IN] != 0:
+                status = COLLIDED
+                break
         else:
-            if has_noise and k - ist[NOISE_BASE] >= noise.shape[0]:
-                status = NEED_NOISE
-                break
-            out = reads[k]
-            row_k = k - ist[NOISE_BASE]
-            _sense(segs, seen, n_seen, frames, ir_table, params, x, y, c, s, noise, row_k,
-                   has_noise, out)  # fmt: skip
-            for q in range(len(in_slots)):
-                v[in_slots[q]] = _convert(out[columns[q]], conversion, edges, bins)
-            before[:] = v
-            enps_step(v, ints, layout, consts, shares, produced, active, stack)
-            k += 1
-            if record:
-                variables[k - 1] = v
-            left = v[left_slot]
-            right = v[right_slot]
-            finite = True
-            for q in range(len(v)):
-                if not math.isfinite(v[q]):
-                    finite = False
-                    break
-            if not finite:
-                wheels[k - 1, 0] = math.nan
-                wheels[k - 1, 1] = math.nan
-                trace[k, 0], trace[k, 1], trace[k, 2], trace[k, 3] = x, y, c, s
-                trace[k, 4], trace[k, 5] = lat, 0.0
-                fst[RAW_LEFT], fst[RAW_RIGHT] = left, right
-                status = ERROR
-                break
-            if -vmax > left:  # min(max(left, -vmax), vmax), as Python's min and max pick
-                left = -vmax
-            if vmax < left:
-                left = vmax
-            if -vmax > right:
-                right = -vmax
-            if vmax < right:
-                right = vmax
-            wheels[k - 1, 0] = left
-            wheels[k - 1, 1] = right
-            x, y, c, s = _arc_step(x, y, c, s, left, right, params, terms, sin_c, cos_c)
-            seg, prog, lat = _track(spine, seg, x, y, window)
-            row = _row(grid_f, keys, x, y)
-            near = count[row] > 0
-            if near:
-                border, n_seen = _surroundings(segs, table, count, row, x, y, reach, seen)
-                clearance = border - r
+            if pending == AWAIT_OOB:  # this step's pose touched a border: Python gave its OOB
+                pending = 0
+                ist[PENDING] = 0
+                clearance = fst[PENDING_CLEAR]
+                frac = fst[FRAC_IN]
+                if ist[PENDING_NEAR] != 0 and not frac > 1e-12:  # max(frac, 1e-12) by a border
+                    frac = 1e-12
+                may_touch = ist[MAY_TOUCH] != 0
             else:
-                clearance = half_width - abs(lat) - r
-                n_seen = 0
-            if clearance < 0.0:
-                fst[PENDING_CLEAR] = clearance
-                ist[PENDING] = 1
-                ist[PENDING_NEAR] = 1 if near else 0
-                status = NEED_OOB
+                if has_noise and k - ist[NOISE_BASE] >= noise.shape[0]:
+                    status = NEED_NOISE
+                    break
+                out = reads[k]
+                row_k = k - ist[NOISE_BASE]
+                _sense(segs, seen, n_seen, frames, ir_table, params, x, y, c, s, noise, row_k,
+                       has_noise, scaled, out)  # fmt: skip
+                if misreads:
+                    _misread(out, params, gain_bias, stuck_sensor)
+                for q in range(len(in_slots)):
+                    v[in_slots[q]] = _convert(out[columns[q]], conversion, edges, bins)
+                before[:] = v
+                enps_step(v, ints, layout, consts, shares, produced, active, stack)
+                k += 1
+                if record:
+                    variables[k - 1] = v
+                left = v[left_slot]
+                right = v[right_slot]
+                finite = True
+                for q in range(len(v)):
+                    if not math.isfinite(v[q]):
+                        finite = False
+                        break
+                if not finite:
+                    wheels[k - 1, 0] = math.nan
+                    wheels[k - 1, 1] = math.nan
+                    trace[k, 0], trace[k, 1], trace[k, 2], trace[k, 3] = x, y, c, s
+                    trace[k, 4], trace[k, 5] = lat, 0.0
+                    fst[RAW_LEFT], fst[RAW_RIGHT] = left, right
+                    status = ERROR
+                    break
+                left = _clamp(left, vmax)
+                right = _clamp(right, vmax)
+                if wheel_gains:  # Faults.wheels: the gains, then the motors' limit again
+                    left = _clamp(params[P_LEFT_GAIN] * left, vmax)
+                    right = _clamp(params[P_RIGHT_GAIN] * right, vmax)
+                wheels[k - 1, 0] = left
+                wheels[k - 1, 1] = right
+                x, y, c, s = _arc_step(x, y, c, s, left, right, params, terms, sin_c, cos_c)
+                seg, prog, lat = _track(spine, seg, x, y, window)
+                row = _row(grid_f, keys, x, y)
+                near = count[row] > 0
+                may_touch = False
+                if near:
+                    border, n_seen, solid = _surroundings(
+                        segs, table, count, row, x, y, reach, seen
+                    )
+                    clearance = border - r
+                    may_touch = solid and _may_touch(solids, x, y, r, margin)
+                else:
+                    clearance = half_width - abs(lat) - r
+                    n_seen = 0
+                if clearance < 0.0:
+                    fst[PENDING_CLEAR] = clearance
+                    ist[PENDING] = AWAIT_OOB
+                    ist[PENDING_NEAR] = 1 if near else 0
+                    ist[MAY_TOUCH] = 1 if may_touch else 0
+                    status = NEED_OOB
+                    break
+                frac = 0.0
+            trace[k, 0], trace[k, 1], trace[k, 2], trace[k, 3] = x, y, c, s
+            trace[k, 4], trace[k, 5] = lat, frac
+            if clearance < min_clear:
+                min_clear = clearance
+            if frac > tolerance:
+                status = OFF
                 break
-            frac = 0.0
-        trace[k, 0], trace[k, 1], trace[k, 2], trace[k, 3] = x, y, c, s
-        trace[k, 4], trace[k, 5] = lat, frac
-        if clearance < min_clear:
-            min_clear = clearance
-        if frac > tolerance:
-            status = OFF
-            break
+            if may_touch:
+                ist[PENDING] = AWAIT_CONTACT
+                status = NEED_CONTACT
+                break
         if prog >= goal:
             status = PASS
             break

@@ -123,8 +123,6 @@ def drive_many(
         world = make_world(road, **world_options)
         if isinstance(world, str):
             runs[i] = invalid_run(world, seed_list[i])
-        elif world.needs_reference:  # faults only the reference episode applies
-            runs[i] = episode.drive(world, model, binding=binding, seed=seed_list[i], limits=limits)
         else:
             worlds.append(world)
             order.append(i)
@@ -135,8 +133,15 @@ def drive_many(
     binding.check(model.variable_names, model.enzyme_names, str(model.path))
     if compiled is not False:
         worlds, order = _compiled_first(worlds, order, model, binding, seed_list, limits, runs)
-        if not worlds:
-            return [r for r in runs if r is not None]
+    # Faults and the cruise speed are the compiled loop's and the reference's, not the
+    # lockstep's: what the compiled loop did not run goes to the reference then.
+    for world, i in zip(worlds, order, strict=True):
+        if world.needs_reference:
+            runs[i] = episode.drive(world, model, binding=binding, seed=seed_list[i], limits=limits)
+    order = [i for i in order if runs[i] is None]
+    worlds = [w for w in worlds if not w.needs_reference]
+    if not worlds:
+        return [r for r in runs if r is not None]
     engine = BatchEngine(model, len(worlds), seed=seed_list[order[0]], on_error="nan")
     for name, value in binding.constants.items():
         engine.set(name, value)

@@ -217,8 +217,8 @@ class World:
 
     @property
     def needs_reference(self) -> bool:
-        """Perturbations only the reference episode applies: the robot's faults, the cruise
-        speed (the compiled loop and the lockstep would run this world unperturbed)."""
+        """Perturbations the numpy lockstep does not apply (the reference episode and the
+        compiled loop do): the robot's faults, the cruise speed."""
         return not self.faults.is_default or self.cruise_speed is not None
 
     @cached_property
