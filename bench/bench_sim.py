@@ -8,7 +8,12 @@ against the numpy and plain-Python casts.  All times are medians of this process
 seconds (the machine is shared, so wall time is noisier), over --repeat runs each (the 100
 single runs of the batch comparison: once).
 
-    python bench/bench_sim.py [--repeat 5] [--batch 100] [--search-batch 50]
+    python bench/bench_sim.py [--repeat 5] [--batch 100] [--search-batch 50] [--only PART ...]
+
+``--only obstacles`` (issue 16): an M2 episode with 3 obstacles on the compiled loop against
+the same road without them, per step (the obstacles stand by the borders, out of the robot's
+way, but M2 sees them, so the two episodes differ in length), each round timing both back to
+back; the ratio is the median over the rounds.
 
 The figures, with the command, are in docs/results.md.
 """
@@ -127,6 +132,33 @@ def search_batch(size: int, repeat: int) -> None:
               f"and world building)")  # fmt: skip
 
 
+def obstacles(repeat: int) -> None:
+    """The cost of 3 obstacles (two boxes, one of them turned, and a cylinder, by the
+    borders) per step of a compiled M2 episode, against the plain road, in one run."""
+    from pytest_enps.scenarios import Box, Cylinder, Scenario
+    from pytest_enps.sim.world import world_of
+
+    model = load(MODELS / "m2.pep")
+    road = min(curved_roads(40, seed=1), key=lambda r: abs(r.length - 3.0))
+    placed = (Box(0.25, 0.075, 0.03, 0.02), Cylinder(0.5, -0.08, 0.012),
+              Box(0.75, 0.075, 0.03, 0.02, angle=0.5))  # fmt: skip
+    plain, blocked = (world_of(Scenario(road, items)) for items in ((), placed))
+    assert isinstance(plain, World)
+    assert isinstance(blocked, World)
+    runs = [drive(w, model, seed=0) for w in (plain, blocked)]
+    assert not runs[1].description.startswith("collision"), runs[1]
+    ratios, per_step = [], []
+    for _ in range(max(repeat, 3)):
+        times = [median_time(lambda w=w: drive(w, model, seed=0), 3) for w in (plain, blocked)]
+        ratios.append(times[1] / times[0])
+        per_step.append((times[1] / runs[1].steps) / (times[0] / runs[0].steps))
+    print(f"M2 on a {road.length:.2f} m AmbieGen road, compiled loop: plain {runs[0]} in "
+          f"{runs[0].steps} steps; with 3 obstacles by the borders {runs[1]} in "
+          f"{runs[1].steps} steps; cost per step with obstacles / without: median "
+          f"{statistics.median(per_step):.2f}x of {len(per_step)} rounds (per episode "
+          f"{statistics.median(ratios):.2f}x)")  # fmt: skip
+
+
 def ray_casting(repeat: int) -> None:
     world = world_from_spine(straight_spine(1.0))
     x, y, c, s = 0.5, 0.054, 1.0, 0.0
@@ -166,11 +198,19 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--batch", type=int, default=100)
     parser.add_argument("--search-batch", type=int, default=50)
+    parts = ("single", "batch", "search", "obstacles", "rays")
+    parser.add_argument("--only", nargs="+", choices=parts, default=list(parts))
     args = parser.parse_args()
-    single(args.repeat)
-    batch(args.batch, args.repeat)  # a median of 2 was too noisy on a shared machine
-    search_batch(args.search_batch, max(1, args.repeat // 2 + 1))
-    ray_casting(args.repeat)
+    if "single" in args.only:
+        single(args.repeat)
+    if "batch" in args.only:
+        batch(args.batch, args.repeat)  # a median of 2 was too noisy on a shared machine
+    if "search" in args.only:
+        search_batch(args.search_batch, max(1, args.repeat // 2 + 1))
+    if "obstacles" in args.only:
+        obstacles(args.repeat)
+    if "rays" in args.only:
+        ray_casting(args.repeat)
 
 
 if __name__ == "__main__":

@@ -164,20 +164,23 @@ def test_drive_many_runs_perturbed_scenarios_on_the_reference_path(
     assert tuple(runs[0].wheels[0]) == (0.8, 1.0)
 
 
-def test_the_compiled_loop_refuses_what_it_does_not_implement(straight: Road) -> None:
+def test_the_compiled_loop_covers_every_scenario_world(straight: Road) -> None:
     binding = Binding()
 
     def world(**changes: object) -> World:
         return World.from_scenario(Scenario(straight, perturbations=Perturbations(**changes)))  # type: ignore[arg-type]
 
     assert covers(world(), binding)
+    geometry = {"start_offset": 0.01, "border_reflection": 0.5, "road_width": 0.15}
     for change in ({"left_gain": 0.9}, {"noise_scale": 2.0}, {"stuck_sensor": "ps1"},
-                   {"sensor_gain": 1.1}, {"sensor_bias": 1.0}, {"cruise_speed": 2.0}):  # fmt: skip
-        assert not covers(world(**change), binding), change
-    # geometry and the start pose it reads from the world itself
-    assert covers(world(start_offset=0.01, border_reflection=0.5, road_width=0.15), binding)
-    boxed = World.from_scenario(Scenario(straight, (Box(0.5, 0.0),)))
-    assert not covers(boxed, binding)
+                   {"sensor_gain": 1.1}, {"sensor_bias": 1.0}, {"cruise_speed": 2.0},
+                   geometry):  # fmt: skip
+        assert covers(world(**change), binding), change
+    boxed = World.from_scenario(Scenario(straight, (Box(0.5, 0.0), Cylinder(0.7, 0.05))))
+    assert covers(boxed, binding)
+    # the lockstep still applies no faults: drive_many sends those worlds to the reference
+    assert world(left_gain=0.9).needs_reference
+    assert not boxed.needs_reference
 
 
 def test_both_sensing_paths_apply_the_faults_alike(straight: Road) -> None:
