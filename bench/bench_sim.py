@@ -13,7 +13,8 @@ single runs of the batch comparison: once).
 ``--only obstacles`` (issue 16): an M2 episode with 3 obstacles on the compiled loop against
 the same road without them, per step (the obstacles stand by the borders, out of the robot's
 way, but M2 sees them, so the two episodes differ in length), each round timing both back to
-back; the ratio is the median over the rounds.
+back; the ratio is the median over the rounds.  ``--only uncovered``: why the numpy lockstep
+stays (a model the compiled tables do not cover, batched, against the reference one by one).
 
 The figures, with the command, are in docs/results.md.
 """
@@ -159,6 +160,36 @@ def obstacles(repeat: int) -> None:
           f"{statistics.median(ratios):.2f}x)")  # fmt: skip
 
 
+def uncovered(size: int, repeat: int) -> None:
+    """Why the numpy lockstep stays: a model the compiled loop's tables do not cover (M2 with
+    a ``cos`` in it, which changes no float) batched in the lockstep, against the same
+    episodes one by one on the plain-Python reference, where they would go without it."""
+    from pytest_enps.psystem import loads
+
+    text = (MODELS / "m2.pep").read_text()
+    clearing = "pr = {0 * lw * rw -> 1|lw + 1|rw};"
+    assert clearing in text
+    model = loads(text.replace(clearing, "pr = {0 * lw * rw * cos(0) -> 1|lw + 1|rw};"))
+    worlds = [make_world(road) for road in curved_roads(size, seed=7)]
+    seeds = list(range(size))
+    runs = drive_many(worlds, model, seeds=seeds)
+    steps = sum(run.steps for run in runs)
+    pairs = list(zip(worlds, seeds, strict=True))
+
+    def reference() -> None:
+        for w, s in pairs:
+            drive(w, model, seed=s, compiled=False)
+
+    ratios = []
+    for _ in range(max(repeat, 3)):
+        lockstep = cpu_seconds(lambda: drive_many(worlds, model, seeds=seeds))
+        one_by_one = cpu_seconds(reference)
+        ratios.append(one_by_one / lockstep)
+    print(f"{size} M2 episodes with a cos (not in the compiled tables), {steps:,} robot-steps: "
+          f"the plain-Python reference one by one costs median {statistics.median(ratios):.2f}x "
+          f"the numpy lockstep's batch ({len(ratios)} rounds)")  # fmt: skip
+
+
 def ray_casting(repeat: int) -> None:
     world = world_from_spine(straight_spine(1.0))
     x, y, c, s = 0.5, 0.054, 1.0, 0.0
@@ -198,7 +229,7 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--batch", type=int, default=100)
     parser.add_argument("--search-batch", type=int, default=50)
-    parts = ("single", "batch", "search", "obstacles", "rays")
+    parts = ("single", "batch", "search", "obstacles", "uncovered", "rays")
     parser.add_argument("--only", nargs="+", choices=parts, default=list(parts))
     args = parser.parse_args()
     if "single" in args.only:
@@ -209,6 +240,8 @@ def main() -> None:
         search_batch(args.search_batch, max(1, args.repeat // 2 + 1))
     if "obstacles" in args.only:
         obstacles(args.repeat)
+    if "uncovered" in args.only:
+        uncovered(min(args.batch, 20), args.repeat)
     if "rays" in args.only:
         ray_casting(args.repeat)
 

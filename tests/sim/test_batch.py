@@ -38,11 +38,18 @@ def test_batches_equal_single_runs(
     name: str, tail: int, bend: World, straight: World, compiled: bool
 ) -> None:
     model = load(Path(__file__).parents[2] / "models" / name)
-    worlds = [bend, straight, *curved_roads(3, seed=11)]
+    worlds = [bend, straight, *_CURVED]
     seeds = [0, 1, 2, 3, 4]
     many = drive_many(worlds, model, seeds=seeds, tail=tail, compiled=compiled)
-    for world, seed, run in zip(worlds, seeds, many, strict=True):
-        _same(drive(world, model, seed=seed, compiled=False), run)
+    for i, (world, seed, run) in enumerate(zip(worlds, seeds, many, strict=True)):
+        key = (name, i, seed)  # the reference runs, shared by the four batch paths
+        if key not in _SINGLE:
+            _SINGLE[key] = drive(world, model, seed=seed, compiled=False)
+        _same(_SINGLE[key], run)
+
+
+_CURVED = curved_roads(3, seed=11)
+_SINGLE: dict[tuple[str, int, int], object] = {}
 
 
 def test_handover_resumes_mid_episode_with_noise_blocks_and_variables(
