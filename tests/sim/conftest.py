@@ -47,3 +47,13 @@ class Constant:
 
     def step(self) -> None:
         pass
+
+
+def same_run(a, b) -> None:  # type: ignore[no-untyped-def]
+    """Two runs are the same: verdict, steps, every trace float and the summary metrics (the
+    compiled loop's policy against the reference episode: exact equality)."""
+    assert (a.outcome, a.description, a.steps) == (b.outcome, b.description, b.steps)
+    for field in ("poses", "gps", "lateral", "oob", "sensors"):
+        assert np.array_equal(getattr(a, field), getattr(b, field)), field
+    assert np.array_equal(a.wheels, b.wheels, equal_nan=True)
+    assert (a.min_clearance, a.max_oob, a.progress) == (b.min_clearance, b.max_oob, b.progress)

@@ -14,6 +14,7 @@ from pytest_enps.sim import Binding, Limits, World, _compiled, drive
 from pytest_enps.sim._kernel import enps_step
 from pytest_enps.sim.batch import drive_many
 from pytest_enps.sim.shapes import curved_roads, straight_spine, world_from_spine
+from tests.sim.conftest import same_run
 
 REFERENCE = Path(__file__).parents[3] / "shared" / "reference" / "pep"
 
@@ -110,12 +111,7 @@ def test_a_random_choice_of_programs_is_not_covered() -> None:
     assert flatten(model) is None
 
 
-def _same(a, b) -> None:  # type: ignore[no-untyped-def]
-    assert (a.outcome, a.description, a.steps) == (b.outcome, b.description, b.steps)
-    for field in ("poses", "gps", "lateral", "oob", "sensors"):
-        assert np.array_equal(getattr(a, field), getattr(b, field)), field
-    assert np.array_equal(a.wheels, b.wheels, equal_nan=True)
-    assert (a.min_clearance, a.max_oob, a.progress) == (b.min_clearance, b.max_oob, b.progress)
+_same = same_run
 
 
 def test_long_episodes_draw_noise_as_the_single_path(m2: Path) -> None:

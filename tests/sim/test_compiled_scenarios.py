@@ -15,6 +15,7 @@ from pytest_enps.scenarios import Box, Cylinder, Perturbations, Scenario
 from pytest_enps.sim import Binding, Limits, World, _compiled, drive
 from pytest_enps.sim.batch import drive_many
 from pytest_enps.sim.world import world_of
+from tests.sim.conftest import same_run
 
 MODELS = Path(__file__).parents[2] / "models"
 ROAD = Road.from_points([(0.2, 1.0), (0.6, 1.0)])
@@ -27,12 +28,7 @@ def models() -> dict[str, Model]:
     return {name: load(MODELS / f"{name}.pep") for name in ("m1", "m2")}
 
 
-def _same(a, b) -> None:  # type: ignore[no-untyped-def]
-    assert (a.outcome, a.description, a.steps) == (b.outcome, b.description, b.steps)
-    for field in ("poses", "gps", "lateral", "oob", "sensors"):
-        assert np.array_equal(getattr(a, field), getattr(b, field)), field
-    assert np.array_equal(a.wheels, b.wheels, equal_nan=True)
-    assert (a.min_clearance, a.max_oob, a.progress) == (b.min_clearance, b.max_oob, b.progress)
+_same = same_run
 
 
 def _check(scenario: Scenario, model: Model, seed: int = 3, limits: Limits | None = None):  # type: ignore[no-untyped-def]
@@ -220,3 +216,20 @@ def test_drive_many_routes_faults_of_a_model_the_loop_cannot_run_to_the_referenc
                       compiled=False)  # fmt: skip
         _same(run, alone)
     assert tuple(runs[0].wheels[0]) == (0.9, 1.0)
+
+
+def test_a_collision_while_over_the_border_is_judged_after_the_oob_fraction() -> None:
+    """The straight driver, turned towards the left border, crosses it (half the body may be
+    off) and meets a box standing on it: the collision step is one that waited for shapely's
+    OOB fraction first."""
+    scenario = Scenario(ROAD, (Box(0.75, 0.09, 0.03, 0.02),),
+                        Perturbations(start_offset=0.04, start_heading=0.1))  # fmt: skip
+    limits = Limits(noise=False, oob_tolerance=0.5)
+    world = world_of(scenario)
+    assert isinstance(world, World)
+    reference = drive(scenario, STRAIGHT, binding=STRAIGHT_BINDING, limits=limits, compiled=False)
+    compiled = _compiled.drive_one(world, STRAIGHT, STRAIGHT_BINDING, 0, limits)
+    assert compiled is not None
+    _same(compiled, reference)
+    assert compiled.description.startswith("collision with an obstacle at ")
+    assert compiled.oob[-1] > 0.0
