@@ -1,8 +1,10 @@
 """Batched runs: N episodes (different roads, one model), each equal to its single run.
 
-Episodes the compiled loop covers (:mod:`._compiled`: no obstacles, a model of arithmetic
-without random program choices, which includes the paper's) run there, one after another,
-at ~1 µs a step.  The others advance together in the numpy lockstep described here.
+Episodes the compiled loop covers (:mod:`._compiled`: any road or scenario, a model of
+arithmetic without random program choices, which includes the paper's) run there, one after
+another, at ~1 µs a step.  The others advance together in the numpy lockstep described
+here, which applies obstacles but not the robot's faults nor a scenario's cruise speed
+(:attr:`.World.needs_reference`): those episodes run on the reference, :func:`.episode.drive`.
 
 One :class:`~pytest_enps.psystem.batch.BatchEngine` steps every P system at once; sensing,
 motion, spine tracking and the oracle run as array operations over the episodes still running
@@ -67,7 +69,7 @@ def drive(
     **world_options: Any,
 ) -> Run:
     """Run one episode of ``controller`` (a Model, a ``.pep`` path or an engine) on ``road``
-    (a Road or a :class:`World`) and judge it.
+    (a Road, a :class:`~pytest_enps.scenarios.Scenario` or a :class:`World`) and judge it.
 
     A model (not an engine object) in a world the compiled loop covers runs there
     (:mod:`._compiled`, the same floats ~15x faster) unless ``compiled=False``; anything
@@ -102,9 +104,10 @@ def drive_many(
     ``drive(roads[i], model, seed=seeds[i], ...)`` float for float (for models that make no
     random program choices: the batched engine draws those from its own generator).
 
-    Episodes the compiled loop covers (:func:`._compiled.covers`: no obstacles, a model of
+    Episodes the compiled loop covers (:func:`._compiled.covers`: any world, a model of
     arithmetic without random choices, numba installed) run there, one after another, unless
-    ``compiled=False``; the others in the numpy lockstep.  Once at most ``tail`` lockstep
+    ``compiled=False``; the others in the numpy lockstep, but for worlds with faults or a
+    cruise speed (the reference episode's, then).  Once at most ``tail`` lockstep
     episodes are still running, each finishes on the single path, resumed from the lockstep's
     state (0: the lockstep runs to the end)."""
     from pytest_enps.psystem import load
