@@ -121,9 +121,11 @@ STRAIGHT = loads(
 STRAIGHT_BINDING = Binding(sensors=(("s1", "ps7"),), constants={})
 
 
-def _beside(obstacle: Box | Cylinder):  # type: ignore[no-untyped-def]
-    scenario = Scenario(ROAD, (obstacle,))
-    limits = Limits(noise=False)
+def _beside(obstacle: Box | Cylinder, scenario: Scenario | None = None,
+            limits: Limits | None = None):  # type: ignore[no-untyped-def]  # fmt: skip
+    """The straight driver past ``obstacle`` (or in ``scenario``), compiled = reference."""
+    scenario = scenario or Scenario(ROAD, (obstacle,))
+    limits = limits or Limits(noise=False)
     world = world_of(scenario)
     assert isinstance(world, World)
     reference = drive(scenario, STRAIGHT, binding=STRAIGHT_BINDING, limits=limits, compiled=False)
@@ -222,14 +224,8 @@ def test_a_collision_while_over_the_border_is_judged_after_the_oob_fraction() ->
     """The straight driver, turned towards the left border, crosses it (half the body may be
     off) and meets a box standing on it: the collision step is one that waited for shapely's
     OOB fraction first."""
-    scenario = Scenario(ROAD, (Box(0.75, 0.09, 0.03, 0.02),),
-                        Perturbations(start_offset=0.04, start_heading=0.1))  # fmt: skip
-    limits = Limits(noise=False, oob_tolerance=0.5)
-    world = world_of(scenario)
-    assert isinstance(world, World)
-    reference = drive(scenario, STRAIGHT, binding=STRAIGHT_BINDING, limits=limits, compiled=False)
-    compiled = _compiled.drive_one(world, STRAIGHT, STRAIGHT_BINDING, 0, limits)
-    assert compiled is not None
-    _same(compiled, reference)
+    box = Box(0.75, 0.09, 0.03, 0.02)
+    turned = Scenario(ROAD, (box,), Perturbations(start_offset=0.04, start_heading=0.1))
+    compiled = _beside(box, turned, Limits(noise=False, oob_tolerance=0.5))
     assert compiled.description.startswith("collision with an obstacle at ")
     assert compiled.oob[-1] > 0.0
