@@ -77,6 +77,7 @@ from pytest_enps.search.outputs import (
     write_json,
     write_stats,
 )
+from pytest_enps.search.scenario_genome import parse_parts, search_kind
 
 __all__ = [
     "ALGORITHMS",
@@ -144,6 +145,7 @@ class SearchConfig:
     duplicate_threshold: float = 0.2
     immigrants: float = 0.5
     novelty: str = "archive"
+    scenario: str = ""
 
     def __post_init__(self) -> None:
         if self.algorithm not in ALGORITHMS:
@@ -179,6 +181,22 @@ class SearchConfig:
                 f"unknown novelty basis {self.novelty!r} (known: {', '.join(NOVELTY_BASES)})"
             )
         genome_kind(self.genome)
+        # canonical ("faults,obstacles" and "obstacles,faults" are one campaign's setting)
+        object.__setattr__(self, "scenario", parse_parts(self.scenario))
+
+    @property
+    def kind(self) -> GenomeKind:
+        """The genome searched: the road genome, or the scenario genome over it."""
+        kind: GenomeKind = search_kind(self.genome, self.scenario)
+        return kind
+
+    def as_dict(self) -> dict[str, Any]:
+        """The settings as written to the summary and the checkpoint; a roads-only campaign
+        has no ``scenario`` key, so its files are those of the versions before scenarios."""
+        data = asdict(self)
+        if not self.scenario:
+            data.pop("scenario")
+        return data
 
     @property
     def generation_limit(self) -> int | None:
@@ -188,7 +206,7 @@ class SearchConfig:
 
     def resumable_fields(self) -> dict[str, Any]:
         """Everything that must match for ``--resume`` (the budgets may be extended)."""
-        data = asdict(self)
+        data = self.as_dict()
         for name in ("generations", "budget_evals", "time_budget", "minimise"):
             data.pop(name)
         return data
@@ -277,7 +295,7 @@ def _children(
     mutation) for all but :attr:`SearchConfig.immigrants` of them, then that share of fresh
     random genomes.  AmbieGen's duplicate elimination applies to both: a child too close to a
     member of the population, or to a child already kept, is dropped and drawn again."""
-    kind = genome_kind(config.genome)
+    kind = config.kind
     seen = kind.duplicate_index([list(ind) for ind in population], config.duplicate_threshold)
     wanted = len(population)
     bred = wanted - round(config.immigrants * wanted)
@@ -399,7 +417,7 @@ def _run_generation(
 ) -> list[Evaluation]:
     """One generation: evaluate, score, select; its test documents go to ``documents``."""
     started = time.perf_counter()
-    kind = genome_kind(config.genome)
+    kind = config.kind
     population = _individuals(state["population"])
     if config.algorithm == "random" or state["generation"] == 0:
         candidates = [kind.random(rng) for _ in range(config.population)]
@@ -414,7 +432,9 @@ def _run_generation(
         for offset, genes in enumerate(candidates)
     ]
     tasks = [
-        BatchTask(config.genome, config.preset, config.repair, evaluator, tuple(chunk))
+        BatchTask(
+            config.genome, config.preset, config.repair, evaluator, tuple(chunk), config.scenario
+        )
         for chunk in _split(items, executor.workers * CHUNKS_PER_WORKER)
     ]
     varied = time.perf_counter()
@@ -605,7 +625,7 @@ def _summary(config: SearchConfig, state: dict[str, Any], evaluator: Evaluator) 
     return {
         "algorithm": config.algorithm,
         "evaluator": evaluator.label,
-        "config": asdict(config),
+        "config": config.as_dict(),
         "evaluator_settings": _evaluator_settings(evaluator),
         "generations": state["generation"],
         "evaluations": len(records),

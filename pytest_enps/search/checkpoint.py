@@ -191,11 +191,18 @@ def _shown(value: Any) -> str:
     return text if len(text) <= 40 else text[:37] + "..."
 
 
-def _genes(reader: _Reader, value: Any, key: str) -> list[Any]:
-    """Either genome kind's genes: numbers (κ) or lists of numbers (AmbieGen's states)."""
+#: How deep genes nest: a scenario genome's AmbieGen states are lists in a list in a list.
+_GENE_DEPTH = 3
+
+
+def _genes(reader: _Reader, value: Any, key: str, depth: int = _GENE_DEPTH) -> list[Any]:
+    """Any genome kind's genes: numbers (κ), lists of numbers (AmbieGen's states), or lists of
+    those (a scenario genome's road, obstacles and faults), at most :data:`_GENE_DEPTH` deep."""
     genes = reader.array(value, key)
+    if depth <= 1:
+        return list(reader.numbers(genes, key))
     return [
-        list(reader.numbers(gene, f"{key}[{i}]")) if isinstance(gene, list) else
+        _genes(reader, gene, f"{key}[{i}]", depth - 1) if isinstance(gene, list) else
         reader.number(gene, f"{key}[{i}]")
         for i, gene in enumerate(genes)
     ]  # fmt: skip

@@ -21,11 +21,15 @@ import numpy as np
 
 from pytest_enps.errors import EnpsFileNotFoundError, EnpsInputError
 from pytest_enps.roads import Road, preset_named, road_features, validate
-from pytest_enps.search.genomes import Genes, genome_kind
+from pytest_enps.scenarios import Scenario, validate_scenario
+from pytest_enps.search.genomes import Genes
 from pytest_enps.search.objectives import badness, descriptor, lack_of_clearance
+from pytest_enps.search.scenario_genome import search_kind
 
 __all__ = [
     "DEPTH_HORIZON",
+    "SYNTHETIC_ASYMMETRY",
+    "SYNTHETIC_PATH",
     "BatchTask",
     "Episode",
     "Evaluation",
@@ -272,7 +276,11 @@ class SyntheticEvaluator:
 
     The "robot" leaves the road at the first place where the road turns by more than
     ``threshold_deg`` within ``window`` metres of spine; passing roads score their sharpest
-    such turn as lost clearance.  ``delay`` seconds per road imitate simulation cost.
+    such turn as lost clearance.  ``delay`` seconds per road imitate simulation cost.  On a
+    scenario it drives the perturbed road, and before that place it collides with the first
+    obstacle reaching into its path (closer than :data:`SYNTHETIC_PATH` m to the spine) and
+    times out at the start when its wheels differ in gain by more than
+    :data:`SYNTHETIC_ASYMMETRY`.
     """
 
     threshold_deg: float = 120.0
@@ -285,9 +293,10 @@ class SyntheticEvaluator:
 
     def run(self, roads: Sequence[Road], seeds: Sequence[int]) -> list[Episode]:
         episodes = []
-        for road in roads:
+        for item in roads:
             if self.delay:
                 time.sleep(self.delay)
+            road = item.driven_road if isinstance(item, Scenario) else item
             points = np.asarray(road.unit_spine_points, dtype=np.float64)
             step = np.diff(points, axis=0)
             lengths = np.hypot(step[:, 0], step[:, 1])
@@ -303,6 +312,15 @@ class SyntheticEvaluator:
                     first_fail = index
             length = float(arc[-1]) or 1.0
             free = road.width / 2
+            stop = _synthetic_stop(item, length, arc, first_fail)
+            if stop is not None:
+                progress, description = stop
+                halfway = float(free) / 2
+                episodes.append(
+                    Episode("FAIL", description, progress, 0.0, 0.0, float(free), float(free),
+                            halfway, 0.0, len(points), length / 0.02)
+                )  # fmt: skip
+                continue
             if first_fail is not None:
                 progress = float(arc[first_fail]) / length
                 oob = min((worst - self.threshold_deg) / 180.0, 1.0)
@@ -330,6 +348,28 @@ class SyntheticEvaluator:
                 )
             )
         return episodes
+
+
+#: The synthetic robot's half path (m from the spine; the E-puck's body radius).
+SYNTHETIC_PATH = 0.037
+#: The wheel gain difference past which the synthetic robot cannot drive.
+SYNTHETIC_ASYMMETRY = 0.3
+
+
+def _synthetic_stop(
+    item: Any, length: float, arc: Any, first_fail: int | None
+) -> tuple[float, str] | None:
+    """Where and why the synthetic robot stops on a scenario before its road's failure."""
+    if not isinstance(item, Scenario):
+        return None
+    p = item.perturbations
+    if abs(p.left_gain - p.right_gain) > SYNTHETIC_ASYMMETRY:
+        return 0.0, "timeout at 0 % (synthetic: wheels too unequal)"
+    limit = float(arc[first_fail]) / length if first_fail is not None else 1.0
+    hits = sorted(ob.at for ob in item.obstacles if abs(ob.offset) - ob.across < SYNTHETIC_PATH)
+    if hits and hits[0] <= limit:
+        return hits[0], f"collision with an obstacle at {100 * hits[0]:.0f} %"
+    return None
 
 
 @dataclass(frozen=True)
@@ -363,10 +403,11 @@ class BatchTask:
     repair: bool
     evaluator: Evaluator
     items: tuple[tuple[int, Genes, int], ...]
+    scenario: str = ""  # the scenario parts searched besides the road ("": roads only)
 
 
 def _document(
-    road: Road,
+    item: Any,
     test_id: int,
     outcome: str,
     description: str,
@@ -376,15 +417,29 @@ def _document(
     score: float,
     seed: int,
 ) -> dict[str, Any]:
-    from pytest_enps.roads.formats.sbst import sbst_document
+    """The test's SBST document; a scenario's road genes go in ``genome`` (so the road reads
+    back as any campaign's), its obstacles and perturbations in the SBST extension field (so
+    ``enps drive`` and ``enps shrink`` read the scenario) and its other genes in
+    ``scenario_genes``."""
+    from pytest_enps.roads.formats.sbst import EXTENSION, sbst_document
 
+    scenario = item if isinstance(item, Scenario) else None
+    road = item.road if scenario is not None else item
     features = dict(road_features(road))
     if episode is not None:
         features.update(
             MEAN_LP=episode.mean_lateral, MAX_LP=episode.max_lateral, STD_SA=episode.std_steering
         )
     document = sbst_document(road, test_id, outcome, description, _finite(features))
-    document["genome"] = {"type": kind, "genes": genes}
+    if scenario is None:
+        document["genome"] = {"type": kind, "genes": genes}
+    else:
+        from pytest_enps.scenarios.io import extension_document
+
+        document["genome"] = {"type": kind.split("+")[0], "genes": genes[0]}
+        document["scenario_genes"] = {"parts": kind.split("+")[1:], "obstacles": genes[1],
+                                      "faults": genes[2]}  # fmt: skip
+        document[EXTENSION] = extension_document(scenario)
     document["badness"] = score
     document["sim_seed"] = seed
     if episode is not None:
@@ -418,21 +473,24 @@ def evaluate_batch(task: BatchTask) -> list[Evaluation]:
     """Decode every genome, repair (or reject) the invalid ones, and run the valid roads of
     the batch together.  Runs on a worker; returns in ``task.items`` order."""
     started = time.perf_counter()
-    kind = genome_kind(task.kind)
+    kind: Any = search_kind(task.kind, task.scenario)
+    # a scenario is valid when its road is and its obstacles leave a way through
+    check: Any = validate_scenario if task.scenario else validate
+    describe: Any = kind.descriptor if task.scenario else descriptor
     preset = preset_named(task.preset)
-    prepared: list[tuple[int, Genes, int, Road, bool]] = []
+    prepared: list[tuple[int, Genes, int, Any, bool]] = []
     for test_id, genes, seed in task.items:
         road = kind.decode(genes, preset)
         repaired = False
-        if not validate(road).valid and task.repair:
+        if not check(road).valid and task.repair:
             road, repaired = kind.repair(genes, preset), True
         prepared.append((test_id, kind.genes_of(road), seed, road, repaired))
-    runnable = [entry for entry in prepared if validate(entry[3]).valid]
+    runnable = [entry for entry in prepared if check(entry[3]).valid]
     episodes = task.evaluator.run([e[3] for e in runnable], [e[2] for e in runnable])
     by_id = {entry[0]: episode for entry, episode in zip(runnable, episodes, strict=True)}
     results = []
     for test_id, genes, seed, road, repaired in prepared:
-        validity = validate(road)
+        validity = check(road)
         episode = by_id.get(test_id)
         if episode is None:
             outcome, description = "INVALID", validity.reason or "invalid"
@@ -450,10 +508,10 @@ def evaluate_batch(task: BatchTask) -> list[Evaluation]:
                 outcome=outcome,
                 description=description,
                 badness=score,
-                descriptor=descriptor(road) if validity.valid else (),
+                descriptor=describe(road) if validity.valid else (),
                 episode=episode,
                 document=_document(
-                    road, test_id, outcome, description, genes, task.kind, episode, score, seed
+                    road, test_id, outcome, description, genes, kind.name, episode, score, seed
                 ),
             )
         )
