@@ -8,6 +8,8 @@
     python bench/bench_search.py compare --immigrants 0           # AmbieGen's plain NSGA-II
     python bench/bench_search.py compare --novelty population     # novelty as AmbieGen's
     python bench/bench_search.py objective [--roads 40]           # what varies across roads
+    python bench/bench_search.py scenarios --seeds 10 --population 100 --generations 75 \
+        --scenario obstacles,faults --models m2.pep               # issue 16's search targets
     python bench/bench_search.py                                  # all three, small sizes
 
 Sizes are options (``--population``, ``--generations``); every campaign is seeded, so re-running
@@ -212,6 +214,69 @@ def compare(args: argparse.Namespace) -> dict[str, Any]:
     return rows
 
 
+def scenarios(args: argparse.Namespace) -> dict[str, Any]:
+    """Issue 16's targets on the scenario space: per seed, NSGA-II and random search at the
+    same budget in evaluations, whether each found a failure, how many distinct ones and
+    after how many evaluations the first; then the summary against the targets (NSGA-II
+    finds failures on every seed, more distinct ones than random on >= 80 % of the seeds,
+    a median time to first failure at least 2x shorter).  A campaign without a failure
+    counts as budget + 1 evaluations to its first."""
+    rows: dict[str, Any] = {}
+    budget = args.population * args.generations
+    for model in args.models:
+        for algorithm in ("nsga2", "random"):
+            per_seed = []
+            for seed in range(args.first_seed, args.first_seed + args.seeds):
+                config = SearchConfig(
+                    algorithm=algorithm, population=args.population, budget_evals=budget,
+                    seed=seed, scenario=args.scenario, immigrants=args.immigrants,
+                )  # fmt: skip
+                seconds, s = _campaign(model, config, "process", args.workers)
+                first = s["evaluations_to_first_failure"]
+                per_seed.append({
+                    "seed": seed, "found": s["failures"] > 0, "failures": s["failures"],
+                    "distinct_failures": s["distinct_failures"],
+                    "evaluations_to_first_failure": first,
+                    "first_failure_or_budget": budget + 1 if first is None else first,
+                    "evaluations": s["evaluations"], "invalid": s["invalid"],
+                    "repaired": s["repaired"], "seconds": round(seconds, 2),
+                    "episodes_per_second": round(s["evaluations"] / seconds, 3),
+                })  # fmt: skip
+                print(f"  {model} {algorithm} seed {seed}: failures {s['failures']}, distinct "
+                      f"{s['distinct_failures']}, first failure at {first}, "
+                      f"{seconds:.1f} s", flush=True)  # fmt: skip
+            rows[f"{model} {algorithm}"] = per_seed
+        print(_scenario_verdict(model, rows[f"{model} nsga2"], rows[f"{model} random"]))
+    return rows
+
+
+def _scenario_verdict(model: str, nsga2: list[dict[str, Any]], rand: list[dict[str, Any]]) -> str:
+    n = len(nsga2)
+    found = sum(r["found"] for r in nsga2)
+    found_random = sum(r["found"] for r in rand)
+    more = sum(a["distinct_failures"] > b["distinct_failures"]
+               for a, b in zip(nsga2, rand, strict=True))  # fmt: skip
+    ties = sum(a["distinct_failures"] == b["distinct_failures"]
+               for a, b in zip(nsga2, rand, strict=True))  # fmt: skip
+    median_nsga2 = statistics.median(r["first_failure_or_budget"] for r in nsga2)
+    median_random = statistics.median(r["first_failure_or_budget"] for r in rand)
+    ratio = median_random / median_nsga2
+    rate = statistics.median(r["episodes_per_second"] for r in nsga2 + rand)
+
+    def met(ok: bool) -> str:
+        return "met" if ok else "MISSED"
+
+    return "\n".join([
+        f"{model}: NSGA-II found failures on {found}/{n} seeds (random: {found_random}/{n}) "
+        f"[target {n}/{n}: {met(found == n)}]",
+        f"{model}: more distinct failures than random on {more}/{n} seeds ({ties} ties) "
+        f"[target >= {0.8 * n:g}/{n}: {met(more >= 0.8 * n)}]",
+        f"{model}: median evaluations to the first failure {median_nsga2:g} (NSGA-II) vs "
+        f"{median_random:g} (random), {ratio:.2f}x [target >= 2x: {met(ratio >= 2)}]",
+        f"{model}: median {rate:.2f} episodes per second (wall, the whole campaign)",
+    ])  # fmt: skip
+
+
 def _normalised_hypervolumes(campaigns: list[dict[str, Any]]) -> list[float]:
     """Each campaign's final front's hypervolume with both objectives scaled to [0, 1] by the
     ideal and nadir points of the union of all the fronts compared, and the reference point
@@ -332,7 +397,8 @@ def _table(rows: dict[str, Any]) -> str:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("what", nargs="?",
-                        choices=("paper", "scaling", "compare", "objective", "all"),
+                        choices=("paper", "scaling", "compare", "objective", "scenarios",
+                                 "all"),
                         default="all")  # fmt: skip
     parser.add_argument("--repeats", type=int, default=None)
     parser.add_argument("--seeds", type=int, default=5)
@@ -350,6 +416,10 @@ def main() -> int:
     parser.add_argument("--models", nargs="+", default=["m1.pep", "m2.pep"],
                         help="compare: models/ files to compare on")  # fmt: skip
     parser.add_argument("--roads", type=int, default=40, help="objective: random roads")
+    parser.add_argument("--scenario", default="obstacles,faults",
+                        help="scenarios: the parts searched besides the road")  # fmt: skip
+    parser.add_argument("--workers", type=int, default=None,
+                        help="scenarios: process pool workers (default: one per core)")  # fmt: skip
     parser.add_argument("--json", metavar="OUT.json", help="also write the results here")
     args = parser.parse_args()
     results: dict[str, Any] = {}
@@ -371,6 +441,13 @@ def main() -> int:
         results[what] = globals()[what](ns)
     if args.what == "objective":
         results["objective"] = objective(args)
+    if args.what == "scenarios":
+        ns = argparse.Namespace(**vars(args))
+        ns.population, ns.generations = args.population or 100, args.generations or 75
+        ns.models = args.models if "--models" in sys.argv else ["m2.pep"]
+        print(f"== scenarios ({args.scenario}): population {ns.population} × "
+              f"{ns.generations} generations, {args.seeds} seeds", flush=True)  # fmt: skip
+        results["scenarios"] = scenarios(ns)
     if args.json:
         Path(args.json).write_text(json.dumps(results, indent=2) + "\n", encoding="utf-8")
     return 0

@@ -17,6 +17,7 @@ from typing import Any
 from pytest_enps.cli import EXIT_INTERRUPTED
 from pytest_enps.cli._backend import add_backend_options, backend_of
 from pytest_enps.cli._options import (
+    ArgumentType,
     add_model_options,
     number,
     number_help,
@@ -86,6 +87,15 @@ def register(subparsers: Any) -> None:
     )
     parser.add_argument(
         "--genome", choices=("ambiegen", "kappa"), default="ambiegen", help="default: %(default)s"
+    )
+    parser.add_argument(
+        "--scenario",
+        type=ArgumentType("scenario_parts", _scenario_parts),
+        default=None,
+        metavar="PARTS",
+        help="also search scenario parts besides the road, comma-separated: obstacles (up to "
+        "3 boxes or cylinders), faults (every perturbation, each off by default); "
+        "default: roads only",
     )
     parser.add_argument(
         "--mutation-rate",
@@ -165,6 +175,7 @@ def run(args: argparse.Namespace) -> int:
         genome=args.genome,
         repair=args.invalid == "repair",
         minimise=args.minimise,
+        scenario=args.scenario or "",
     )
     evaluator = SimEvaluator.for_model(args.model, args.binding, oob_tolerance=args.oob_tolerance)
     executor = make_executor(backend_of(args), args.workers, args.scheduler)
@@ -193,8 +204,10 @@ def run(args: argparse.Namespace) -> int:
         executor.close()
     summary = result.summary
     best = summary["best_badness"]
+    searched = f" (roads, {config.scenario.replace(',', ', ')})" if config.scenario else ""
     print(
-        f"{summary['algorithm']} on {summary['evaluator']}: {summary['evaluations']} tests, "
+        f"{summary['algorithm']} on {summary['evaluator']}{searched}: "
+        f"{summary['evaluations']} tests, "
         f"{summary['failures']} failures ({summary['distinct_failures']} distinct), "
         f"best badness {'none (no valid road)' if best is None else f'{best:.4f}'}, "
         f"hypervolume {summary['final_hypervolume']:.4f}, "
@@ -234,6 +247,15 @@ class _Progress:
         if self._bar is not None:
             self._bar.close()
             self._bar = None
+
+
+def _scenario_parts(text: str) -> str:
+    """``--scenario``'s value in canonical order (a one-line error for an unknown part)."""
+    from pytest_enps.search.scenario_genome import parse_parts
+
+    if not text.strip():
+        raise EnpsInputError("expected obstacles, faults or obstacles,faults, got ''")
+    return parse_parts(text)
 
 
 def _where(out: Path) -> str:

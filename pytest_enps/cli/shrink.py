@@ -109,7 +109,10 @@ def _scenario(path: Path) -> tuple[Any, int] | None:
     scenario = scenario_of_document(path, document)
     if scenario.is_plain:
         return None
-    from pytest_enps.search.shrink import check_seed
+    from pytest_enps.search.shrink import check_seed, road_of_document
+
+    if "genome" in document:  # a campaign's test: its road as its genome decodes (repaired)
+        scenario = scenario.with_road(road_of_document(document))
 
     return scenario, check_seed(document.get("sim_seed", 0), "its sim_seed")
 

@@ -10,7 +10,13 @@ from typing import Any
 from pytest_enps.errors import EnpsError, EnpsInputError
 from pytest_enps.roads import Road
 
-__all__ = ["campaign_road", "drive_like_campaign", "sim_seed"]
+__all__ = [
+    "campaign_road",
+    "campaign_scenario",
+    "drive_like_campaign",
+    "scenario_summary",
+    "sim_seed",
+]
 
 
 def campaign_road(path: Path, document: Any) -> Road:
@@ -27,6 +33,40 @@ def campaign_road(path: Path, document: Any) -> Road:
         raise EnpsInputError(f"{path}: not a road ({error})") from None
 
 
+def campaign_scenario(path: Path, document: Any) -> Any:
+    """The scenario of a test or counterexample document: its road (as :func:`campaign_road`
+    reads it) with the obstacles and perturbations of its SBST extension field, if any."""
+    from pytest_enps.roads.formats.sbst import EXTENSION
+    from pytest_enps.scenarios import Scenario
+    from pytest_enps.scenarios.io import scenario_of_document
+
+    road = campaign_road(path, document)
+    if EXTENSION not in document:
+        return Scenario.of(road)
+    return scenario_of_document(path, document).with_road(road)
+
+
+def scenario_summary(scenario: Any) -> str:
+    """``"2 obstacles (box at 40 %, 12 mm left; ...); left_gain=0.61"``: what a scenario adds
+    to its road, in words ("" for a plain road)."""
+    from pytest_enps.scenarios import Cylinder
+
+    parts = []
+    if scenario.obstacles:
+        placed = "; ".join(
+            f"{'cylinder' if isinstance(ob, Cylinder) else 'box'} at {100 * ob.at:.0f} %, "
+            f"{abs(ob.offset) * 1000:.0f} mm {'left' if ob.offset >= 0 else 'right'}"
+            for ob in scenario.obstacles
+        )
+        count = len(scenario.obstacles)
+        parts.append(f"{count} obstacle{'s' * (count != 1)} ({placed})")
+    changed = scenario.perturbations.changed()
+    if changed:
+        parts.append(", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}"
+                               for k, v in changed.items()))  # fmt: skip
+    return "; ".join(parts)
+
+
 def sim_seed(path: Path, document: dict[str, Any]) -> int:
     """The simulator seed a test or counterexample document records (0 when it has none)."""
     seed = document.get("sim_seed", 0)
@@ -35,8 +75,8 @@ def sim_seed(path: Path, document: dict[str, Any]) -> int:
     return seed
 
 
-def drive_like_campaign(road: Road, model: Path, seed: int, settings: Mapping[str, Any]) -> Any:
-    """``road`` driven with ``model`` as the campaign judged (binding, weights, tolerance,
+def drive_like_campaign(road: Any, model: Path, seed: int, settings: Mapping[str, Any]) -> Any:
+    """``road`` (a road or scenario) driven with ``model`` as the campaign judged (binding, weights, tolerance,
     noise), recording P-system variables."""
     from pytest_enps.sim import Binding, Limits, drive, read_binding
 

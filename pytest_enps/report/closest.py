@@ -16,7 +16,11 @@ from typing import Any
 
 import numpy as np
 
-from pytest_enps.report.campaignruns import campaign_road, drive_like_campaign
+from pytest_enps.report.campaignruns import (
+    campaign_road,
+    campaign_scenario,
+    drive_like_campaign,
+)
 from pytest_enps.report.colours import model_colours
 from pytest_enps.report.page import esc, section
 from pytest_enps.report.searchdata import SearchRun
@@ -113,7 +117,8 @@ def closest_call(campaigns: Sequence[SearchRun], models: Mapping[str, Path]) -> 
     run = None
     if model is not None:
         seed = int(test.get("sim_seed", 0))
-        run = drive_like_campaign(road, Path(model), seed, campaign.evaluator_settings)
+        scenario = campaign_scenario(campaign.folder / f"test.{int(test['id']):04d}.json", test)
+        run = drive_like_campaign(scenario, Path(model), seed, campaign.evaluator_settings)
     return ClosestCall(campaign, test, road, clearance, run)
 
 

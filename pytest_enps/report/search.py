@@ -12,10 +12,17 @@ from pathlib import Path
 from typing import Any
 
 from pytest_enps.errors import EnpsInputError
-from pytest_enps.report.campaignruns import campaign_road, drive_like_campaign, sim_seed
+from pytest_enps.report.campaignruns import (
+    campaign_road,
+    campaign_scenario,
+    drive_like_campaign,
+    scenario_summary,
+    sim_seed,
+)
 from pytest_enps.report.case import Case, Shrink, case_folder, case_slug, write_case
 from pytest_enps.report.closest import closest_call, closest_section
 from pytest_enps.report.files import atomic_write
+from pytest_enps.roads.formats.sbst import EXTENSION
 from pytest_enps.report.metadata import meta_table, models_table
 from pytest_enps.report.metaline import generated_line
 from pytest_enps.report.page import badge, esc, page, plural, section, table
@@ -90,6 +97,8 @@ def _file_link(file: Path, base: Path | None) -> str:
 
 def _distinct_table(run: SearchRun, limit: int = 30, base: Path | None = None) -> str:
     by_id = {int(t["id"]): t for t in run.tests}
+    chosen = [by_id[int(t)] for t in run.distinct_failure_tests[:limit] if int(t) in by_id]
+    scenarios = any(EXTENSION in test for test in chosen)  # a scenario campaign's column
     rows = []
     for test_id in run.distinct_failure_tests[:limit]:
         test = by_id.get(int(test_id))
@@ -104,8 +113,11 @@ def _distinct_table(run: SearchRun, limit: int = 30, base: Path | None = None) -
             f"{float(features.get('length', float('nan'))):.2f}",
             f"{float(features.get('total_turning_deg', float('nan'))):.0f}",
         ])  # fmt: skip
-    return table(["test", "outcome", "description", "badness", "length (m)", "turning (°)"],
-                 rows, numeric=(3, 4, 5))  # fmt: skip
+        if scenarios:
+            path = run.folder / f"test.{int(test_id):04d}.json"
+            rows[-1].append(esc(scenario_summary(campaign_scenario(path, test)) or "–"))
+    header = ["test", "outcome", "description", "badness", "length (m)", "turning (°)"]
+    return table(header + ["scenario"] * scenarios, rows, numeric=(3, 4, 5))
 
 
 def search_section(runs: Sequence[SearchRun], key: str = "search", base: Path | None = None) -> str:
@@ -170,7 +182,8 @@ def counterexample_cases(run: SearchRun, model: Path | None) -> list[Case]:
         if not path.is_file():
             continue
         document = read_json(path)
-        minimal = campaign_road(path, document)
+        scenario = campaign_scenario(path, document)
+        minimal = scenario.road
         test_file = run.folder / f"test.{test_id:04d}.json"
         original = campaign_road(test_file, by_id[test_id]) if test_id in by_id else None
         seed = entry["seed"] if "seed" in entry else sim_seed(path, document)
@@ -178,11 +191,13 @@ def counterexample_cases(run: SearchRun, model: Path | None) -> list[Case]:
         label = Path(run.model).stem
         replay = []
         if model is not None:
-            runs[label] = drive_like_campaign(minimal, model, seed, settings)
+            runs[label] = drive_like_campaign(scenario, model, seed, settings)
             replay.append(replay_command(model, path, seed, settings))
         verdict = str(entry.get("failure", "FAIL")).split(":")[0]
         notes = [f"the campaign's verdict: {verdict}, {entry.get('description', '')}; "
                  f"minimised in {_runs(entry.get('runs'))} from test {test_id}"]  # fmt: skip
+        if not scenario.is_plain:
+            notes.append(f"the scenario adds {scenario_summary(scenario)}")
         if model is None:
             notes.append("Pass --model to `enps report` to drive it again and plot the run.")
         cases.append(Case(

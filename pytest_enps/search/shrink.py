@@ -323,15 +323,39 @@ def minimise_failures(
         raise EnpsOutputError(os_error_line(error, folder)) from None
     reports = []
     for test_id in chosen:
-        document = json.loads(read_input_text(test_path(out, test_id)))
+        path = test_path(out, test_id)
+        document = json.loads(read_input_text(path))
         road = road_of_document(document, preset)
-        result = minimise(road, evaluator, seed=int(document.get("sim_seed", 0)))
-        write_json(
-            folder / f"min.{test_id:04d}.json",
-            counterexample_document(result, f"test.{test_id:04d}.json"),
-        )
+        seed = int(document.get("sim_seed", 0))
+        source = f"test.{test_id:04d}.json"
+        scenario = _scenario_of(path, document, road)
+        if scenario is not None:  # a scenario campaign's: its obstacles and faults first
+            from pytest_enps.search.shrink_scenario import (
+                minimise_scenario,
+                scenario_counterexample_document,
+            )
+
+            found = minimise_scenario(scenario, evaluator, seed=seed)
+            write_json(folder / f"min.{test_id:04d}.json",
+                       scenario_counterexample_document(found, source))  # fmt: skip
+            reports.append({"test_id": test_id, **found.report()})
+            continue
+        result = minimise(road, evaluator, seed=seed)
+        write_json(folder / f"min.{test_id:04d}.json", counterexample_document(result, source))
         reports.append({"test_id": test_id, **result.report()})
     return reports
+
+
+def _scenario_of(path: Path, document: dict[str, Any], road: Road) -> Any:
+    """The scenario of a test document that carries obstacles or perturbations (on the road
+    its genome decodes to), else None."""
+    from pytest_enps.roads.formats.sbst import EXTENSION
+    from pytest_enps.scenarios.io import scenario_of_document
+
+    if EXTENSION not in document:
+        return None
+    scenario = scenario_of_document(path, document).with_road(road)
+    return None if scenario.is_plain else scenario
 
 
 def road_of_document(document: dict[str, Any], preset: Any = None) -> Road:
