@@ -76,8 +76,8 @@ def sim_seed(path: Path, document: dict[str, Any]) -> int:
 
 
 def drive_like_campaign(road: Any, model: Path, seed: int, settings: Mapping[str, Any]) -> Any:
-    """``road`` (a road or scenario) driven with ``model`` as the campaign judged (binding, weights, tolerance,
-    noise), recording P-system variables."""
+    """``road`` (a road or scenario) driven with ``model`` as the campaign judged (binding,
+    weights, tolerance, noise), recording P-system variables."""
     from pytest_enps.sim import Binding, Limits, drive, read_binding
 
     binding = read_binding(settings["binding_path"]) if settings.get("binding_path") else None

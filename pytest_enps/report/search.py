@@ -22,7 +22,6 @@ from pytest_enps.report.campaignruns import (
 from pytest_enps.report.case import Case, Shrink, case_folder, case_slug, write_case
 from pytest_enps.report.closest import closest_call, closest_section
 from pytest_enps.report.files import atomic_write
-from pytest_enps.roads.formats.sbst import EXTENSION
 from pytest_enps.report.metadata import meta_table, models_table
 from pytest_enps.report.metaline import generated_line
 from pytest_enps.report.page import badge, esc, page, plural, section, table
@@ -30,6 +29,7 @@ from pytest_enps.report.searchdata import SearchRun, load_search_run, read_json
 from pytest_enps.report.searchplots import failures_figure, pareto_figure, progress_figure
 from pytest_enps.report.svg import svg_text
 from pytest_enps.report.thumbnail import card, cards
+from pytest_enps.roads.formats.sbst import EXTENSION
 
 __all__ = [
     "campaign_times",
