@@ -63,7 +63,7 @@ def _campaign(
             start = time.perf_counter()
             summary = search(config, evaluator, out, executor=executor).summary
             seconds = time.perf_counter() - start
-            if config.genome == "ambiegen" and model not in SYNTHETIC:
+            if config.genome == "ambiegen" and model not in SYNTHETIC and not config.scenario:
                 summary["common_hypervolume"] = _common_hypervolume(Path(out), config.preset)
             return seconds, summary
     finally:

@@ -84,15 +84,22 @@ def executors() -> Iterator[dict[str, Executor]]:
         cluster.close()
 
 
-@pytest.mark.parametrize("kind", ["synthetic", "m1"])
+@pytest.mark.parametrize("kind", ["synthetic", "m1", "scenario", "m1-scenario"])
 def test_serial_pool_and_local_cluster_agree(
     tmp_path: Path, executors: dict[str, Executor], kind: str
 ) -> None:
     # M1 through the real lockstep simulator: each backend cuts a generation into other
     # batches (4 per worker), so this also checks a verdict does not depend on its batch.
+    # The scenario genome (obstacles and faults) likewise, synthetic and on M1's episodes.
     if kind == "m1":
         evaluator: Any = SimEvaluator.for_model(MODELS / "m1.pep")
         config = SearchConfig(population=8, generations=2, seed=4, minimise=0)
+    elif kind == "m1-scenario":
+        evaluator = SimEvaluator.for_model(MODELS / "m1.pep")
+        config = SearchConfig(population=4, generations=2, seed=6, scenario="obstacles,faults")
+    elif kind == "scenario":
+        evaluator = SyntheticEvaluator(threshold_deg=70.0)
+        config = SearchConfig(population=8, generations=3, seed=21, scenario="obstacles,faults")
     else:
         evaluator = SyntheticEvaluator(threshold_deg=70.0)
         config = SearchConfig(population=8, generations=3, seed=21)
@@ -102,6 +109,9 @@ def test_serial_pool_and_local_cluster_agree(
     reference = _campaign(tmp_path / "serial")
     assert reference[0]["evaluations"] == len(reference[1]) > 0
     assert reference[0]["failures"] > 0
+    if config.scenario:  # the tests are scenarios, some with obstacles, some with faults
+        extras = [test["enps_scenario"] for test in reference[1].values()]
+        assert any(e["obstacles"] for e in extras) and any(e["perturbations"] for e in extras)
     assert _campaign(tmp_path / "pool") == reference
     assert _campaign(tmp_path / "dask") == reference
 
