@@ -111,7 +111,8 @@ def test_serial_pool_and_local_cluster_agree(
     assert reference[0]["failures"] > 0
     if config.scenario:  # the tests are scenarios, some with obstacles, some with faults
         extras = [test["enps_scenario"] for test in reference[1].values()]
-        assert any(e["obstacles"] for e in extras) and any(e["perturbations"] for e in extras)
+        assert any(e["obstacles"] for e in extras)
+        assert any(e["perturbations"] for e in extras)
     assert _campaign(tmp_path / "pool") == reference
     assert _campaign(tmp_path / "dask") == reference
 

@@ -40,7 +40,8 @@ STRAIGHT = [[0, 25.0, 0.0], [0, 25.0, 0.0], [0, 25.0, 0.0]]
 
 def _in_range(genes: Any) -> None:
     road, obstacles, faults = genes
-    assert isinstance(road, list) and road
+    assert isinstance(road, list)
+    assert road
     assert len(obstacles) <= MAX_OBSTACLES
     for gene in obstacles:
         assert gene[0] in (0.0, 1.0)
@@ -49,7 +50,8 @@ def _in_range(genes: Any) -> None:
             assert low <= value <= high, (name, value)
             assert abs(value / step - round(value / step)) < 1e-6, (name, value)
         if gene[0] == 1.0:  # a cylinder: one size, no angle
-            assert gene[4] == gene[3] and gene[5] == 0.0
+            assert gene[4] == gene[3]
+            assert gene[5] == 0.0
     assert len(faults) == len(FAULT_NAMES)
     for name, gene in zip(FAULT_NAMES, faults, strict=True):
         assert gene[0] in (0.0, 1.0)
@@ -57,7 +59,8 @@ def _in_range(genes: Any) -> None:
             low, high = PERTURBATION_RANGES[name]
             assert low <= gene[1] <= high, (name, gene)
         if gene[0] == 1.0 and name == "stuck_sensor":
-            assert gene[1] in range(8) and 0.0 <= gene[2] <= 4095.0
+            assert gene[1] in range(8)
+            assert 0.0 <= gene[2] <= 4095.0
 
 
 def test_random_crossover_and_mutation_keep_every_gene_in_range_and_on_its_grid() -> None:
@@ -72,7 +75,8 @@ def test_random_crossover_and_mutation_keep_every_gene_in_range_and_on_its_grid(
     for genes in population:
         _in_range(genes)
     counts = {len(g[1]) for g in population}
-    assert counts <= set(range(MAX_OBSTACLES + 1)) and len(counts) > 1
+    assert counts <= set(range(MAX_OBSTACLES + 1))
+    assert len(counts) > 1
     assert any(f[0] for g in population for f in g[2])  # some faults are on...
     assert any(not f[0] for g in population for f in g[2])  # ...and some off
 
@@ -139,7 +143,8 @@ def test_duplicates_need_the_same_obstacles_and_faults_and_a_near_duplicate_road
     other_road = [[[1, 0.0, 60.0], [2, 0.0, 60.0], [1, 0.0, 60.0]], [box], faults]
     assert not index.duplicates(other_road)
     exact = KIND.duplicate_index([genes], 0.0)
-    assert exact.duplicates(genes) and not exact.duplicates(nudged)
+    assert exact.duplicates(genes)
+    assert not exact.duplicates(nudged)
 
 
 def test_the_descriptor_weighs_each_searched_part_as_much_as_the_road() -> None:
@@ -172,7 +177,8 @@ def test_parts_are_canonical_and_bad_ones_are_one_line() -> None:
 
 def test_a_roads_only_campaign_writes_no_scenario_setting(tmp_path: Path) -> None:
     config = SearchConfig(population=4, generations=1, seed=1)
-    assert "scenario" not in config.resumable_fields() and "scenario" not in config.as_dict()
+    assert "scenario" not in config.resumable_fields()
+    assert "scenario" not in config.as_dict()
     scenario = SearchConfig(population=4, generations=1, seed=1, scenario="obstacles")
     assert scenario.resumable_fields()["scenario"] == "obstacles"
 
@@ -193,7 +199,8 @@ def test_the_campaign_files_carry_each_scenario(campaign: Path) -> None:
     tests = [json.loads(p.read_text()) for p in sorted(campaign.glob("test.*.json"))]
     assert len(tests) == summary["evaluations"] == 24
     collisions = [t for t in tests if t["description"].startswith("collision")]
-    assert collisions and summary["failures"] >= len(collisions)
+    assert collisions
+    assert summary["failures"] >= len(collisions)
     for path in sorted(campaign.glob("test.*.json")):
         test = json.loads(path.read_text())
         assert test["genome"]["type"] == "ambiegen"
@@ -213,11 +220,13 @@ def test_a_scenario_counterexample_is_minimised_as_a_scenario(campaign: Path) ->
     minimal = read_scenario(campaign / "counterexamples" / f"min.{entry['test_id']:04d}.json")
     original = read_scenario(campaign / f"test.{entry['test_id']:04d}.json")
     (run,) = SyntheticEvaluator(threshold_deg=70.0).run([minimal], [0])
-    assert run.outcome == "FAIL" and entry["failure"].startswith("FAIL")
+    assert run.outcome == "FAIL"
+    assert entry["failure"].startswith("FAIL")
     assert len(minimal.obstacles) <= len(original.obstacles)
     assert len(minimal.perturbations.changed()) <= len(original.perturbations.changed())
     if entry["failure"] == "FAIL: collision with an obstacle":  # one obstacle stays, no fault
-        assert len(minimal.obstacles) == 1 and not minimal.perturbations.changed()
+        assert len(minimal.obstacles) == 1
+        assert not minimal.perturbations.changed()
 
 
 def test_resume_with_the_scenario_genome_ends_like_an_uninterrupted_run(tmp_path: Path) -> None:
