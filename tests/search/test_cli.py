@@ -42,6 +42,9 @@ MODELS = ROOT / "models"
             "--scheduler: expected a dask scheduler address",
         ),
         (["--scheduler", "127.0.0.1"], "a port from 1 to 65535), got '127.0.0.1'"),
+        (["--scenario", "obstacles,wheels"], "--scenario: unknown scenario part 'wheels' in"),
+        (["--scenario", "faults,faults"], "--scenario: scenario part repeated in"),
+        (["--scenario", ""], "--scenario: expected obstacles, faults or obstacles,faults"),
     ],
 )
 def test_bad_arguments_fail_in_one_line_before_any_work(
@@ -96,6 +99,29 @@ def test_search_then_shrink_with_the_closed_loop(
     assert {k: v for k, v in again.items() if k != "timing"} == {
         k: v for k, v in summary.items() if k != "timing"
     }
+
+
+def test_a_scenario_campaign_s_tests_replay_as_printed_to_the_same_verdict(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # M2 over roads and obstacles: seed 2's first random scenario collides with a box
+    out = tmp_path / "m2"
+    model = str(MODELS / "m2.pep")
+    arguments = ["--population", "4", "--generations", "1", "--seed", "2", "--minimise", "0"]
+    status = main(["search", model, "--out", str(out), "--backend", "serial",
+                   "--scenario", "obstacles", *arguments])  # fmt: skip
+    assert status == 0
+    assert "nsga2 on m2.pep (roads, obstacles): 4 tests, 1 failures" in capsys.readouterr().out
+    outcomes = set()
+    for path in sorted(out.glob("test.*.json")):
+        test = json.loads(path.read_text())
+        outcomes.add(test["test_outcome"])
+        replay = ["drive", model, "--road", str(path), "--seed", str(test["sim_seed"])]
+        assert main(replay) == (1 if test["test_outcome"] == "FAIL" else 0)
+        printed = capsys.readouterr().out
+        verdict = "PASS" if test["test_outcome"] == "PASS" else f"FAIL: {test['description']}"
+        assert printed.splitlines()[0] == verdict
+    assert outcomes == {"PASS", "FAIL"}
 
 
 def test_a_campaign_of_invalid_roads_only_reports_no_best_badness(

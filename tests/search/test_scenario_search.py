@@ -34,6 +34,8 @@ from pytest_enps.search.scenario_genome import (
 
 KIND = ScenarioKind(AMBIEGEN, ("obstacles", "faults"))
 FIELDS = tuple(OBSTACLE_GENES)
+#: The synthetic robot on roads it never fails: only obstacles and wheel faults stop it.
+OBSTACLES_ONLY = SyntheticEvaluator(threshold_deg=720.0)
 #: A straight of AmbieGen states that decodes to a valid road (about 1.1 m).
 STRAIGHT = [[0, 25.0, 0.0], [0, 25.0, 0.0], [0, 25.0, 0.0]]
 
@@ -185,11 +187,12 @@ def test_a_roads_only_campaign_writes_no_scenario_setting(tmp_path: Path) -> Non
 
 @pytest.fixture(scope="module")
 def campaign(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """A synthetic scenario campaign with one minimised counterexample."""
+    """A synthetic scenario campaign with one minimised counterexample (its roads never fail:
+    its failures are collisions and wheel faults, which stay in the counterexample)."""
     out = tmp_path_factory.mktemp("scenario") / "campaign"
     config = SearchConfig(population=8, generations=3, seed=5, scenario="obstacles,faults",
                           minimise=1)  # fmt: skip
-    search(config, SyntheticEvaluator(threshold_deg=70.0), out)
+    search(config, OBSTACLES_ONLY, out)
     return out
 
 
@@ -219,11 +222,12 @@ def test_a_scenario_counterexample_is_minimised_as_a_scenario(campaign: Path) ->
     (entry,) = summary["counterexamples"]
     minimal = read_scenario(campaign / "counterexamples" / f"min.{entry['test_id']:04d}.json")
     original = read_scenario(campaign / f"test.{entry['test_id']:04d}.json")
-    (run,) = SyntheticEvaluator(threshold_deg=70.0).run([minimal], [0])
+    (run,) = OBSTACLES_ONLY.run([minimal], [0])
     assert run.outcome == "FAIL"
     assert entry["failure"].startswith("FAIL")
     assert len(minimal.obstacles) <= len(original.obstacles)
     assert len(minimal.perturbations.changed()) <= len(original.perturbations.changed())
+    assert not minimal.is_plain  # the road alone never fails
     if entry["failure"] == "FAIL: collision with an obstacle":  # one obstacle stays, no fault
         assert len(minimal.obstacles) == 1
         assert not minimal.perturbations.changed()
@@ -251,7 +255,7 @@ def test_resume_with_the_scenario_genome_ends_like_an_uninterrupted_run(tmp_path
 
 
 def test_random_search_and_nsga2_over_obstacles_only(tmp_path: Path) -> None:
-    synthetic = SyntheticEvaluator(threshold_deg=720.0)  # roads never fail: only obstacles do
+    synthetic = OBSTACLES_ONLY
     results = {}
     for algorithm in ("random", "nsga2"):
         config = SearchConfig(algorithm=algorithm, population=8, generations=3, seed=2,
@@ -265,3 +269,13 @@ def test_random_search_and_nsga2_over_obstacles_only(tmp_path: Path) -> None:
         )
     # generation 0 is the same random draw for both; NSGA-II then breeds from the collisions
     assert results["nsga2"]["failures"] > results["random"]["failures"] > 0
+
+
+def test_the_search_report_carries_the_scenarios(campaign: Path, tmp_path: Path) -> None:
+    from pytest_enps.report.search import write_search_report
+
+    page = write_search_report(tmp_path / "report", [campaign]).read_text()
+    assert "<th>scenario</th>" in page or ">scenario<" in page
+    assert "obstacle" in page
+    cases = list((tmp_path / "report").rglob("*.html"))
+    assert any("the scenario adds" in p.read_text() for p in cases if p.name != "index.html")
