@@ -86,17 +86,19 @@ def test_random_crossover_and_mutation_keep_every_gene_in_range_and_on_its_grid(
 def test_nudging_a_gene_at_its_boundary_stays_at_the_boundary() -> None:
     top = [[0.0, *(OBSTACLE_GENES[n][1] for n in FIELDS)]] * MAX_OBSTACLES
     bottom = [[0.0, *(OBSTACLE_GENES[n][0] for n in FIELDS)]] * MAX_OBSTACLES
-    faults = [[0.0, 1.0]] * len(FAULT_NAMES)
-    faults[FAULT_NAMES.index("left_gain")] = [1.0, 2.0]  # the top of 0…2
-    for edge in (top, bottom):
+    # every fault on, at the top (or the bottom) of its documented range
+    highest = [[1.0, 7.0, 4095.0] if name == "stuck_sensor" else
+               [1.0, PERTURBATION_RANGES[name][1]] for name in FAULT_NAMES]  # fmt: skip
+    lowest = [[1.0, 0.0, 0.0] if name == "stuck_sensor" else
+              [1.0, PERTURBATION_RANGES[name][0]] for name in FAULT_NAMES]  # fmt: skip
+    for edge, faults in ((top, highest), (bottom, lowest)):
         genes = [STRAIGHT, [list(g) for g in edge], [list(f) for f in faults]]
         for seed in range(40):
             _in_range(KIND.mutate(genes, random.Random(seed)))
-    # the boundary genes decode: every value is one the scenario layer accepts
-    for edge in (top, bottom):
-        scenario = KIND.decode([STRAIGHT, edge, faults])
-        assert len(scenario.obstacles) == MAX_OBSTACLES
-    assert KIND.decode([STRAIGHT, [], faults]).perturbations.left_gain == 2.0
+        # the boundary genes decode: every value is one the scenario layer accepts
+        assert len(KIND.decode(genes).obstacles) == MAX_OBSTACLES
+    assert KIND.decode([STRAIGHT, [], highest]).perturbations.left_gain == 2.0
+    assert KIND.decode([STRAIGHT, [], lowest]).perturbations.sensor_bias == -4095.0
 
 
 def test_decoding_and_genes_of_round_trip() -> None:
