@@ -53,6 +53,7 @@ from pytest_enps.search.genomes import DuplicateIndex, Genes, GenomeKind, genome
 from pytest_enps.search.objectives import DESCRIPTOR_POINTS, descriptor
 
 __all__ = [
+    "FAULT_GRID",
     "FAULT_NAMES",
     "FAULT_RATE",
     "MAX_OBSTACLES",
@@ -90,9 +91,9 @@ FAULT_NAMES = (
 )  # fmt: skip
 #: A random genome's chance of turning each fault on (about one fault a scenario).
 FAULT_RATE = 1.0 / len(FAULT_NAMES)
-#: Per numeric fault: the grid its values are drawn and nudged on (the scenario minimiser's
-#: quanta, so a found value is one the minimiser can step from).
-_FAULT_GRID = {
+#: Per numeric fault: the grid its values are drawn and nudged on, which the scenario minimiser
+#: steps on too (``shrink_scenario.QUANTA``), so a found value is one it can step from.
+FAULT_GRID = {
     "noise_scale": 0.01, "stuck_value": 10.0, "sensor_gain": 0.01, "sensor_bias": 1.0,
     "left_gain": 0.01, "right_gain": 0.01, "cruise_speed": 0.01, "start_offset": 0.001,
     "start_heading": 0.01, "border_reflection": 0.01, "road_width": 0.001,
@@ -100,7 +101,7 @@ _FAULT_GRID = {
 #: What an off gene holds: the healthy value (the road width's: its range's lowest).
 OFF_VALUES: dict[str, float] = {
     name: PERTURBATION_RANGES[name][0] if SIMPLEST[name] is None else float(SIMPLEST[name] or 0.0)
-    for name in _FAULT_GRID
+    for name in FAULT_GRID
 }
 #: Switched off, in this order, while the decoded scenario is invalid (repair).
 _REPAIR_ORDER = ("road_width", "start_offset", "start_heading")
@@ -137,7 +138,7 @@ def _draw(rng: Random, low: float, high: float, step: float) -> float:
 
 def _fault_range(name: str) -> tuple[float, float, float]:
     low, high = PERTURBATION_RANGES[name]
-    return low, high, _FAULT_GRID[name]
+    return low, high, FAULT_GRID[name]
 
 
 @dataclass(frozen=True)

@@ -40,6 +40,7 @@ from pytest_enps.scenarios import (
 from pytest_enps.scenarios.perturbations import SIMPLEST
 from pytest_enps.search.evaluation import Episode, Evaluator, SimEvaluator
 from pytest_enps.search.objectives import failure_kind
+from pytest_enps.search.scenario_genome import FAULT_GRID
 from pytest_enps.search.shrink import _genome_of, check_seed, simplifications
 
 __all__ = [
@@ -53,12 +54,9 @@ __all__ = [
 
 _MM = 0.001
 _ANGLE = 0.01  # rad
-#: Per perturbation: the grid halving and easing move it on, towards ``SIMPLEST``.
-QUANTA = {
-    "noise_scale": 0.01, "stuck_value": 10.0, "sensor_gain": 0.01, "sensor_bias": 1.0,
-    "left_gain": 0.01, "right_gain": 0.01, "cruise_speed": 0.01, "start_offset": 0.001,
-    "start_heading": 0.01, "border_reflection": 0.01, "road_width": 0.001,
-}  # fmt: skip
+#: Per perturbation: the grid halving and easing move it on, towards ``SIMPLEST`` (the
+#: scenario genome's, so a value a campaign found lies on it).
+QUANTA = FAULT_GRID
 _SIZES = {Box: ("length", "width"), Cylinder: ("radius",)}
 
 
