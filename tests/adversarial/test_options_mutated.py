@@ -51,6 +51,8 @@ def _values(option: Option, tmp: Path) -> list[str]:
         return list(bad_files(tmp, option.kind).values())
     if option.kind == "scheduler_address":
         return ADDRESSES
+    if option.kind == "scenario_parts":  # --scenario: parts of a scenario, comma-separated
+        return ["OBSTACLES", "obstacles,", ",faults", "obstacles;faults", "faults\0", "", "*"]
     if option.action.choices is not None:
         return _choice_mutations(list(option.action.choices))
     return []

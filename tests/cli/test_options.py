@@ -67,6 +67,8 @@ def _bad_values(option: Option, tmp: Path) -> dict[str, str]:
         return bad_files(tmp, option.kind)
     if option.kind == "scheduler_address":
         return {"no port": "127.0.0.1", "scheme": "http://h:1", "port": "h:70000"}
+    if option.kind == "scenario_parts":
+        return {"unknown part": "obstacles,wheels", "repeated": "faults,faults", "blank": " "}
     if option.action.choices is not None:
         return {"unknown choice": "no-such-choice"}
     return {}
