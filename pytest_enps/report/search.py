@@ -183,7 +183,7 @@ def counterexample_cases(run: SearchRun, model: Path | None) -> list[Case]:
             continue
         document = read_json(path)
         scenario = campaign_scenario(path, document)
-        minimal = scenario.road
+        minimal = scenario.driven_road  # its borders where the robot met them
         test_file = run.folder / f"test.{test_id:04d}.json"
         original = campaign_road(test_file, by_id[test_id]) if test_id in by_id else None
         seed = entry["seed"] if "seed" in entry else sim_seed(path, document)

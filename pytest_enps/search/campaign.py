@@ -732,7 +732,7 @@ def search(
     _generations(config, state, evaluator, executor, out, rng, on_generation)
     summary = _summary(config, state, evaluator)
     if config.minimise:
-        from pytest_enps.search.shrink import minimise_failures
+        from pytest_enps.search.shrink_scenario import minimise_failures
 
         summary["counterexamples"] = minimise_failures(
             out, state["records"], summary["distinct_failure_tests"], config, evaluator

@@ -19,10 +19,9 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field, replace
-from pathlib import Path
 from typing import Any
 
-from pytest_enps.errors import EnpsInputError, EnpsOutputError
+from pytest_enps.errors import EnpsInputError
 from pytest_enps.roads import AmbieGenGenome, KappaGenome, Road, road_features, validate
 from pytest_enps.search.evaluation import Episode, Evaluator, SimEvaluator
 from pytest_enps.search.genomes import AMBIEGEN, GENOME_KINDS, KAPPA, Genes
@@ -35,7 +34,6 @@ __all__ = [
     "describe_road",
     "minimise",
     "minimise_by",
-    "minimise_failures",
     "road_of_document",
     "simplifications",
 ]
@@ -296,66 +294,6 @@ def counterexample_document(result: Minimised, source: str | None = None) -> dic
     document["sim_seed"] = result.seed
     document["minimised"] = {**result.report(), "source": source}
     return document
-
-
-def minimise_failures(
-    out: Path,
-    records: Sequence[dict[str, Any]],
-    distinct: Sequence[int],
-    config: Any,
-    evaluator: Evaluator,
-) -> list[dict[str, Any]]:
-    """Minimise the ``config.minimise`` worst distinct failures of a campaign into
-    ``out/counterexamples/min.NNNN.json``."""
-    import json
-
-    from pytest_enps.files import os_error_line, read_input_text
-    from pytest_enps.roads import preset_named
-    from pytest_enps.search.outputs import test_path, write_json
-
-    preset = preset_named(config.preset)  # the campaign's world, not always the E-puck's
-    by_id = {r["test_id"]: r for r in records}
-    chosen = sorted(distinct, key=lambda t: (-by_id[t]["badness"], t))[: config.minimise]
-    folder = out / "counterexamples"
-    try:
-        folder.mkdir(exist_ok=True)
-    except OSError as error:  # a full disk (out of inodes), a file in the way
-        raise EnpsOutputError(os_error_line(error, folder)) from None
-    reports = []
-    for test_id in chosen:
-        path = test_path(out, test_id)
-        document = json.loads(read_input_text(path))
-        road = road_of_document(document, preset)
-        seed = int(document.get("sim_seed", 0))
-        source = f"test.{test_id:04d}.json"
-        scenario = _scenario_of(path, document, road)
-        if scenario is not None:  # a scenario campaign's: its obstacles and faults first
-            from pytest_enps.search.shrink_scenario import (
-                minimise_scenario,
-                scenario_counterexample_document,
-            )
-
-            found = minimise_scenario(scenario, evaluator, seed=seed)
-            write_json(folder / f"min.{test_id:04d}.json",
-                       scenario_counterexample_document(found, source))  # fmt: skip
-            reports.append({"test_id": test_id, **found.report()})
-            continue
-        result = minimise(road, evaluator, seed=seed)
-        write_json(folder / f"min.{test_id:04d}.json", counterexample_document(result, source))
-        reports.append({"test_id": test_id, **result.report()})
-    return reports
-
-
-def _scenario_of(path: Path, document: dict[str, Any], road: Road) -> Any:
-    """The scenario of a test document that carries obstacles or perturbations (on the road
-    its genome decodes to), else None."""
-    from pytest_enps.roads.formats.sbst import EXTENSION
-    from pytest_enps.scenarios.io import scenario_of_document
-
-    if EXTENSION not in document:
-        return None
-    scenario = scenario_of_document(path, document).with_road(road)
-    return None if scenario.is_plain else scenario
 
 
 def road_of_document(document: dict[str, Any], preset: Any = None) -> Road:
