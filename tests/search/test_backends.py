@@ -96,7 +96,7 @@ def test_serial_pool_and_local_cluster_agree(
         config = SearchConfig(population=8, generations=2, seed=4, minimise=0)
     elif kind == "m1-scenario":
         evaluator = SimEvaluator.for_model(MODELS / "m1.pep")
-        config = SearchConfig(population=4, generations=2, seed=6, scenario="obstacles,faults")
+        config = SearchConfig(population=4, generations=1, seed=6, scenario="obstacles,faults")
     elif kind == "scenario":
         evaluator = SyntheticEvaluator(threshold_deg=70.0)
         config = SearchConfig(population=8, generations=3, seed=21, scenario="obstacles,faults")

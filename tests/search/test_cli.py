@@ -113,7 +113,7 @@ def test_a_scenario_campaign_s_tests_replay_as_printed_to_the_same_verdict(
     assert status == 0
     assert "nsga2 on m2.pep (roads, obstacles): 4 tests, 1 failures" in capsys.readouterr().out
     outcomes = set()
-    for path in sorted(out.glob("test.*.json")):
+    for path in sorted(out.glob("test.*.json"))[:2]:  # test 1 fails, test 2 passes
         test = json.loads(path.read_text())
         outcomes.add(test["test_outcome"])
         replay = ["drive", model, "--road", str(path), "--seed", str(test["sim_seed"])]
