@@ -183,10 +183,11 @@ def check_input_file(path: Path | str, *, max_bytes: int = MAX_INPUT_BYTES) -> P
     return Path(path)
 
 
-def check_output_path(path: Path | str, *, folder: bool = False) -> Path:
+def check_output_path(path: Path | str, *, folder: bool = False, writable: bool = False) -> Path:
     """Refuse an output path that cannot be created, without creating anything: empty, a
     name longer than the file system takes, a folder where a file is wanted (or a file where
-    a folder is), a file where one of its parent folders should be.  For checking every
+    a folder is), a file where one of its parent folders should be; with ``writable``, also
+    one this process may not write (see :func:`_refuse_unwritable`).  For checking every
     output before the work whose results it would lose."""
     name = _shown_path(str(path))
     if not name or "\0" in name:
@@ -208,7 +209,25 @@ def check_output_path(path: Path | str, *, folder: bool = False) -> Path:
             if not parent.is_dir():
                 raise EnpsInputError(f"{name}: {parent} is a file, not a folder")
             break
+    if writable:
+        _refuse_unwritable(target, name)
     return target
+
+
+def _can_write(path: Path) -> bool:
+    """May this process write ``path`` (a folder: create files in it)?"""
+    return os.access(path, os.W_OK | os.X_OK if path.is_dir() else os.W_OK)
+
+
+def _refuse_unwritable(target: Path, name: str) -> None:
+    """The nearest folder that exists on the way to ``target`` must take new files (an atomic
+    write renames into it), and an existing file is not overwritten unless it may be
+    written (its read-only bit says "keep me")."""
+    folder = next(p for p in (target, *target.absolute().parents) if _exists(p) and p.is_dir())
+    for place in (folder, target) if _exists(target) and folder != target else (folder,):
+        if not _can_write(place):
+            where = "not writable" if place == target else f"{place} is not writable"
+            raise EnpsInputError(f"{name}: {where}")
 
 
 def _shown_path(name: str, limit: int = 200) -> str:

@@ -130,3 +130,37 @@ def test_missing_folder_and_bad_text_are_one_line(tmp_path: Path) -> None:
     bad.write_bytes(b"ok\n\xff\xfe")
     with pytest.raises(EnpsInputError, match=r"w\.txt: not a UTF-8 text file \(byte 3: "):
         read_input_text(bad)
+
+
+def test_check_output_path_writable_asks_the_nearest_existing_folder_and_the_file(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from pytest_enps import files
+
+    asked: list[Path] = []
+    refused: set[Path] = set()
+
+    def can_write(path: Path) -> bool:
+        asked.append(path)
+        return path not in refused
+
+    monkeypatch.setattr(files, "_can_write", can_write)
+    deep = tmp_path / "a" / "b" / "out"
+    assert files.check_output_path(deep, folder=True, writable=True) == deep
+    assert asked == [tmp_path]  # "a" does not exist yet: its would-be parent decides
+    refused.add(tmp_path)
+    with pytest.raises(EnpsInputError, match=rf"^{deep}: {tmp_path} is not writable$"):
+        files.check_output_path(deep, folder=True, writable=True)
+    files.check_output_path(deep, folder=True)  # without writable: not asked
+    existing = tmp_path / "min.json"
+    existing.write_text("{}")
+    refused = {existing}
+    asked.clear()
+    with pytest.raises(EnpsInputError, match=rf"^{existing}: not writable$"):
+        files.check_output_path(existing, writable=True)
+    assert asked == [tmp_path, existing]  # the folder takes the rename, the file says keep me
+    folder = tmp_path / "env"
+    folder.mkdir()
+    refused = {folder}
+    with pytest.raises(EnpsInputError, match=rf"^{folder}: not writable$"):
+        files.check_output_path(folder, folder=True, writable=True)

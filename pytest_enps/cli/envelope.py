@@ -9,7 +9,6 @@ boundary and writes a heat map per model, ``envelope.json`` and ``index.html``;
 from __future__ import annotations
 
 import argparse
-import os
 import time
 from pathlib import Path
 from typing import Any
@@ -24,6 +23,7 @@ from pytest_enps.cli._options import (
     output_folder,
 )
 from pytest_enps.errors import EnpsInputError
+from pytest_enps.files import check_output_path
 from pytest_enps.values import SEED, Whole
 
 __all__ = ["GRID", "ROUNDS", "register"]
@@ -110,21 +110,11 @@ def _listing() -> str:
 
     lines = []
     for p in PARAMETERS.values():
-        lines.append(f"{p.name:<11} {p.unit:<10} default {p.default:g}, mapped {p.low:g}:{p.high:g}"
-                     f" (any value in {p.limits.range_text()})")  # fmt: skip
-        lines.append(f"{'':<11} {p.description}")
+        mapped = f"mapped {p.short(p.low)}:{p.short(p.high)}"
+        lines.append(f"{p.name:<15} {p.unit:<10} default {p.short(p.default)}, {mapped} "
+                     f"(takes {p.limits.describe()})")  # fmt: skip
+        lines.append(f"{'':<15} {p.description}")
     return "\n".join(lines)
-
-
-def _can_write(folder: Path) -> bool:
-    return os.access(folder, os.W_OK | os.X_OK)
-
-
-def _writable(out: Path) -> None:
-    """Refuse an output folder this process cannot write into, before any work."""
-    target = out if out.exists() else next(p for p in out.absolute().parents if p.exists())
-    if not _can_write(target):
-        raise EnpsInputError(f"--out: {out}: {target} is not writable")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -150,7 +140,10 @@ def run(args: argparse.Namespace) -> int:
     for label in labels:
         if labels.count(label) > 1:
             raise EnpsInputError(f"two models are both called {label!r}: rename one")
-    _writable(args.out)
+    try:  # before any work: a map's minutes are not lost to a folder it cannot write
+        check_output_path(args.out, folder=True, writable=True)
+    except EnpsInputError as error:
+        raise EnpsInputError(f"--out: {error.one_line}") from None
     return _map(args, fixed, labels)
 
 
@@ -163,7 +156,8 @@ def _spec(args: argparse.Namespace, fixed: dict[str, float]) -> Any:
                                                                     "--range-y")):  # fmt: skip
         p = PARAMETERS[name]
         lo, hi = (p.low, p.high) if text is None else parse_range(text, p, flag)
-        axes.append(Axis(name, lo, hi, args.grid))
+        count = int(hi - lo) + 1 if p.choices else args.grid  # a column per choice
+        axes.append(Axis(name, lo, hi, count))
     return EnvelopeSpec(axes[0], axes[1], fixed, args.seed, args.refine, args.oob_tolerance)
 
 
@@ -190,6 +184,11 @@ def _map(args: argparse.Namespace, fixed: dict[str, float], labels: list[str]) -
 
     spec = _spec(args, fixed)
     runners = [_runner(args, m, (args.x, args.y)) for m in args.models]  # all checked first
+    # the corners bound every cell and probe (each value goes into one perturbation or
+    # obstacle, monotonically): a combination out of range is refused before any episode
+    corners = [spec.point(x, y) for x in (spec.x.low, spec.x.high)
+               for y in (spec.y.low, spec.y.high)]  # fmt: skip
+    runners[0].check_points(corners, "a corner of the map")
     started = time.perf_counter()
     maps = [map_envelope(r, spec, label) for r, label in zip(runners, labels, strict=True)]
     with all_or_nothing(output_paths(args.out, labels), args.out):
@@ -217,6 +216,7 @@ def _replay(args: argparse.Namespace, values: dict[str, float]) -> int:
     if len(args.models) != 1:
         raise EnpsInputError(f"--cell drives one model; {len(args.models)} given")
     runner = _runner(args, args.models[0], ())
+    runner.check_points([values], "--cell")
     cell = runner.run([values])[0]
     print(cell.outcome if cell.outcome == "PASS" else f"{cell.outcome}: {cell.description}")
     return 0 if cell.outcome == "PASS" else 1

@@ -10,13 +10,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 from pathlib import Path
 from typing import Any
 
 from pytest_enps.cli._options import add_model_options, input_file, number, number_help, output_file
 from pytest_enps.errors import EnpsInputError
-from pytest_enps.files import read_input_text
+from pytest_enps.files import check_output_path, read_input_text
 from pytest_enps.values import SEED
 
 __all__ = ["register"]
@@ -81,13 +80,13 @@ def _road_and_seed(path: Path) -> tuple[Any, int | None]:
 
 def _check_out(out: Path, road: Path) -> None:
     """Refuse an ``--out`` that cannot be written, before the minimisation's runs."""
-    if out.is_dir():
-        raise EnpsInputError(f"--out {out}: is a folder; name the file to write")
     folder = out.parent
-    if not folder.is_dir():
+    if not out.is_dir() and not folder.is_dir():
         raise EnpsInputError(f"--out {out}: the folder {folder} does not exist")
-    if not os.access(folder, os.W_OK) or (out.exists() and not os.access(out, os.W_OK)):
-        raise EnpsInputError(f"--out {out}: not writable")
+    try:
+        check_output_path(out, writable=True)
+    except EnpsInputError as error:
+        raise EnpsInputError(f"--out {error.one_line}") from None
     if out.exists() and out.resolve() == road.resolve():
         raise EnpsInputError(f"--out {out}: is the failing road itself; write elsewhere")
 

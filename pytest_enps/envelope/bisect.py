@@ -14,7 +14,7 @@ bisection is tested on verdict functions whose boundary is known.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Collection, Sequence
 from dataclasses import dataclass, replace
 
 __all__ = [
@@ -100,11 +100,12 @@ def _pairs(classes: Sequence[Sequence[str]]) -> list[tuple[str, int, int]]:
 
 def refine(
     classes: Sequence[Sequence[str]], xs: Sequence[float], ys: Sequence[float], judge: Judge,
-    rounds: int,
+    rounds: int, unsplit: Collection[str] = (),
 ) -> list[Crossing]:  # fmt: skip
     """Every boundary crossing of the grid (``classes[i][j]`` judged at ``(xs[i], ys[j])``),
-    bisected ``rounds`` times.  A midpoint judged neither side's class (INVALID between a
-    PASS and a FAIL) stops that crossing's bisection where it is."""
+    bisected ``rounds`` times, except those along an axis in ``unsplit`` (a categorical one:
+    no value lies between two choices).  A midpoint judged neither side's class (INVALID
+    between a PASS and a FAIL) stops that crossing's bisection where it is."""
     crossings = []
     for axis, i, j in _pairs(classes):
         if axis == "x":
@@ -112,7 +113,7 @@ def refine(
         else:
             ends, at, other = (ys[j], ys[j + 1]), xs[i], classes[i][j + 1]
         crossings.append(Crossing(axis, i, j, at, ends[0], ends[1], classes[i][j], other))
-    active = list(range(len(crossings)))
+    active = [k for k, c in enumerate(crossings) if c.axis not in unsplit]
     for _ in range(rounds):
         # a bracket too narrow to split at 10 digits is as refined as it can be
         todo = [(k, rounded(crossings[k].estimate)) for k in active]

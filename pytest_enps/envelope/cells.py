@@ -1,10 +1,11 @@
 """Judging points of a map: each point's episode, batched through ``drive_many``.
 
 A :class:`Runner` holds one model with its binding, seed and oracle.  :meth:`Runner.run` takes
-points (full sets of parameter values), builds each one's road and world
-(:func:`~.turn.setup_of`; an invalid road is an INVALID cell, never driven), and drives the
-valid ones with :func:`~pytest_enps.sim.drive_many`, one call per set of binding constants,
-so every episode runs on the compiled loop when it covers the model.  Each point becomes a
+points (full sets of parameter values), builds each one's scenario (:func:`~.turn.setup_of`:
+the test road, its obstacle, its perturbations) and drives them with
+:func:`~pytest_enps.sim.drive_many`, one call per set of binding constants (an invalid scenario
+is an INVALID cell, never driven), so every episode runs on the compiled loop when it covers
+the scenario and the model.  Each point becomes a
 :class:`Cell`: its values, verdict, figures and the command that replays it.
 """
 
@@ -17,13 +18,12 @@ from typing import Any
 
 from pytest_enps.envelope.parameters import PARAMETERS, Target
 from pytest_enps.envelope.turn import setup_of
-from pytest_enps.roads import validate
+from pytest_enps.errors import EnpsInputError
+from pytest_enps.scenarios import Scenario
 from pytest_enps.search.objectives import run_badness
 from pytest_enps.sim import Limits, drive_many
 from pytest_enps.sim.bindings import Binding
-from pytest_enps.sim.episode import invalid_run
 from pytest_enps.sim.run import Run
-from pytest_enps.sim.world import World
 
 __all__ = ["Cell", "Runner", "cell_of_run"]
 
@@ -52,7 +52,8 @@ class Cell:
 
     def to_dict(self) -> dict[str, Any]:
         return {
-            "kind": self.kind, "values": dict(self.values), "outcome": self.outcome,
+            "kind": self.kind, "outcome": self.outcome,
+            "values": {n: PARAMETERS[n].json_value(v) for n, v in self.values.items()},
             "description": self.description, "progress": self.progress,
             "min_clearance": self.min_clearance, "max_oob": self.max_oob,
             "max_lateral": self.max_lateral, "sim_time": self.sim_time,
@@ -106,7 +107,7 @@ class Runner:
     def replay_command(self, values: Mapping[str, float]) -> str:
         """The ``enps envelope --cell`` command that drives this point again."""
         defaults = self.defaults
-        words = [f"{name}={values[name]!r}" for name in PARAMETERS
+        words = [f"{name}={p.text(values[name])}" for name, p in PARAMETERS.items()
                  if name in self.shown or values[name] != defaults[name]]  # fmt: skip
         argv = ["enps", "envelope", self.model_arg, "--cell", *words, "--seed", str(self.seed)]
         if self.limits.oob_tolerance:
@@ -120,22 +121,26 @@ class Runner:
         bound = replace(self.binding, constants={**self.binding.constants, **constants})
         bound.check(self.model.variable_names, self.model.enzyme_names, str(self.model.path))
 
+    def check_points(self, points: Sequence[Mapping[str, float]], what: str) -> None:
+        """Refuse, before any episode, points whose scenario cannot be built: one line, after
+        ``what`` (the option that gave them)."""
+        for point in points:
+            try:
+                setup_of({**self.defaults, **point})
+            except EnpsInputError as error:
+                raise EnpsInputError(f"{what}: {error.one_line}") from None
+
     def run(self, points: Sequence[Mapping[str, float]], kind: str = GRID) -> list[Cell]:
         """A cell per point (values of the parameters not given: their defaults)."""
         defaults = self.defaults
         full = [{**defaults, **{name: float(v) for name, v in p.items()}} for p in points]
         runs: list[Run | None] = [None] * len(full)
         # one drive_many per binding and oracle: the constants and time limit differ by cell
-        groups: dict[tuple[Any, ...], list[tuple[int, World]]] = {}
+        groups: dict[tuple[Any, ...], list[tuple[int, Scenario]]] = {}
         for index, values in enumerate(full):
             setup = setup_of(values)
-            verdict = validate(setup.road)
-            if not verdict.valid:
-                runs[index] = invalid_run(str(verdict.reason), self.seed)
-                continue
-            world = World.from_road(setup.road, **setup.world_options)
             key = (tuple(sorted(setup.constants.items())), self.limits_for(values))
-            groups.setdefault(key, []).append((index, world))
+            groups.setdefault(key, []).append((index, setup.scenario))
         for (constants, limits), members in groups.items():
             binding = replace(self.binding, constants={**self.binding.constants, **dict(constants)})
             done = drive_many([w for _, w in members], self.model, binding=binding,

@@ -14,9 +14,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from pytest_enps.envelope.bisect import Crossing, class_of, grid_values, refine
+from pytest_enps.envelope.bisect import Crossing, class_of, refine
 from pytest_enps.envelope.cells import GRID, PROBE, Cell, Runner
-from pytest_enps.envelope.parameters import PARAMETERS, Parameter
+from pytest_enps.envelope.parameters import PARAMETERS, Choice, Parameter
 from pytest_enps.errors import EnpsInputError
 from pytest_enps.jsonfiles import load_json_file
 
@@ -48,7 +48,11 @@ class Axis:
 
     @property
     def values(self) -> list[float]:
-        return grid_values(self.low, self.high, self.count)
+        return self.parameter.grid(self.low, self.high, self.count)
+
+    @property
+    def categorical(self) -> bool:
+        return self.parameter.choices is not None
 
 
 @dataclass(frozen=True)
@@ -106,7 +110,9 @@ def map_envelope(runner: Runner, spec: EnvelopeSpec, label: str) -> ModelMap:
         probes.extend(done)
         return [class_of(cell.outcome) for cell in done]
 
-    crossings = refine(classes, xs, ys, judge, spec.rounds)
+    # between two choices of a categorical axis there is nothing to bisect
+    unsplit = [name for name, a in (("x", spec.x), ("y", spec.y)) if a.categorical]
+    crossings = refine(classes, xs, ys, judge, spec.rounds, unsplit)
     return ModelMap(runner.model_arg, label, (*cells, *probes), tuple(crossings),
                     (len(xs), len(ys)))  # fmt: skip
 
@@ -117,7 +123,7 @@ def envelope_document(spec: EnvelopeSpec, maps: Sequence[ModelMap]) -> dict[str,
         "format": FORMAT,
         "x": _axis_dict(spec.x),
         "y": _axis_dict(spec.y),
-        "fixed": dict(spec.fixed),
+        "fixed": {n: PARAMETERS[n].json_value(v) for n, v in spec.fixed.items()},
         "seed": spec.seed,
         "rounds": spec.rounds,
         "oob_tolerance": spec.oob_tolerance,
@@ -138,7 +144,8 @@ def envelope_document(spec: EnvelopeSpec, maps: Sequence[ModelMap]) -> dict[str,
 def _axis_dict(axis: Axis) -> dict[str, Any]:
     p = axis.parameter
     return {"name": axis.name, "unit": p.unit, "low": axis.low, "high": axis.high,
-            "count": axis.count, "values": axis.values}  # fmt: skip
+            "count": axis.count,
+            "values": [p.json_value(v) for v in axis.values]}  # fmt: skip
 
 
 def _crossing_dict(c: Crossing) -> dict[str, Any]:
@@ -177,7 +184,18 @@ class _Reader:
         for name in raw:
             if name not in PARAMETERS:
                 raise self.fail(f"{where}.values", f"unknown parameter {name!r}")
-        return {name: self.number(raw, name, f"{where}.values") for name in raw}
+        return {name: self.value(raw, name, f"{where}.values") for name in raw}
+
+    def value(self, data: Any, name: str, where: str) -> float:
+        """A parameter's value: a number, or the name of one of its choices."""
+        limits = PARAMETERS[name].limits
+        if not isinstance(limits, Choice):
+            return self.number(data, name, where)
+        text = self.get(data, name, str, where)
+        try:
+            return limits.parse(text)
+        except EnpsInputError as error:
+            raise self.fail(f"{where}.{name}", error.one_line) from None
 
     def axis(self, data: Any, key: str) -> Axis:
         raw = self.get(data, key, dict, "")

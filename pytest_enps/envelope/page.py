@@ -65,6 +65,9 @@ def heat_map_svg(spec: EnvelopeSpec, model_map: ModelMap) -> str:
             ax.plot(px, py, "o", color="#111111", markersize=2.6, linestyle="none")
         ax.set_xlabel(spec.x.parameter.axis_label)
         ax.set_ylabel(spec.y.parameter.axis_label)
+        for axis, set_ticks in ((spec.x, ax.set_xticks), (spec.y, ax.set_yticks)):
+            if axis.categorical:  # a column per choice, named
+                set_ticks(axis.values, [axis.parameter.short(v) for v in axis.values])
         counts = model_map.counts()
         failed = counts.get("FAIL", 0) + counts.get("ERROR", 0)
         ax.set_title(f"{model_map.label}: {failed} of {len(xs) * len(ys)} cells fail")
@@ -99,8 +102,9 @@ def _failures(model_map: ModelMap, names: Sequence[str]) -> str:
     if not failing:
         return "<p>No cell fails.</p>"
     worst = sorted(failing, key=lambda c: -c.badness)[:FAILURES_LISTED]
-    rows = [[*(f"{c.values[n]:g}" for n in names), badge(c.outcome), esc(c.description),
-             f"{c.badness:.3f}", _command(c.replay)] for c in worst]  # fmt: skip
+    rows = [[*(esc(PARAMETERS[n].short(c.values[n])) for n in names), badge(c.outcome),
+             esc(c.description), f"{c.badness:.3f}", _command(c.replay)]
+            for c in worst]  # fmt: skip
     head = [PARAMETERS[n].axis_label for n in names]
     note = (f"<p>{len(failing)} failing cells (grid and probes); the {len(worst)} worst by "
             "badness:</p>")  # fmt: skip
@@ -113,7 +117,7 @@ def _closest(model_map: ModelMap) -> str:
         return ""
     near: Cell = min(passing, key=lambda c: c.min_clearance)
     return (f"<p>Closest pass: {1000 * near.min_clearance:.1f} mm from a border at "
-            + ", ".join(f"{n} = {v:g}" for n, v in near.values.items())
+            + ", ".join(f"{n} = {esc(PARAMETERS[n].short(v))}" for n, v in near.values.items())
             + f" ({_command(near.replay)})</p>")  # fmt: skip
 
 
@@ -134,7 +138,8 @@ def envelope_page(
     fixed = {n: spec.fixed.get(n, p.default) for n, p in PARAMETERS.items()
              if n not in (x.name, y.name)}  # fmt: skip
     setting_rows = [
-        [f"<b>{esc(a.name)}</b> (axis)", f"{a.low:g} … {esc(a.parameter.with_unit(a.high))}, "
+        [f"<b>{esc(a.name)}</b> (axis)",
+         f"{esc(a.parameter.short(a.low))} … {esc(a.parameter.with_unit(a.high))}, "
          f"{a.count} values", esc(a.parameter.description)] for a in (x, y)
     ] + [
         [esc(n), esc(PARAMETERS[n].with_unit(v)), esc(PARAMETERS[n].description)]
@@ -144,8 +149,9 @@ def envelope_page(
     about = (f"<p>Seed {spec.seed}, {spec.rounds} bisection rounds per boundary crossing "
              f"(to 1/{2 ** spec.rounds} of a cell), OOB tolerance {spec.oob_tolerance:g}. "
              "The road: a straight, one turn, a straight (epuck preset, SBST minimum radius "
-             'off). Every cell is in <a href="envelope.json">envelope.json</a>, with the '
-             "command replaying it.</p>")  # fmt: skip
+             "off), with one obstacle when obstacle_size is above 0. Every cell is in "
+             '<a href="envelope.json">envelope.json</a>, with the command replaying '
+             "it.</p>")  # fmt: skip
     body = [
         section("Maps", '<div class="grid envelope">' + "\n".join(cards) + "</div>"),
         section("Settings", about, settings),

@@ -8,8 +8,9 @@ spine turns at R (the validity rules' windowed radius measures R to ~1e-4).  The
 envelope goes past the competition's rules on purpose.  A turn tighter than half the road's
 width still folds the inner border, and such a road stays INVALID ("self-intersecting").
 
-:func:`setup_of` gives, for a full set of parameter values, the road, the world options and
-the binding constants of one episode.
+:func:`setup_of` gives, for a full set of parameter values, the scenario (the road, its one
+obstacle if ``obstacle_size`` > 0, the perturbations) and the binding constants of one episode;
+a value the scenario's own ranges refuse (wheel gains multiplied past 2, say) is one line.
 """
 
 from __future__ import annotations
@@ -21,8 +22,10 @@ from typing import Any
 
 import numpy as np
 
-from pytest_enps.envelope.parameters import PARAMETERS, Target
+from pytest_enps.envelope.parameters import NO_SENSOR, PARAMETERS, Target
+from pytest_enps.errors import EnpsInputError
 from pytest_enps.roads import EPUCK, Road
+from pytest_enps.scenarios import Box, Cylinder, Perturbations, Placed, Scenario
 
 __all__ = ["ENVELOPE_PRESET", "LEAD_IN", "LEAD_OUT", "Setup", "setup_of", "turn_road"]
 
@@ -65,25 +68,57 @@ def turn_road(
 
 @dataclass(frozen=True)
 class Setup:
-    """What one episode of the envelope needs besides the model: the road, the world's
-    options and the binding constants the parameters set."""
+    """What one episode of the envelope needs besides the model: the scenario and the binding
+    constants the parameters set."""
 
-    road: Road
-    world_options: Mapping[str, Any]
+    scenario: Scenario
     constants: Mapping[str, float]
+
+    @property
+    def road(self) -> Road:
+        return self.scenario.road
 
 
 def setup_of(values: Mapping[str, float]) -> Setup:
     """The episode of these parameter values (a parameter not given is at its default)."""
-    road_kw: dict[str, float] = {}
-    world: dict[str, Any] = {}
-    constants: dict[str, float] = {}
-    for name, parameter in PARAMETERS.items():
-        value = float(values.get(name, parameter.default))
-        if parameter.target is Target.ROAD:
-            road_kw[parameter.key] = value
-        elif parameter.target is Target.WORLD:
-            world[parameter.key] = parameter.world_option(value)
-        else:
-            constants[parameter.key] = value
-    return Setup(turn_road(**road_kw), world, constants)
+    full = {name: float(values.get(name, p.default)) for name, p in PARAMETERS.items()}
+    road_kw = {p.key: full[n] for n, p in PARAMETERS.items() if p.target is Target.ROAD}
+    constants = {p.key: full[n] for n, p in PARAMETERS.items() if p.target is Target.BINDING}
+    road = turn_road(**road_kw)
+    try:
+        scenario = Scenario(road, _obstacles(full), _perturbations(full))
+    except EnpsInputError as error:  # a combination out of the scenario's ranges
+        given = ", ".join(f"{n}={p.text(full[n])}" for n, p in PARAMETERS.items()
+                          if full[n] != p.default)  # fmt: skip
+        raise EnpsInputError(f"{given}: {error.one_line}") from None
+    return Setup(scenario, constants)
+
+
+def _obstacles(values: Mapping[str, float]) -> tuple[Placed, ...]:
+    size = values["obstacle_size"]
+    if size == 0.0:
+        return ()
+    at, offset = values["obstacle_at"], values["obstacle_offset"]
+    if PARAMETERS["obstacle"].short(values["obstacle"]) == "cylinder":
+        return (Cylinder(at, offset, radius=size / 2),)
+    return (Box(at, offset, length=size, width=size),)
+
+
+def _perturbations(values: Mapping[str, float]) -> Perturbations:
+    """The scenario's perturbations; a parameter at its default changes nothing (its
+    perturbation stays unset, so a map of roads alone runs the healthy robot's episode)."""
+    changed: dict[str, Any] = {}
+    for name in ("reflection", "noise", "sensor_gain", "sensor_bias", "start_offset"):
+        if values[name] != PARAMETERS[name].default:
+            changed[PARAMETERS[name].key] = values[name]
+    if values["start_heading"] != 0.0:
+        changed["start_heading"] = math.radians(values["start_heading"])
+    sensor = PARAMETERS["dead_sensor"].short(values["dead_sensor"])
+    if sensor != NO_SENSOR:
+        changed["stuck_sensor"] = sensor  # stuck at 0: dead
+    half = values["wheel_asymmetry"] / 2
+    for side, share in (("left_gain", 1.0 - half), ("right_gain", 1.0 + half)):
+        gain = values[side] * share
+        if gain != 1.0:
+            changed[side] = gain
+    return Perturbations(**changed)

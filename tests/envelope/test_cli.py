@@ -90,7 +90,7 @@ def test_an_unwritable_output_folder_is_refused_before_any_work(
     argv = ["envelope", M2, "--x", "radius", "--y", "angle", "--out"]
     _refused([*argv, str(plain / "out")], "is a file, not a folder", capsys, tmp_path)
     # as root every folder is writable: the permission check itself, with access refused
-    monkeypatch.setattr("pytest_enps.cli.envelope._can_write", lambda folder: False)
+    monkeypatch.setattr("pytest_enps.files._can_write", lambda folder: False)
     _refused(
         [*argv, str(tmp_path / "out")],
         f"--out: {tmp_path / 'out'}: {tmp_path} is not writable",
@@ -130,9 +130,42 @@ def test_list_names_every_parameter_with_unit_default_and_range(
     assert result.status == 0
     for p in PARAMETERS.values():
         line = (
-            rf"^{p.name} +{re.escape(p.unit)} +default {p.default:g}, mapped {p.low:g}:{p.high:g}"
+            rf"^{p.name} +{re.escape(p.unit)} +default {p.short(p.default)}, mapped "
+            rf"{p.short(p.low)}:{p.short(p.high)} \(takes {re.escape(p.limits.describe())}\)$"
         )
         assert re.search(line, result.out, re.M), p.name
+    assert "default none, mapped none:ps7 (takes one of none|ps0|" in result.out
+    assert "obstacle_size   m          default 0, mapped 0.005:0.08 (takes 0 or a " in result.out
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        (["--set", "right_gain=1.8"], "a corner of the map: noise=0.0, wheel_asymmetry=0.5, "
+         "right_gain=1.8: right_gain must be in [0, 2], got 2.25"),
+        (["--set", "obstacle=sphere"],
+         "--set: obstacle expected one of box|cylinder, got 'sphere'"),
+        (["--range-y", "0.5:1.5"],
+         "--range-y: wheel_asymmetry expected a decimal number in [-1, 1]"),
+    ],
+)  # fmt: skip
+def test_a_scenario_value_out_of_range_is_one_line_before_any_episode(
+    extra: list[str], message: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    argv = ["envelope", M2, "--x", "noise", "--y", "wheel_asymmetry", "--out", str(tmp_path / "o")]
+    _refused([*argv, *extra], message, capsys, tmp_path)
+
+
+def test_a_cell_out_of_the_scenarios_ranges_is_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    cell = ["envelope", M2, "--cell"]
+    _refused([*cell, "wheel_asymmetry=-0.5", "left_gain=1.7"],
+             "--cell: wheel_asymmetry=-0.5, left_gain=1.7: left_gain must be in [0, 2], got 2.125",
+             capsys, tmp_path)  # fmt: skip
+    _refused([*cell, "noise=21"], "--cell: noise expected a decimal number in [0, 20]", capsys,
+             tmp_path)  # fmt: skip
+    _refused([*cell, "dead_sensor=3"], "dead_sensor expected one of none|ps0", capsys, tmp_path)
 
 
 def test_a_run_writes_json_a_heat_map_per_model_and_a_self_contained_page(

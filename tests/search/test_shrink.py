@@ -247,3 +247,14 @@ def test_an_unusable_out_is_refused_before_any_run(
     assert message.format(tmp=tmp_path) in error
     assert error.count("\n") == 1
     assert failing.read_text() == before
+
+
+def test_an_out_this_process_may_not_write_is_refused_before_any_run(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    failing = _test_document(tmp_path / "test.0005.json", MINIMAL_FAILING, MINIMAL_SEED)
+    # as root every folder is writable: the shared check itself, with access refused
+    monkeypatch.setattr("pytest_enps.files._can_write", lambda path: False)
+    assert _shrink("--road", str(failing), "--out", str(tmp_path / "min.json")) == 2
+    error = capsys.readouterr().err
+    assert error == f"enps: --out {tmp_path / 'min.json'}: {tmp_path} is not writable\n"
