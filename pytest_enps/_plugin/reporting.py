@@ -167,6 +167,11 @@ def _obstacles(item: Any) -> Any:
     return item.solids() if hasattr(item, "solids") else ()
 
 
+def _scenario(item: Any) -> Any:
+    """The scenario a case drove, for its page; None for a plain road."""
+    return item if hasattr(item, "solids") else None
+
+
 def html_extras(config: pytest.Config, nodeid: str, cases: list[dict[str, Any]]) -> list[Any]:
     """pytest-html extras for a failing test (only with ``--html``): per road the plot as a
     base64 SVG image, the run JSON, and links to the report page and the road file."""
@@ -337,7 +342,7 @@ class ReportWriter:
         page = Case(
             slug=slug_of(nodeid, case["model"], case["road_json"]),
             title=f"{row} on {case['model']}",
-            road=_drawn(road), runs=runs, example=example,
+            road=_drawn(road), runs=runs, example=example, scenario=_scenario(road),
             notes=[f"test {nodeid}", *location, f"road file {case['road_file']}"],
             failure=case.get("failure"),
             replay=[case["replay"]],

@@ -1,9 +1,11 @@
 """One road's page: a failure (plugin, search) or a road of the experiment.
 
-The page shows the road with every model's trajectory and the failure zoom with the IR fan,
-a metrics table, the time series, the shrink history (original → minimal road) and the
+The page shows the road with every model's trajectory and the failure zoom with the IR fan
+(a scenario's obstacles drawn on it, to scale), a metrics table, a scenario's obstacles and
+perturbations, the time series, the shrink history (original → minimal road) and the
 Hypothesis example when known, and the replay commands.  Beside it, in a folder of the same
-name: the road as project JSON, SBST JSON and Webots ``.wbt``, each run's JSON and the images.
+name: the road (or scenario) as project JSON, SBST JSON and Webots ``.wbt``, each run's JSON
+and the images.
 """
 
 from __future__ import annotations
@@ -22,10 +24,12 @@ from pytest_enps.report.colours import model_colours
 from pytest_enps.report.files import atomic_write, swap_folder
 from pytest_enps.report.page import badge, esc, page, plural, section, table
 from pytest_enps.report.roadplot import road_axes, road_figure
+from pytest_enps.report.scenario import scenario_section
 from pytest_enps.report.series import series_figure
 from pytest_enps.report.svg import new_figure, styled, svg_text
 from pytest_enps.roads import Road
 from pytest_enps.roads.formats import road_text
+from pytest_enps.scenarios import Obstacle, Scenario, scenario_text
 from pytest_enps.sim.run import Run
 
 __all__ = ["CASES", "Case", "Shrink", "case_folder", "case_slug", "write_case"]
@@ -44,7 +48,9 @@ class Shrink:
 
 @dataclass(frozen=True)
 class Case:
-    """What one road's page shows.  ``runs``: model label → run on ``road``."""
+    """What one road's page shows.  ``runs``: model label → run on ``road``; ``scenario``: what
+    the road carried when the runs drove it (obstacles, perturbations), its driven road being
+    ``road``."""
 
     slug: str
     title: str
@@ -58,6 +64,12 @@ class Case:
     verdict: str | None = None  # the status when ``runs`` cannot tell (no run to show)
     failure: str | None = None  # pytest's text of the test's failure (its assertion's)
     focus: str | None = None  # whose failure the zoom shows; None: the first run's label
+    scenario: Scenario | None = None
+
+    @property
+    def obstacles(self) -> list[Obstacle]:
+        """The scenario's obstacles in world coordinates (none for a plain road)."""
+        return self.scenario.solids() if self.scenario is not None else []
 
     @property
     def focus_label(self) -> str | None:
@@ -116,11 +128,15 @@ def _shrink_figure(shrink: Shrink, minimal: Road) -> str:
     return svg_text(figure, "shrink")
 
 
-def road_files(folder: Path, road: Road) -> list[tuple[str, str]]:
-    """Write the road in the three formats; (file name, label) pairs."""
+def road_files(folder: Path, road: Road, scenario: Scenario | None = None) -> list[tuple[str, str]]:
+    """Write the road in the three formats (a scenario with obstacles or perturbations: its
+    own three, which carry them); (file name, label) pairs."""
     files = [("road.json", "project JSON"), ("road.sbst.json", "SBST JSON"), ("road.wbt", "Webots")]
     for name, fmt in zip((f for f, _ in files), ("json", "sbst", "wbt"), strict=True):
-        atomic_write(folder / name, road_text(road, fmt))
+        if scenario is not None and not scenario.is_plain:
+            atomic_write(folder / name, scenario_text(scenario, fmt))
+        else:
+            atomic_write(folder / name, road_text(road, fmt))
     return files
 
 
@@ -171,26 +187,31 @@ def write_case(cases: Path, case: Case, *, index: str = "../index.html") -> str:
     ``<slug>/``; the page's link from the index (``cases/<slug>.html``)."""
     folder = cases / case.slug
     colours = case.colour_map()
-    files = road_files(folder, case.road)
+    files = road_files(folder, case.road, case.scenario)
     for label, run in case.runs.items():
         name = f"run-{case_slug(label)}.json"
         atomic_write(folder / name, run_json(run))
         files.append((name, f"run of {label}"))
-    figure = road_figure(case.road, case.runs, colours, focus=case.focus_label)
+    figure = road_figure(case.road, case.runs, colours, focus=case.focus_label,
+                         obstacles=case.obstacles)  # fmt: skip
     road_svg = svg_text(figure, f"road-{case.slug}")
     atomic_write(folder / "road.svg", road_svg)
+    solids = ("Dark outlined shapes: the obstacles, to scale (listed under Scenario). "
+              if case.obstacles else "")  # fmt: skip
     parts = [
         section(
             "Road and trajectories",
             f'<div class="figure">{road_svg}</div>',
-            "<p>Grey: the road (white dashes: its spine). Circle: start; black bar: the end of "
-            "the road; square: where a run ended; cross: where it failed (first pose off the "
-            "road). The first model's trajectory is solid, the others' dashed, so coinciding "
-            "ones all show. Zoom: the robot's body there and its eight IR rays, solid up to "
-            "the border they see, dotted when no border is within their reach.</p>",
+            f"<p>{solids}Grey: the road (white dashes: its spine). Circle: start; black bar: "
+            "the end of the road; square: where a run ended; cross: where it failed (first "
+            "pose off the road). The first model's trajectory is solid, the others' dashed, so "
+            "coinciding ones all show. Zoom: the robot's body there and its eight IR rays, "
+            "solid up to the border they see, dotted when no border is within their reach.</p>",
         ),
         section("Metrics", metrics_table(case.runs), *(f"<p>{esc(n)}</p>" for n in case.notes)),
     ]
+    if case.scenario is not None and not case.scenario.is_plain:
+        parts.append(scenario_section(case.scenario))
     if any(run.steps for run in case.runs.values()):
         series_svg = svg_text(series_figure(case.runs, colours), f"series-{case.slug}")
         atomic_write(folder / "series.svg", series_svg)

@@ -15,7 +15,7 @@ import numpy as np
 import shapely
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
-from matplotlib.patches import Circle, PathPatch, Polygon
+from matplotlib.patches import Circle, Patch, PathPatch, Polygon
 from matplotlib.path import Path as MplPath
 
 from pytest_enps.report.colours import ROAD_BORDER, ROAD_GREY
@@ -39,13 +39,16 @@ def failure_index(run: Run, oob_tolerance: float = 0.0) -> int | None:
     return int(off[0]) if len(off) else len(run.poses) - 1
 
 
-def ir_fan(road: Road, pose: np.ndarray) -> list[tuple[np.ndarray, np.ndarray, bool]]:
-    """Per sensor (origin, end, hit): each ray from its origin to the nearest road border
-    within the sensors' horizontal reach, or to that reach."""
+def ir_fan(
+    road: Road, pose: np.ndarray, obstacles: Sequence[Any] = ()
+) -> list[tuple[np.ndarray, np.ndarray, bool]]:
+    """Per sensor (origin, end, hit): each ray from its origin to the nearest road border or
+    obstacle outline within the sensors' horizontal reach, or to that reach."""
     x, y, theta = (float(v) for v in pose[:3])
     c, s = math.cos(theta), math.sin(theta)
     reach = EPUCK.ir_range * math.cos(EPUCK.ir_pitch)
-    borders = shapely.union(road.left_border, road.right_border)
+    outlines = [ob.footprint().exterior for ob in obstacles]
+    borders = shapely.union_all([road.left_border, road.right_border, *outlines])
     fan = []
     for sensor in EPUCK.sensors:
         origin = np.array([x + c * sensor.x - s * sensor.y, y + s * sensor.x + c * sensor.y])
@@ -58,9 +61,10 @@ def ir_fan(road: Road, pose: np.ndarray) -> list[tuple[np.ndarray, np.ndarray, b
     return fan
 
 
-def draw_road(ax: Axes, road: Road, obstacles: Sequence[Any] = ()) -> None:
-    """The road's surface, borders and spine, and its obstacles (anything with ``corners()``:
-    :class:`pytest_enps.scenarios.Obstacle`) as dark outlined shapes."""
+def draw_road(ax: Axes, road: Road, obstacles: Sequence[Any] = (), panel: str = "road") -> None:
+    """The road's surface, borders and spine, and its obstacles
+    (:class:`pytest_enps.scenarios.Obstacle`) as dark outlined shapes to scale, each in an SVG
+    group ``<panel>-obstacle-<n>``."""
     for piece in shapely.get_parts(road.polygon):
         rings = [piece.exterior, *piece.interiors]
         # an empty or degenerate ring (a road of one point has no area) has no path to draw
@@ -78,9 +82,15 @@ def draw_road(ax: Axes, road: Road, obstacles: Sequence[Any] = ()) -> None:
         ax.plot(border[:, 0], border[:, 1], color=ROAD_BORDER, linewidth=0.9, zorder=2)
     spine = road.spine_points
     ax.plot(spine[:, 0], spine[:, 1], color="white", linewidth=0.6, dashes=(4, 4), zorder=2)
-    for ob in obstacles:
-        ax.add_patch(Polygon(ob.corners(), closed=True, facecolor=ROAD_BORDER, zorder=3,
-                             edgecolor="black", linewidth=0.6))  # fmt: skip
+    for number, ob in enumerate(obstacles):
+        style = {"facecolor": ROAD_BORDER, "zorder": 3, "edgecolor": "black", "linewidth": 0.6}
+        # a cylinder as its true circle (the rays' polygon is a detail of the simulator)
+        if getattr(ob, "kind", "box") == "cylinder":
+            patch: Patch = Circle((ob.x, ob.y), ob.radius, **style)
+        else:
+            patch = Polygon(ob.corners(), closed=True, **style)
+        patch.set_gid(f"{panel}-obstacle-{number}")  # the SVG's <g id>: for tests and tools
+        ax.add_patch(patch)
 
 
 def _mark_end(ax: Axes, road: Road) -> None:
@@ -104,10 +114,11 @@ def road_axes(
     legend: bool = True,
     markers: bool = True,
     obstacles: Sequence[Any] = (),
+    panel: str = "road",
 ) -> None:
     """Road, trajectories (one colour per model), start, end of the road (black bar), where
     each run ended (squares) and failed (crosses); the legend below the axes, off the data."""
-    draw_road(ax, road, obstacles)
+    draw_road(ax, road, obstacles, panel)
     for number, (label, run) in enumerate(runs.items()):
         colour = colours[label]
         xy = run.poses[:, :2]
@@ -140,8 +151,8 @@ def _zoom_axes(ax: Axes, road: Road, runs: Mapping[str, Run], colours: Mapping[s
                label: str, index: int, obstacles: Sequence[Any] = ()) -> None:  # fmt: skip
     run = runs[label]
     pose = run.poses[index]
-    road_axes(ax, road, runs, colours, legend=False, obstacles=obstacles)
-    for origin, end, hit in ir_fan(road, pose):
+    road_axes(ax, road, runs, colours, legend=False, obstacles=obstacles, panel="zoom")
+    for origin, end, hit in ir_fan(road, pose, obstacles):
         ax.plot([origin[0], end[0]], [origin[1], end[1]], color=_RAY, linewidth=1.0,
                 zorder=8, linestyle="-" if hit else ":")  # fmt: skip
         if hit:

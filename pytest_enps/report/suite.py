@@ -93,7 +93,8 @@ def _failure_card(link: str, result: TestResult) -> str:
     assert result.case is not None
     case = result.case
     return card(link, case.road, case.runs, case.colour_map(),
-                f"{result.test} on {result.model}", result.status, result.detail)  # fmt: skip
+                f"{result.test} on {result.model}", result.status, result.detail,
+                case.obstacles)  # fmt: skip
 
 
 def write_test_report(

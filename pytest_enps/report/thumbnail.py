@@ -1,5 +1,6 @@
-"""A road as a small hand-written inline SVG (a few kB): the surface, each run's trajectory in
-its model's colour, the end of the road and the point of failure.
+"""A road as a small hand-written inline SVG (a few kB): the surface, a scenario's obstacles
+(to scale, turned as they stand), each run's trajectory in its model's colour, the end of the
+road and the point of failure.
 
 The index shows one per failing road; matplotlib's SVG (glyphs as paths, every vertex) would
 be 20 to 50 times larger, too much for a page listing dozens of them.
@@ -7,7 +8,7 @@ be 20 to 50 times larger, too much for a page listing dozens of them.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 import shapely
@@ -16,6 +17,7 @@ from pytest_enps.report.colours import ROAD_BORDER, ROAD_GREY
 from pytest_enps.report.page import badge, esc
 from pytest_enps.report.roadplot import failure_index
 from pytest_enps.roads import Road
+from pytest_enps.scenarios import Obstacle
 from pytest_enps.sim.run import Run
 
 __all__ = ["card", "cards", "colour_key", "thumbnail_svg"]
@@ -59,11 +61,12 @@ def thumbnail_svg(
     size: int = 180,
     mark: tuple[float, float] | None = None,
     title: str = "",
+    obstacles: Sequence[Obstacle] = (),
 ) -> str:
     """``<svg>`` of ``size`` px (the larger side) with y pointing up as in the plots; ``runs``:
     each model's run, or a passing run's trajectory alone ((n, 2) x, y: what a worker ships of
     a green test's closest call); ``mark``: a point to ring (the closest call), ``title``: the
-    tooltip."""
+    tooltip; ``obstacles``: a scenario's, in world coordinates."""
     exterior = road.polygon.exterior
     low, high = np.array(exterior.bounds[:2]), np.array(exterior.bounds[2:])
     span = float(max(high - low)) or 1.0
@@ -82,6 +85,9 @@ def thumbnail_svg(
         f'<path d="{_path(outline, to_svg, close=True)}" fill="{ROAD_GREY}" '
         f'stroke="{ROAD_BORDER}" stroke-width="0.8"/>',
     ]
+    for ob in obstacles:  # its outline (a cylinder's: the rays' polygon), not thinned
+        parts.append(f'<path class="obstacle" d="{_path(ob.corners()[:-1], to_svg, close=True)}" '
+                     f'fill="{ROAD_BORDER}" stroke="black" stroke-width="0.6"/>')  # fmt: skip
     end = (np.array(road.spine_points[-1]) - origin) * to_svg[1]
     parts.append(f'<circle cx="{end[0]:.1f}" cy="{end[1]:.1f}" r="3" fill="black"/>')
     for number, (label, run) in enumerate(runs.items()):
@@ -111,10 +117,11 @@ def thumbnail_svg(
 
 
 def card(link: str, road: Road, runs: Mapping[str, Run], colours: Mapping[str, str],
-         title: str, status: str, detail: str = "") -> str:  # fmt: skip
-    """A road's thumbnail and caption (``title``, the status badge, ``detail``), linking to
-    its page."""
-    svg = thumbnail_svg(road, runs, colours, title=title)
+         title: str, status: str, detail: str = "",
+         obstacles: Sequence[Obstacle] = ()) -> str:  # fmt: skip
+    """A road's thumbnail (with a scenario's ``obstacles``) and caption (``title``, the status
+    badge, ``detail``), linking to its page."""
+    svg = thumbnail_svg(road, runs, colours, title=title, obstacles=obstacles)
     caption = f"<b>{esc(title)}</b><br>{badge(status)} {esc(detail)}"
     return (f'<a href="{esc(link)}"><div class="cell"><div class="thumb">{svg}</div>'
             f'<div class="caption">{caption}</div></div></a>')  # fmt: skip
