@@ -142,7 +142,14 @@ def compile_model(
     ``n`` steps on ``values`` in place.  With ``io = (input slots, output slots)`` it is
     ``run(values, inputs, randint, check)`` instead: one closed-loop step, the inputs
     written to their slots first, returning the outputs' values (one call instead of a
-    ``set`` per input, a step and a ``get`` per output)."""
+    ``set`` per input, a step and a ``get`` per output).
+
+    The ``n``-step function runs PeP's three phases one after another (every production,
+    then every reset, then every distribution), so a step that raises in a production has
+    changed nothing yet: the engine locates errors on that.  The closed-loop step, whose
+    caller redoes any step that raises from the untouched state, is scheduled
+    (:func:`_fused_step`): each program's reset and distribution follow its production
+    inside one test of its condition wherever no later program reads what they change."""
     w = _Writer(model, mode)
     programs = model.programs
     number = {id(p): j for j, p in enumerate(programs)}
@@ -153,63 +160,14 @@ def compile_model(
         w.emit(f"{unpack} = values", 1)
     if io and io[0]:
         w.emit(f"{''.join(f'v{slot}, ' for slot in io[0])}= inputs", 1)
-    w.emit(f"for _i in range({1 if io else 'n'}):", 1)
-    # Phase 1: which programs run, and what they produce (start-of-step values only).
-    condition: dict[int, str | None] = {}  # program number -> Python condition, None = always
-    for m_index, membrane in enumerate(model.membranes):
-        if not membrane.programs:
-            continue
-        if membrane.enzymatic:
-            for p in membrane.programs:
-                j = number[id(p)]
-                if p.enzyme is None or not p.inputs:
-                    condition[j] = None
-                    w.production(f"p{j}", p, 2)
-                    continue
-                condition[j] = f"a{j}"
-                enzyme = f"v{w.slot[p.enzyme]}"
-                w.emit(f"a{j} = {enzyme} > {w.minimum(p.inputs)}", 2, p)
-                w.emit(f"if a{j}:", 2)
-                w.production(f"p{j}", p, 3)
-        elif len(membrane.programs) == 1:
-            p = membrane.programs[0]
-            condition[number[id(p)]] = None
-            w.production(f"p{number[id(p)]}", p, 2)
-        else:
-            # PeP draws random.randint(0, n - 1) for such a membrane, in H order.
-            w.emit(f"c{m_index} = randint(0, {len(membrane.programs) - 1})", 2)
-            for k, p in enumerate(membrane.programs):
-                j = number[id(p)]
-                condition[j] = f"c{m_index} == {k}"
-                w.emit(f"{'if' if k == 0 else 'elif'} c{m_index} == {k}:", 2)
-                w.production(f"p{j}", p, 3)
-    # Phase 2: reset every P object consumed by a program that ran, to int 0 as PeP does.
-    readers: dict[str, list[str | None]] = {}
-    for p in programs:
-        for name in p.inputs:
-            readers.setdefault(name, []).append(condition[number[id(p)]])
-    resets: dict[str | None, list[str]] = {}
-    for name, conditions in readers.items():
-        key = None if None in conditions else " or ".join(dict.fromkeys(c for c in conditions if c))
-        resets.setdefault(key, []).append(f"v{w.slot[name]}")
-    for key, slots in resets.items():
-        if key is None:
-            w.emit(f"{' = '.join(slots)} = 0", 2)
-        else:
-            w.emit(f"if {key}:", 2)
-            w.emit(f"{' = '.join(slots)} = 0", 3)
-    # Phase 3: distribution, in PeP's order: programs in H order, rules in order.
-    for p in programs:
-        j = number[id(p)]
-        cond = condition[j]
+    random = any(not m.enzymatic and len(m.programs) > 1 for m in model.membranes)
+    if io and not random:
+        indent = 1  # one step: no loop
+        _fused_step(w, model, number, indent)
+    else:
         indent = 2
-        if cond is not None:
-            w.emit(f"if {cond}:", 2)
-            indent = 3
-        for rule in p.rules:
-            share = rule.coefficient / p.total
-            term = f"_share({share!r}, p{j})" if mode == "nan" else f"{share!r} * p{j}"
-            w.emit(f"v{w.slot[rule.target]} += {term}", indent, p, "distribution")
+        w.emit(f"for _i in range({1 if io else 'n'}):", 1)
+        _phased_step(w, model, number, indent)
     targets = sorted({w.slot[rule.target] for p in programs for rule in p.rules})
     check_line = 0
     if mode == "raise" and targets:
@@ -217,14 +175,21 @@ def compile_model(
         # happens.  Only targets change during a step; inf or nan anywhere makes the sum's
         # `_s - _s` nan (truthy), a finite sum gives 0.0.  A sum that merely overflows is a
         # false alarm the engine's exact replay clears.
-        w.emit("if check:", 2)
-        w.emit(f"_s = {' + '.join(f'v{t}' for t in targets)}", 3)
+        w.emit("if check:", indent)
+        w.emit(f"_s = {' + '.join(f'v{t}' for t in targets)}", indent + 1)
         check_line = len(w.lines)
-        w.emit("if _s - _s:", 3)
-        w.emit("raise _Nonfinite", 4)
+        w.emit("if _s - _s:", indent + 1)
+        w.emit("raise _Nonfinite", indent + 2)
     if not programs:
-        w.emit("pass", 2)
-    if model.names:
+        w.emit("pass", indent)
+    if model.names and io:
+        # the slots a step can change (inputs, resets, targets), as one slice
+        changed = {*io[0], *targets, *(w.slot[n] for p in programs for n in p.inputs)}
+        if changed:
+            low, high = min(changed), max(changed) + 1
+            block = "".join(f"v{i}, " for i in range(low, high))
+            w.emit(f"values[{low}:{high}] = ({block})", 1)
+    elif model.names:
         w.emit(f"values[:] = ({unpack})", 1)
     if io:
         w.emit(f"return ({''.join(f'v{slot}, ' for slot in io[1])})", 1)
@@ -240,6 +205,154 @@ def compile_model(
     exec(compile(source, code_name, "exec"), namespace)  # audited source: see module docstring
     run = namespace["_run"]
     return Compiled(source, run, w.line_programs, code_name, check_line)  # type: ignore[arg-type]
+
+
+def _produce(w: _Writer, p: Program, j: int, indent: int) -> str | None:
+    """Emit program ``j``'s activity test and production (a program of an enzymatic membrane
+    or a membrane's only one); its condition (None: it always runs).  The production stays
+    open under its ``if`` at ``indent + 1``."""
+    if p.enzyme is None or not p.inputs:
+        w.production(f"p{j}", p, indent)
+        return None
+    enzyme = f"v{w.slot[p.enzyme]}"
+    w.emit(f"a{j} = {enzyme} > {w.minimum(p.inputs)}", indent, p)
+    w.emit(f"if a{j}:", indent)
+    w.production(f"p{j}", p, indent + 1)
+    return f"a{j}"
+
+
+def _reset_conditions(
+    programs: Sequence[Program], condition: dict[int, str | None]
+) -> dict[str, str | None]:
+    """Per consumed P object: the condition under which the step resets it to 0 (PeP: when
+    any program consuming it ran; None: always)."""
+    readers: dict[str, list[str | None]] = {}
+    for j, p in enumerate(programs):
+        for name in p.inputs:
+            readers.setdefault(name, []).append(condition[j])
+    return {
+        name: None if None in conds else " or ".join(dict.fromkeys(c for c in conds if c))
+        for name, conds in readers.items()
+    }
+
+
+def _distribute(w: _Writer, p: Program, j: int, indent: int) -> None:
+    """Emit program ``j``'s distribution, in rule order: each target gets share × production
+    (one product per distinct share, the same float however many targets take it)."""
+    shares = [rule.coefficient / p.total for rule in p.rules]
+    products: dict[float, str] = {}
+    for share in shares:
+        if w.mode == "raise" and shares.count(share) > 1 and share not in products:
+            name = f"t{w.temps}"
+            w.temps += 1
+            products[share] = name
+            w.emit(f"{name} = {share!r} * p{j}", indent, p, "distribution")
+    for rule, share in zip(p.rules, shares, strict=True):
+        if w.mode == "nan":
+            term = f"_share({share!r}, p{j})"
+        else:
+            term = products.get(share, f"{share!r} * p{j}")
+        w.emit(f"v{w.slot[rule.target]} += {term}", indent, p, "distribution")
+
+
+def _phased_step(w: _Writer, model: Model, number: dict[int, int], indent: int) -> None:
+    """One step in PeP's phases: every production, every reset, every distribution."""
+    programs = model.programs
+    # Phase 1: which programs run, and what they produce (start-of-step values only).
+    condition: dict[int, str | None] = {}  # program number -> Python condition, None = always
+    for m_index, membrane in enumerate(model.membranes):
+        if not membrane.programs:
+            continue
+        if membrane.enzymatic or len(membrane.programs) == 1:
+            for p in membrane.programs:
+                j = number[id(p)]
+                condition[j] = _produce(w, p, j, indent)
+        else:
+            # PeP draws random.randint(0, n - 1) for such a membrane, in H order.
+            w.emit(f"c{m_index} = randint(0, {len(membrane.programs) - 1})", indent)
+            for k, p in enumerate(membrane.programs):
+                j = number[id(p)]
+                condition[j] = f"c{m_index} == {k}"
+                w.emit(f"{'if' if k == 0 else 'elif'} c{m_index} == {k}:", indent)
+                w.production(f"p{j}", p, indent + 1)
+    # Phase 2: reset every P object consumed by a program that ran, to int 0 as PeP does.
+    resets: dict[str | None, list[str]] = {}
+    for name, key in _reset_conditions(programs, condition).items():
+        resets.setdefault(key, []).append(f"v{w.slot[name]}")
+    for key, slots in resets.items():
+        if key is None:
+            w.emit(f"{' = '.join(slots)} = 0", indent)
+        else:
+            w.emit(f"if {key}:", indent)
+            w.emit(f"{' = '.join(slots)} = 0", indent + 1)
+    # Phase 3: distribution, in PeP's order: programs in H order, rules in order.
+    for j, p in enumerate(programs):
+        cond = condition[j]
+        if cond is not None:
+            w.emit(f"if {cond}:", indent)
+        _distribute(w, p, j, indent + (cond is not None))
+
+
+def _fused_step(w: _Writer, model: Model, number: dict[int, int], indent: int) -> None:
+    """One step of a model without random choices, scheduled so that most programs test
+    their condition once: PeP's result, float for float.
+
+    PeP's order constrains only these pairs: a value is read (by a production or activity
+    test, all at the start of the step) before it is reset or added to; a reset comes
+    before every addition to its object; additions to one object keep the programs' order.
+    So, programs in order: the production; then the resets of the objects whose last reader
+    this program is (every reader's condition is known by then); then, if no later program
+    reads a target, every target's reset (if any) is done and no earlier program's addition
+    to it is still pending, the distribution, under the same test.  Programs that cannot
+    distribute yet do so at the end, in order, as in the phased step."""
+    programs = model.programs
+    condition: dict[int, str | None] = {}
+    last_read: dict[str, int] = {}
+    for membrane in model.membranes:
+        for p in membrane.programs:
+            j = number[id(p)]
+            gated = membrane.enzymatic and p.enzyme is not None and bool(p.inputs)
+            condition[j] = f"a{j}" if gated else None
+            for name in {*p.inputs, *([p.enzyme] if gated and p.enzyme else [])}:
+                last_read[name] = max(j, last_read.get(name, -1))
+    resets = _reset_conditions(programs, condition)
+    pending: set[str] = set()  # targets of a distribution left for the end
+    later: list[int] = []
+    for j, p in enumerate(programs):
+        cond = condition[j]
+        if cond is None:
+            w.production(f"p{j}", p, indent)
+        else:
+            assert _produce(w, p, j, indent) == cond
+        opened = cond  # the condition the lines now emitted at indent + 1 are under
+        due: dict[str | None, list[str]] = {}
+        for name, key in resets.items():
+            if last_read[name] == j:
+                due.setdefault(key, []).append(name)
+        for key, names in due.items():
+            slots = " = ".join(f"v{w.slot[n]}" for n in names)
+            if key is None:
+                w.emit(f"{slots} = 0", indent)
+                opened = None
+                continue
+            if opened != key:
+                w.emit(f"if {key}:", indent)
+                opened = key
+            w.emit(f"{slots} = 0", indent + 1)
+        targets = {rule.target for rule in p.rules}
+        # (a reset not yet done is one whose last reader comes later: the first test)
+        if any(last_read.get(t, -1) > j or t in pending for t in targets):
+            later.append(j)
+            pending |= targets
+            continue
+        if cond is not None and opened != cond:
+            w.emit(f"if {cond}:", indent)
+        _distribute(w, p, j, indent + (cond is not None))
+    for j in later:
+        cond = condition[j]
+        if cond is not None:
+            w.emit(f"if {cond}:", indent)
+        _distribute(w, programs[j], j, indent + (cond is not None))
 
 
 def _audit(source: str, functions: set[str]) -> None:

@@ -276,23 +276,25 @@ class ClosedLoop:
             engine.slot(name)  # a one-line error naming a variable the model lacks
         self.engine, self.inputs, self.outputs = engine, inputs, outputs
         self._out_slots = tuple(engine.slot(name) for name in outputs)
+        self._count = len(inputs)
         slots = ([engine.slot(name) for name in inputs], list(self._out_slots))
         fast = None if engine._random_membranes else compile_model(engine.model, io=slots)
         self._fast = None if fast is None else fast.run
 
     def __call__(self, values: Sequence[Number]) -> tuple[Number, ...]:
         engine, fast = self.engine, self._fast
+        # the fast path's tests in one expression, cheapest first (a call costs ~10 µs, and
+        # each attribute or global looked up here is a visible share of it)
         if (
             fast is not None
             and not engine.nonfinite  # nan mode: only until a value stopped being finite
-            and len(values) == len(self.inputs)
+            and len(values) == self._count
             and _PLAIN.issuperset(map(type, values))  # no bool, nothing else: set() checks
         ):
             try:
-                if math.isfinite(sum(values)):
-                    outputs: tuple[Number, ...] = fast(
-                        engine._values, values, engine._rng.randint, True
-                    )
+                if _isfinite(sum(values)):
+                    # no random choices on this path: the generator is never drawn from
+                    outputs: tuple[Number, ...] = fast(engine._values, values, None, True)
                     engine.steps += 1
                     return outputs
             except (Nonfinite, ArithmeticError, ValueError, TypeError):
@@ -306,6 +308,7 @@ class ClosedLoop:
 
 
 _PLAIN = frozenset({int, float})
+_isfinite = math.isfinite
 
 
 def step_fault(
