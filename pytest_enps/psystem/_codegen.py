@@ -42,7 +42,7 @@ _SPILL = 40
 class Compiled:
     source: str
     # (values, steps, randint, check) -> None; with ``io``: (values, inputs, …) -> outputs
-    run: Callable[[list[Number], Any, Callable[[int, int], int], bool], Any]
+    run: Callable[[list[Number], Any, Callable[[int, int], int] | None, bool], Any]
     # generated line number -> (the program on it, "production" or "distribution")
     line_programs: dict[int, tuple[Program, str]] = field(default_factory=dict)
     code_name: str = "<enps>"
