@@ -2,7 +2,8 @@
 
 A map drives a model on every point of a grid over two parameters of the registry
 (:data:`PARAMETERS`: a turn's radius and angle, the road's width, the cruise speed, the
-borders' reflection factor, the IR noise), bisects the boundary between neighbouring cells
+borders' reflection factor, the IR noise, an obstacle's size and place, the robot's faults),
+bisects the boundary between neighbouring cells
 that disagree, and writes a heat map per model, the JSON of every cell and a report page.
 ``enps envelope`` is its command line.
 
