@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from matplotlib.patches import Polygon
+from matplotlib.patches import Circle, Polygon
 
 from pytest_enps.cli import main
 from pytest_enps.report.roadplot import road_figure
@@ -53,8 +53,12 @@ def test_the_road_figure_draws_each_obstacle(straight: Road) -> None:
     scenario = Scenario(straight, (Box(0.5, 0.0, 0.03, 0.02), Cylinder(0.8, 0.05, 0.01)))
     run = drive(scenario, MODELS / "m2.pep", limits=Limits(noise=False), compiled=False)
     figure = road_figure(straight, {"m2": run}, {"m2": "red"}, obstacles=scenario.solids())
-    drawn = [p for ax in figure.axes for p in ax.patches if isinstance(p, Polygon)]
+    drawn = [p for ax in figure.axes for p in ax.patches if "obstacle" in (p.get_gid() or "")]
     assert len(drawn) == 4  # two obstacles, on the whole road and in the zoom on the failure
-    box = drawn[0].get_xy()
+    boxes = [p for p in drawn if isinstance(p, Polygon)]
+    circles = [p for p in drawn if isinstance(p, Circle)]  # a cylinder as its true circle
+    assert len(boxes) == len(circles) == 2
+    assert circles[0].get_radius() == pytest.approx(0.01)
+    box = boxes[0].get_xy()
     assert box[:, 0].min() == pytest.approx(0.385)
     assert box[:, 1].max() == pytest.approx(1.01)
