@@ -121,18 +121,34 @@ class AmbieGenGenome:
         rotation = np.array([[math.cos(turn), -math.sin(turn)], [math.sin(turn), math.cos(turn)]])
         return pivot + rotation @ (centre - pivot), heading + turn
 
+    def start_pose(self, map_size: float = UNIT_MAP_SIZE) -> tuple[FloatArray, float]:
+        """The vector's midpoint and heading before the first move (the heading depends on that
+        move)."""
+        centre = np.array([map_size / 2, map_size / 2])
+        first = self.states[0].move if self.states else Move.STRAIGHT
+        return centre, (math.pi / 2 if first is Move.LEFT else -math.pi / 2)
+
+    def advance(
+        self, state: State, centre: FloatArray, heading: float, map_size: float = UNIT_MAP_SIZE
+    ) -> tuple[FloatArray, float] | None:
+        """The midpoint and heading after ``state`` from ``centre, heading``, or ``None`` when the
+        vector is out of range there, so that the move does not run.  One step of
+        :meth:`executed_points`, for decoders that grow a genome a move at a time."""
+        if not self._in_range(centre, heading, map_size):
+            return None
+        return self._moved(state, centre, heading)
+
     def executed_points(self, map_size: float = UNIT_MAP_SIZE) -> tuple[FloatArray, AmbieGenGenome]:
         """Every midpoint of the vector (start included), one per executed move, and the genome
         truncated to the executed moves.  A move runs when the vector is in range *before* it, so
         the move that leaves the map runs (its midpoint is the last) and ends the decoding."""
-        centre = np.array([map_size / 2, map_size / 2])
-        first = self.states[0].move if self.states else Move.STRAIGHT
-        heading = math.pi / 2 if first is Move.LEFT else -math.pi / 2
+        centre, heading = self.start_pose(map_size)
         points = [centre]
         for state in self.states:
-            if not self._in_range(centre, heading, map_size):
+            pose = self.advance(state, centre, heading, map_size)
+            if pose is None:
                 break
-            centre, heading = self._moved(state, centre, heading)
+            centre, heading = pose
             points.append(centre)
         executed = len(points) - 1
         truncated = (

@@ -11,11 +11,15 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 
+import numpy as np
+
 from pytest_enps.roads.ambiegen import AmbieGenGenome, Move, State
+from pytest_enps.roads.genome_points import road_from_unit_points
 from pytest_enps.roads.kappa import KappaGenome
 from pytest_enps.roads.preset import EPUCK, Preset
 from pytest_enps.roads.road import Road
-from pytest_enps.roads.validity import NOT_LONG_ENOUGH, validate
+from pytest_enps.roads.spline import FloatArray
+from pytest_enps.roads.validity import NOT_LONG_ENOUGH, breaks_a_rule_besides_length, validate
 
 __all__ = ["valid_kappa_road", "valid_road"]
 
@@ -92,15 +96,42 @@ def greedy_valid_road(genome: AmbieGenGenome, preset: Preset = EPUCK) -> Road:
 
     Closer to AmbieGen's sampler (which redraws invalid roads) than plain truncation; not used
     by the Hypothesis strategies, where one gene must not change how later genes are read.
+
+    Each gene is tried as ``kept + [gene, gene]``: AmbieGen draws a move only once another move
+    follows it, and if that follower does not run, ``gene`` left the map.  The vector's walk
+    over the kept genes is kept rather than decoded again for every trial (the same arithmetic
+    in the same order, so the same points), and the result is the last kept trial's road: its
+    points are the final genome's, whose last move is not drawn.
     """
+    map_units = _map_units(preset)
     kept: list[State] = []
+    walk: list[FloatArray] = []  # the vector's midpoints: the start, then one per kept gene
+    heading = 0.0
+    accepted: Road | None = None  # the road of the last kept gene's trial
     for state in genome.states:
-        # AmbieGen draws a move only once another move follows it: try ``state`` with itself as
-        # that follower.  If the follower does not run, ``state`` left the map.
+        if not kept:  # the first move sets the start heading
+            centre, heading = replace(genome, states=(state,)).start_pose(map_units)
+            walk = [centre]
+        after = genome.advance(state, walk[-1], heading, map_units)
+        follower = None if after is None else genome.advance(state, *after, map_units)
+        if after is None or follower is None:
+            return _greedy_result(replace(genome, states=(*kept, state)), accepted, preset)
         trial = replace(genome, states=(*kept, state, state))
-        if len(_executed(trial, preset).states) < len(kept) + 2:
-            return valid_road(replace(genome, states=(*kept, state)), preset)
-        if validate(trial.decode(preset)).reason in (None, NOT_LONG_ENOUGH):
+        road = road_from_unit_points(np.array([*walk, after[0]]), preset, trial)
+        if not breaks_a_rule_besides_length(road):
             kept.append(state)
+            walk.append(after[0])
+            heading = after[1]
+            accepted = road
     tail = genome.states[-1:] if genome.states else ()
-    return valid_road(replace(genome, states=(*kept, *tail)), preset)
+    return _greedy_result(replace(genome, states=(*kept, *tail)), accepted, preset)
+
+
+def _greedy_result(final: AmbieGenGenome, accepted: Road | None, preset: Preset) -> Road:
+    """:func:`valid_road` of the greedy's ``final`` genome, whose longest prefix draws the
+    points of ``accepted``, the last kept trial (none when no gene was kept): a valid trial is
+    the answer, with ``final`` as its genome; otherwise ``valid_road`` decides (padding a road
+    too short), finding the trial's verdict cached while ``accepted`` lives."""
+    if accepted is not None and validate(accepted).valid:
+        return accepted.with_genome(final)
+    return valid_road(final, preset)

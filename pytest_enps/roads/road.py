@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 from typing import Protocol
 
@@ -91,8 +91,21 @@ class Road:
         road_width = preset.width if width is None else float(width)
         if not (math.isfinite(road_width) and road_width > 0):
             raise EnpsRoadError(f"road width must be a positive number, got {width}")
-        pairs = tuple((float(x), float(y)) for x, y in array)
-        return cls(pairs, road_width, preset, genome=genome, source=source)
+        # ``tolist`` gives the same Python floats as ``float()`` of each element, at C speed
+        # (the greedy repair builds a road per gene).
+        pairs = tuple(map(tuple, array.tolist()))
+        road = cls(pairs, road_width, preset, genome=genome, source=source)
+        # The same values as ``control_points`` would rebuild from ``pairs``, without the walk.
+        vars(road)["control_points"] = _frozen(array.copy())
+        return road
+
+    def with_genome(self, genome: Genome | None) -> Road:
+        """This road with another provenance, keeping the geometry already computed (an equal
+        road: equality does not look at the genome)."""
+        road = replace(self, genome=genome)
+        cached = _CACHED_GEOMETRY.intersection(vars(self))
+        vars(road).update({name: vars(self)[name] for name in cached})
+        return road
 
     def __repr__(self) -> str:
         """Valid Python that rebuilds the road: its genome's decoding when that is what it is,
@@ -219,3 +232,10 @@ class Road:
     def curvature(self) -> FloatArray:
         """Signed curvature (1/m, left positive) at each point of :attr:`unit_spine_points`."""
         return _frozen(menger_curvature(self.unit_spine_points))
+
+
+#: The geometry :meth:`Road.with_genome` carries over: everything computed from the defining
+#: fields alone.
+_CACHED_GEOMETRY = frozenset(
+    name for name, value in vars(Road).items() if isinstance(value, cached_property)
+)

@@ -51,6 +51,7 @@ __all__ = [
     "TOO_MANY_POINTS",
     "TOO_SHARP",
     "Validity",
+    "breaks_a_rule_besides_length",
     "validate",
 ]
 
@@ -97,19 +98,55 @@ def _overlaps_itself(road: Road) -> bool:
     return bool(lost > _OVERLAP_WIDTHS_SQUARED * road.width**2)
 
 
-def _surface_verdict(road: Road) -> Validity:
+def _surface_radius(road: Road) -> float:
+    """The smallest window circumradius of the driven spine (0 for a straight road)."""
+    return min_window_radius(road.unit_spine_points, det_epsilon=1e-6 * road.preset.unit**2)
+
+
+def _folds(road: Road, radius: float) -> bool:
+    """A turn tighter than half the width folds the inner edge (self-intersecting)."""
+    return 0 < radius < road.width / 2
+
+
+def _too_sharp(road: Road, radius: float) -> bool:
+    preset = road.preset
+    return 0 < radius < preset.min_radius * (1 - preset.radius_rtol)
+
+
+def _long_enough(road: Road) -> bool:
+    return road.length > road.preset.min_length
+
+
+def _surface_verdict(road: Road, radius: float) -> Validity:
+    """The surface rules after the counts; ``radius`` is :func:`_surface_radius`."""
     preset = road.preset
     arena = shapely.box(0.0, 0.0, preset.map_size, preset.map_size)
     if not shapely.contains_properly(arena, road.polygon):
         return Validity(False, NOT_INSIDE_MAP)
-    radius = min_window_radius(road.unit_spine_points, det_epsilon=1e-6 * preset.unit**2)
-    if _overlaps_itself(road) or 0 < radius < road.width / 2:
+    if _overlaps_itself(road) or _folds(road, radius):
         return Validity(False, SELF_INTERSECTING)
-    if not road.length > preset.min_length:
+    if not _long_enough(road):
         return Validity(False, NOT_LONG_ENOUGH)
-    if 0 < radius < preset.min_radius * (1 - preset.radius_rtol):
+    if _too_sharp(road, radius):
         return Validity(False, TOO_SHARP)
     return VALID
+
+
+def _official_feet(road: Road) -> tuple[float, float]:
+    """The competition's smallest circumradius of the nodes and its limit, both in its feet (0
+    for a straight road)."""
+    preset = road.preset
+    radii = window_radii(road.spine_points, det_epsilon=1e-6 * preset.unit**2)
+    smallest = float(np.min(radii)) if len(radii) else np.inf
+    feet = 0.0 if np.isinf(smallest) else smallest / preset.unit * FEET_PER_METRE
+    return feet, preset.min_radius / preset.unit * FEET_PER_METRE * (1 - preset.radius_rtol)
+
+
+def _official_long_enough(road: Road) -> bool:
+    """Upstream's length: of the interpolated nodes interpolated once more."""
+    preset = road.preset
+    again = splprep_spine(road.spine_points, preset.unit, decimals=preset.round_decimals)
+    return float(shapely.length(shapely.linestrings(again))) > preset.min_length
 
 
 def _official_verdict(road: Road) -> Validity:
@@ -124,13 +161,9 @@ def _official_verdict(road: Road) -> Validity:
         return Validity(False, NOT_INSIDE_MAP)
     if has_repeated_nodes(left, right) or not quads_are_valid(left, right):
         return Validity(False, SELF_INTERSECTING)
-    again = splprep_spine(nodes, preset.unit, decimals=preset.round_decimals)
-    if not float(shapely.length(shapely.linestrings(again))) > preset.min_length:
+    if not _official_long_enough(road):
         return Validity(False, NOT_LONG_ENOUGH)
-    radii = window_radii(nodes, det_epsilon=1e-6 * preset.unit**2)
-    smallest = float(np.min(radii)) if len(radii) else np.inf
-    feet = 0.0 if np.isinf(smallest) else smallest / preset.unit * FEET_PER_METRE
-    limit = preset.min_radius / preset.unit * FEET_PER_METRE * (1 - preset.radius_rtol)
+    feet, limit = _official_feet(road)
     if limit > feet > 0.0:
         return Validity(False, TOO_SHARP)
     return VALID
@@ -144,13 +177,46 @@ def validate(road: Road) -> Validity:
     return verdict
 
 
-def _verdict(road: Road) -> Validity:
+def _count_verdict(road: Road) -> Validity | None:
+    """The point-count rules, checked before any other."""
     preset = road.preset
     count = len(road.points)
     if count < preset.min_points or len(drop_unparametrisable(road.control_points)) < 2:
         return Validity(False, NOT_ENOUGH_POINTS)
     if count > preset.max_points:
         return Validity(False, TOO_MANY_POINTS)
-    if preset.validator is Validator.OFFICIAL:
+    return None
+
+
+def _verdict(road: Road) -> Validity:
+    counted = _count_verdict(road)
+    if counted is not None:
+        return counted
+    if road.preset.validator is Validator.OFFICIAL:
         return _official_verdict(road)
-    return _surface_verdict(road)
+    return _surface_verdict(road, _surface_radius(road))
+
+
+def breaks_a_rule_besides_length(road: Road) -> bool:
+    """``validate(road).reason not in (None, NOT_LONG_ENOUGH)``, the question the greedy repair
+    asks once per gene, with the cheap rules first.  About a third of its trials cross
+    themselves, fold or are too sharp and long enough, which the spine alone shows: any of these
+    rejects the road whatever the rules before them say, so their surface (or the official
+    quads) is never built.  A verdict reached in full is cached as :func:`validate` caches it."""
+    verdict = _VERDICTS.get(road)
+    if verdict is None:
+        verdict = _count_verdict(road)
+        if verdict is None and road.preset.validator is Validator.OFFICIAL:
+            feet, limit = _official_feet(road)
+            if limit > feet > 0.0 and _official_long_enough(road):
+                return True
+            verdict = _official_verdict(road)
+        elif verdict is None:
+            if not shapely.is_simple(road.spine):
+                return True
+            radius = _surface_radius(road)
+            if _folds(road, radius) or (_too_sharp(road, radius) and _long_enough(road)):
+                return True
+            verdict = _surface_verdict(road, radius)
+        _VERDICTS[road] = verdict
+    return verdict.reason not in (None, NOT_LONG_ENOUGH)
