@@ -58,6 +58,7 @@ from pytest_enps.search.evaluation import (
 )
 from pytest_enps.search.executors import Executor, SerialExecutor
 from pytest_enps.search.genomes import Genes, GenomeKind, genome_kind
+from pytest_enps.search.nsga2 import select_nsga2
 from pytest_enps.search.objectives import (
     DISTINCT_DISTANCE,
     INVALID_FITNESS,
@@ -469,7 +470,7 @@ def _run_generation(
             individual.fitness.values = (individual.fitness.values[0], score)
     if config.algorithm == "nsga2":
         pool = population + children
-        population = tools.selNSGA2(pool, min(config.population, len(pool)))
+        population = select_nsga2(pool, min(config.population, len(pool)))
     elif config.novelty == "population":
         # random search's "parents" are its previous generation: each road is then compared
         # with as many others (parents and its own generation) as an NSGA-II child is
