@@ -20,6 +20,8 @@ from pytest_enps.roads.validity import (
 )
 from tests.roads.greedy_reference import reference_greedy_valid_road
 
+from .conftest import arc
+
 PRESETS = [EPUCK, SBST]
 
 
@@ -107,3 +109,19 @@ def test_the_cheap_first_question_agrees_with_the_full_verdict(preset: Preset) -
             asked += 1
     assert asked > 50
     assert len(reasons) >= 3
+
+
+@pytest.mark.parametrize("preset", PRESETS, ids=lambda preset: preset.name)
+@pytest.mark.parametrize(
+    ("degrees", "radius", "breaks"),
+    [(400.0, 30.0, True), (90.0, 30.0, False), (180.0, 3.0, True), (20.0, 30.0, False)],
+    ids=["loop over itself", "wide bend", "hairpin", "short bend"],
+)
+def test_the_cheap_first_question_on_drawn_roads(
+    preset: Preset, degrees: float, radius: float, breaks: bool
+) -> None:
+    """Arcs in AmbieGen units: a loop over itself (its spine is not simple, nothing else is
+    wrong), a bend, a hairpin that folds, a bend too short (only the length rule broken)."""
+    road = Road.from_points(arc(radius, degrees) * preset.unit, preset)
+    assert breaks_a_rule_besides_length(road) is breaks
+    assert (_verdict(road).reason not in (None, NOT_LONG_ENOUGH)) is breaks
