@@ -19,7 +19,12 @@ from pytest_enps.roads.kappa import KappaGenome
 from pytest_enps.roads.preset import EPUCK, Preset
 from pytest_enps.roads.road import Road
 from pytest_enps.roads.spline import FloatArray
-from pytest_enps.roads.validity import NOT_LONG_ENOUGH, breaks_a_rule_besides_length, validate
+from pytest_enps.roads.validity import (
+    NOT_LONG_ENOUGH,
+    breaks_a_rule_besides_length,
+    carry_verdict,
+    validate,
+)
 
 __all__ = ["valid_kappa_road", "valid_road"]
 
@@ -133,5 +138,7 @@ def _greedy_result(final: AmbieGenGenome, accepted: Road | None, preset: Preset)
     the answer, with ``final`` as its genome; otherwise ``valid_road`` decides (padding a road
     too short), finding the trial's verdict cached while ``accepted`` lives."""
     if accepted is not None and validate(accepted).valid:
-        return accepted.with_genome(final)
+        road = accepted.with_genome(final)
+        carry_verdict(accepted, road)  # asked again by every caller: keep it cached
+        return road
     return valid_road(final, preset)

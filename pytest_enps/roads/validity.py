@@ -52,6 +52,7 @@ __all__ = [
     "TOO_SHARP",
     "Validity",
     "breaks_a_rule_besides_length",
+    "carry_verdict",
     "validate",
 ]
 
@@ -186,6 +187,15 @@ def _count_verdict(road: Road) -> Validity | None:
     if count > preset.max_points:
         return Validity(False, TOO_MANY_POINTS)
     return None
+
+
+def carry_verdict(source: Road, target: Road) -> None:
+    """Let ``target``, a road equal to ``source`` (another genome, say), hold the verdict
+    cached for ``source``.  The cache is keyed by the road first stored: re-keying is the only
+    way the verdict outlives ``source``."""
+    verdict = _VERDICTS.pop(source, None)
+    if verdict is not None and target == source:
+        _VERDICTS[target] = verdict
 
 
 def _verdict(road: Road) -> Validity:

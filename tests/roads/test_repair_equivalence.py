@@ -4,9 +4,12 @@ quadratic version)."""
 
 from __future__ import annotations
 
+import gc
+
 import numpy as np
 import pytest
 
+from pytest_enps.roads import validity
 from pytest_enps.roads.ambiegen import AmbieGenGenome, Move, State
 from pytest_enps.roads.generate import random_ambiegen_genome
 from pytest_enps.roads.preset import EPUCK, SBST, Preset
@@ -14,6 +17,7 @@ from pytest_enps.roads.repair import greedy_valid_road
 from pytest_enps.roads.road import Road
 from pytest_enps.roads.validity import (
     NOT_LONG_ENOUGH,
+    Validity,
     _verdict,
     breaks_a_rule_besides_length,
     validate,
@@ -125,3 +129,17 @@ def test_the_cheap_first_question_on_drawn_roads(
     road = Road.from_points(arc(radius, degrees) * preset.unit, preset)
     assert breaks_a_rule_besides_length(road) is breaks
     assert (_verdict(road).reason not in (None, NOT_LONG_ENOUGH)) is breaks
+
+
+def test_the_repaired_road_keeps_its_verdict_cached(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The campaign asks the verdict of every repaired road again (run it or not, its test
+    document): the greedy's last trial's verdict is carried over to the road it returns."""
+    genome = random_ambiegen_genome(np.random.default_rng(4))
+    road = greedy_valid_road(genome)
+    gc.collect()  # the trial road the verdict was found for is gone
+
+    def judged_again(again: Road) -> Validity:
+        raise AssertionError(f"verdict computed again for {again!r}")
+
+    monkeypatch.setattr(validity, "_verdict", judged_again)
+    assert validate(road).valid
