@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 from deap.tools.emo import assignCrowdingDist
+from numpy.typing import NDArray
 
 __all__ = ["select_nsga2", "sort_nondominated"]
 
@@ -40,11 +41,11 @@ def sort_nondominated(individuals: Sequence[Any], k: int) -> list[list[Any]]:
     # beats[p, q]: p dominates q, as Fitness.dominates says: nowhere worse, somewhere better
     better = (values[:, None, :] > values[None, :, :]).any(axis=2)
     worse = (values[:, None, :] < values[None, :, :]).any(axis=2)
-    beats = better & ~worse
+    beats: NDArray[np.bool_] = np.asarray(better & ~worse)
     waiting = beats.sum(axis=0)
     current = np.flatnonzero(waiting == 0)
 
-    def members(front: np.ndarray) -> list[Any]:
+    def members(front: NDArray[np.intp]) -> list[Any]:
         return [individual for index in front for individual in groups[fits[index]]]
 
     fronts = [members(current)]
