@@ -164,10 +164,15 @@ def case_folder(out: Path) -> Iterator[Path]:
 RUN_DIGITS = 7
 
 
+_RUN_FORMAT = f".{RUN_DIGITS}g"
+
+
 def _compact(value: object) -> object:
     if isinstance(value, float):
-        return float(f"{value:.{RUN_DIGITS}g}")
+        return float(format(value, _RUN_FORMAT))
     if isinstance(value, list):
+        if all(type(v) is float for v in value):  # a trace's rows: no call per number
+            return [float(format(v, _RUN_FORMAT)) for v in value]
         return [_compact(v) for v in value]
     if isinstance(value, dict):
         return {k: _compact(v) for k, v in value.items()}
