@@ -47,7 +47,7 @@ def campaign_scenario(path: Path, document: Any) -> Any:
 
 
 def scenario_summary(scenario: Any) -> str:
-    """``"2 obstacles (box at 40 %, 12 mm left; ...); left_gain=0.61"``: what a scenario adds
+    """``"2 obstacles (box at 40 %, 12 mm left; ...); left_gain=0.61 ×"``: what a scenario adds
     to its road, in words ("" for a plain road)."""
     from pytest_enps.scenarios import Cylinder
 
@@ -62,9 +62,18 @@ def scenario_summary(scenario: Any) -> str:
         parts.append(f"{count} obstacle{'s' * (count != 1)} ({placed})")
     changed = scenario.perturbations.changed()
     if changed:
-        parts.append(", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}"
-                               for k, v in changed.items()))  # fmt: skip
+        parts.append(", ".join(_with_unit(k, v) for k, v in changed.items()))
     return "; ".join(parts)
+
+
+def _with_unit(name: str, value: object) -> str:
+    """``"start_offset=-0.022 m"``: a perturbation in the case page's units."""
+    from pytest_enps.report.scenario import PERTURBATION_UNITS
+
+    if not isinstance(value, float):
+        return f"{name}={value}"
+    unit = PERTURBATION_UNITS[name][0]
+    return f"{name}={value:g} {unit}".rstrip()
 
 
 def sim_seed(path: Path, document: dict[str, Any]) -> int:

@@ -119,3 +119,18 @@ def test_the_scenario_section_lists_only_what_is_not_default() -> None:
     boxed = scenario_section(Scenario(road, (Box(0.5, -0.02),)))
     assert "-20 mm" in boxed
     assert "Perturbations" not in boxed
+
+
+def test_the_search_report_names_each_perturbation_with_its_unit() -> None:
+    from pytest_enps.report.campaignruns import scenario_summary
+
+    road = Road.from_points([(0.2, 1.0), (0.6, 1.0)])
+    faults = Perturbations(start_offset=-0.022, noise_scale=2.5, stuck_sensor="ps2",
+                           border_reflection=0.2)  # fmt: skip
+    summary = scenario_summary(Scenario(road, (Box(0.5, -0.03, 0.02, 0.02),), faults))
+    assert summary.startswith("1 obstacle (box at 50 %, 30 mm right); ")
+    assert "start_offset=-0.022 m" in summary
+    assert "noise_scale=2.5 × Webots σ" in summary
+    assert "stuck_sensor=ps2" in summary
+    assert "border_reflection=0.2," in summary + ","  # a factor: no unit, no trailing space
+    assert scenario_summary(Scenario.of(road)) == ""
