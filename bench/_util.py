@@ -29,3 +29,13 @@ def bench_model() -> Path:
     """The benchmark model: ``../shared/bench/ref_m2.pep``, or ``models/m2.pep`` without it."""
     shared = SHARED / "bench" / "ref_m2.pep"
     return shared if shared.is_file() else ROOT / "models" / "m2.pep"
+
+
+def write_results(path: str | Path, results: object) -> None:
+    """``results`` as indented JSON at ``path`` (``--json``), through the project's one atomic
+    writer: an interrupted benchmark leaves the last complete file, never half of one."""
+    import json
+
+    from pytest_enps.files import atomic_write
+
+    atomic_write(path, json.dumps(results, indent=2) + "\n")

@@ -43,7 +43,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from _util import ROOT, SHARED, bench_model
+from _util import ROOT, SHARED, bench_model, write_results
 
 PEP_DIR = SHARED / "reference" / "pep" / "simulator"
 M2 = ROOT / "models" / "m2.pep"
@@ -339,7 +339,7 @@ def main() -> int:
     if "startup" in args.only:
         results["startup"] = startup(args)
     if args.json:
-        Path(args.json).write_text(json.dumps(results, indent=2) + "\n", encoding="utf-8")
+        write_results(args.json, results)
     return 0
 
 

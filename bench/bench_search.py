@@ -28,7 +28,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from _util import ROOT
+from _util import ROOT, write_results
 
 from pytest_enps.roads import validate
 from pytest_enps.search import (
@@ -449,7 +449,7 @@ def main() -> int:
               f"{ns.generations} generations, {args.seeds} seeds", flush=True)  # fmt: skip
         results["scenarios"] = scenarios(ns)
     if args.json:
-        Path(args.json).write_text(json.dumps(results, indent=2) + "\n", encoding="utf-8")
+        write_results(args.json, results)
     return 0
 
 
