@@ -152,9 +152,15 @@ def add_model_options(parser: Any, *, binding: bool = True) -> None:
     ``--binding`` (when it takes one) and ``--oob-tolerance``."""
     parser.add_argument("model", metavar="MODEL.pep", type=input_file, help="the controller")
     if binding:
-        parser.add_argument("--binding", metavar="B.toml", type=input_file,
-                            help="TOML binding (default: MODEL.toml if present)")  # fmt: skip
+        add_binding(parser)
     add_oob_tolerance(parser)
+
+
+def add_binding(parser: Any) -> None:
+    """``--binding B.toml``: the sensor and motor wiring (default: ``MODEL.toml`` beside the
+    model, if present)."""
+    parser.add_argument("--binding", metavar="B.toml", type=input_file,
+                        help="TOML binding (default: MODEL.toml if present)")  # fmt: skip
 
 
 def add_oob_tolerance(parser: Any) -> None:

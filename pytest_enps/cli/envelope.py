@@ -15,6 +15,7 @@ from typing import Any
 
 from pytest_enps.cli._options import (
     HelpFormatter,
+    add_binding,
     add_oob_tolerance,
     all_or_nothing,
     input_file,
@@ -90,8 +91,7 @@ def register(subparsers: Any) -> None:
         help=number_help("simulator seed (IR noise), the same for every cell", SEED),
     )  # fmt: skip
     add_oob_tolerance(parser)
-    parser.add_argument("--binding", metavar="B.toml", type=input_file,
-                        help="TOML binding (default: MODEL.toml if present)")  # fmt: skip
+    add_binding(parser)
     parser.add_argument("--weights", metavar="W.txt", type=input_file,
                         help="Weights.txt-format constants (default: the binding's)")  # fmt: skip
     parser.add_argument("--out", metavar="DIR", type=output_folder,

@@ -15,6 +15,7 @@ from typing import Any
 from pytest_enps.cli import EXIT_INTERRUPTED
 from pytest_enps.cli._backend import add_backend_options, backend_of
 from pytest_enps.cli._options import (
+    add_binding,
     add_oob_tolerance,
     input_file,
     number,
@@ -45,8 +46,7 @@ def register(subparsers: Any) -> None:
                         help="the run's folder")  # fmt: skip
     parser.add_argument("--weights", metavar="W.txt", type=input_file,
                         help="starting constants (default: the binding's)")  # fmt: skip
-    parser.add_argument("--binding", metavar="B.toml", type=input_file,
-                        help="TOML binding (default: MODEL.toml if present)")  # fmt: skip
+    add_binding(parser)
     parser.add_argument(
         "--params", nargs="+", metavar="NAME=LO:HI",
         help="constants to tune and their ranges (default: every constant the binding sets, "

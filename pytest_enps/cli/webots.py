@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from pytest_enps.cli._options import input_file, number, number_help, output_folder
+from pytest_enps.cli._options import add_binding, input_file, number, number_help, output_folder
 from pytest_enps.errors import EnpsInputError
 from pytest_enps.values import SEED
 
@@ -32,8 +32,7 @@ def register(subparsers: Any) -> None:
     )  # fmt: skip
     parser.add_argument("--weights", metavar="W.txt", type=input_file,
                         help="Weights.txt-format constants (default: the binding's)")  # fmt: skip
-    parser.add_argument("--binding", metavar="B.toml", type=input_file,
-                        help="TOML binding (default: MODEL.toml if present)")  # fmt: skip
+    add_binding(parser)
     parser.add_argument(
         "--seed", type=number(SEED), default=0, metavar="N",
         help=number_help("engine seed and the world's randomSeed", SEED),
