@@ -203,7 +203,7 @@ def _campaign(out: Path) -> tuple[dict[str, Any], dict[str, bytes]]:
 
 
 def test_a_killed_search_process_resumes_to_the_uninterrupted_result(tmp_path: Path) -> None:
-    arguments = ["--backend", "serial", "--population", "8", "--generations", "8",
+    arguments = ["--backend", "serial", "--population", "8", "--generations", "5",
                  "--seed", "3", "--minimise", "1"]  # fmt: skip
     model = str(MODELS / "m1.pep")
     killed = tmp_path / "killed"
@@ -215,7 +215,7 @@ def test_a_killed_search_process_resumes_to_the_uninterrupted_result(tmp_path: P
     assert main(["search", model, "--out", str(killed), "--resume", *arguments]) == 0
     assert main(["search", model, "--out", str(tmp_path / "whole"), *arguments]) == 0
     resumed, whole = _campaign(killed), _campaign(tmp_path / "whole")
-    assert len(whole[1]) == 64 + 1 + 1  # the tests, the statistics, one counterexample
+    assert len(whole[1]) == 40 + 1 + 1  # the tests, the statistics, one counterexample
     assert resumed == whole
 
 

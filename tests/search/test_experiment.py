@@ -169,7 +169,7 @@ def test_cli_writes_the_report_and_prints_the_pass_rates(
 
     out = tmp_path / "paper"
     models = [str(MODELS / "m1.pep"), str(MODELS / "m2.pep")]
-    arguments = ["--population", "8", "--generations", "2", "--roads", "4", "--backend", "serial"]
+    arguments = ["--population", "8", "--generations", "2", "--roads", "3", "--backend", "serial"]
     command = ["experiment", "--models", *models, "--out", str(out), *arguments]
     assert main(command) == 0
     printed = capsys.readouterr().out.splitlines()

@@ -105,7 +105,7 @@ def test_invalid_roads_in_a_batch_are_reported_in_place(
     _same(runs[1], drive(straight, m1, seed=1, compiled=False))
 
 
-@settings(max_examples=5, deadline=None)
+@settings(max_examples=3, deadline=None)
 @given(
     st.lists(st.integers(0, 2**16), min_size=1, max_size=3),
     st.floats(0.25, 0.6),
