@@ -1,4 +1,5 @@
-"""Reading JSON the user hands us: one function for every JSON reader in the package.
+"""Reading JSON the user hands us: one function for every JSON reader in the package; and
+the one way the package writes JSON (:func:`json_text`, :func:`write_json`).
 
 Python's :func:`json.loads` alone accepts too much and fails badly on the rest: the last of
 two equal keys silently wins, ``NaN`` and ``Infinity`` are numbers, ``1e999`` is ``inf``, an
@@ -30,9 +31,16 @@ from typing import Any
 import numpy as np
 
 from pytest_enps.errors import EnpsInputError, Location
-from pytest_enps.files import MAX_INPUT_BYTES, read_input_text
+from pytest_enps.files import MAX_INPUT_BYTES, atomic_write, read_input_text
 
-__all__ = ["MAX_INTEGER_DIGITS", "MAX_JSON_DEPTH", "load_json_file", "parse_json_text"]
+__all__ = [
+    "MAX_INTEGER_DIGITS",
+    "MAX_JSON_DEPTH",
+    "json_text",
+    "load_json_file",
+    "parse_json_text",
+    "write_json",
+]
 
 #: Deepest nesting of lists and objects read: our own files nest less than 10 deep.
 MAX_JSON_DEPTH = 100
@@ -49,6 +57,18 @@ class _Refused(Exception):  # noqa: N818 (a signal from the parser hooks, never 
     def __init__(self, message: str, pattern: re.Pattern[str] | None, key: str | None = None):
         super().__init__(message)
         self.message, self.pattern, self.key = message, pattern, key
+
+
+def json_text(document: Any, *, indent: int | None = 2) -> str:
+    """``document`` as strict JSON text ending in a newline: ``NaN`` or ``Infinity`` raise
+    :class:`ValueError` instead of writing a file that no JSON reader (ours included) takes."""
+    return json.dumps(document, indent=indent, allow_nan=False) + "\n"
+
+
+def write_json(path: Path | str, document: Any, *, indent: int | None = 2) -> None:
+    """Write :func:`json_text` of ``document`` to ``path`` atomically (campaigns write their
+    thousands of test files with ``indent=None``)."""
+    atomic_write(path, json_text(document, indent=indent))
 
 
 def load_json_file(

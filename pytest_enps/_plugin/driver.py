@@ -9,7 +9,6 @@ the run's badness, so targeted search steers generation towards failures.
 from __future__ import annotations
 
 import hashlib
-import json
 import math
 import re
 import shlex
@@ -104,6 +103,7 @@ class DriveState:
 def corpus_json(road: Road | Scenario) -> str:
     """The project JSON of ``road`` (a scenario's: a scenario document) without its provenance
     path, so that the same road read back from the corpus gives the same text."""
+    from pytest_enps.jsonfiles import json_text
     from pytest_enps.roads.formats.project import project_document
     from pytest_enps.scenarios import Scenario, scenario_document
 
@@ -113,7 +113,7 @@ def corpus_json(road: Road | Scenario) -> str:
     else:
         document = project_document(road.road if isinstance(road, Scenario) else road)
         document["source"] = None
-    return json.dumps(document, indent=2, allow_nan=False) + "\n"
+    return json_text(document)
 
 
 def safe_name(text: str) -> str:

@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import functools
 import inspect
-import json
 import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
@@ -306,14 +305,14 @@ def hunt(
             found.append((run_badness(run), run, f"{message}\n(corpus road, replayed first)",
                           drive.last_record))  # fmt: skip
 
-    from pytest_enps.files import atomic_write
+    from pytest_enps.jsonfiles import write_json
     from pytest_enps.report.page import plural
     from pytest_enps.report.searchdata import PROPERTY_FILE
 
     out = work / "search"
     check = _search(prop, drive, settings, out, evaluations, algorithm)
     counts = check.counts(name)
-    atomic_write(out / PROPERTY_FILE, json.dumps(counts.to_document(), indent=2) + "\n")
+    write_json(out / PROPERTY_FILE, counts.to_document())
     drive.state.searches[drive.state.current or "road"] = str(out)  # the report's search part
     breaking = sorted(check.breaking, key=lambda b: (-b.badness, -b.run_badness, b.test_id))
     if not breaking and not found:

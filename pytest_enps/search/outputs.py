@@ -21,6 +21,7 @@ from typing import Any
 
 from pytest_enps.errors import EnpsError, EnpsInputError
 from pytest_enps.files import atomic_write, read_input_text
+from pytest_enps.jsonfiles import write_json
 from pytest_enps.search.checkpoint import (
     decode_checkpoint,
     encode_checkpoint,
@@ -69,12 +70,6 @@ STATS_COLUMNS = (
 
 def test_path(out: Path, test_id: int) -> Path:
     return out / f"test.{test_id:04d}.json"
-
-
-def write_json(path: Path, document: Any, *, indent: int | None = 2) -> None:
-    """Write ``document`` as strict JSON (test files pass ``indent=None``: thousands of them)."""
-    text = json.dumps(document, indent=indent, allow_nan=False)
-    atomic_write(path, (text + "\n").encode())
 
 
 def generation_writer(

@@ -15,6 +15,7 @@ from typing import Any
 
 from pytest_enps.errors import EnpsInputError
 from pytest_enps.files import atomic_write, read_input_text
+from pytest_enps.jsonfiles import write_json
 
 __all__ = [
     "CHECKPOINT",
@@ -61,10 +62,6 @@ def weights_text(inputs: Sequence[str], constants: Mapping[str, float]) -> str:
     lines += [", ".join(names) for names in families.values() if len(names) > 1]
     lines += [f"{name} = {number_text(float(value))}" for name, value in constants.items()]
     return "\n".join(lines) + "\n"
-
-
-def write_json(path: Path, document: Any) -> None:
-    atomic_write(path, json.dumps(document, indent=2, allow_nan=False) + "\n")
 
 
 def write_front(out: Path, rows: Sequence[Mapping[str, Any]], names: Sequence[str]) -> None:
