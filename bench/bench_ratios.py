@@ -12,8 +12,9 @@ machine's speed of the day cancels out.
   (the binding's weights, cruise speed and enzymes set: all 34 programs run) and, for
   comparison, in the file's initial state (enzymes 0: only the 8 programs without one run).
 - ``engine``: the engine's closed-loop Python API on the bench model (``ref_m2.pep``, else
-  ``models/m2.pep``): set 6 inputs, step, read 2 outputs, with ``Engine.closed_loop`` and with
-  ``set``/``step``/``get``, against PeP's step on the same file.
+  ``models/m2.pep``): set 6 inputs, step, read 2 outputs, with ``CompiledLoop`` (machine code,
+  float64: the target's row), ``Engine.closed_loop`` and ``set``/``step``/``get`` (PeP's
+  number types and errors), against PeP's step on the same file.
 - ``campaign``: a search campaign's core-seconds (this process's CPU time plus the workers'
   CPU time in their batches) per simulated robot step, against the kernel's per-step CPU time.
 - ``dask``: the same campaign on a dask LocalCluster of 2 workers against 1 (wall time; on a
@@ -151,10 +152,16 @@ def engine(args: argparse.Namespace, pep: Any | None) -> dict[str, Any]:
     if not hasattr(fast, "closed_loop"):  # an older tree (a "before" figure): set/step/get
         return _set_step_get_only(args, pep, path, plain, inputs, outputs, readings)
     loop = fast.closed_loop(inputs, outputs)
+    compiled = _compiled_loop(model, inputs, outputs)
 
     def with_loop() -> None:
         for k in range(n):
             loop(readings[k % 64])
+
+    def with_compiled() -> None:
+        assert compiled is not None
+        for k in range(n):
+            compiled(readings[k % 64])
 
     def with_set() -> None:
         for k in range(n):
@@ -167,26 +174,47 @@ def engine(args: argparse.Namespace, pep: Any | None) -> dict[str, Any]:
 
     with_loop(), with_set()
     assert fast.values() == plain.values(), "closed_loop must equal set/step/get"
+    if compiled is not None:
+        with_compiled()  # numba compiles (or loads its cache) here, not in a timed round
+        want = [float(plain.get(name)) for name in model.names]
+        assert compiled.state.tolist() == want, "the compiled loop must equal set/step/get"
     system = pep_system(pep, path) if pep is not None else None
-    api, classic, base = [], [], []
+    api, classic, native, base = [], [], [], []
     for _ in range(args.rounds):
         api.append(cpu(with_loop) / n)
         classic.append(cpu(with_set) / n)
+        if compiled is not None:
+            native.append(cpu(with_compiled) / n)
         if system is not None:
             base.append(pep_step_seconds(system, args.pep_steps))
+    shown = f", CompiledLoop {statistics.median(native) * 1e6:.2f} µs" if native else ""
     print(f"engine closed loop on {path.name}: closed_loop {statistics.median(api) * 1e6:.2f} µs,"
-          f" set/step/get {statistics.median(classic) * 1e6:.2f} µs a step")  # fmt: skip
+          f" set/step/get {statistics.median(classic) * 1e6:.2f} µs{shown} a step")  # fmt: skip
     result: dict[str, Any] = {}
     if system is None:
         print("PeP ratio skipped: ../shared/reference/pep/simulator is not here")
         return result
+    if native:
+        result["compiled_loop"] = report(
+            "engine CompiledLoop vs PeP", [b / a for a, b in zip(native, base, strict=True)],
+            ">= 100x",
+        )  # fmt: skip
     result["closed_loop"] = report(
-        "engine closed_loop vs PeP", [b / a for a, b in zip(api, base, strict=True)], ">= 100x"
+        "engine closed_loop vs PeP", [b / a for a, b in zip(api, base, strict=True)], "-"
     )
     result["set_step_get"] = report(
         "engine set/step/get vs PeP", [b / a for a, b in zip(classic, base, strict=True)], "-"
     )
     return result
+
+
+def _compiled_loop(model: Any, inputs: list[str], outputs: list[str]) -> Any | None:
+    """The engine's compiled closed loop, or None in an older tree (a "before" figure)."""
+    try:
+        from pytest_enps.psystem.compiled import CompiledLoop
+    except ImportError:
+        return None
+    return CompiledLoop(model, inputs, outputs)
 
 
 def _set_step_get_only(

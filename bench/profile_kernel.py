@@ -6,7 +6,7 @@ and to ``drive_many`` around it (CPU times, medians of ``--repeat``).
 
 Parts: sensing (the grid row, the segments within reach, 8 ray casts, the IR table),
 the grid lookup and border distance alone, motion and spine tracking, and the P system
-(:func:`pytest_enps.sim._kernel.enps_step` with the six inputs written).  What the whole
+(:func:`pytest_enps.psystem._flat.enps_step` with the six inputs written).  What the whole
 kernel costs beyond their sum is the loop's own bookkeeping (oracle, trace, the copy of the
 state kept for error messages); what ``drive_many`` costs beyond the kernel is per-episode
 Python (tables, noise draws, the finished ``Run``).
@@ -25,7 +25,7 @@ from _util import ROOT, median_seconds
 from numba import njit
 
 from pytest_enps.psystem import load
-from pytest_enps.psystem._flat import flatten
+from pytest_enps.psystem._flat import enps_step, flatten
 from pytest_enps.robot.kinematics import COS_SERIES, SIN_SERIES, series_terms
 from pytest_enps.sim import _compiled
 from pytest_enps.sim import _kernel as k
@@ -79,7 +79,7 @@ def _psystem(v, ints, layout, consts, shares, produced, active, stack, n, in_slo
     for q in range(n):
         for i in range(len(in_slots)):
             v[in_slots[i]] = 0.01 * (q % 7)
-        k.enps_step(v, ints, layout, consts, shares, produced, active, stack)
+        enps_step(v, ints, layout, consts, shares, produced, active, stack)
     return v[0]
 
 

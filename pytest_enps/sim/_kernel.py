@@ -6,19 +6,21 @@ in the same order (no fast-math, so LLVM neither reorders nor fuses them): ``_se
 :meth:`..robot.ir.IRResponse.many`, ``_surroundings`` of :func:`._scalar.surroundings_one`,
 ``_track`` of :func:`._geometry.track`, ``_arc_step`` of :func:`..robot.kinematics.arc_step`,
 ``_row`` of :meth:`._geometry.Grid.row`.  The rows of the state and constant arrays are
-named below; :mod:`._compiled` fills them and calls :func:`episode`.  :func:`enps_step` walks
-the tables of :func:`..psystem._flat.flatten`; it lives here, with the loop that calls it,
-because numba checks a cached function against its own file only.
+named below; :mod:`._compiled` fills them and calls :func:`episode`, which runs the P system
+with :func:`..psystem._flat.enps_step` (its one implementation, shared with the engine's
+compiled loop).  numba checks a cached function against its own file only, so the episode
+loop, which inlines the step, is keyed on the step's file as well (:func:`_keyed_episode`).
 """
 
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from pytest_enps.psystem._flat import ON_CONST, ON_VAR, jit
+from pytest_enps.psystem._flat import SOURCE_KEY, enps_step, jit
 
 __all__ = ["enps_step", "episode"]
 
@@ -44,103 +46,6 @@ BOX, CYLINDER = 0.0, 1.0
 F = NDArray[np.float64]
 I = NDArray[np.int64]  # noqa: E741
 B = NDArray[np.bool_]
-
-
-@jit
-def _apply(code: int, a: float, b: float) -> float:  # pragma: no cover - compiled
-    if code == 4:  # the commonest first: a chain of tests, not a jump table
-        return a * b
-    if code == 2:
-        return a + b
-    if code == 3:
-        return a - b
-    if code == 5:
-        return a / b
-    if code == 6:
-        return 1.0 if a == b else 0.0
-    if code == 7:
-        return 1.0 if a != b else 0.0
-    if code == 8:
-        return 1.0 if a < b else 0.0
-    if code == 9:
-        return 1.0 if a <= b else 0.0
-    if code == 10:
-        return 1.0 if a > b else 0.0
-    if code == 11:
-        return 1.0 if a >= b else 0.0
-    if code == 12:  # PeP evaluates min(b, a): b unless a < b, as the batch engine does
-        return a if a < b else b
-    if code == 13:
-        return a if a > b else b
-    if code == 14:
-        return -a
-    if code == 15:
-        return abs(a)
-    if code == 16:
-        return float(np.floor(a))
-    if code == 17:  # numpy's sign: 0.0 for either zero, nan for nan
-        if a > 0.0:
-            return 1.0
-        if a < 0.0:
-            return -1.0
-        return 0.0 if a == 0.0 else a
-    return float(np.sqrt(a))  # 18
-
-
-@jit
-def enps_step(
-    v: F, ints: I, layout: I, consts: F, shares: F,
-    produced: F, active: B, stack: F,
-) -> None:  # fmt: skip  # pragma: no cover - compiled
-    """One step of the model whose tables these are, on state ``v`` in place (``produced``,
-    ``active`` and ``stack`` are work space: programs, programs and :attr:`Flat.stack`)."""
-    op_code, op_arg, prod_start = layout[0], layout[1], layout[2]
-    enzyme, in_start, inputs = layout[3], layout[4], layout[5]
-    reset_slots, reader_start, readers = layout[6], layout[7], layout[8]
-    targets, sources = layout[9], layout[10]
-    n_programs = layout[3] - layout[2] - 1
-    for j in range(n_programs):
-        e = ints[enzyme + j]
-        run = True
-        if e >= 0:
-            first, stop = ints[in_start + j], ints[in_start + j + 1]
-            least = v[ints[inputs + first]]
-            for q in range(first + 1, stop):  # Python's min: later values only if smaller
-                other = v[ints[inputs + q]]
-                if other < least:
-                    least = other
-            run = v[e] > least
-        active[j] = run
-        if not run:
-            produced[j] = 0.0
-            continue
-        top = 0
-        for q in range(ints[prod_start + j], ints[prod_start + j + 1]):
-            code = ints[op_code + q]
-            if code >= ON_CONST:
-                stack[top - 1] = _apply(code - ON_CONST, stack[top - 1], consts[ints[op_arg + q]])
-            elif code >= ON_VAR:
-                stack[top - 1] = _apply(code - ON_VAR, stack[top - 1], v[ints[op_arg + q]])
-            elif code == 0:
-                stack[top] = v[ints[op_arg + q]]
-                top += 1
-            elif code == 1:
-                stack[top] = consts[ints[op_arg + q]]
-                top += 1
-            elif code >= 14:
-                stack[top - 1] = _apply(code, stack[top - 1], 0.0)
-            else:
-                stack[top - 2] = _apply(code, stack[top - 2], stack[top - 1])
-                top -= 1
-        produced[j] = stack[0]
-    for r in range(layout[7] - layout[6]):
-        for q in range(ints[reader_start + r], ints[reader_start + r + 1]):
-            if active[ints[readers + q]]:
-                v[ints[reset_slots + r]] = 0.0
-                break
-    for d in range(layout[10] - layout[9]):
-        t = ints[targets + d]
-        v[t] = v[t] + produced[ints[sources + d]] * shares[d]
 
 
 @jit
@@ -385,150 +290,163 @@ def _convert(reading: float, conversion: int, edges: F, bins: F) -> float:  # pr
     return 0.06 - d if d > 0.0 else 0.0
 
 
-@jit
-def episode(
-    v: F, ints: I, layout: I, consts: F, shares: F, produced: F, active: B, stack: F, segs: F,
-    grid_f: F, keys: I, table: I, count: I, spine: F, frames: F, ir_table: F, sin_c: F,
-    cos_c: F, edges: F, bins: F, columns: I, in_slots: I, params: F, iparams: I, solids: F,
-    fst: F, ist: I, seen: I, noise: F, trace: F, reads: F, wheels: F, variables: F, before: F,
-) -> int:  # fmt: skip  # pragma: no cover - compiled
-    """Run the episode on from the state in ``fst``/``ist`` until a verdict, or until it needs
-    Python (the OOB fraction of this step's pose, pymunk's contact test, or more noise rows);
-    returns why it stopped.
+def _keyed_episode(step_key: int) -> Any:
+    """:func:`episode`, compiled with ``step_key`` (:data:`..psystem._flat.SOURCE_KEY`) in its
+    closure: numba's cache index hashes a function's closure, not the files of the functions
+    it inlines, so a change to the step's file changes this key and leaves the cached episode
+    loop, stale, unused."""
 
-    The robot's faults apply where :func:`.episode.resume` applies them: the noise scale and
-    the misreadings to what it senses, the wheel gains after the motors' clamp.  Where the
-    single path asks pymunk whether the body touches an obstacle (a step whose grid cell
-    lists an obstacle's side), the loop does when :func:`_may_touch` says it might.
+    @jit
+    def episode(
+        v: F, ints: I, layout: I, consts: F, shares: F, produced: F, active: B, stack: F, segs: F,
+        grid_f: F, keys: I, table: I, count: I, spine: F, frames: F, ir_table: F, sin_c: F,
+        cos_c: F, edges: F, bins: F, columns: I, in_slots: I, params: F, iparams: I, solids: F,
+        fst: F, ist: I, seen: I, noise: F, trace: F, reads: F, wheels: F, variables: F, before: F,
+    ) -> int:  # fmt: skip  # pragma: no cover - compiled
+        """Run the episode on from the state in ``fst``/``ist`` until a verdict, or until it needs
+        Python (the OOB fraction of this step's pose, pymunk's contact test, or more noise rows);
+        returns why it stopped.
 
-    ``before`` holds the P system's state at the start of the last step: on ERROR (a value of
-    the state, not only a motor's, stopped being finite) Python names the failing program."""
-    x, y, c, s = fst[X], fst[Y], fst[C], fst[S]
-    prog, lat, min_clear, best = fst[PROG], fst[LAT], fst[MIN_CLEAR], fst[BEST]
-    seg, best_step, k, n_seen = ist[SEG], ist[BEST_STEP], ist[K], ist[N_SEEN]
-    r, vmax, half_width = params[P_R], params[P_VMAX], params[P_HALF_WIDTH]
-    tolerance, goal, reach = params[P_TOL], params[P_GOAL], params[P_SENSE_REACH]
-    max_steps, stuck_steps = iparams[I_MAX_STEPS], iparams[I_STUCK_STEPS]
-    window, terms, conversion = iparams[I_WINDOW], iparams[I_TERMS], iparams[I_CONVERSION]
-    has_noise, record = iparams[I_NOISE] != 0, iparams[I_RECORD] != 0
-    left_slot, right_slot = iparams[I_LEFT], iparams[I_RIGHT]
-    scaled, gain_bias = iparams[I_SCALED_NOISE] != 0, iparams[I_GAIN_BIAS] != 0
-    stuck_sensor, wheel_gains = iparams[I_STUCK_SENSOR], iparams[I_WHEEL_GAINS] != 0
-    misreads = gain_bias or stuck_sensor >= 0
-    margin = params[P_CONTACT_MARGIN]
-    if ist[STARTED] == 0:  # the first call: what the robot sees from its start
-        row = _row(grid_f, keys, x, y)
-        n_seen = 0
-        if count[row] > 0:
-            _, n_seen, _ = _surroundings(segs, table, count, row, x, y, reach, seen)
-        ist[STARTED] = 1
-    pending = ist[PENDING]
-    status = 0
-    clearance, frac, may_touch = 0.0, 0.0, False
-    while True:
-        if pending == AWAIT_CONTACT:  # pymunk answered: the step's pose is judged on
-            pending = 0
-            ist[PENDING] = 0
-            if ist[CONTACT_IN] != 0:
-                status = COLLIDED
-                break
-        else:
-            if pending == AWAIT_OOB:  # this step's pose touched a border: Python gave its OOB
+        The robot's faults apply where :func:`.episode.resume` applies them: the noise scale and
+        the misreadings to what it senses, the wheel gains after the motors' clamp.  Where the
+        single path asks pymunk whether the body touches an obstacle (a step whose grid cell
+        lists an obstacle's side), the loop does when :func:`_may_touch` says it might.
+
+        ``before`` holds the P system's state at the start of the last step: on ERROR (a value of
+        the state, not only a motor's, stopped being finite) Python names the failing program."""
+        if step_key < 0:  # never (the key is a digest): it is read only to be in the closure
+            return ERROR
+        x, y, c, s = fst[X], fst[Y], fst[C], fst[S]
+        prog, lat, min_clear, best = fst[PROG], fst[LAT], fst[MIN_CLEAR], fst[BEST]
+        seg, best_step, k, n_seen = ist[SEG], ist[BEST_STEP], ist[K], ist[N_SEEN]
+        r, vmax, half_width = params[P_R], params[P_VMAX], params[P_HALF_WIDTH]
+        tolerance, goal, reach = params[P_TOL], params[P_GOAL], params[P_SENSE_REACH]
+        max_steps, stuck_steps = iparams[I_MAX_STEPS], iparams[I_STUCK_STEPS]
+        window, terms, conversion = iparams[I_WINDOW], iparams[I_TERMS], iparams[I_CONVERSION]
+        has_noise, record = iparams[I_NOISE] != 0, iparams[I_RECORD] != 0
+        left_slot, right_slot = iparams[I_LEFT], iparams[I_RIGHT]
+        scaled, gain_bias = iparams[I_SCALED_NOISE] != 0, iparams[I_GAIN_BIAS] != 0
+        stuck_sensor, wheel_gains = iparams[I_STUCK_SENSOR], iparams[I_WHEEL_GAINS] != 0
+        misreads = gain_bias or stuck_sensor >= 0
+        margin = params[P_CONTACT_MARGIN]
+        if ist[STARTED] == 0:  # the first call: what the robot sees from its start
+            row = _row(grid_f, keys, x, y)
+            n_seen = 0
+            if count[row] > 0:
+                _, n_seen, _ = _surroundings(segs, table, count, row, x, y, reach, seen)
+            ist[STARTED] = 1
+        pending = ist[PENDING]
+        status = 0
+        clearance, frac, may_touch = 0.0, 0.0, False
+        while True:
+            if pending == AWAIT_CONTACT:  # pymunk answered: the step's pose is judged on
                 pending = 0
                 ist[PENDING] = 0
-                clearance = fst[PENDING_CLEAR]
-                frac = fst[FRAC_IN]
-                if ist[PENDING_NEAR] != 0 and not frac > 1e-12:  # max(frac, 1e-12) by a border
-                    frac = 1e-12
-                may_touch = ist[MAY_TOUCH] != 0
+                if ist[CONTACT_IN] != 0:
+                    status = COLLIDED
+                    break
             else:
-                if has_noise and k - ist[NOISE_BASE] >= noise.shape[0]:
-                    status = NEED_NOISE
-                    break
-                out = reads[k]
-                row_k = k - ist[NOISE_BASE]
-                _sense(segs, seen, n_seen, frames, ir_table, params, x, y, c, s, noise, row_k,
-                       has_noise, scaled, out)  # fmt: skip
-                if misreads:
-                    _misread(out, params, gain_bias, stuck_sensor)
-                for q in range(len(in_slots)):
-                    v[in_slots[q]] = _convert(out[columns[q]], conversion, edges, bins)
-                before[:] = v
-                enps_step(v, ints, layout, consts, shares, produced, active, stack)
-                k += 1
-                if record:
-                    variables[k - 1] = v
-                left = v[left_slot]
-                right = v[right_slot]
-                finite = True
-                for q in range(len(v)):
-                    if not math.isfinite(v[q]):
-                        finite = False
-                        break
-                if not finite:
-                    wheels[k - 1, 0] = math.nan
-                    wheels[k - 1, 1] = math.nan
-                    trace[k, 0], trace[k, 1], trace[k, 2], trace[k, 3] = x, y, c, s
-                    trace[k, 4], trace[k, 5] = lat, 0.0
-                    fst[RAW_LEFT], fst[RAW_RIGHT] = left, right
-                    status = ERROR
-                    break
-                left = _clamp(left, vmax)
-                right = _clamp(right, vmax)
-                if wheel_gains:  # Faults.wheels: the gains, then the motors' limit again
-                    left = _clamp(params[P_LEFT_GAIN] * left, vmax)
-                    right = _clamp(params[P_RIGHT_GAIN] * right, vmax)
-                wheels[k - 1, 0] = left
-                wheels[k - 1, 1] = right
-                x, y, c, s = _arc_step(x, y, c, s, left, right, params, terms, sin_c, cos_c)
-                seg, prog, lat = _track(spine, seg, x, y, window)
-                row = _row(grid_f, keys, x, y)
-                near = count[row] > 0
-                may_touch = False
-                if near:
-                    border, n_seen, solid = _surroundings(
-                        segs, table, count, row, x, y, reach, seen
-                    )
-                    clearance = border - r
-                    may_touch = solid and _may_touch(solids, x, y, r, margin)
+                if pending == AWAIT_OOB:  # this step's pose touched a border: Python gave its OOB
+                    pending = 0
+                    ist[PENDING] = 0
+                    clearance = fst[PENDING_CLEAR]
+                    frac = fst[FRAC_IN]
+                    if ist[PENDING_NEAR] != 0 and not frac > 1e-12:  # max(frac, 1e-12) by a border
+                        frac = 1e-12
+                    may_touch = ist[MAY_TOUCH] != 0
                 else:
-                    clearance = half_width - abs(lat) - r
-                    n_seen = 0
-                if clearance < 0.0:
-                    fst[PENDING_CLEAR] = clearance
-                    ist[PENDING] = AWAIT_OOB
-                    ist[PENDING_NEAR] = 1 if near else 0
-                    ist[MAY_TOUCH] = 1 if may_touch else 0
-                    status = NEED_OOB
+                    if has_noise and k - ist[NOISE_BASE] >= noise.shape[0]:
+                        status = NEED_NOISE
+                        break
+                    out = reads[k]
+                    row_k = k - ist[NOISE_BASE]
+                    _sense(segs, seen, n_seen, frames, ir_table, params, x, y, c, s, noise, row_k,
+                           has_noise, scaled, out)  # fmt: skip
+                    if misreads:
+                        _misread(out, params, gain_bias, stuck_sensor)
+                    for q in range(len(in_slots)):
+                        v[in_slots[q]] = _convert(out[columns[q]], conversion, edges, bins)
+                    before[:] = v
+                    enps_step(v, ints, layout, consts, shares, produced, active, stack)
+                    k += 1
+                    if record:
+                        variables[k - 1] = v
+                    left = v[left_slot]
+                    right = v[right_slot]
+                    finite = True
+                    for q in range(len(v)):
+                        if not math.isfinite(v[q]):
+                            finite = False
+                            break
+                    if not finite:
+                        wheels[k - 1, 0] = math.nan
+                        wheels[k - 1, 1] = math.nan
+                        trace[k, 0], trace[k, 1], trace[k, 2], trace[k, 3] = x, y, c, s
+                        trace[k, 4], trace[k, 5] = lat, 0.0
+                        fst[RAW_LEFT], fst[RAW_RIGHT] = left, right
+                        status = ERROR
+                        break
+                    left = _clamp(left, vmax)
+                    right = _clamp(right, vmax)
+                    if wheel_gains:  # Faults.wheels: the gains, then the motors' limit again
+                        left = _clamp(params[P_LEFT_GAIN] * left, vmax)
+                        right = _clamp(params[P_RIGHT_GAIN] * right, vmax)
+                    wheels[k - 1, 0] = left
+                    wheels[k - 1, 1] = right
+                    x, y, c, s = _arc_step(x, y, c, s, left, right, params, terms, sin_c, cos_c)
+                    seg, prog, lat = _track(spine, seg, x, y, window)
+                    row = _row(grid_f, keys, x, y)
+                    near = count[row] > 0
+                    may_touch = False
+                    if near:
+                        border, n_seen, solid = _surroundings(
+                            segs, table, count, row, x, y, reach, seen
+                        )
+                        clearance = border - r
+                        may_touch = solid and _may_touch(solids, x, y, r, margin)
+                    else:
+                        clearance = half_width - abs(lat) - r
+                        n_seen = 0
+                    if clearance < 0.0:
+                        fst[PENDING_CLEAR] = clearance
+                        ist[PENDING] = AWAIT_OOB
+                        ist[PENDING_NEAR] = 1 if near else 0
+                        ist[MAY_TOUCH] = 1 if may_touch else 0
+                        status = NEED_OOB
+                        break
+                    frac = 0.0
+                trace[k, 0], trace[k, 1], trace[k, 2], trace[k, 3] = x, y, c, s
+                trace[k, 4], trace[k, 5] = lat, frac
+                if clearance < min_clear:
+                    min_clear = clearance
+                if frac > tolerance:
+                    status = OFF
                     break
-                frac = 0.0
-            trace[k, 0], trace[k, 1], trace[k, 2], trace[k, 3] = x, y, c, s
-            trace[k, 4], trace[k, 5] = lat, frac
-            if clearance < min_clear:
-                min_clear = clearance
-            if frac > tolerance:
-                status = OFF
+                if may_touch:
+                    ist[PENDING] = AWAIT_CONTACT
+                    status = NEED_CONTACT
+                    break
+            if prog >= goal:
+                status = PASS
                 break
-            if may_touch:
-                ist[PENDING] = AWAIT_CONTACT
-                status = NEED_CONTACT
+            if prog > best + params[P_STUCK_DIST]:
+                best = prog
+                best_step = k
+            elif k - best_step >= stuck_steps:
+                status = STUCK
                 break
-        if prog >= goal:
-            status = PASS
-            break
-        if prog > best + params[P_STUCK_DIST]:
-            best = prog
-            best_step = k
-        elif k - best_step >= stuck_steps:
-            status = STUCK
-            break
-        if k >= max_steps:
-            status = TIMEOUT
-            break
-    fst[X], fst[Y], fst[C], fst[S] = x, y, c, s
-    fst[PROG], fst[LAT], fst[MIN_CLEAR], fst[BEST] = prog, lat, min_clear, best
-    ist[SEG], ist[BEST_STEP], ist[K], ist[N_SEEN] = seg, best_step, k, n_seen
-    return status
+            if k >= max_steps:
+                status = TIMEOUT
+                break
+        fst[X], fst[Y], fst[C], fst[S] = x, y, c, s
+        fst[PROG], fst[LAT], fst[MIN_CLEAR], fst[BEST] = prog, lat, min_clear, best
+        ist[SEG], ist[BEST_STEP], ist[K], ist[N_SEEN] = seg, best_step, k, n_seen
+        return status
+
+    return episode
+
+
+episode = _keyed_episode(SOURCE_KEY)
 
 
 @jit

@@ -8,10 +8,9 @@ import numpy as np
 import pytest
 
 from pytest_enps.psystem import load, loads
-from pytest_enps.psystem._flat import flatten
+from pytest_enps.psystem._flat import enps_step, flatten
 from pytest_enps.psystem.engine import Engine
 from pytest_enps.sim import Binding, Limits, World, _compiled, drive
-from pytest_enps.sim._kernel import enps_step
 from pytest_enps.sim.batch import drive_many
 from pytest_enps.sim.shapes import curved_roads, straight_spine, world_from_spine
 from tests.sim.conftest import same_run
