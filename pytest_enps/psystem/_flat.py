@@ -39,7 +39,7 @@ from pytest_enps.psystem.model import Call, Expr, Model, Num, Program
 
 __all__ = [
     "F_OUT", "I_BAD", "ON_CONST", "ON_VAR", "SOURCE_KEY", "STEPS", "Flat", "Uncovered",
-    "closed_loop_call", "enps_step", "flatten", "jit", "pack", "tables",
+    "closed_loop_call", "enps_step", "flatten", "jit", "pack", "source_key", "tables",
 ]  # fmt: skip
 
 # Opcodes.  VAR and CONST push; the others pop their operands and push the result.  A binary
@@ -345,9 +345,15 @@ def closed_loop_call(fl: FloatArray, it: IntArray, values: FloatArray) -> int:
     return -1
 
 
-# What numba's disk cache checks a cached function against is its own file only (numba's
-# "Notes on caching": changes to functions imported from another file are not detected), so
-# compiled code in another file that calls the step (the episode loop of
-# :mod:`pytest_enps.sim._kernel`) holds this key in its closure, which numba's cache index
-# does hash: when this file changes, its cached copy is not found and it is compiled again.
-SOURCE_KEY = int.from_bytes(hashlib.sha256(Path(__file__).read_bytes()).digest()[:7], "big")
+def source_key(path: Path) -> int:
+    """A digest of the file at ``path`` as a positive int64 (a constant numba can type)."""
+    return int.from_bytes(hashlib.sha256(path.read_bytes()).digest()[:7], "big")
+
+
+# numba's disk cache checks a cached function against its own file only (numba's "Notes on
+# caching": a change to a function imported from another file is not detected, numba issue
+# #1833), but its cache index does hash a function's closure.  So compiled code in another
+# file that calls the step (the episode loop of :mod:`pytest_enps.sim._kernel`) holds this
+# key in its closure: when this file changes, so does the key, and the stale copy of the
+# step cached with that code is not found; it is compiled again.
+SOURCE_KEY = source_key(Path(__file__))

@@ -114,18 +114,19 @@ class CompiledLoop:
 
     def _convert(self, values: Sequence[Number] | FloatArray) -> FloatArray:
         """``values`` in the input buffer, or a one-line error naming what is wrong."""
+        array = isinstance(values, np.ndarray)
+        if isinstance(values, np.ndarray) and (values.ndim != 1 or values.dtype.kind not in "iuf"):
+            raise EnpsInputError(
+                f"input values must be a 1-D array of numbers, got {values.dtype} of shape"
+                f" {values.shape}"
+            )
         try:
             count = len(values)
         except TypeError:
             raise EnpsInputError(f"input values must be a sequence, got {values!r}") from None
         if count != self._count:
             raise EnpsInputError(f"{self._count} input values expected, got {count}")
-        if isinstance(values, np.ndarray):
-            if values.ndim != 1 or values.dtype.kind not in "iuf":
-                raise EnpsInputError(
-                    f"input values must be a 1-D array of numbers, got {values.dtype} of"
-                    f" shape {values.shape}"
-                )
+        if array:
             self._buffer[:] = values
         else:
             for i, (name, value) in enumerate(zip(self.inputs, values, strict=True)):

@@ -19,14 +19,15 @@ NUMBERS = st.one_of(st.integers(-3, 3), st.sampled_from([0.0, -0.5, 0.25, 1.5, 2
 
 
 @st.composite
-def models(draw: st.DrawFn) -> str:
+def models(draw: st.DrawFn, operators: tuple[str, ...] = ("+", "*", "-")) -> str:
     """A membrane of five variables and two enzymes with 2-6 programs (gated by an enzyme,
     a production over 1-3 variables or a constant, 1-3 rules to any variable or enzyme) and a child
-    membrane with one program that reads and feeds the parent's variables."""
+    membrane with one program that reads and feeds the parent's variables.  The productions
+    combine their variables with ``operators``."""
     programs = []
     for _ in range(draw(st.integers(2, 6))):
         refs = draw(st.lists(st.sampled_from(VARIABLES), min_size=1, max_size=3))
-        ops = [draw(st.sampled_from(["+", "*", "-"])) for _ in refs[1:]]
+        ops = [draw(st.sampled_from(operators)) for _ in refs[1:]]
         production = refs[0] + "".join(
             f" {op} {ref}" for op, ref in zip(ops, refs[1:], strict=True)
         )

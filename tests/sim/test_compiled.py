@@ -12,6 +12,7 @@ from pytest_enps.psystem._flat import enps_step, flatten
 from pytest_enps.psystem.engine import Engine
 from pytest_enps.sim import Binding, Limits, World, _compiled, drive
 from pytest_enps.sim.batch import drive_many
+from pytest_enps.sim.episode import NOISE_BLOCK
 from pytest_enps.sim.shapes import curved_roads, straight_spine, world_from_spine
 from tests.sim.conftest import same_run
 
@@ -113,11 +114,15 @@ def test_a_random_choice_of_programs_is_not_covered() -> None:
 _same = same_run
 
 
-def test_long_episodes_draw_noise_as_the_single_path(m2: Path) -> None:
-    """Past 2,048 steps the loop asks Python for the next noise rows."""
-    world = world_from_spine(straight_spine(2.0))
+def test_long_episodes_draw_noise_as_the_single_path(
+    m2: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Past its rows of noise (2,048 steps; one block of 256 here, so that the single path
+    to compare with runs a short road) the loop asks Python for the next rows."""
+    monkeypatch.setattr(_compiled, "NOISE_CHUNK", NOISE_BLOCK)
+    world = world_from_spine(straight_spine(0.6))
     (run,) = drive_many([world], load(m2), seeds=[9])
-    assert run.steps > _compiled.NOISE_CHUNK
+    assert run.steps > 2 * NOISE_BLOCK  # two fresh draws at least
     _same(run, drive(world, m2, seed=9, compiled=False))
 
 
