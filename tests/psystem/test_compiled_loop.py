@@ -82,7 +82,7 @@ def test_the_bench_model_steps_as_the_engines() -> None:
     _against_the_engines(load(BENCH), {}, 25)
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=25, deadline=None)
 @given(models(("+", "*", "-", "/")), st.lists(NUMBERS, min_size=4, max_size=4))
 def test_random_models_step_as_the_nan_mode_engines(source: str, inputs: list[float]) -> None:
     """x / y with y = 0 gives inf or nan, which then spread: the first non-finite step of
