@@ -44,9 +44,9 @@ def _sensing(segs, grid_f, keys, table, count, frames, ir_table, params, poses, 
         row = k._row(grid_f, keys, x, y)
         n_seen = 0
         if count[row] > 0:
-            _, n_seen = k._surroundings(segs, table, count, row, x, y, reach, seen)
+            _, n_seen, _ = k._surroundings(segs, table, count, row, x, y, reach, seen)
         k._sense(segs, seen, n_seen, frames, ir_table, params, x, y, c, s, noise,
-                 q % noise.shape[0], True, out)  # fmt: skip
+                 q % noise.shape[0], True, False, out)  # fmt: skip
         total += out[0]
     return total
 
@@ -57,7 +57,7 @@ def _grid(segs, grid_f, keys, table, count, poses, seen, reach):  # type: ignore
     for q in range(poses.shape[0]):
         row = k._row(grid_f, keys, poses[q, 0], poses[q, 1])
         if count[row] > 0:
-            border, n_seen = k._surroundings(segs, table, count, row, poses[q, 0], poses[q, 1],
+            border, n_seen, _ = k._surroundings(segs, table, count, row, poses[q, 0], poses[q, 1],
                                              reach, seen)  # fmt: skip
             total += border + n_seen
     return total
@@ -101,7 +101,7 @@ def _world_parts(world: Any, run: Any, repeat: int) -> tuple[float, float, float
     params = np.array([robot.body_radius, robot.max_wheel_speed, world.width / 2, 0.1, 1.0,
                        0.01, robot.time_step, world.sense_reach, world.ray_reach,
                        math.cos(robot.ir_pitch), robot.wheel_radius, robot.axle_length,
-                       ir.range, ir.no_hit_value, ir.no_hit_sigma])  # fmt: skip
+                       ir.range, ir.no_hit_value, ir.no_hit_sigma, 1.0])  # fmt: skip
     noise = np.random.default_rng(0).standard_normal((256, 8))
     out, seen = np.zeros(8), np.zeros(max(tables.table.shape[1], 1), dtype=np.int64)
     grid = (tables.segs, tables.grid_f, tables.keys, tables.table, tables.count)
