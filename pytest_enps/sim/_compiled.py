@@ -4,7 +4,7 @@ code (numba), so a batch costs what its robot-steps cost.
 Why: the numpy lockstep pays ~120 µs of per-call overhead per step however few episodes are
 still running, so a batch costs its *longest* episode times that, and halving a batch (two
 workers) barely halves its time.  Here each episode runs to its verdict inside one compiled
-function (~1 µs a step), sensing, the P system (:func:`._kernel.enps_step`), motion,
+function (~1 µs a step), sensing, the P system (:func:`..psystem._flat.enps_step`), motion,
 tracking, the robot's faults and the oracle included.  The loop returns to Python only for
 what numba cannot do: the footprint's area outside the road polygon (shapely), asked only on
 steps where the body touches a border; pymunk's contact test, asked only on steps where the
