@@ -83,15 +83,15 @@ class CompiledLoop:
         self._out = self._fl[int(self._it[_flat.F_OUT]) :][: len(self.outputs)]
         self._buffer = np.zeros(len(self.inputs), dtype=np.float64)
         self._count = len(self.inputs)
+        self._shape = (self._count,)
 
     def __call__(self, values: Sequence[Number] | FloatArray) -> tuple[float, ...]:
         given: FloatArray | None = None
         if type(values) is _NDARRAY:
             if (
                 values.dtype is _F64
+                and values.shape == self._shape  # 1-D, one value per input
                 and values.flags.carray  # C-contiguous, aligned, writeable: numba's one type
-                and values.ndim == 1
-                and len(values) == self._count
             ):
                 given = values
         elif (
