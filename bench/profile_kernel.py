@@ -6,7 +6,7 @@ and to ``drive_many`` around it (CPU times, medians of ``--repeat``).
 
 Parts: sensing (the grid row, the segments within reach, 8 ray casts, the IR table),
 the grid lookup and border distance alone, motion and spine tracking, and the P system
-(:func:`pytest_enps.sim._kernel.enps_step` with the six inputs written).  What the whole
+(:func:`pytest_enps.psystem._flat.enps_step` with the six inputs written).  What the whole
 kernel costs beyond their sum is the loop's own bookkeeping (oracle, trace, the copy of the
 state kept for error messages); what ``drive_many`` costs beyond the kernel is per-episode
 Python (tables, noise draws, the finished ``Run``).
@@ -25,7 +25,7 @@ from _util import ROOT, median_seconds
 from numba import njit
 
 from pytest_enps.psystem import load
-from pytest_enps.psystem._flat import flatten
+from pytest_enps.psystem._flat import enps_step, flatten
 from pytest_enps.robot.kinematics import COS_SERIES, SIN_SERIES, series_terms
 from pytest_enps.sim import _compiled
 from pytest_enps.sim import _kernel as k
@@ -44,9 +44,9 @@ def _sensing(segs, grid_f, keys, table, count, frames, ir_table, params, poses, 
         row = k._row(grid_f, keys, x, y)
         n_seen = 0
         if count[row] > 0:
-            _, n_seen = k._surroundings(segs, table, count, row, x, y, reach, seen)
+            _, n_seen, _ = k._surroundings(segs, table, count, row, x, y, reach, seen)
         k._sense(segs, seen, n_seen, frames, ir_table, params, x, y, c, s, noise,
-                 q % noise.shape[0], True, out)  # fmt: skip
+                 q % noise.shape[0], True, False, out)  # fmt: skip
         total += out[0]
     return total
 
@@ -57,7 +57,7 @@ def _grid(segs, grid_f, keys, table, count, poses, seen, reach):  # type: ignore
     for q in range(poses.shape[0]):
         row = k._row(grid_f, keys, poses[q, 0], poses[q, 1])
         if count[row] > 0:
-            border, n_seen = k._surroundings(segs, table, count, row, poses[q, 0], poses[q, 1],
+            border, n_seen, _ = k._surroundings(segs, table, count, row, poses[q, 0], poses[q, 1],
                                              reach, seen)  # fmt: skip
             total += border + n_seen
     return total
@@ -79,7 +79,7 @@ def _psystem(v, ints, layout, consts, shares, produced, active, stack, n, in_slo
     for q in range(n):
         for i in range(len(in_slots)):
             v[in_slots[i]] = 0.01 * (q % 7)
-        k.enps_step(v, ints, layout, consts, shares, produced, active, stack)
+        enps_step(v, ints, layout, consts, shares, produced, active, stack)
     return v[0]
 
 
@@ -101,7 +101,7 @@ def _world_parts(world: Any, run: Any, repeat: int) -> tuple[float, float, float
     params = np.array([robot.body_radius, robot.max_wheel_speed, world.width / 2, 0.1, 1.0,
                        0.01, robot.time_step, world.sense_reach, world.ray_reach,
                        math.cos(robot.ir_pitch), robot.wheel_radius, robot.axle_length,
-                       ir.range, ir.no_hit_value, ir.no_hit_sigma])  # fmt: skip
+                       ir.range, ir.no_hit_value, ir.no_hit_sigma, 1.0])  # fmt: skip
     noise = np.random.default_rng(0).standard_normal((256, 8))
     out, seen = np.zeros(8), np.zeros(max(tables.table.shape[1], 1), dtype=np.int64)
     grid = (tables.segs, tables.grid_f, tables.keys, tables.table, tables.count)
