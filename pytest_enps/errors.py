@@ -22,6 +22,7 @@ __all__ = [
     "EnpsRuntimeError",
     "EnpsSyntaxError",
     "Location",
+    "is_interrupt",
 ]
 
 
@@ -123,3 +124,17 @@ class EnpsBindingError(EnpsInputError):
 class EnpsOutputError(_Located, OSError):
     """An output file that cannot be written (disk full, permission denied, a folder in the
     way); the earlier file, if any, is left as it was."""
+
+
+def is_interrupt(error: BaseException) -> bool:
+    """Whether ``error`` is a Ctrl-C: a :class:`KeyboardInterrupt`, or an error raised while
+    one was propagating (numba, for one, turns a KeyboardInterrupt that arrives inside its
+    Python callbacks into ``SystemError``), found through the exception's chain."""
+    seen: set[int] = set()
+    link: BaseException | None = error
+    while link is not None and id(link) not in seen:
+        if isinstance(link, KeyboardInterrupt):
+            return True
+        seen.add(id(link))
+        link = link.__cause__ or link.__context__
+    return False

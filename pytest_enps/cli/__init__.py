@@ -17,7 +17,7 @@ from collections.abc import Sequence
 
 from pytest_enps import __version__
 from pytest_enps.cli._options import EXIT_BAD_INPUT, HelpFormatter, Parser, print_error
-from pytest_enps.errors import EnpsError, EnpsRuntimeError
+from pytest_enps.errors import EnpsError, EnpsRuntimeError, is_interrupt
 from pytest_enps.files import os_error_line
 
 __all__ = ["EXIT_BAD_INPUT", "EXIT_INTERRUPTED", "EXIT_RUNTIME_ERROR", "build_parser", "main"]
@@ -111,7 +111,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except OSError as error:  # a file the system refused, read or written outside files.py
         print_error(os_error_line(error, "enps"))
         return EXIT_BAD_INPUT
-    except KeyboardInterrupt:  # Ctrl-C: the handlers' `finally` blocks have closed executors
+    except (KeyboardInterrupt, SystemError) as error:  # Ctrl-C, perhaps wrapped by numba:
+        if not is_interrupt(error):  # the handlers' `finally` blocks have closed executors
+            raise
         print("enps: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
     return status

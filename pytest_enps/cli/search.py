@@ -23,7 +23,7 @@ from pytest_enps.cli._options import (
     number_help,
     output_folder,
 )
-from pytest_enps.errors import EnpsInputError, EnpsOutputError
+from pytest_enps.errors import EnpsInputError, EnpsOutputError, is_interrupt
 from pytest_enps.values import EVALUATIONS, FRACTION, RATE, SEED, Real, Whole
 
 __all__ = ["GENERATIONS", "MINIMISE", "POPULATION", "SECONDS", "register"]
@@ -190,7 +190,9 @@ def run(args: argparse.Namespace) -> int:
             resume=args.resume,
             on_generation=progress,
         )
-    except KeyboardInterrupt:
+    except (KeyboardInterrupt, SystemError) as error:
+        if not is_interrupt(error):
+            raise
         progress.close()
         print(f"enps: interrupted; {_where(Path(args.out))}", file=sys.stderr)
         return EXIT_INTERRUPTED

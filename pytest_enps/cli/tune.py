@@ -23,7 +23,7 @@ from pytest_enps.cli._options import (
     output_folder,
 )
 from pytest_enps.cli.search import POPULATION
-from pytest_enps.errors import EnpsInputError
+from pytest_enps.errors import EnpsInputError, is_interrupt
 from pytest_enps.values import EVALUATIONS, RATE, SEED, Whole
 
 ROUNDS = Whole(1, 1_000)
@@ -164,7 +164,9 @@ def run(args: argparse.Namespace) -> int:
             resume=args.resume,
             on_generation=_progress if sys.stderr.isatty() else None,
         )
-    except KeyboardInterrupt:
+    except (KeyboardInterrupt, SystemError) as error:
+        if not is_interrupt(error):
+            raise
         print(
             f"enps: interrupted; run the same command with --resume to continue from "
             f"{Path(args.out) / 'checkpoint.json'}",
