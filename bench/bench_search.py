@@ -10,6 +10,7 @@
     python bench/bench_search.py objective [--roads 40]           # what varies across roads
     python bench/bench_search.py scenarios --seeds 10 --population 100 --generations 75 \
         --scenario obstacles,faults --models m2.pep               # issue 16's search targets
+    python bench/bench_search.py scenario-cost [--repeats 3]      # CPU/evaluation: scenario vs road
     python bench/bench_search.py                                  # all three, small sizes
 
 Sizes are options (``--population``, ``--generations``); every campaign is seeded, so re-running
@@ -25,6 +26,7 @@ import statistics
 import sys
 import tempfile
 import time
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -250,6 +252,42 @@ def scenarios(args: argparse.Namespace) -> dict[str, Any]:
     return rows
 
 
+def scenario_cost(args: argparse.Namespace) -> dict[str, Any]:
+    """CPU seconds per evaluation of a scenario campaign (``--scenario``) against a road-only
+    one, serial and in this process (so ``process_time`` is all of it), the same seed and size,
+    alternating, after one warm-up of each; the ratio of each pair, and their median."""
+    budget = args.population * args.generations
+    configs = {
+        "roads": SearchConfig(population=args.population, budget_evals=budget, seed=0),
+        "scenario": SearchConfig(population=args.population, budget_evals=budget, seed=0,
+                                 scenario=args.scenario),
+    }  # fmt: skip
+    evaluator = SimEvaluator.for_model(MODELS / "m2.pep")
+
+    def cpu_per_evaluation(config: SearchConfig) -> float:
+        with tempfile.TemporaryDirectory() as out:
+            started = time.process_time()
+            summary = search(config, evaluator, out, executor=make_executor("serial")).summary
+            return (time.process_time() - started) / summary["evaluations"]
+
+    for config in configs.values():
+        cpu_per_evaluation(replace(config, budget_evals=args.population))
+    rows: dict[str, Any] = {"roads": [], "scenario": [], "ratio": []}
+    for repeat in range(args.repeats):
+        road, scenario = (cpu_per_evaluation(configs[k]) for k in ("roads", "scenario"))
+        rows["roads"].append(road)
+        rows["scenario"].append(scenario)
+        rows["ratio"].append(scenario / road)
+        print(f"  run {repeat + 1}: roads {1000 * road:.1f} ms, scenario {1000 * scenario:.1f} ms "
+              f"of CPU an evaluation, {scenario / road:.2f}x", flush=True)  # fmt: skip
+    rows["median_ratio"] = statistics.median(rows["ratio"])
+    print(
+        f"m2.pep, {budget} evaluations a campaign: a scenario evaluation ({args.scenario}) "
+        f"costs {rows['median_ratio']:.2f}x a road-only one (median of {args.repeats})"
+    )
+    return rows
+
+
 def _scenario_verdict(model: str, nsga2: list[dict[str, Any]], rand: list[dict[str, Any]]) -> str:
     n = len(nsga2)
     found = sum(r["found"] for r in nsga2)
@@ -398,7 +436,7 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("what", nargs="?",
                         choices=("paper", "scaling", "compare", "objective", "scenarios",
-                                 "all"),
+                                 "scenario-cost", "all"),
                         default="all")  # fmt: skip
     parser.add_argument("--repeats", type=int, default=None)
     parser.add_argument("--seeds", type=int, default=5)
@@ -448,6 +486,11 @@ def main() -> int:
         print(f"== scenarios ({args.scenario}): population {ns.population} × "
               f"{ns.generations} generations, {args.seeds} seeds", flush=True)  # fmt: skip
         results["scenarios"] = scenarios(ns)
+    if args.what == "scenario-cost":
+        ns = argparse.Namespace(**vars(args))
+        ns.population, ns.generations = args.population or 20, args.generations or 5
+        ns.repeats = args.repeats or 3
+        results["scenario_cost"] = scenario_cost(ns)
     if args.json:
         write_results(args.json, results)
     return 0

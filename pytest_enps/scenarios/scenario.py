@@ -94,7 +94,19 @@ def validate_scenario(scenario: Scenario, margin: float = DEFAULT_MARGIN) -> Val
 
     The corridor test works on the robot centre's free space: the road polygon shrunk, and
     every obstacle grown, by the body radius plus half the margin; the start's part of it must
-    reach the goal line (where the oracle declares PASS: two radii before the end)."""
+    reach the goal line (where the oracle declares PASS: two radii before the end).
+
+    The verdict at the default margin is kept on the scenario (it is immutable): a search
+    asks it of one scenario several times, from its repair to its world."""
+    if margin == DEFAULT_MARGIN:
+        kept = vars(scenario).get("_validity")
+        if kept is None:
+            kept = vars(scenario)["_validity"] = _validate(scenario, margin)
+        return kept
+    return _validate(scenario, margin)
+
+
+def _validate(scenario: Scenario, margin: float) -> Validity:
     road = scenario.driven_road
     verdict = validate(road)
     if not verdict.valid:

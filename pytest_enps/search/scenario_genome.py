@@ -28,6 +28,7 @@ and faults are the same up to a coarse grid.
 
 from __future__ import annotations
 
+from collections import OrderedDict
 from collections.abc import Sequence
 from dataclasses import dataclass
 from random import Random
@@ -36,7 +37,7 @@ from typing import Any
 import numpy as np
 
 from pytest_enps.errors import EnpsInputError
-from pytest_enps.roads import EPUCK, Preset
+from pytest_enps.roads import EPUCK, Preset, Road
 from pytest_enps.robot.epuck import IR_SENSORS
 from pytest_enps.scenarios import (
     NO_PERTURBATIONS,
@@ -60,6 +61,8 @@ __all__ = [
     "OBSTACLE_GENES",
     "OFF_VALUES",
     "PARTS",
+    "ROAD_CACHE",
+    "RoadCache",
     "ScenarioIndex",
     "ScenarioKind",
     "parse_parts",
@@ -109,6 +112,44 @@ _SENSORS = tuple(sensor.name for sensor in IR_SENSORS)
 #: Coarse grids of duplicate elimination: obstacles this close and faults this close are "the
 #: same" (a twentieth of each range).
 _COARSE = 20
+
+
+class RoadCache:
+    """Per worker, the decoded (and repaired) roads of the last ``maxsize`` road genes seen.
+
+    Scenario genomes that share their road genes (a mutation of the obstacles or the faults, a
+    uniform crossover's swap) share one :class:`Road`: decoding (the spline fit) and the
+    greedy repair run once, and the road's cached geometry (polygon, spine, verdict) serves
+    every scenario on it.  Decoding is deterministic and a road immutable, so a cached road is
+    the one a fresh decoding would give (tested); keys are the exact genes (their ``repr``)."""
+
+    def __init__(self, maxsize: int = 512) -> None:
+        self.maxsize = maxsize
+        self._roads: OrderedDict[tuple[str, Preset, str, bool], Road] = OrderedDict()
+
+    def road(self, kind: GenomeKind, genes: Genes, preset: Preset, repaired: bool) -> Road:
+        """``kind``'s decoding of ``genes`` (its repair if ``repaired``), cached."""
+        key = (kind.name, preset, repr(genes), repaired)
+        road = self._roads.get(key)
+        if road is not None:
+            self._roads.move_to_end(key)
+            return road
+        road = kind.repair(list(genes), preset) if repaired else kind.decode(list(genes), preset)
+        if self.maxsize > 0:
+            self._roads[key] = road
+            while len(self._roads) > self.maxsize:
+                self._roads.popitem(last=False)
+        return road
+
+    def __len__(self) -> int:
+        return len(self._roads)
+
+    def clear(self) -> None:
+        self._roads.clear()
+
+
+#: The worker's road cache (``ROAD_CACHE.maxsize = 0`` turns it off).
+ROAD_CACHE = RoadCache()
 
 
 def parse_parts(text: str) -> str:
@@ -275,7 +316,7 @@ class ScenarioKind:
         return Perturbations(**values)
 
     def decode(self, genes: Genes, preset: Preset = EPUCK) -> Scenario:
-        road = self.road.decode(list(genes[0]), preset)
+        road = ROAD_CACHE.road(self.road, genes[0], preset, repaired=False)
         obstacles = tuple(self.obstacle(g) for g in genes[1][:MAX_OBSTACLES])
         return Scenario(road, obstacles, self.perturbations(genes[2]))
 
@@ -284,9 +325,9 @@ class ScenarioKind:
         when even that stays invalid (the road kind's repair could not help)."""
         from pytest_enps.roads import validate
 
-        road = self.road.decode(list(genes[0]), preset)
+        road = ROAD_CACHE.road(self.road, genes[0], preset, repaired=False)
         if not validate(road).valid:
-            road = self.road.repair(list(genes[0]), preset)
+            road = ROAD_CACHE.road(self.road, genes[0], preset, repaired=True)
         scenario = Scenario(road, (), self.perturbations(genes[2]))
         for name in _REPAIR_ORDER:
             if validate_scenario(scenario).valid:

@@ -224,22 +224,14 @@ class World:
     @cached_property
     def space(self) -> pymunk.Space:
         """The pymunk space (borders as sensor segments, obstacles, the robot's body), built on
-        first use: only obstacle contact needs it, and its ~1,000 border shapes cost about
-        half of building a world."""
+        first use: the episodes never need it (contact asks :meth:`collides`, whose space holds
+        no borders); ``bench/bench_sim.py --only rays`` casts its rays against it."""
         space = pymunk.Space()
         for ax, ay, bx, by in _border_coords(self.segments):
             border = pymunk.Segment(space.static_body, (ax, ay), (bx, by), 0.0)
             border.sensor = True  # seen by the IR rays, crossed by the body
             space.add(border)
-        self._obstacle_shapes: list[pymunk.Shape] = []
-        for ob in self.obstacles:
-            solid: pymunk.Shape
-            if ob.kind == "cylinder":
-                solid = pymunk.Circle(space.static_body, ob.radius, (ob.x, ob.y))
-            else:
-                solid = pymunk.Poly(space.static_body, [tuple(p) for p in ob.corners()[:-1]])
-            space.add(solid)
-            self._obstacle_shapes.append(solid)
+        self._obstacle_shapes = _add_solids(space, self.obstacles)
         self._robot_body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
         self._robot_shape = pymunk.Circle(self._robot_body, self.robot.body_radius)
         space.add(self._robot_body, self._robot_shape)
@@ -333,15 +325,27 @@ class World:
         inside = float(self.polygon.intersection(disc).area)
         return max(0.0, 1.0 - inside / float(disc.area))
 
+    @cached_property
+    def _contact(self) -> tuple[pymunk.Space, pymunk.Body, pymunk.Shape, list[pymunk.Shape]]:
+        """A pymunk space of the obstacles and the robot's body alone, for :meth:`collides`:
+        the borders of :attr:`space` are sensors the body crosses, so they never answer a
+        contact query, and adding them cost ~30 ms per world that met an obstacle."""
+        space = pymunk.Space()
+        shapes = _add_solids(space, self.obstacles)
+        body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+        shape = pymunk.Circle(body, self.robot.body_radius)
+        space.add(body, shape)
+        return space, body, shape, shapes
+
     def collides(self, x: float, y: float) -> bool:
         """Does the robot's body at (x, y) overlap an obstacle (pymunk shape query)?"""
         if not self.obstacles:
             return False
-        space = self.space
-        self._robot_body.position = (x, y)
-        space.reindex_shapes_for_body(self._robot_body)
-        hits = space.shape_query(self._robot_shape)
-        return any(hit.shape in self._obstacle_shapes for hit in hits)
+        space, body, shape, solids = self._contact
+        body.position = (x, y)
+        space.reindex_shapes_for_body(body)
+        hits = space.shape_query(shape)
+        return any(hit.shape in solids for hit in hits)
 
 
 def world_of(item: Any, **options: Any) -> World | str:
@@ -351,6 +355,20 @@ def world_of(item: Any, **options: Any) -> World | str:
     if not verdict.valid:
         return str(verdict.reason)
     return World.from_scenario(scenario, **options)
+
+
+def _add_solids(space: pymunk.Space, obstacles: Sequence[Obstacle]) -> list[pymunk.Shape]:
+    """The obstacles as static pymunk shapes in ``space`` (cylinders as circles)."""
+    shapes: list[pymunk.Shape] = []
+    for ob in obstacles:
+        solid: pymunk.Shape
+        if ob.kind == "cylinder":
+            solid = pymunk.Circle(space.static_body, ob.radius, (ob.x, ob.y))
+        else:
+            solid = pymunk.Poly(space.static_body, [tuple(p) for p in ob.corners()[:-1]])
+        space.add(solid)
+        shapes.append(solid)
+    return shapes
 
 
 def _window(seglen: FloatArray, step: float, most: int = 64) -> int:
