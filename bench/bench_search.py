@@ -226,16 +226,17 @@ def scenarios(args: argparse.Namespace) -> dict[str, Any]:
     rows: dict[str, Any] = {}
     budget = args.population * args.generations
     for model in args.models:
-        for algorithm in ("nsga2", "random"):
-            per_seed = []
-            for seed in range(args.first_seed, args.first_seed + args.seeds):
+        # seed by seed, NSGA-II then random search, and the JSON rewritten after each campaign
+        # (``--json``): a long run cut short keeps every finished pair
+        for seed in range(args.first_seed, args.first_seed + args.seeds):
+            for algorithm in ("nsga2", "random"):
                 config = SearchConfig(
                     algorithm=algorithm, population=args.population, budget_evals=budget,
                     seed=seed, scenario=args.scenario, immigrants=args.immigrants,
                 )  # fmt: skip
                 seconds, s = _campaign(model, config, "process", args.workers)
                 first = s["evaluations_to_first_failure"]
-                per_seed.append({
+                rows.setdefault(f"{model} {algorithm}", []).append({
                     "seed": seed, "found": s["failures"] > 0, "failures": s["failures"],
                     "distinct_failures": s["distinct_failures"],
                     "evaluations_to_first_failure": first,
@@ -247,7 +248,8 @@ def scenarios(args: argparse.Namespace) -> dict[str, Any]:
                 print(f"  {model} {algorithm} seed {seed}: failures {s['failures']}, distinct "
                       f"{s['distinct_failures']}, first failure at {first}, "
                       f"{seconds:.1f} s", flush=True)  # fmt: skip
-            rows[f"{model} {algorithm}"] = per_seed
+                if args.json:
+                    write_results(args.json, {"scenarios": rows, "partial": True})
         print(_scenario_verdict(model, rows[f"{model} nsga2"], rows[f"{model} random"]))
     return rows
 

@@ -94,8 +94,9 @@ def register(subparsers: Any) -> None:
         default=None,
         metavar="PARTS",
         help="also search scenario parts besides the road, comma-separated: obstacles (up to "
-        "3 boxes or cylinders), faults (every perturbation, each off by default); "
-        "default: roads only",
+        "3 boxes or cylinders), faults (every perturbation, each off by default), and "
+        "realistic for plausible ranges (obstacles beside the lane, faults at a healthy "
+        "robot's magnitudes); default: roads only",
     )
     parser.add_argument(
         "--mutation-rate",

@@ -23,7 +23,7 @@ from pytest_enps.errors import EnpsFileNotFoundError, EnpsInputError
 from pytest_enps.roads import Road, preset_named, road_features, validate
 from pytest_enps.scenarios import Scenario, validate_scenario
 from pytest_enps.search.genomes import Genes
-from pytest_enps.search.objectives import badness, descriptor, lack_of_clearance
+from pytest_enps.search.objectives import badness, descriptor, lack_of_clearance, scenario_lack
 from pytest_enps.search.scenario_genome import search_kind
 
 __all__ = [
@@ -74,6 +74,7 @@ class Episode:
     sim_time: float
     depth: float = 0.0  # OOB fraction reached: max_oob, or its maximum over the depth probe
     mean_lack: float | None = None  # time-averaged lack of clearance (objectives.lack_of_clearance)
+    scenario_lack: float | None = None  # a scenario's run: objectives.scenario_lack (else None)
 
 
 def episode_badness(episode: Episode) -> float:
@@ -85,6 +86,7 @@ def episode_badness(episode: Episode) -> float:
         episode.min_clearance,
         episode.free_clearance,
         episode.mean_lack,
+        episode.scenario_lack,
     )
 
 
@@ -191,7 +193,7 @@ class SimEvaluator:
         runs = drive_many(worlds, model, binding=binding, seeds=list(seeds), limits=limits)
         depths = self._depths(worlds, seeds, runs, model, binding)
         episodes = []
-        for run, depth in zip(runs, depths, strict=True):
+        for item, world, run, depth in zip(roads, worlds, runs, depths, strict=True):
             theta = np.unwrap(run.poses[:, 2]) if run.steps else np.zeros(1)
             omega = np.diff(theta) / run.time_step if run.steps else np.zeros(1)
             lateral = np.abs(run.lateral) if len(run.lateral) else np.zeros(1)
@@ -213,9 +215,23 @@ class SimEvaluator:
                     mean_lack=lack_of_clearance(
                         run.lateral, float(run.road_width) / 2, ROBOT.body_radius
                     ),
+                    scenario_lack=self._scenario_lack(item, world, run, limits, free),
                 )
             )
         return episodes
+
+    @staticmethod
+    def _scenario_lack(item: Any, world: Any, run: Any, limits: Any, free: float) -> float | None:
+        """A scenario's :func:`~.objectives.scenario_lack` (None for a plain road: road
+        campaigns score as before)."""
+        from pytest_enps.robot.epuck import EPUCK as ROBOT
+        from pytest_enps.sim.world import World
+
+        if not isinstance(item, Scenario) or not isinstance(world, World) or not run.steps:
+            return None
+        footprints = [ob.footprint() for ob in world.obstacles]
+        time_used = float(run.sim_time) / limits.time_limit(float(run.road_length))
+        return scenario_lack(run.poses[:, :2], footprints, ROBOT.body_radius, free, time_used)
 
     def _depths(
         self, worlds: Sequence[Any], seeds: Sequence[int], runs: Sequence[Any], model: Any,
@@ -449,6 +465,11 @@ def _document(
                 "max_oob": episode.max_oob,
                 "depth": episode.depth,
                 "mean_lack": episode.mean_lack,
+                **(
+                    {}
+                    if episode.scenario_lack is None
+                    else {"scenario_lack": episode.scenario_lack}
+                ),
                 "min_clearance": episode.min_clearance,
                 "max_lateral": episode.max_lateral,
                 "steps": episode.steps,

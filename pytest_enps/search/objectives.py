@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+import shapely
 from numpy.typing import NDArray
 
 from pytest_enps.roads import Road
@@ -48,6 +49,7 @@ __all__ = [
     "lack_of_clearance",
     "nondominated",
     "run_badness",
+    "scenario_lack",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -71,9 +73,11 @@ def badness(
     min_clearance: float,
     free_clearance: float,
     mean_lack: float | None = None,
+    scenario: float | None = None,
 ) -> float:
     """How bad a run was: ``[0, 1)`` for a pass (lack of clearance: ``1 − min clearance /
-    free clearance``, averaged with ``mean_lack`` when given), ``[1, 2]`` for a failure
+    free clearance``, averaged with ``mean_lack`` when given, then with a scenario's
+    :func:`scenario_lack` when given), ``[1, 2]`` for a failure
     (``1 + 0.8 · OOB fraction reached + 0.2 · progress lost``; pass the depth measured after the
     verdict as ``max_oob`` when there is one), ``1`` for an ERROR (the controller could not
     finish) and ``−1`` for an INVALID road (never ran)."""
@@ -90,7 +94,27 @@ def badness(
     lack = min(max(1.0 - min_clearance / free_clearance, 0.0), 1.0)
     if mean_lack is not None:
         lack = (lack + min(max(mean_lack, 0.0), 1.0)) / 2
+    if scenario is not None:
+        lack = (lack + min(max(scenario, 0.0), 1.0)) / 2
     return float(min(lack, 1.0 - 1e-9))
+
+
+def scenario_lack(
+    xy: Any, footprints: Any, body_radius: float, free: float, time_used: float
+) -> float:
+    """How near a passing scenario run came to failing the way scenarios fail, in ``[0, 1]``:
+    the larger of its closeness to the obstacles (``1 − gap / free clearance``, the gap
+    between the body and the nearest obstacle footprint over the run's centres ``xy``) and
+    the share of its time limit it used (``time_used``: a robot slowed by a fault nears its
+    timeout or its stop).  Border clearance alone hardly varies on a controller that keeps
+    the lane: these are what an obstacle edging inwards or a growing fault changes."""
+    closeness = 0.0
+    points = np.asarray(xy, dtype=np.float64)
+    if len(footprints) and len(points) and free > 0:
+        centres = shapely.points(points)
+        gap = min(float(np.min(shapely.distance(centres, f))) for f in footprints) - body_radius
+        closeness = 1.0 - min(max(gap / free, 0.0), 1.0)
+    return float(np.round(max(closeness, min(max(time_used, 0.0), 1.0)), 12))
 
 
 def lack_of_clearance(lateral: Any, half_width: float, body_radius: float) -> float:

@@ -30,7 +30,7 @@ from __future__ import annotations
 
 from collections import OrderedDict
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from random import Random
 from typing import Any
 
@@ -52,6 +52,7 @@ from pytest_enps.scenarios import (
 from pytest_enps.scenarios.perturbations import SIMPLEST
 from pytest_enps.search.genomes import DuplicateIndex, Genes, GenomeKind, genome_kind
 from pytest_enps.search.objectives import DESCRIPTOR_POINTS, descriptor
+from pytest_enps.search.scenario_spaces import FAULT_NAMES, SPACES, WIDE, ScenarioSpace
 
 __all__ = [
     "FAULT_GRID",
@@ -73,25 +74,9 @@ __all__ = [
 PARTS = ("obstacles", "faults")
 #: The most obstacles a scenario genome holds (the issue's benchmark scenario has three).
 MAX_OBSTACLES = 3
-#: Per obstacle field: (low, high, grid step).  ``at`` keeps clear of the start and the goal;
-#: ``offset`` spans the default road (0.19 m wide) and a little beyond; sizes are 5–60 mm
-#: as the Hypothesis strategy draws them; a box's angle covers every orientation (it is
-#: symmetric); reflection is the documented range.
-OBSTACLE_GENES: dict[str, tuple[float, float, float]] = {
-    "at": (0.05, 0.95, 0.001),
-    "offset": (-0.1, 0.1, 0.001),
-    "length": (0.005, 0.06, 0.001),
-    "width": (0.005, 0.06, 0.001),
-    "angle": (-1.57, 1.57, 0.01),
-    "reflection": (0.01, 1.0, 0.01),
-}
+#: The wide space's obstacle fields: (low, high, grid step) (``scenario_spaces.WIDE``).
+OBSTACLE_GENES = WIDE.obstacle_genes
 _OBSTACLE_FIELDS = tuple(OBSTACLE_GENES)
-#: The perturbations the faults part searches: every field of ``Perturbations``, the stuck
-#: sensor's value travelling in its sensor's gene.
-FAULT_NAMES = (
-    "noise_scale", "stuck_sensor", "sensor_gain", "sensor_bias", "left_gain", "right_gain",
-    "cruise_speed", "start_offset", "start_heading", "border_reflection", "road_width",
-)  # fmt: skip
 #: A random genome's chance of turning each fault on (about one fault a scenario).
 FAULT_RATE = 1.0 / len(FAULT_NAMES)
 #: Per numeric fault: the grid its values are drawn and nudged on, which the scenario minimiser
@@ -153,18 +138,24 @@ ROAD_CACHE = RoadCache()
 
 
 def parse_parts(text: str) -> str:
-    """``"faults,obstacles"`` → ``"obstacles,faults"`` (canonical order); ``""``: roads only.
-    A one-line error names an unknown or repeated part."""
+    """``"faults,obstacles"`` → ``"obstacles,faults"`` (canonical order, a space's name last:
+    ``"obstacles,faults,realistic"``); ``""``: roads only.  A one-line error names an unknown
+    or repeated part, or a space with no part to search."""
     if text.strip() == "":
         return ""
     names = [name.strip() for name in text.split(",")]
+    spaces = [name for name in names if name in SPACES]
     for name in names:
-        if name not in PARTS:
-            known = ", ".join(PARTS)
+        if name not in PARTS and name not in SPACES:
+            known = ", ".join((*PARTS, *SPACES))
             raise EnpsInputError(f"unknown scenario part {name!r} in {text!r} (known: {known})")
-    if len(set(names)) != len(names):
+    if len(set(names)) != len(names) or len(spaces) > 1:
         raise EnpsInputError(f"scenario part repeated in {text!r}")
-    return ",".join(part for part in PARTS if part in names)
+    if len(spaces) == len(names):
+        raise EnpsInputError(f"no scenario part to search in {text!r} (obstacles, faults)")
+    # the wide space is the default: naming it changes nothing, so it is not kept
+    space = [name for name in spaces if name != WIDE.name]
+    return ",".join([part for part in PARTS if part in names] + space)
 
 
 def _on_grid(value: float, low: float, high: float, step: float) -> float:
@@ -177,21 +168,22 @@ def _draw(rng: Random, low: float, high: float, step: float) -> float:
     return _on_grid(low + step * rng.randint(0, round((high - low) / step)), low, high, step)
 
 
-def _fault_range(name: str) -> tuple[float, float, float]:
-    low, high = PERTURBATION_RANGES[name]
-    return low, high, FAULT_GRID[name]
-
-
 @dataclass(frozen=True)
 class ScenarioKind:
     """A scenario genome over ``road`` (a road genome kind) and the searched ``parts``."""
 
     road: GenomeKind
     parts: tuple[str, ...] = PARTS
+    space: ScenarioSpace = WIDE
 
     @property
     def name(self) -> str:
-        return f"{self.road.name}+{'+'.join(self.parts)}"
+        space = "" if self.space is WIDE else f"+{self.space.name}"
+        return f"{self.road.name}+{'+'.join(self.parts)}{space}"
+
+    def _fault_range(self, name: str) -> tuple[float, float, float]:
+        low, high = self.space.fault_ranges[name]
+        return low, high, FAULT_GRID[name]
 
     @property
     def obstacles_searched(self) -> bool:
@@ -204,12 +196,14 @@ class ScenarioKind:
     # -- random genomes ------------------------------------------------------------------
     def random_obstacle(self, rng: Random) -> list[float]:
         kind = rng.randint(0, 1)
-        values = {name: _draw(rng, *OBSTACLE_GENES[name]) for name in _OBSTACLE_FIELDS}
+        genes = self.space.obstacle_genes
+        values = {name: _draw(rng, *genes[name]) for name in _OBSTACLE_FIELDS}
         return self._canonical_obstacle([float(kind), *values.values()])
 
     def _canonical_obstacle(self, gene: Sequence[float]) -> list[float]:
         kind = 1.0 if gene[0] >= 0.5 else 0.0
-        values = [_on_grid(float(v), *OBSTACLE_GENES[name])
+        genes = self.space.obstacle_genes
+        values = [_on_grid(float(v), *genes[name])
                   for name, v in zip(_OBSTACLE_FIELDS, gene[1:], strict=True)]  # fmt: skip
         if kind == 1.0:  # a cylinder: one size, no angle
             values[3], values[4] = values[2], 0.0
@@ -220,9 +214,9 @@ class ScenarioKind:
 
     def _random_fault(self, name: str, rng: Random) -> list[float]:
         if name == "stuck_sensor":
-            low, high, step = _fault_range("stuck_value")
+            low, high, step = self._fault_range("stuck_value")
             return [1.0, float(rng.randrange(len(_SENSORS))), _draw(rng, low, high, step)]
-        return [1.0, _draw(rng, *_fault_range(name))]
+        return [1.0, _draw(rng, *self._fault_range(name))]
 
     def random(self, rng: Random) -> Genes:
         road = self.road.random(rng)
@@ -232,7 +226,9 @@ class ScenarioKind:
         faults: Genes = []
         if self.faults_searched:
             faults = [
-                self._random_fault(name, rng) if rng.random() < FAULT_RATE else self._off(name)
+                self._random_fault(name, rng)
+                if rng.random() < FAULT_RATE and name in self.space.faults
+                else self._off(name)
                 for name in FAULT_NAMES
             ]
         return [road, obstacles, faults]
@@ -275,14 +271,17 @@ class ScenarioKind:
             gene[0] = 1.0 - gene[0]
         else:
             field = rng.randrange(len(_OBSTACLE_FIELDS))
-            low, high, step = OBSTACLE_GENES[_OBSTACLE_FIELDS[field]]
+            low, high, step = self.space.obstacle_genes[_OBSTACLE_FIELDS[field]]
             gene[1 + field] = _on_grid(gene[1 + field] + rng.uniform(-1, 1) * (high - low) / 4,
                                        low, high, step)  # fmt: skip
         obstacles[index] = self._canonical_obstacle(gene)
         return obstacles
 
     def _mutate_faults(self, faults: Genes, rng: Random) -> Genes:
-        index = rng.randrange(len(FAULT_NAMES))
+        if self.space.faults == FAULT_NAMES:
+            index = rng.randrange(len(FAULT_NAMES))
+        else:
+            index = FAULT_NAMES.index(rng.choice(self.space.faults))
         name, gene = FAULT_NAMES[index], faults[index]
         if gene[0] == 0.0:
             faults[index] = self._random_fault(name, rng)
@@ -291,7 +290,7 @@ class ScenarioKind:
         elif name == "stuck_sensor":
             faults[index] = self._random_fault(name, rng)
         else:
-            low, high, step = _fault_range(name)
+            low, high, step = self._fault_range(name)
             nudged = gene[1] + rng.uniform(-1, 1) * (high - low) / 4
             faults[index] = [1.0, _on_grid(nudged, low, high, step)]
         return faults
@@ -299,9 +298,12 @@ class ScenarioKind:
     # -- decoding ------------------------------------------------------------------------
     def obstacle(self, gene: Sequence[float]) -> Placed:
         kind, at, offset, length, width, angle, reflection = self._canonical_obstacle(gene)
+        placed: Placed
         if kind == 1.0:
-            return Cylinder(at, offset, round(length / 2, 9), reflection)
-        return Box(at, offset, length, width, angle, reflection)
+            placed = Cylinder(at, 0.0, round(length / 2, 9), reflection)
+        else:
+            placed = Box(at, 0.0, length, width, angle, reflection)
+        return replace(placed, offset=self.space.centre_offset(offset, placed))
 
     def perturbations(self, faults: Genes) -> Perturbations:
         values: dict[str, Any] = {}
@@ -310,9 +312,9 @@ class ScenarioKind:
                 continue
             if name == "stuck_sensor":
                 values["stuck_sensor"] = _SENSORS[int(min(max(gene[1], 0), len(_SENSORS) - 1))]
-                values["stuck_value"] = _on_grid(gene[2], *_fault_range("stuck_value"))
+                values["stuck_value"] = _on_grid(gene[2], *self._fault_range("stuck_value"))
             else:
-                values[name] = _on_grid(gene[1], *_fault_range(name))
+                values[name] = _on_grid(gene[1], *self._fault_range(name))
         return Perturbations(**values)
 
     def decode(self, genes: Genes, preset: Preset = EPUCK) -> Scenario:
@@ -346,11 +348,12 @@ class ScenarioKind:
         """The genes of ``scenario`` (its road through the road kind)."""
         obstacles: Genes = []
         for ob in scenario.obstacles:
+            offset = self.space.offset_gene(ob.offset, ob)
             if isinstance(ob, Cylinder):
                 size = 2 * ob.radius
-                gene = [1.0, ob.at, ob.offset, size, size, 0.0, ob.reflection]
+                gene = [1.0, ob.at, offset, size, size, 0.0, ob.reflection]
             else:
-                gene = [0.0, ob.at, ob.offset, ob.length, ob.width, ob.angle, ob.reflection]
+                gene = [0.0, ob.at, offset, ob.length, ob.width, ob.angle, ob.reflection]
             obstacles.append(self._canonical_obstacle(gene))
         faults: Genes = []
         if self.faults_searched:
@@ -375,7 +378,8 @@ class ScenarioKind:
             return repr([genes[1], genes[2]])
         obstacles = sorted(
             tuple([g[0]] + [round((v - lo) / (hi - lo) * _COARSE)
-                            for v, (lo, hi, _) in zip(g[1:], OBSTACLE_GENES.values(), strict=True)])
+                            for v, (lo, hi, _) in zip(g[1:], self.space.obstacle_genes.values(),
+                                                      strict=True)])
             for g in genes[1]
         )  # fmt: skip
         faults: list[tuple[float, ...]] = []
@@ -385,7 +389,7 @@ class ScenarioKind:
             elif name == "stuck_sensor":
                 faults.append((gene[1], round(gene[2] / 4095 * _COARSE)))
             else:
-                low, high, _ = _fault_range(name)
+                low, high, _ = self._fault_range(name)
                 faults.append((round((gene[1] - low) / (high - low) * _COARSE),))
         return repr([obstacles, faults])
 
@@ -396,7 +400,7 @@ class ScenarioKind:
         if self.obstacles_searched:
             profile += _tiled(_obstacle_features(scenario))
         if self.faults_searched:
-            profile += _tiled(_fault_features(scenario))
+            profile += _tiled(_fault_features(scenario, self.space))
         return tuple(profile)
 
 
@@ -431,7 +435,7 @@ def _obstacle_features(scenario: Scenario) -> list[float]:
     return features + [0.0] * (4 * MAX_OBSTACLES - len(features))
 
 
-def _fault_features(scenario: Scenario) -> list[float]:
+def _fault_features(scenario: Scenario, space: ScenarioSpace) -> list[float]:
     """Per numeric perturbation, 0.5 when off and towards 0 or 1 as it nears either end of its
     range; the stuck sensor as which sensor and what it reads (0 for a healthy robot)."""
     p = scenario.perturbations
@@ -440,7 +444,7 @@ def _fault_features(scenario: Scenario) -> list[float]:
         if name == "stuck_sensor":
             continue
         value = getattr(p, name)
-        low, high = PERTURBATION_RANGES[name]
+        low, high = space.fault_ranges[name]
         default = SIMPLEST[name]
         centre = float(scenario.road.width if default is None else default)
         value = centre if value is None else float(value)
@@ -480,9 +484,12 @@ class ScenarioIndex:
 
 def search_kind(genome: str, scenario: str = "") -> Any:
     """The genome kind a campaign searches: the road kind ``genome``, or with ``scenario``
-    parts (``"obstacles,faults"``) the scenario genome over it."""
+    parts (``"obstacles,faults"``, ``"obstacles,faults,realistic"``) the scenario genome over
+    it, in the space named (the wide one by default)."""
     road = genome_kind(genome)
-    parts = parse_parts(scenario)
+    names = parse_parts(scenario).split(",") if scenario else []
+    parts = tuple(name for name in names if name in PARTS)
     if not parts:
         return road
-    return ScenarioKind(road, tuple(parts.split(",")))
+    space = next((SPACES[name] for name in names if name in SPACES), WIDE)
+    return ScenarioKind(road, parts, space)
