@@ -11,6 +11,8 @@
     python bench/bench_search.py scenarios --seeds 10 --population 100 --generations 75 \
         --scenario obstacles,faults --models m2.pep               # issue 16's search targets
     python bench/bench_search.py scenario-cost [--repeats 3]      # CPU/evaluation: scenario vs road
+    python bench/bench_search.py scenario-rate --scenario obstacles,faults,realistic --roads 600
+    python bench/bench_search.py scenario-ends --roads 40         # M2 at the realistic ends
     python bench/bench_search.py                                  # all three, small sizes
 
 Sizes are options (``--population``, ``--generations``); every campaign is seeded, so re-running
@@ -290,6 +292,81 @@ def scenario_cost(args: argparse.Namespace) -> dict[str, Any]:
     return rows
 
 
+def _drive_counted(scenarios: list[Any], label: str) -> dict[str, Any]:
+    """M2 on ``scenarios`` (simulator seeds 0, 1, ...): how many fail, and how."""
+    from collections import Counter
+
+    from pytest_enps.psystem import load
+    from pytest_enps.sim.batch import drive_many
+
+    model = load(MODELS / "m2.pep")
+    runs = []
+    for start in range(0, len(scenarios), 50):
+        chunk = scenarios[start : start + 50]
+        runs += drive_many(chunk, model, seeds=list(range(start, start + len(chunk))))
+    kinds = Counter(r.description.split(" at ")[0] for r in runs if r.outcome == "FAIL")
+    failures = sum(kinds.values())
+    print(f"  {label}: {failures}/{len(runs)} fail ({100 * failures / len(runs):.2f} %) "
+          f"{dict(kinds)}", flush=True)  # fmt: skip
+    return {"scenarios": len(runs), "failures": failures, "kinds": dict(kinds)}
+
+
+def scenario_rate(args: argparse.Namespace) -> dict[str, Any]:
+    """How often a random scenario of ``--scenario`` (drawn and repaired as a campaign's
+    generation 0 is, from ``random.Random(--first-seed)``) fails M2: ``--roads`` of them."""
+    import random
+
+    from pytest_enps.roads import EPUCK
+    from pytest_enps.scenarios import validate_scenario
+    from pytest_enps.search.scenario_genome import search_kind
+
+    kind = search_kind("ambiegen", args.scenario)
+    rng = random.Random(args.first_seed)
+    drawn: list[Any] = []
+    while len(drawn) < args.roads:
+        scenario = kind.repair(kind.random(rng), EPUCK)
+        if validate_scenario(scenario).valid:
+            drawn.append(scenario)
+    return _drive_counted(drawn, f"{args.scenario}, seed {args.first_seed}")
+
+
+def scenario_ends(args: argparse.Namespace) -> dict[str, Any]:
+    """M2 on ``--roads`` random valid roads (``random.Random(2024)``) with each realistic
+    fault at each end of its range, all of them at their worst together, a bias past the
+    range, and one 5-30 mm box whose near edge is at a given distance from the spine."""
+    import random
+
+    from pytest_enps.roads import EPUCK
+    from pytest_enps.scenarios import Box, Perturbations, Scenario
+    from pytest_enps.search import AMBIEGEN
+    from pytest_enps.search.scenario_spaces import REALISTIC
+
+    rng = random.Random(2024)
+    roads: list[Any] = []
+    while len(roads) < args.roads:
+        road = AMBIEGEN.repair(AMBIEGEN.random(rng), EPUCK)
+        if validate(road).valid:
+            roads.append(road)
+    results: dict[str, Any] = {}
+    cases = {f"{name}={end:g}": Perturbations(**{name: end})
+             for name in REALISTIC.faults for end in REALISTIC.fault_ranges[name]}  # fmt: skip
+    worst = {"noise_scale": 3.0, "sensor_gain": 1.2, "sensor_bias": 30.0, "left_gain": 0.9,
+             "right_gain": 1.1, "cruise_speed": 1.2, "border_reflection": 0.2,
+             "road_width": 0.17, "start_offset": 0.02, "start_heading": 0.2}  # fmt: skip
+    cases["all at once"] = Perturbations(**worst)
+    cases["sensor_bias=60"] = Perturbations(sensor_bias=60.0)
+    for label, faults in cases.items():
+        results[label] = _drive_counted([Scenario(r, perturbations=faults) for r in roads], label)
+    for edge in (0.04, 0.06, 0.07, 0.085, 0.1):
+        boxes = []
+        for road in roads:
+            size, side = rng.uniform(0.005, 0.02), rng.choice((-1, 1))
+            box = Box(rng.uniform(0.05, 0.95), side * (edge + size / 2), size, size)
+            boxes.append(Scenario(road, (box,)))
+        results[f"box edge {edge:g}"] = _drive_counted(boxes, f"a box's near edge {edge:g} m")
+    return results
+
+
 def _scenario_verdict(model: str, nsga2: list[dict[str, Any]], rand: list[dict[str, Any]]) -> str:
     n = len(nsga2)
     found = sum(r["found"] for r in nsga2)
@@ -438,7 +515,7 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("what", nargs="?",
                         choices=("paper", "scaling", "compare", "objective", "scenarios",
-                                 "scenario-cost", "all"),
+                                 "scenario-cost", "scenario-rate", "scenario-ends", "all"),
                         default="all")  # fmt: skip
     parser.add_argument("--repeats", type=int, default=None)
     parser.add_argument("--seeds", type=int, default=5)
@@ -488,6 +565,9 @@ def main() -> int:
         print(f"== scenarios ({args.scenario}): population {ns.population} × "
               f"{ns.generations} generations, {args.seeds} seeds", flush=True)  # fmt: skip
         results["scenarios"] = scenarios(ns)
+    if args.what in ("scenario-rate", "scenario-ends"):
+        key = args.what.replace("-", "_")
+        results[key] = globals()[key](args)
     if args.what == "scenario-cost":
         ns = argparse.Namespace(**vars(args))
         ns.population, ns.generations = args.population or 20, args.generations or 5

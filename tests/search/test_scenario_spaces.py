@@ -40,7 +40,7 @@ def test_random_bred_and_nudged_realistic_scenarios_stay_in_the_space_and_reach_
         a, b = rng.sample(population, 2)
         for child in KIND.crossover(a, b, rng):
             population.append(KIND.mutate(child, rng))
-    scenarios = [KIND.decode(genes) for genes in population]
+    scenarios = [KIND.decode([STRAIGHT, *genes[1:]]) for genes in population]  # the road aside
     for scenario in scenarios:
         _within_the_space(scenario)
     obstacles = [KIND.obstacle(KIND.random_obstacle(rng)) for _ in range(2000)]
