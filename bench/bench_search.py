@@ -10,6 +10,9 @@
     python bench/bench_search.py objective [--roads 40]           # what varies across roads
     python bench/bench_search.py scenarios --seeds 10 --population 100 --generations 75 \
         --scenario obstacles,faults --models m2.pep               # issue 16's search targets
+    python bench/bench_search.py scenario-cost [--repeats 3]      # CPU/evaluation: scenario vs road
+    python bench/bench_search.py scenario-rate --scenario obstacles,faults,realistic --roads 600
+    python bench/bench_search.py scenario-ends --roads 40         # M2 at the realistic ends
     python bench/bench_search.py                                  # all three, small sizes
 
 Sizes are options (``--population``, ``--generations``); every campaign is seeded, so re-running
@@ -25,6 +28,7 @@ import statistics
 import sys
 import tempfile
 import time
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -224,16 +228,17 @@ def scenarios(args: argparse.Namespace) -> dict[str, Any]:
     rows: dict[str, Any] = {}
     budget = args.population * args.generations
     for model in args.models:
-        for algorithm in ("nsga2", "random"):
-            per_seed = []
-            for seed in range(args.first_seed, args.first_seed + args.seeds):
+        # seed by seed, NSGA-II then random search, and the JSON rewritten after each campaign
+        # (``--json``): a long run cut short keeps every finished pair
+        for seed in range(args.first_seed, args.first_seed + args.seeds):
+            for algorithm in ("nsga2", "random"):
                 config = SearchConfig(
                     algorithm=algorithm, population=args.population, budget_evals=budget,
                     seed=seed, scenario=args.scenario, immigrants=args.immigrants,
                 )  # fmt: skip
                 seconds, s = _campaign(model, config, "process", args.workers)
                 first = s["evaluations_to_first_failure"]
-                per_seed.append({
+                rows.setdefault(f"{model} {algorithm}", []).append({
                     "seed": seed, "found": s["failures"] > 0, "failures": s["failures"],
                     "distinct_failures": s["distinct_failures"],
                     "evaluations_to_first_failure": first,
@@ -245,9 +250,121 @@ def scenarios(args: argparse.Namespace) -> dict[str, Any]:
                 print(f"  {model} {algorithm} seed {seed}: failures {s['failures']}, distinct "
                       f"{s['distinct_failures']}, first failure at {first}, "
                       f"{seconds:.1f} s", flush=True)  # fmt: skip
-            rows[f"{model} {algorithm}"] = per_seed
+                if args.json:
+                    write_results(args.json, {"scenarios": rows, "partial": True})
         print(_scenario_verdict(model, rows[f"{model} nsga2"], rows[f"{model} random"]))
     return rows
+
+
+def scenario_cost(args: argparse.Namespace) -> dict[str, Any]:
+    """CPU seconds per evaluation of a scenario campaign (``--scenario``) against a road-only
+    one, serial and in this process (so ``process_time`` is all of it), the same seed and size,
+    alternating, after one warm-up of each; the ratio of each pair, and their median."""
+    budget = args.population * args.generations
+    configs = {
+        "roads": SearchConfig(population=args.population, budget_evals=budget, seed=0),
+        "scenario": SearchConfig(population=args.population, budget_evals=budget, seed=0,
+                                 scenario=args.scenario),
+    }  # fmt: skip
+    evaluator = SimEvaluator.for_model(MODELS / "m2.pep")
+
+    def cpu_per_evaluation(config: SearchConfig) -> float:
+        with tempfile.TemporaryDirectory() as out:
+            started = time.process_time()
+            summary = search(config, evaluator, out, executor=make_executor("serial")).summary
+            return (time.process_time() - started) / summary["evaluations"]
+
+    for config in configs.values():
+        cpu_per_evaluation(replace(config, budget_evals=args.population))
+    rows: dict[str, Any] = {"roads": [], "scenario": [], "ratio": []}
+    for repeat in range(args.repeats):
+        road, scenario = (cpu_per_evaluation(configs[k]) for k in ("roads", "scenario"))
+        rows["roads"].append(road)
+        rows["scenario"].append(scenario)
+        rows["ratio"].append(scenario / road)
+        print(f"  run {repeat + 1}: roads {1000 * road:.1f} ms, scenario {1000 * scenario:.1f} ms "
+              f"of CPU an evaluation, {scenario / road:.2f}x", flush=True)  # fmt: skip
+    rows["median_ratio"] = statistics.median(rows["ratio"])
+    print(
+        f"m2.pep, {budget} evaluations a campaign: a scenario evaluation ({args.scenario}) "
+        f"costs {rows['median_ratio']:.2f}x a road-only one (median of {args.repeats})"
+    )
+    return rows
+
+
+def _drive_counted(scenarios: list[Any], label: str) -> dict[str, Any]:
+    """M2 on ``scenarios`` (simulator seeds 0, 1, ...): how many fail, and how."""
+    from collections import Counter
+
+    from pytest_enps.psystem import load
+    from pytest_enps.sim.batch import drive_many
+
+    model = load(MODELS / "m2.pep")
+    runs = []
+    for start in range(0, len(scenarios), 50):
+        chunk = scenarios[start : start + 50]
+        runs += drive_many(chunk, model, seeds=list(range(start, start + len(chunk))))
+    kinds = Counter(r.description.split(" at ")[0] for r in runs if r.outcome == "FAIL")
+    failures = sum(kinds.values())
+    print(f"  {label}: {failures}/{len(runs)} fail ({100 * failures / len(runs):.2f} %) "
+          f"{dict(kinds)}", flush=True)  # fmt: skip
+    return {"scenarios": len(runs), "failures": failures, "kinds": dict(kinds)}
+
+
+def scenario_rate(args: argparse.Namespace) -> dict[str, Any]:
+    """How often a random scenario of ``--scenario`` (drawn and repaired as a campaign's
+    generation 0 is, from ``random.Random(--first-seed)``) fails M2: ``--roads`` of them."""
+    import random
+
+    from pytest_enps.roads import EPUCK
+    from pytest_enps.scenarios import validate_scenario
+    from pytest_enps.search.scenario_genome import search_kind
+
+    kind = search_kind("ambiegen", args.scenario)
+    rng = random.Random(args.first_seed)
+    drawn: list[Any] = []
+    while len(drawn) < args.roads:
+        scenario = kind.repair(kind.random(rng), EPUCK)
+        if validate_scenario(scenario).valid:
+            drawn.append(scenario)
+    return _drive_counted(drawn, f"{args.scenario}, seed {args.first_seed}")
+
+
+def scenario_ends(args: argparse.Namespace) -> dict[str, Any]:
+    """M2 on ``--roads`` random valid roads (``random.Random(2024)``) with each realistic
+    fault at each end of its range, all of them at their worst together, a bias past the
+    range, and one 5-30 mm box whose near edge is at a given distance from the spine."""
+    import random
+
+    from pytest_enps.roads import EPUCK
+    from pytest_enps.scenarios import Box, Perturbations, Scenario
+    from pytest_enps.search import AMBIEGEN
+    from pytest_enps.search.scenario_spaces import REALISTIC
+
+    rng = random.Random(2024)
+    roads: list[Any] = []
+    while len(roads) < args.roads:
+        road = AMBIEGEN.repair(AMBIEGEN.random(rng), EPUCK)
+        if validate(road).valid:
+            roads.append(road)
+    results: dict[str, Any] = {}
+    cases = {f"{name}={end:g}": Perturbations(**{name: end})
+             for name in REALISTIC.faults for end in REALISTIC.fault_ranges[name]}  # fmt: skip
+    worst = {"noise_scale": 3.0, "sensor_gain": 1.2, "sensor_bias": 30.0, "left_gain": 0.9,
+             "right_gain": 1.1, "cruise_speed": 1.2, "border_reflection": 0.2,
+             "road_width": 0.17, "start_offset": 0.02, "start_heading": 0.2}  # fmt: skip
+    cases["all at once"] = Perturbations(**worst)
+    cases["sensor_bias=60"] = Perturbations(sensor_bias=60.0)
+    for label, faults in cases.items():
+        results[label] = _drive_counted([Scenario(r, perturbations=faults) for r in roads], label)
+    for edge in (0.04, 0.06, 0.07, 0.085, 0.1):
+        boxes = []
+        for road in roads:
+            size, side = rng.uniform(0.005, 0.02), rng.choice((-1, 1))
+            box = Box(rng.uniform(0.05, 0.95), side * (edge + size / 2), size, size)
+            boxes.append(Scenario(road, (box,)))
+        results[f"box edge {edge:g}"] = _drive_counted(boxes, f"a box's near edge {edge:g} m")
+    return results
 
 
 def _scenario_verdict(model: str, nsga2: list[dict[str, Any]], rand: list[dict[str, Any]]) -> str:
@@ -398,7 +515,7 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("what", nargs="?",
                         choices=("paper", "scaling", "compare", "objective", "scenarios",
-                                 "all"),
+                                 "scenario-cost", "scenario-rate", "scenario-ends", "all"),
                         default="all")  # fmt: skip
     parser.add_argument("--repeats", type=int, default=None)
     parser.add_argument("--seeds", type=int, default=5)
@@ -448,6 +565,14 @@ def main() -> int:
         print(f"== scenarios ({args.scenario}): population {ns.population} × "
               f"{ns.generations} generations, {args.seeds} seeds", flush=True)  # fmt: skip
         results["scenarios"] = scenarios(ns)
+    if args.what in ("scenario-rate", "scenario-ends"):
+        key = args.what.replace("-", "_")
+        results[key] = globals()[key](args)
+    if args.what == "scenario-cost":
+        ns = argparse.Namespace(**vars(args))
+        ns.population, ns.generations = args.population or 20, args.generations or 5
+        ns.repeats = args.repeats or 3
+        results["scenario_cost"] = scenario_cost(ns)
     if args.json:
         write_results(args.json, results)
     return 0
