@@ -19,7 +19,8 @@ machine's speed of the day cancels out.
   CPU time in their batches) per simulated robot step, against the kernel's per-step CPU time.
 - ``dask``: the same campaign on a dask LocalCluster of 2 workers against 1 (wall time; on a
   machine shared with other work the CPU-bound figure of ``bench_search.py scaling`` says
-  more).
+  more), once with a cluster started for the campaign and once with a running one (warmed
+  by a small campaign first: the ``--scheduler`` use).
 - ``startup``: ``enps run MODEL -n 1``, ``enps road check FILE`` and ``enps drive --help``
   against ``python -c "import numpy"``.
 
@@ -239,7 +240,9 @@ def _set_step_get_only(
     return {"set_step_get": report("engine set/step/get vs PeP", ratios, "-")}
 
 
-def _campaign(population: int, generations: int, backend: str, workers: int | None) -> Any:
+def _campaign(
+    population: int, generations: int, backend: str, workers: int | None, *, warm: bool = False
+) -> Any:
     from pytest_enps.search import SearchConfig, SimEvaluator, evaluate_batch, search
     from pytest_enps.search.executors import make_executor
 
@@ -262,6 +265,12 @@ def _campaign(population: int, generations: int, backend: str, workers: int | No
     config = SearchConfig(population=population, generations=generations, seed=0)
     executor = Timed(make_executor(backend, workers))
     try:
+        if warm:  # a cluster already running (the --scheduler use): its workers have imported
+            # the package and loaded the compiled kernels in an earlier campaign
+            with tempfile.TemporaryDirectory() as out:
+                small = SearchConfig(population=8 * executor.workers, generations=1, seed=1)
+                search(small, SimEvaluator.for_model(M2), out, executor=executor)
+            executor.cpu = 0.0
         with tempfile.TemporaryDirectory() as out:
             wall, parent = time.perf_counter(), time.process_time()
             search(config, SimEvaluator.for_model(M2), out, executor=executor)
@@ -308,13 +317,25 @@ def campaign(args: argparse.Namespace, kernel_step: float | None) -> dict[str, A
 
 
 def dask(args: argparse.Namespace) -> dict[str, Any]:
-    ratios = []
+    """Two figures: a LocalCluster started for the campaign (its workers import the package
+    and load the kernels during the first generation), and a running one (warmed by a small
+    campaign first, as a cluster given with ``--scheduler`` is after its first campaign)."""
+    ratios: dict[bool, list[float]] = {False: [], True: []}
     for _ in range(args.rounds):
-        one = _campaign(args.population, args.generations, "dask", 1)
-        two = _campaign(args.population, args.generations, "dask", 2)
-        ratios.append(one["wall"] / two["wall"])
-        print(f"  dask: 1 worker {one['wall']:.1f} s, 2 workers {two['wall']:.1f} s", flush=True)
-    return {"dask": report("dask 2 workers vs 1 (wall)", ratios, ">= 1.85x")}
+        for warm in (False, True):
+            one = _campaign(args.population, args.generations, "dask", 1, warm=warm)
+            two = _campaign(args.population, args.generations, "dask", 2, warm=warm)
+            ratios[warm].append(one["wall"] / two["wall"])
+            print(f"  dask ({'running' if warm else 'started'} cluster): 1 worker "
+                  f"{one['wall']:.1f} s, 2 workers {two['wall']:.1f} s (campaign process CPU "
+                  f"{one['parent_cpu']:.1f} / {two['parent_cpu']:.1f} s, workers' CPU "
+                  f"{one['worker_cpu']:.1f} / {two['worker_cpu']:.1f} s)", flush=True)  # fmt: skip
+    return {
+        "dask": report("dask 2 workers vs 1 (wall, cluster started)", ratios[False], ">= 1.85x"),
+        "dask_running": report(
+            "dask 2 workers vs 1 (wall, cluster running)", ratios[True], ">= 1.85x"
+        ),
+    }
 
 
 def startup(args: argparse.Namespace) -> dict[str, Any]:
