@@ -88,3 +88,21 @@ def test_files_are_read_through_the_package_reader(tmp_path: Path) -> None:
         os.mkfifo(fifo)
         with pytest.raises(EnpsInputError, match="named pipe"):
             load_json_file(fifo)
+
+
+def test_the_writer_is_strict_atomic_and_reads_back(tmp_path: Path) -> None:
+    from pytest_enps.jsonfiles import json_text, load_json_file, write_json
+
+    document = {"a": [1, 2.5, None], "b": "ü"}
+    assert json_text(document, indent=None) == '{"a": [1, 2.5, null], "b": "\\u00fc"}\n'
+    write_json(tmp_path / "d.json", document)
+    assert load_json_file(tmp_path / "d.json") == document
+    text = (tmp_path / "d.json").read_text()
+    assert text.startswith('{\n  "a": [\n    1,')  # indented by 2
+    assert text.endswith('"b": "\\u00fc"\n}\n')  # one final newline
+    write_json(tmp_path / "d.json", document, indent=None)  # a campaign's thousands of tests
+    assert (tmp_path / "d.json").read_text() == json_text(document, indent=None)
+    for bad in (float("nan"), float("inf")):
+        with pytest.raises(ValueError, match="JSON compliant"):
+            write_json(tmp_path / "bad.json", {"x": bad})
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["d.json"]  # nothing half-written
