@@ -231,10 +231,9 @@ class World:
             border = pymunk.Segment(space.static_body, (ax, ay), (bx, by), 0.0)
             border.sensor = True  # seen by the IR rays, crossed by the body
             space.add(border)
-        self._obstacle_shapes = _add_solids(space, self.obstacles)
-        self._robot_body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
-        self._robot_shape = pymunk.Circle(self._robot_body, self.robot.body_radius)
-        space.add(self._robot_body, self._robot_shape)
+        _add_solids(space, self.obstacles)
+        body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+        space.add(body, pymunk.Circle(body, self.robot.body_radius))
         return space
 
     # ---- the robot's start, sensing and the oracle's geometry (one robot) -----------------
